@@ -1,0 +1,452 @@
+"""Rig, grid and node configuration: YAML sections -> dataclasses -> dotted ROS parameters.
+
+One vocabulary serves all three. A shipped preset such as ``config/cocoon.yaml`` is a ROS 2
+parameters file (``/**: ros__parameters: ...``); its nested sections are the dataclasses below,
+and the dotted path of each leaf (``grid.cell_size``, ``sensors.S1.topic``) is the name of the
+matching ROS parameter of the segmenter node.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass, field
+import math
+import os
+from pathlib import Path
+import sys
+import typing
+from typing import Any, Mapping
+
+import yaml
+
+DEFAULT_CLASS_NAMES = ('background', 'car', 'van', 'truck', 'pedestrian', 'cyclist')
+PRESETS = ('cocoon', 'kitti')
+ROS_PARAMETERS_KEY = 'ros__parameters'
+
+
+class ConfigError(ValueError):
+    """A configuration value is missing, of the wrong type or impossible; names the key."""
+
+
+@dataclass(frozen=True)
+class SensorConfig:
+    """One LiDAR: how it is mounted, what it publishes and how it scans.
+
+    The pose is the static extrinsic sensor -> vehicle: a point ``p_s`` in the sensor frame is
+    ``R @ p_s + t`` in the vehicle frame, with ``R`` from roll, pitch, yaw (degrees, applied as
+    Rz(yaw) @ Ry(pitch) @ Rx(roll), REP 103) and ``t`` = ``translation`` (metres).
+    """
+
+    name: str
+    topic: str
+    frame_id: str
+    vertical_angles_deg: tuple[float, ...]
+    translation: tuple[float, ...] = (0.0, 0.0, 0.0)
+    rotation_rpy_deg: tuple[float, ...] = (0.0, 0.0, 0.0)
+    horizontal_fov_deg: float = 360.0
+    horizontal_resolution_deg: float = 0.25
+    min_range: float = 0.3
+    max_range: float = 80.0
+    range_noise_std: float = 0.02
+    dropout: float = 0.0
+    stamp_offset: float = 0.0
+
+    @property
+    def layers(self) -> int:
+        """Number of layers (rings); ring 0 is the lowest vertical angle."""
+        return len(self.vertical_angles_deg)
+
+
+@dataclass(frozen=True)
+class GridConfig:
+    """The bird's-eye-view region of interest in the vehicle frame and its cells.
+
+    Rows (H) run along x from ``x_min``, columns (W) along y from ``y_min``. Points whose azimuth
+    ``atan2(y, x)`` is outside +-``azimuth_fov_deg`` / 2 are outside the ROI (the KITTI front view).
+    """
+
+    x_min: float = -30.0
+    x_max: float = 30.0
+    y_min: float = -20.0
+    y_max: float = 20.0
+    cell_size: float = 0.4
+    channels: int = 4
+    azimuth_fov_deg: float = 360.0
+    intensity_max: float = 1.0
+
+    @property
+    def rows(self) -> int:
+        """H: number of cells along x."""
+        return int(round((self.x_max - self.x_min) / self.cell_size))
+
+    @property
+    def cols(self) -> int:
+        """W: number of cells along y."""
+        return int(round((self.y_max - self.y_min) / self.cell_size))
+
+    @property
+    def shape(self) -> tuple[int, int, int]:
+        """(C, H, W) of the volume tensor."""
+        return (self.channels, self.rows, self.cols)
+
+
+@dataclass(frozen=True)
+class ModelConfig:
+    """Which network and weights the pipeline runs, and how.
+
+    ``weights`` empty means the weights shipped inside the package for the preset named by
+    ``preset``. ``threads`` 0 means all cores. ``backend``: ``auto`` (fastest available, measured
+    by ``volmap bench``), ``eager`` or ``onnxruntime``.
+    """
+
+    preset: str = 'cocoon'
+    weights: str = ''
+    widths: tuple[int, ...] = (16, 32, 64, 128)
+    threads: int = 0
+    backend: str = 'auto'
+
+
+@dataclass(frozen=True)
+class SyncConfig:
+    """Grouping of the sensor clouds into one cycle (seconds, on the node's clock)."""
+
+    tolerance: float = 0.05
+    timeout: float = 0.08
+    max_age: float = 1.0
+
+
+@dataclass(frozen=True)
+class OutputConfig:
+    """Published topics: labelled cloud, its colourised copy and the diagnostics."""
+
+    topic: str = '/volmap/labels'
+    colored_topic: str = '/volmap/labels_rgb'
+    slow_cycle_ms: float = 50.0
+    log_period: float = 5.0
+
+
+@dataclass(frozen=True)
+class QosConfig:
+    """Input QoS: ``sensor_data`` (best effort, volatile) or ``reliable``; history depth."""
+
+    profile: str = 'sensor_data'
+    depth: int = 5
+
+
+@dataclass(frozen=True)
+class VolMapConfig:
+    """Everything the pipeline and the segmenter node need."""
+
+    sensors: tuple[SensorConfig, ...]
+    vehicle_frame: str = 'base_link'
+    class_names: tuple[str, ...] = DEFAULT_CLASS_NAMES
+    grid: GridConfig = field(default_factory=GridConfig)
+    model: ModelConfig = field(default_factory=ModelConfig)
+    sync: SyncConfig = field(default_factory=SyncConfig)
+    output: OutputConfig = field(default_factory=OutputConfig)
+    qos: QosConfig = field(default_factory=QosConfig)
+
+    @property
+    def sensor_names(self) -> tuple[str, ...]:
+        return tuple(s.name for s in self.sensors)
+
+    def sensor(self, name: str) -> SensorConfig:
+        for sensor in self.sensors:
+            if sensor.name == name:
+                return sensor
+        raise ConfigError(f'no sensor named {name!r}; the rig has {list(self.sensor_names)}')
+
+    def with_sensors(self, names: typing.Sequence[str]) -> 'VolMapConfig':
+        """The same rig with only the named sensors (the sensor ablation)."""
+        return dataclasses.replace(self, sensors=tuple(self.sensor(n) for n in names))
+
+
+# --------------------------------------------------------------------------- parsing
+
+def _coerce(value: Any, annotation: Any, key: str) -> Any:
+    """Check and convert one YAML leaf to the dataclass field's type."""
+    origin = typing.get_origin(annotation)
+    if origin is tuple:
+        (item_type, *_rest) = typing.get_args(annotation)
+        if not isinstance(value, (list, tuple)):
+            raise ConfigError(f'{key}: expected a list, got {type(value).__name__} {value!r}')
+        return tuple(_coerce(v, item_type, f'{key}[{i}]') for i, v in enumerate(value))
+    if annotation is float:
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            raise ConfigError(f'{key}: expected a number, got {type(value).__name__} {value!r}')
+        if not math.isfinite(value):
+            raise ConfigError(f'{key}: expected a finite number, got {value!r}')
+        return float(value)
+    if annotation is int:
+        if isinstance(value, bool) or not isinstance(value, int):
+            raise ConfigError(f'{key}: expected an integer, got {type(value).__name__} {value!r}')
+        return value
+    if annotation is str:
+        if not isinstance(value, str):
+            raise ConfigError(f'{key}: expected a string, got {type(value).__name__} {value!r}')
+        return value
+    raise TypeError(f'unsupported annotation {annotation!r} for {key}')
+
+
+def _build(cls: type, data: Mapping[str, Any], prefix: str, extra: Mapping[str, Any] = ()):
+    """Make dataclass ``cls`` from mapping ``data``; unknown keys and missing fields name the key."""
+    if not isinstance(data, Mapping):
+        raise ConfigError(f'{prefix.rstrip(".")}: expected a section (mapping), got {data!r}')
+    hints = typing.get_type_hints(cls)
+    names = {f.name for f in dataclasses.fields(cls)}
+    unknown = sorted(set(data) - names)
+    if unknown:
+        raise ConfigError(f'unknown key {prefix}{unknown[0]}; allowed: {sorted(names)}')
+    kwargs = dict(extra)
+    for f in dataclasses.fields(cls):
+        if f.name in kwargs:
+            continue
+        key = prefix + f.name
+        if f.name in data:
+            kwargs[f.name] = _coerce(data[f.name], hints[f.name], key)
+        elif f.default is dataclasses.MISSING and f.default_factory is dataclasses.MISSING:
+            raise ConfigError(f'missing key {key}')
+    return cls(**kwargs)
+
+
+def _validate_sensor(s: SensorConfig, key: str) -> None:
+    if s.layers == 0:
+        raise ConfigError(f'{key}.vertical_angles_deg: needs at least one layer')
+    if list(s.vertical_angles_deg) != sorted(s.vertical_angles_deg):
+        raise ConfigError(f'{key}.vertical_angles_deg: must be ascending (ring 0 lowest)')
+    if len(s.translation) != 3:
+        raise ConfigError(f'{key}.translation: expected 3 values [x, y, z], got {s.translation}')
+    if len(s.rotation_rpy_deg) != 3:
+        raise ConfigError(f'{key}.rotation_rpy_deg: expected 3 values, got {s.rotation_rpy_deg}')
+    if not 0.0 < s.horizontal_fov_deg <= 360.0:
+        raise ConfigError(f'{key}.horizontal_fov_deg: must be in (0, 360], got '
+                          f'{s.horizontal_fov_deg}')
+    if s.horizontal_resolution_deg <= 0.0:
+        raise ConfigError(f'{key}.horizontal_resolution_deg: must be > 0')
+    if not 0.0 <= s.min_range < s.max_range:
+        raise ConfigError(f'{key}: need 0 <= min_range < max_range, got {s.min_range}, '
+                          f'{s.max_range}')
+    if s.range_noise_std < 0.0:
+        raise ConfigError(f'{key}.range_noise_std: must be >= 0')
+    if not 0.0 <= s.dropout < 1.0:
+        raise ConfigError(f'{key}.dropout: must be in [0, 1), got {s.dropout}')
+    for attr in ('topic', 'frame_id'):
+        if not getattr(s, attr):
+            raise ConfigError(f'{key}.{attr}: must not be empty')
+
+
+def _validate(config: VolMapConfig) -> None:
+    g = config.grid
+    if g.cell_size <= 0.0:
+        raise ConfigError(f'grid.cell_size: must be > 0, got {g.cell_size}')
+    if g.x_max <= g.x_min:
+        raise ConfigError(f'grid.x_max ({g.x_max}) must be greater than grid.x_min ({g.x_min})')
+    if g.y_max <= g.y_min:
+        raise ConfigError(f'grid.y_max ({g.y_max}) must be greater than grid.y_min ({g.y_min})')
+    for axis, extent in (('x', g.x_max - g.x_min), ('y', g.y_max - g.y_min)):
+        cells = extent / g.cell_size
+        if abs(cells - round(cells)) > 1e-6 or round(cells) < 1:
+            raise ConfigError(f'grid.cell_size ({g.cell_size}) must divide the {axis} extent '
+                              f'({extent} m) into whole cells')
+    if g.channels < 1:
+        raise ConfigError(f'grid.channels: must be >= 1, got {g.channels}')
+    if not 0.0 < g.azimuth_fov_deg <= 360.0:
+        raise ConfigError(f'grid.azimuth_fov_deg: must be in (0, 360], got {g.azimuth_fov_deg}')
+    if g.intensity_max <= 0.0:
+        raise ConfigError(f'grid.intensity_max: must be > 0, got {g.intensity_max}')
+    if len(config.class_names) < 2:
+        raise ConfigError('class_names: need background plus at least one class')
+    if len(set(config.class_names)) != len(config.class_names):
+        raise ConfigError(f'class_names: duplicate names in {list(config.class_names)}')
+    if len(config.class_names) > 255:
+        raise ConfigError('class_names: at most 255 classes (label is uint8, 255 = unlabelled)')
+    if not config.sensors:
+        raise ConfigError('sensors.names: the rig needs at least one sensor')
+    if len(config.sensors) > 255:
+        raise ConfigError('sensors.names: at most 255 sensors (sensor index is uint8)')
+    if config.model.preset not in PRESETS:
+        raise ConfigError(f'model.preset: must be one of {PRESETS}, got {config.model.preset!r}')
+    if config.model.backend not in ('auto', 'eager', 'onnxruntime'):
+        raise ConfigError(f'model.backend: must be auto, eager or onnxruntime, got '
+                          f'{config.model.backend!r}')
+    if config.model.threads < 0:
+        raise ConfigError('model.threads: must be >= 0 (0 = all cores)')
+    if len(config.model.widths) != 4 or min(config.model.widths) < 1:
+        raise ConfigError(f'model.widths: expected 4 positive widths, got {config.model.widths}')
+    s = config.sync
+    if s.tolerance <= 0.0 or s.timeout <= 0.0 or s.max_age <= 0.0:
+        raise ConfigError('sync.tolerance, sync.timeout and sync.max_age must be > 0')
+    if config.qos.profile not in ('sensor_data', 'reliable'):
+        raise ConfigError(f'qos.profile: must be sensor_data or reliable, got '
+                          f'{config.qos.profile!r}')
+    if config.qos.depth < 1:
+        raise ConfigError('qos.depth: must be >= 1')
+    topics = [sensor.topic for sensor in config.sensors]
+    if len(set(topics)) != len(topics):
+        raise ConfigError(f'sensors: two sensors share a topic in {topics}')
+    for sensor in config.sensors:
+        _validate_sensor(sensor, f'sensors.{sensor.name}')
+
+
+def config_from_dict(data: Mapping[str, Any]) -> VolMapConfig:
+    """Build and validate a config from the nested ``ros__parameters`` mapping."""
+    if not isinstance(data, Mapping):
+        raise ConfigError(f'expected a mapping of sections, got {type(data).__name__}')
+    sensors_section = data.get('sensors')
+    if sensors_section is None:
+        raise ConfigError('missing key sensors')
+    if not isinstance(sensors_section, Mapping):
+        raise ConfigError('sensors: expected a section with names and one section per sensor')
+    if 'names' not in sensors_section:
+        raise ConfigError('missing key sensors.names')
+    names = _coerce(sensors_section['names'], tuple[str, ...], 'sensors.names')
+    if len(set(names)) != len(names):
+        raise ConfigError(f'sensors.names: duplicate names in {list(names)}')
+    unknown = sorted(set(sensors_section) - set(names) - {'names'})
+    if unknown:
+        raise ConfigError(f'sensors.{unknown[0]}: section for a sensor not in sensors.names')
+    sensors = []
+    for name in names:
+        if name not in sensors_section:
+            raise ConfigError(f'missing key sensors.{name} (listed in sensors.names)')
+        sensors.append(_build(SensorConfig, sensors_section[name], f'sensors.{name}.',
+                              extra={'name': name}))
+    sections = {'grid': GridConfig, 'model': ModelConfig, 'sync': SyncConfig,
+                'output': OutputConfig, 'qos': QosConfig}
+    kwargs: dict[str, Any] = {'sensors': tuple(sensors)}
+    for key, value in data.items():
+        if key == 'sensors':
+            continue
+        if key in sections:
+            kwargs[key] = _build(sections[key], value, f'{key}.')
+        elif key == 'vehicle_frame':
+            kwargs[key] = _coerce(value, str, key)
+        elif key == 'class_names':
+            kwargs[key] = _coerce(value, tuple[str, ...], key)
+        else:
+            raise ConfigError(f'unknown key {key}; allowed: class_names, vehicle_frame, '
+                              f'sensors, {", ".join(sections)}')
+    config = VolMapConfig(**kwargs)
+    _validate(config)
+    return config
+
+
+def parameters_section(document: Any, source: str = '<yaml>') -> Mapping[str, Any]:
+    """The ``ros__parameters`` mapping of a ROS 2 parameters file (or the document itself)."""
+    if not isinstance(document, Mapping):
+        raise ConfigError(f'{source}: expected a YAML mapping at the top level')
+    if ROS_PARAMETERS_KEY in document:
+        return document[ROS_PARAMETERS_KEY]
+    if len(document) == 1:
+        (node_section,) = document.values()
+        if isinstance(node_section, Mapping) and ROS_PARAMETERS_KEY in node_section:
+            return node_section[ROS_PARAMETERS_KEY]
+    return document
+
+
+def load_config(path: str | os.PathLike) -> VolMapConfig:
+    """Load a rig YAML (a ROS 2 parameters file or the bare sections)."""
+    path = Path(path)
+    try:
+        document = yaml.safe_load(path.read_text())
+    except FileNotFoundError:
+        raise ConfigError(f'config file not found: {path}') from None
+    except yaml.YAMLError as exc:
+        raise ConfigError(f'{path}: not valid YAML: {exc}') from None
+    try:
+        return config_from_dict(parameters_section(document, str(path)))
+    except ConfigError as exc:
+        raise ConfigError(f'{path}: {exc}') from None
+
+
+def config_dir() -> Path:
+    """The folder of the shipped presets.
+
+    The source tree's ``config/`` when running from a checkout, else the installed
+    ``share/volmap_ros/config`` found through the ament index or beside the Python prefix.
+    """
+    source_tree = Path(__file__).resolve().parent.parent / 'config'
+    if (source_tree / 'cocoon.yaml').exists():
+        return source_tree
+    candidates = [Path(sys.prefix) / 'share' / 'volmap_ros' / 'config']
+    try:
+        from ament_index_python.packages import get_package_share_directory
+        candidates.insert(0, Path(get_package_share_directory('volmap_ros')) / 'config')
+    except (ImportError, LookupError, ValueError):
+        pass
+    for candidate in candidates:
+        if (candidate / 'cocoon.yaml').exists():
+            return candidate
+    raise ConfigError(f'shipped presets not found; looked in {source_tree} and '
+                      f'{[str(c) for c in candidates]}')
+
+
+def preset_path(name: str) -> Path:
+    """Path of a shipped preset (``cocoon`` or ``kitti``), or ``name`` itself if it is a file."""
+    if name in PRESETS:
+        return config_dir() / f'{name}.yaml'
+    return Path(name)
+
+
+def load_preset(name: str = 'cocoon') -> VolMapConfig:
+    """Load a shipped preset by name (``cocoon``, ``kitti``) or a YAML path."""
+    return load_config(preset_path(name))
+
+
+# --------------------------------------------------------------------------- ROS parameters
+
+def config_to_dict(config: VolMapConfig) -> dict[str, Any]:
+    """The nested ``ros__parameters`` mapping of ``config`` (lists for tuples)."""
+
+    def plain(value: Any) -> Any:
+        return list(value) if isinstance(value, tuple) else value
+
+    def section(obj: Any, skip: tuple[str, ...] = ()) -> dict[str, Any]:
+        return {f.name: plain(getattr(obj, f.name)) for f in dataclasses.fields(obj)
+                if f.name not in skip}
+
+    sensors: dict[str, Any] = {'names': list(config.sensor_names)}
+    for sensor in config.sensors:
+        sensors[sensor.name] = section(sensor, skip=('name',))
+    return {
+        'vehicle_frame': config.vehicle_frame,
+        'class_names': list(config.class_names),
+        'grid': section(config.grid),
+        'model': section(config.model),
+        'sync': section(config.sync),
+        'output': section(config.output),
+        'qos': section(config.qos),
+        'sensors': sensors,
+    }
+
+
+def flatten(nested: Mapping[str, Any], prefix: str = '') -> dict[str, Any]:
+    """``{'grid': {'cell_size': 0.4}}`` -> ``{'grid.cell_size': 0.4}`` (ROS parameter names)."""
+    flat: dict[str, Any] = {}
+    for key, value in nested.items():
+        if isinstance(value, Mapping):
+            flat.update(flatten(value, f'{prefix}{key}.'))
+        else:
+            flat[f'{prefix}{key}'] = value
+    return flat
+
+
+def unflatten(flat: Mapping[str, Any]) -> dict[str, Any]:
+    """Inverse of :func:`flatten`."""
+    nested: dict[str, Any] = {}
+    for name, value in flat.items():
+        *parents, leaf = name.split('.')
+        node = nested
+        for part in parents:
+            node = node.setdefault(part, {})
+            if not isinstance(node, dict):
+                raise ConfigError(f'parameter {name}: {part} is both a value and a section')
+        node[leaf] = value
+    return nested
+
+
+def sensor_field_defaults() -> dict[str, Any]:
+    """Default of every optional per-sensor field (for declaring ROS parameters)."""
+    return {f.name: (list(f.default) if isinstance(f.default, tuple) else f.default)
+            for f in dataclasses.fields(SensorConfig)
+            if f.default is not dataclasses.MISSING}
