@@ -32,7 +32,6 @@
     model:
       preset: cocoon
       weights: ''           # empty: the weights shipped in the package for model.preset
-      widths: [16, 32, 64, 128]
       threads: 0            # 0: all cores
       backend: auto         # auto | eager | onnxruntime
     sync:

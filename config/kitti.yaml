@@ -25,7 +25,6 @@
     model:
       preset: kitti
       weights: ''
-      widths: [16, 32, 64, 128]
       threads: 0
       backend: auto
     sync:

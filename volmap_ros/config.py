@@ -95,13 +95,13 @@ class ModelConfig:
     """Which network and weights the pipeline runs, and how.
 
     ``weights`` empty means the weights shipped inside the package for the preset named by
-    ``preset``. ``threads`` 0 means all cores. ``backend``: ``auto`` (fastest available, measured
-    by ``volmap bench``), ``eager`` or ``onnxruntime``.
+    ``preset``; the network's shape (widths, classes) comes from the checkpoint itself.
+    ``threads`` 0 means all cores. ``backend``: ``auto`` (fastest available, measured by
+    ``volmap bench``), ``eager`` or ``onnxruntime``.
     """
 
     preset: str = 'cocoon'
     weights: str = ''
-    widths: tuple[int, ...] = (16, 32, 64, 128)
     threads: int = 0
     backend: str = 'auto'
 
@@ -271,8 +271,6 @@ def _validate(config: VolMapConfig) -> None:
                           f'{config.model.backend!r}')
     if config.model.threads < 0:
         raise ConfigError('model.threads: must be >= 0 (0 = all cores)')
-    if len(config.model.widths) != 4 or min(config.model.widths) < 1:
-        raise ConfigError(f'model.widths: expected 4 positive widths, got {config.model.widths}')
     s = config.sync
     if s.tolerance <= 0.0 or s.timeout <= 0.0 or s.max_age <= 0.0:
         raise ConfigError('sync.tolerance, sync.timeout and sync.max_age must be > 0')

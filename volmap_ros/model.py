@@ -1,0 +1,170 @@
+"""VolMapNet: the lightweight U-Net of VolMap, and checkpoints that carry their config.
+
+Three downsampling levels (max-pool 2 x 2), upsampling (nearest) followed by a 3 x 3 convolution
+instead of a transposed convolution, skip connections by concatenation, a 1 x 1 classifier.
+Works on any H x W: pooling rounds up and each upsampling targets its skip's exact size.
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass
+import os
+from pathlib import Path
+from typing import Any
+
+import torch
+from torch import nn
+import torch.nn.functional as F  # noqa: N812
+
+CHECKPOINT_FORMAT = 'volmap_ros/checkpoint/1'
+
+
+class WeightsError(RuntimeError):
+    """A weights file is missing, unreadable or does not fit the configuration."""
+
+
+@dataclass(frozen=True)
+class VolMapNetConfig:
+    """Shape of the network: C input channels, K classes, the four level widths."""
+
+    in_channels: int = 4
+    num_classes: int = 6
+    widths: tuple[int, ...] = (16, 32, 64, 128)
+
+
+def _conv_bn_relu(cin: int, cout: int) -> nn.Sequential:
+    return nn.Sequential(nn.Conv2d(cin, cout, 3, padding=1, bias=False), nn.BatchNorm2d(cout),
+                         nn.ReLU(inplace=True))
+
+
+class DoubleConv(nn.Sequential):
+    """Two 3 x 3 conv + BN + ReLU."""
+
+    def __init__(self, cin: int, cout: int) -> None:
+        super().__init__(_conv_bn_relu(cin, cout), _conv_bn_relu(cout, cout))
+
+
+class Up(nn.Module):
+    """Nearest upsampling to the skip's size, a 3 x 3 conv, concat with the skip, DoubleConv."""
+
+    def __init__(self, cin: int, cskip: int, cout: int) -> None:
+        super().__init__()
+        self.reduce = _conv_bn_relu(cin, cskip)
+        self.fuse = DoubleConv(2 * cskip, cout)
+
+    def forward(self, x: torch.Tensor, skip: torch.Tensor) -> torch.Tensor:
+        x = F.interpolate(x, size=skip.shape[-2:], mode='nearest')
+        return self.fuse(torch.cat([self.reduce(x), skip], dim=1))
+
+
+class VolMapNet(nn.Module):
+    """U-Net over the VolMap volume: (B, C, H, W) float -> (B, K, H, W) logits."""
+
+    def __init__(self, config: VolMapNetConfig = VolMapNetConfig()) -> None:
+        super().__init__()
+        if len(config.widths) != 4:
+            raise ValueError(f'widths: expected 4 level widths, got {config.widths}')
+        self.config = config
+        w0, w1, w2, w3 = config.widths
+        self.enc0 = DoubleConv(config.in_channels, w0)
+        self.enc1 = DoubleConv(w0, w1)
+        self.enc2 = DoubleConv(w1, w2)
+        self.enc3 = DoubleConv(w2, w3)
+        self.up2 = Up(w3, w2, w2)
+        self.up1 = Up(w2, w1, w1)
+        self.up0 = Up(w1, w0, w0)
+        self.head = nn.Conv2d(w0, config.num_classes, 1)
+
+    @staticmethod
+    def _down(x: torch.Tensor) -> torch.Tensor:
+        return F.max_pool2d(x, 2, ceil_mode=True)
+
+    def forward(self, x: torch.Tensor) -> torch.Tensor:
+        s0 = self.enc0(x)
+        s1 = self.enc1(self._down(s0))
+        s2 = self.enc2(self._down(s1))
+        bottom = self.enc3(self._down(s2))
+        x = self.up2(bottom, s2)
+        x = self.up1(x, s1)
+        x = self.up0(x, s0)
+        return self.head(x)
+
+    def gflop(self, height: int, width: int) -> float:
+        """Multiply-adds x 2 of one forward pass at H x W, in GFLOP (convolutions only)."""
+        flop = 0
+
+        def hook(module: nn.Module, _inputs: Any, output: torch.Tensor) -> None:
+            nonlocal flop
+            kernel = module.kernel_size[0] * module.kernel_size[1]
+            flop += 2 * output.numel() * module.in_channels * kernel // module.groups
+
+        handles = [m.register_forward_hook(hook) for m in self.modules()
+                   if isinstance(m, nn.Conv2d)]
+        try:
+            with torch.no_grad():
+                self(torch.zeros(1, self.config.in_channels, height, width))
+        finally:
+            for handle in handles:
+                handle.remove()
+        return flop / 1e9
+
+
+def save_checkpoint(path: str | os.PathLike, model: VolMapNet, *, class_names: tuple[str, ...],
+                    rig: dict[str, Any], extra: dict[str, Any] | None = None) -> None:
+    """Write weights with the network config, class names and the rig/grid they were trained on.
+
+    ``rig`` is :func:`volmap_ros.config.config_to_dict` of the training config; ``extra`` holds
+    training state (optimizer, epoch, metrics) for resuming and the model card.
+    """
+    checkpoint = {
+        'format': CHECKPOINT_FORMAT,
+        'model_config': asdict(model.config),
+        'class_names': list(class_names),
+        'rig': rig,
+        'state_dict': model.state_dict(),
+        'extra': extra or {},
+    }
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_suffix(path.suffix + '.tmp')
+    torch.save(checkpoint, tmp)
+    os.replace(tmp, path)
+
+
+def load_checkpoint(path: str | os.PathLike) -> dict[str, Any]:
+    """Read a checkpoint written by :func:`save_checkpoint`; WeightsError if it is not one."""
+    path = Path(path)
+    if not path.is_file():
+        raise WeightsError(f'weights file not found: {path}')
+    try:
+        checkpoint = torch.load(path, map_location='cpu', weights_only=True)
+    except Exception as exc:  # noqa: BLE001 - torch raises many types for a corrupt file
+        raise WeightsError(f'weights file {path} is not a readable checkpoint: {exc}') from None
+    if not isinstance(checkpoint, dict) or checkpoint.get('format') != CHECKPOINT_FORMAT:
+        raise WeightsError(f'weights file {path} is not a volmap_ros checkpoint '
+                           f'(expected format {CHECKPOINT_FORMAT!r})')
+    return checkpoint
+
+
+def model_from_checkpoint(checkpoint: dict[str, Any], source: str = '<checkpoint>') -> VolMapNet:
+    """Build the network a checkpoint describes and load its weights (eval mode)."""
+    try:
+        config = checkpoint['model_config']
+        model = VolMapNet(VolMapNetConfig(in_channels=int(config['in_channels']),
+                                          num_classes=int(config['num_classes']),
+                                          widths=tuple(int(w) for w in config['widths'])))
+        model.load_state_dict(checkpoint['state_dict'])
+    except (KeyError, RuntimeError, TypeError, ValueError) as exc:
+        raise WeightsError(f'weights {source} do not match their model config: {exc}') from None
+    return model.eval()
+
+
+def load_model(path: str | os.PathLike) -> tuple[VolMapNet, dict[str, Any]]:
+    """Checkpoint file -> (model in eval mode, checkpoint dict)."""
+    checkpoint = load_checkpoint(path)
+    return model_from_checkpoint(checkpoint, str(path)), checkpoint
+
+
+def shipped_weights_path(preset: str) -> Path:
+    """The weights installed inside the package for a preset (cocoon, kitti)."""
+    return Path(__file__).resolve().parent / 'weights' / f'{preset}.pt'

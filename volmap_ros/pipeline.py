@@ -1,0 +1,165 @@
+"""One pipeline object, free of rclpy: sensor clouds in, fused points + labels out.
+
+The segmenter node, the bag tools, training evaluation and the benchmark all call this.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+import time
+from typing import Any, Mapping, Sequence
+
+import numpy as np
+
+from volmap_ros.config import VolMapConfig
+from volmap_ros.fusion import fuse, Points, SensorFrontend, SensorTransformResult
+from volmap_ros.inference import InferenceEngine, make_engine, set_threads
+from volmap_ros.model import load_model, shipped_weights_path, VolMapNet, WeightsError
+from volmap_ros.pointcloud import read_points
+from volmap_ros.volume import labels_to_points, UNLABELLED, VolumeEncoder
+
+OUTPUT_DTYPE = np.dtype([
+    ('x', '<f4'), ('y', '<f4'), ('z', '<f4'), ('intensity', '<f4'), ('label', 'u1'),
+    ('confidence', '<f4'), ('sensor', 'u1'), ('ring', '<u2'),
+])
+"""Fields of the labelled output cloud on /volmap/labels (label indexes class_names)."""
+
+STAGES = ('decode', 'fusion', 'volume', 'inference', 'backproject')
+
+
+@dataclass
+class SegmentationResult:
+    """One cycle's output.
+
+    Attributes:
+        points: fused vehicle-frame points (N).
+        labels: (N,) uint8 class index, UNLABELLED (255) outside the ROI.
+        confidence: (N,) float32 softmax probability of the label, 0 outside the ROI.
+        cell_index: (N,) int64 flat cell of each point, OUTSIDE_ROI (-1) outside.
+        cell_classes: (H * W,) uint8 predicted class of every cell.
+        timings_ms: milliseconds per stage (keys of STAGES present for what ran).
+        missing_sensors: names of the rig's sensors that had no cloud this cycle.
+        dropped_nonfinite: points dropped for a NaN or Inf coordinate.
+    """
+
+    points: Points
+    labels: np.ndarray
+    confidence: np.ndarray
+    cell_index: np.ndarray
+    cell_classes: np.ndarray
+    timings_ms: dict[str, float] = field(default_factory=dict)
+    missing_sensors: tuple[str, ...] = ()
+    dropped_nonfinite: int = 0
+
+
+def _ms(start: float) -> float:
+    return (time.perf_counter() - start) * 1000.0
+
+
+def check_model_fits(model: VolMapNet, checkpoint: Mapping[str, Any], config: VolMapConfig,
+                     source: str) -> None:
+    """WeightsError unless the network's channels and classes match the configuration."""
+    if model.config.in_channels != config.grid.channels:
+        raise WeightsError(f'weights {source} take {model.config.in_channels} channels but '
+                           f'grid.channels is {config.grid.channels}')
+    names = tuple(checkpoint.get('class_names', ()))
+    if names != tuple(config.class_names):
+        raise WeightsError(f'weights {source} were trained for classes {list(names)} but '
+                           f'class_names is {list(config.class_names)}')
+
+
+class VolMapPipeline:
+    """Fusion -> volume -> network -> back-projection for one rig."""
+
+    def __init__(self, config: VolMapConfig, engine: InferenceEngine) -> None:
+        self.config = config
+        self.engine = engine
+        self.encoder = VolumeEncoder(config.grid)
+        self.frontends = {s.name: SensorFrontend(s, i) for i, s in enumerate(config.sensors)}
+
+    @classmethod
+    def from_model(cls, config: VolMapConfig, model: VolMapNet,
+                   backend: str | None = None) -> 'VolMapPipeline':
+        return cls(config, make_engine(model, backend or config.model.backend))
+
+    @classmethod
+    def from_config(cls, config: VolMapConfig, weights: str | None = None) -> 'VolMapPipeline':
+        """Load the weights named by ``weights`` / ``config.model.weights`` (empty: shipped)."""
+        path = weights or config.model.weights or str(shipped_weights_path(config.model.preset))
+        model, checkpoint = load_model(path)
+        check_model_fits(model, checkpoint, config, path)
+        set_threads(config.model.threads)
+        return cls.from_model(config, model)
+
+    def decode(self, sensor_name: str, msg: Any) -> SensorTransformResult:
+        """A PointCloud2 (rclpy or rosbags) of ``sensor_name`` -> its vehicle-frame points."""
+        return self.transform(sensor_name, read_points(msg))
+
+    def transform(self, sensor_name: str, cloud: np.ndarray) -> SensorTransformResult:
+        """A decoded structured cloud of ``sensor_name`` -> its vehicle-frame points."""
+        try:
+            frontend = self.frontends[sensor_name]
+        except KeyError:
+            raise KeyError(f'no sensor {sensor_name!r} in the rig '
+                           f'{list(self.frontends)}') from None
+        return frontend.to_vehicle(cloud)
+
+    def segment(self, clouds: Mapping[str, Points | None]) -> SegmentationResult:
+        """Vehicle-frame points per sensor name (None or absent: missing) -> labels."""
+        timings: dict[str, float] = {}
+        start = time.perf_counter()
+        ordered = [clouds.get(name) for name in self.config.sensor_names]
+        missing = tuple(name for name, c in zip(self.config.sensor_names, ordered) if c is None)
+        points = fuse(ordered)
+        timings['fusion'] = _ms(start)
+
+        start = time.perf_counter()
+        encoded = self.encoder.encode(points)
+        timings['volume'] = _ms(start)
+
+        start = time.perf_counter()
+        cell_classes, cell_confidence = self.engine(encoded.volume)
+        timings['inference'] = _ms(start)
+
+        start = time.perf_counter()
+        cell_classes = cell_classes.reshape(-1)
+        labels = labels_to_points(cell_classes, encoded.cell_index, UNLABELLED)
+        confidence = labels_to_points(cell_confidence.reshape(-1), encoded.cell_index, 0.0)
+        timings['backproject'] = _ms(start)
+        return SegmentationResult(points, labels, confidence, encoded.cell_index, cell_classes,
+                                  timings, missing)
+
+    def segment_arrays(self, clouds: Mapping[str, np.ndarray | None]) -> SegmentationResult:
+        """Decoded sensor-frame structured clouds per sensor name -> labels."""
+        start = time.perf_counter()
+        transformed = {name: self.transform(name, cloud) for name, cloud in clouds.items()
+                       if cloud is not None}
+        decode_ms = _ms(start)
+        result = self.segment({name: t.points for name, t in transformed.items()})
+        result.timings_ms = {'decode': decode_ms, **result.timings_ms}
+        result.dropped_nonfinite = sum(t.dropped_nonfinite for t in transformed.values())
+        return result
+
+    def segment_messages(self, messages: Mapping[str, Any]) -> SegmentationResult:
+        """PointCloud2 messages per sensor name (rclpy or rosbags) -> labels."""
+        start = time.perf_counter()
+        arrays = {name: read_points(msg) for name, msg in messages.items() if msg is not None}
+        decode_ms = _ms(start)
+        result = self.segment_arrays(arrays)
+        result.timings_ms['decode'] += decode_ms
+        return result
+
+
+def output_points(result: SegmentationResult) -> np.ndarray:
+    """The labelled cloud as a structured array of OUTPUT_DTYPE, shape (N,)."""
+    points = result.points
+    out = np.empty(len(points), OUTPUT_DTYPE)
+    out['x'] = points.xyz[:, 0]
+    out['y'] = points.xyz[:, 1]
+    out['z'] = points.xyz[:, 2]
+    out['intensity'] = points.intensity
+    out['label'] = result.labels
+    out['confidence'] = result.confidence
+    out['sensor'] = points.sensor
+    out['ring'] = points.ring
+    return out
