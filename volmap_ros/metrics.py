@@ -111,7 +111,8 @@ class ConfusionMatrix:
         lines.append(f'{"mIoU":<{width}}{100 * self.miou():8.1f}{self.points:>12}')
         lines.append('')
         header = ''.join(f'{n[:9]:>10}' for n in class_names) + f'{"unlab.":>10}'
-        lines.append(f'{"truth \\ pred":<{width}}{header}')
+        corner = 'truth \\ pred'
+        lines.append(f'{corner:<{width}}{header}')
         for name, row in zip(class_names, self.matrix):
             lines.append(f'{name:<{width}}' + ''.join(f'{v:>10}' for v in row))
         return '\n'.join(lines)

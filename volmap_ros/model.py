@@ -100,10 +100,12 @@ class VolMapNet(nn.Module):
 
         handles = [m.register_forward_hook(hook) for m in self.modules()
                    if isinstance(m, nn.Conv2d)]
+        was_training = self.training
         try:
             with torch.no_grad():
-                self(torch.zeros(1, self.config.in_channels, height, width))
+                self.eval()(torch.zeros(1, self.config.in_channels, height, width))
         finally:
+            self.train(was_training)
             for handle in handles:
                 handle.remove()
         return flop / 1e9
