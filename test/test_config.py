@@ -3,9 +3,8 @@
 from pathlib import Path
 
 import pytest
-import yaml
-
 from volmap_ros import config as cfg
+import yaml
 
 REPO = Path(__file__).resolve().parents[1]
 

@@ -9,8 +9,8 @@ from volmap_ros.fusion import (Extrinsic, fuse, PointFieldError, quaternion_from
 
 
 def sensor(**overrides):
-    fields = dict(name='L', topic='/l', frame_id='l', vertical_angles_deg=(-1.6, -0.8, 0.0, 0.8),
-                  translation=(0.0, 0.0, 0.0), rotation_rpy_deg=(0.0, 0.0, 0.0))
+    fields = {'name': 'L', 'topic': '/l', 'frame_id': 'l',
+              'vertical_angles_deg': (-1.6, -0.8, 0.0, 0.8)}
     fields.update(overrides)
     return SensorConfig(**fields)
 

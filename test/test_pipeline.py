@@ -15,7 +15,7 @@ CONFIG = load_preset('cocoon')
 
 def small_model(seed=0, **overrides):
     torch.manual_seed(seed)
-    fields = dict(in_channels=4, num_classes=6, widths=(4, 8, 8, 16))
+    fields = {'in_channels': 4, 'num_classes': 6, 'widths': (4, 8, 8, 16)}
     fields.update(overrides)
     return VolMapNet(VolMapNetConfig(**fields)).eval()
 

@@ -62,7 +62,7 @@ class GridConfig:
     """The bird's-eye-view region of interest in the vehicle frame and its cells.
 
     Rows (H) run along x from ``x_min``, columns (W) along y from ``y_min``. Points whose azimuth
-    ``atan2(y, x)`` is outside +-``azimuth_fov_deg`` / 2 are outside the ROI (the KITTI front view).
+    ``atan2(y, x)`` is outside +-``azimuth_fov_deg`` / 2 are outside the ROI (KITTI's front view).
     """
 
     x_min: float = -30.0
@@ -189,7 +189,7 @@ def _coerce(value: Any, annotation: Any, key: str) -> Any:
 
 
 def _build(cls: type, data: Mapping[str, Any], prefix: str, extra: Mapping[str, Any] = ()):
-    """Make dataclass ``cls`` from mapping ``data``; unknown keys and missing fields name the key."""
+    """Make dataclass ``cls`` from ``data``; unknown keys and missing fields name the key."""
     if not isinstance(data, Mapping):
         raise ConfigError(f'{prefix.rstrip(".")}: expected a section (mapping), got {data!r}')
     hints = typing.get_type_hints(cls)

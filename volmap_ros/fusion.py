@@ -1,4 +1,4 @@
-"""Fusion: each sensor's points into the vehicle frame with its static extrinsic, then concatenated.
+"""Fusion: each sensor's points into the vehicle frame by its static extrinsic, then concatenated.
 
 Free of ROS: it works on numpy structured arrays as decoded by :mod:`volmap_ros.pointcloud`.
 """
@@ -29,7 +29,8 @@ def rotation_from_rpy(roll: float, pitch: float, yaw: float) -> np.ndarray:
     ], dtype=np.float64)
 
 
-def quaternion_from_rpy(roll: float, pitch: float, yaw: float) -> tuple[float, float, float, float]:
+def quaternion_from_rpy(roll: float, pitch: float,
+                        yaw: float) -> tuple[float, float, float, float]:
     """Quaternion (x, y, z, w) of the same rotation as :func:`rotation_from_rpy`."""
     cr, sr = np.cos(roll / 2), np.sin(roll / 2)
     cp, sp = np.cos(pitch / 2), np.sin(pitch / 2)

@@ -280,9 +280,9 @@ def make_cloud_msg(points: np.ndarray, header: Any, cloud_cls: type, field_cls: 
     width = count // height
     fields = [field_cls(name=spec.name, offset=spec.offset, datatype=spec.datatype,
                         count=spec.count) for spec in layout.fields]
-    kwargs = dict(header=header, height=height, width=width, fields=fields, is_bigendian=False,
-                  point_step=layout.point_step, row_step=width * layout.point_step,
-                  is_dense=_is_dense(points))
+    kwargs = {'header': header, 'height': height, 'width': width, 'fields': fields,
+              'is_bigendian': False, 'point_step': layout.point_step,
+              'row_step': width * layout.point_step, 'is_dense': _is_dense(points)}
     if is_dataclass(cloud_cls):
         return cloud_cls(data=layout.data, **kwargs)
     msg = cloud_cls(**kwargs)
