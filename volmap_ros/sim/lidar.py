@@ -1,0 +1,164 @@
+"""LiDAR models from the rig config: scan pattern, ray casting, range noise, dropout, intensity.
+
+Each sensor of ``VolMapConfig.sensors`` scans ``horizontal_fov_deg`` in steps of
+``horizontal_resolution_deg`` (centred on its x axis) at each of its ``vertical_angles_deg``. A
+scan starts at a random sub-step phase, so consecutive scans sample different azimuths. The
+rays of all sensors of a frame are cast together (one batch), each sensor at its own pose and
+seeing the scene at its own stamp.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Sequence
+
+import numpy as np
+
+from volmap_ros.config import SensorConfig, VolMapConfig
+from volmap_ros.fusion import Extrinsic
+from volmap_ros.sim.frames import POINT_DTYPE
+from volmap_ros.sim.raycast import cast, ground_normals, part_normals, ScanGrid
+from volmap_ros.sim.scene import Ground, LidarModel, Parts, SELF
+
+
+@dataclass
+class SensorModel:
+    """One LiDAR: its config, mount and scan pattern."""
+
+    config: SensorConfig
+    base_from_sensor: np.ndarray   # (4, 4)
+    elevations: np.ndarray         # (L,) rad, ascending
+    columns: int
+    step: float                    # rad
+
+    @classmethod
+    def from_config(cls, sensor: SensorConfig) -> 'SensorModel':
+        columns = max(1, int(round(sensor.horizontal_fov_deg / sensor.horizontal_resolution_deg)))
+        return cls(sensor, Extrinsic.from_sensor(sensor).as_matrix(),
+                   np.deg2rad(np.asarray(sensor.vertical_angles_deg, dtype=np.float64)), columns,
+                   float(np.deg2rad(sensor.horizontal_resolution_deg)))
+
+    @property
+    def rays(self) -> int:
+        return self.columns * int(self.elevations.size)
+
+    def grid(self, offset: int, phase: float) -> ScanGrid:
+        """The scan's rays; ``phase`` in [-0.5, 0.5) shifts every azimuth by that many steps."""
+        azimuth0 = (self.columns - 1) / 2 * self.step + phase * self.step
+        return ScanGrid(offset, self.columns, self.elevations, azimuth0, self.step,
+                        self.config.min_range, self.config.max_range)
+
+
+@dataclass
+class ScanResult:
+    """One sensor's simulated cloud: points (N,) POINT_DTYPE in the sensor frame, internal
+    labels (N,) uint8 and instances (N,) uint16, world_from_sensor (4, 4)."""
+
+    points: np.ndarray
+    labels: np.ndarray
+    instances: np.ndarray
+    world_from_sensor: np.ndarray
+
+
+class RigScanner:
+    """Casts the scans of every sensor of a rig and turns the hits into LiDAR points."""
+
+    def __init__(self, config: VolMapConfig, model: LidarModel | None = None) -> None:
+        self.config = config
+        self.model = model or LidarModel()
+        self.sensors = [SensorModel.from_config(s) for s in config.sensors]
+
+    def scan(self, parts: Sequence[Parts], world_from_base: Sequence[np.ndarray],
+             ground: Ground | None, rng: np.random.Generator) -> list[ScanResult]:
+        """Scan the world once with every sensor.
+
+        Args:
+            parts: per sensor, the world-frame parts at that sensor's stamp.
+            world_from_base: per sensor, the (4, 4) ego pose at that sensor's stamp.
+            ground: the ground height field (None: no ground).
+            rng: noise, dropout, scan phase and porous-return draws.
+
+        Returns:
+            One ScanResult per sensor, in rig order; points ordered by column (time), then ring.
+        """
+        sensors = self.sensors
+        count = len(sensors)
+        if len(parts) != count or len(world_from_base) != count:
+            raise ValueError(f'need parts and poses for {count} sensors, got {len(parts)} and '
+                             f'{len(world_from_base)}')
+        poses = np.stack([np.asarray(p) @ s.base_from_sensor
+                          for p, s in zip(world_from_base, sensors)])
+        phases = rng.uniform(-0.5, 0.5, count)
+        grids, local_dirs = [], []
+        offset = 0
+        for sensor, phase in zip(sensors, phases):
+            grid = sensor.grid(offset, float(phase))
+            grids.append(grid)
+            local_dirs.append(grid.directions())
+            offset += grid.size
+        world_dirs = np.concatenate([d @ pose[:3, :3].T for d, pose in zip(local_dirs, poses)])
+        part_offsets = np.concatenate([[0], np.cumsum([len(p) for p in parts])])
+        all_parts = Parts.concat(list(parts))
+        hits = cast(all_parts, part_offsets, poses[:, :3, 3], poses[:, :3, :3], grids,
+                    world_dirs, ground, rng)
+
+        ray = np.flatnonzero(hits.part > -2)
+        part = hits.part[ray]
+        t = hits.t[ray]
+        on_part = part >= 0
+        safe_part = np.where(on_part, part, 0)
+        if len(all_parts):
+            label = np.where(on_part, all_parts.label[safe_part], 0).astype(np.uint8)
+            instance = np.where(on_part, all_parts.instance[safe_part], 0).astype(np.uint16)
+            refl = np.where(on_part, all_parts.reflectivity[safe_part], 0.0)
+        else:
+            label = np.zeros(ray.size, np.uint8)
+            instance = np.zeros(ray.size, np.uint16)
+            refl = np.zeros(ray.size)
+        keep = label != SELF
+        ray, part, t, on_part = ray[keep], part[keep], t[keep], on_part[keep]
+        label, instance, refl = label[keep], instance[keep], refl[keep]
+        sensor_of_ray = np.searchsorted(np.array([g.offset for g in grids]), ray, side='right') - 1
+        origin = poses[sensor_of_ray, :3, 3]
+        direction = world_dirs[ray]
+        point = origin + t[:, None] * direction
+        normal = np.empty_like(point)
+        ground_hit = ~on_part
+        if ground_hit.any() and ground is not None:
+            normal[ground_hit] = ground_normals(ground, point[ground_hit])
+            refl[ground_hit] = ground.reflectivity(point[ground_hit, 0], point[ground_hit, 1])
+        if on_part.any():
+            normal[on_part] = part_normals(all_parts, part[on_part], point[on_part])
+        cos_inc = np.abs((normal * direction).sum(axis=1))
+        porous = hits.porous[ray]
+        cos_inc[porous] = rng.uniform(0.3, 1.0, int(porous.sum()))
+        m = self.model
+        signal = (refl * (m.diffuse + (1 - m.diffuse) * cos_inc)
+                  / (1 + (t / m.falloff_range) ** 2))
+
+        configs = [s.config for s in sensors]
+        sigma = np.array([c.range_noise_std for c in configs])[sensor_of_ray]
+        dropout = np.array([c.dropout for c in configs])[sensor_of_ray]
+        min_range = np.array([c.min_range for c in configs])[sensor_of_ray]
+        max_range = np.array([c.max_range for c in configs])[sensor_of_ray]
+        measured = t + rng.standard_normal(t.size) * sigma
+        intensity = (signal * (1 + m.intensity_noise * rng.standard_normal(t.size))
+                     + m.intensity_offset_noise * rng.standard_normal(t.size))
+        ok = ((signal >= m.detection_threshold) & (measured >= min_range)
+              & (measured <= max_range) & (rng.random(t.size) >= dropout))
+
+        results = []
+        bounds = np.searchsorted(sensor_of_ray, np.arange(count + 1), side='left')
+        for s, (sensor, grid) in enumerate(zip(sensors, grids)):
+            rows = np.arange(bounds[s], bounds[s + 1])
+            rows = rows[ok[rows]]
+            local = ray[rows] - grid.offset
+            column, ring = np.divmod(local, grid.layers)
+            points = np.zeros(rows.size, POINT_DTYPE)
+            xyz = local_dirs[s][local] * measured[rows, None]
+            points['x'], points['y'], points['z'] = xyz[:, 0], xyz[:, 1], xyz[:, 2]
+            points['intensity'] = np.clip(intensity[rows], 0.0, 1.0)
+            points['ring'] = ring
+            points['time'] = column * (grid.step / (2 * np.pi) * m.spin_period)
+            results.append(ScanResult(points, label[rows], instance[rows], poses[s]))
+        return results

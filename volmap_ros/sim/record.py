@@ -1,0 +1,105 @@
+"""``volmap simulate``: simulate a drive of a rig and record it as a rosbag2 MCAP bag.
+
+Example::
+
+    volmap simulate --rig config/cocoon.yaml --frames 1000 --seed 7 --out bags/drive7
+
+The bag holds one PointCloud2 topic per sensor, per-point ground truth aligned with every cloud,
+the 3D boxes, ``/tf_static`` and ``/tf`` (see :mod:`volmap_ros.bagio` for the layout).
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+import shutil
+import sys
+import time
+
+import numpy as np
+
+from volmap_ros.config import ConfigError, load_preset
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument('--rig', default='cocoon',
+                        help='preset name (cocoon, kitti) or rig YAML path (default: cocoon)')
+    parser.add_argument('--frames', type=int, default=100, help='frames at 10 Hz (default 100)')
+    parser.add_argument('--seed', type=int, default=0, help='scene seed (default 0)')
+    parser.add_argument('--out', required=True, help='bag folder to create')
+    parser.add_argument('--density', type=float, default=0.5,
+                        help='traffic density, 0 (empty road) to 1 (dense urban); default 0.5')
+    parser.add_argument('--ego-speed', type=float, default=0.0,
+                        help='ego desired speed in m/s (default: drawn from the seed)')
+    parser.add_argument('--flat', action='store_true', help='flat ground, no curbs')
+    parser.add_argument('--no-clutter', action='store_true',
+                        help='no buildings, vegetation, poles, fences')
+    parser.add_argument('--no-ground-truth', action='store_true',
+                        help='record the sensor clouds and TF only')
+    parser.add_argument('--compress', action='store_true', help='zstd-compress the MCAP chunks')
+    parser.add_argument('--overwrite', action='store_true', help='replace an existing --out')
+    parser.add_argument('--stats', action='store_true',
+                        help='print statistics of the drive (points per class, ranges, ...)')
+    parser.add_argument('--quiet', action='store_true', help='no progress bar')
+
+
+def run(args: argparse.Namespace) -> int:
+    from tqdm import tqdm
+
+    from volmap_ros.bagio import SimBagWriter
+    from volmap_ros.sim.scene import SceneConfig, SceneConfigError
+    from volmap_ros.sim.sequence import Simulator
+    from volmap_ros.sim.stats import SequenceStats
+
+    if args.frames < 1:
+        print('volmap simulate: --frames must be >= 1', file=sys.stderr)
+        return 2
+    try:
+        config = load_preset(args.rig)
+        scene = SceneConfig(density=args.density, ego_speed=args.ego_speed,
+                            terrain=not args.flat, clutter=not args.no_clutter)
+        simulator = Simulator(config, scene, args.seed)
+    except (ConfigError, SceneConfigError, ValueError) as error:
+        print(f'volmap simulate: {error}', file=sys.stderr)
+        return 2
+    out = Path(args.out)
+    if out.exists():
+        if not args.overwrite:
+            print(f'volmap simulate: {out} exists (use --overwrite to replace it)',
+                  file=sys.stderr)
+            return 2
+        shutil.rmtree(out)
+    start = time.perf_counter()
+    sim_seconds = 0.0
+    counts = np.zeros(len(config.class_names), np.int64)
+    stats = SequenceStats(config, simulator.ground) if args.stats else None
+    with SimBagWriter(out, config, compress=args.compress,
+                      ground_truth=not args.no_ground_truth) as writer:
+        frames = simulator.frames(args.frames)
+        with tqdm(total=args.frames, unit='frame', disable=args.quiet, file=sys.stderr,
+                  desc='simulate') as progress:
+            while True:
+                tick = time.perf_counter()
+                frame = next(frames, None)
+                sim_seconds += time.perf_counter() - tick
+                if frame is None:
+                    break
+                writer.write_frame(frame)
+                if stats is not None:
+                    stats.add(frame)
+                for scan in frame.clouds:
+                    counts += np.bincount(scan.labels, minlength=counts.size)[:counts.size]
+                progress.update(1)
+                progress.set_postfix(points=frame.num_points, refresh=False)
+    elapsed = time.perf_counter() - start
+    size = sum(f.stat().st_size for f in out.iterdir())
+    per_class = ', '.join(f'{name} {c / writer.frames:.0f}'
+                          for name, c in zip(config.class_names, counts))
+    print(f'wrote {out}: {writer.frames} frames, {len(config.sensors)} sensors, '
+          f'{writer.points / writer.frames:.0f} points/frame ({per_class}), '
+          f'{size / 1e6:.1f} MB')
+    print(f'{elapsed:.1f} s ({1000 * elapsed / writer.frames:.1f} ms/frame, of which simulation '
+          f'{1000 * sim_seconds / writer.frames:.1f} ms)')
+    if stats is not None:
+        print(stats.format())
+    return 0
