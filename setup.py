@@ -16,6 +16,7 @@ ros_requires = [
     'ros-jazzy-diagnostic-msgs',
     'ros-jazzy-rosgraph-msgs',
     'ros-jazzy-builtin-interfaces',
+    'ros-jazzy-visualization-msgs',
 ]
 
 setup(

@@ -21,6 +21,7 @@ import yaml
 
 DEFAULT_CLASS_NAMES = ('background', 'car', 'van', 'truck', 'pedestrian', 'cyclist')
 PRESETS = ('cocoon', 'kitti')
+BACKENDS = ('auto', 'eager', 'onnxruntime', 'openvino', 'openvino-bf16')
 ROS_PARAMETERS_KEY = 'ros__parameters'
 
 
@@ -96,8 +97,8 @@ class ModelConfig:
 
     ``weights`` empty means the weights shipped inside the package for the preset named by
     ``preset``; the network's shape (widths, classes) comes from the checkpoint itself.
-    ``threads`` 0 means all cores. ``backend``: ``auto`` (fastest available, measured by
-    ``volmap bench``), ``eager`` or ``onnxruntime``.
+    ``threads`` 0 means all cores. ``backend``: one of BACKENDS; ``auto`` picks the fastest
+    available (see ``volmap bench``), ``eager`` always works.
     """
 
     preset: str = 'cocoon'
@@ -266,8 +267,8 @@ def _validate(config: VolMapConfig) -> None:
         raise ConfigError('sensors.names: at most 255 sensors (sensor index is uint8)')
     if config.model.preset not in PRESETS:
         raise ConfigError(f'model.preset: must be one of {PRESETS}, got {config.model.preset!r}')
-    if config.model.backend not in ('auto', 'eager', 'onnxruntime'):
-        raise ConfigError(f'model.backend: must be auto, eager or onnxruntime, got '
+    if config.model.backend not in BACKENDS:
+        raise ConfigError(f'model.backend: must be one of {", ".join(BACKENDS)}, got '
                           f'{config.model.backend!r}')
     if config.model.threads < 0:
         raise ConfigError('model.threads: must be >= 0 (0 = all cores)')

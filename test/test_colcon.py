@@ -1,0 +1,160 @@
+"""``colcon build`` of the package into a temporary workspace; the installed ``segmenter`` is found
+through the ament index exactly as ``ros2 run volmap_ros segmenter`` finds it, and runs."""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+import shutil
+import subprocess
+import sys
+import time
+
+import numpy as np
+import pytest
+import yaml
+
+from conftest import NodeProcess, REPO, RosProbe, VENV
+from volmap_ros.config import config_to_dict, load_preset
+
+PYTHON_DIR = f'python{sys.version_info.major}.{sys.version_info.minor}'
+
+
+@pytest.fixture(scope='module')
+def workspace(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """A colcon workspace with volmap_ros built and installed (no network, no symlinks)."""
+    colcon = shutil.which('colcon', path=str(VENV / 'bin')) or shutil.which('colcon')
+    if colcon is None:
+        pytest.fail('colcon is not installed (pip install colcon-common-extensions)')
+    root = tmp_path_factory.mktemp('colcon_ws')
+    env = dict(os.environ, PIP_NO_INDEX='1', COLCON_HOME=str(root / '.colcon'))
+    env['PATH'] = os.pathsep.join([str(VENV / 'bin'), env.get('PATH', '')])
+    command = [colcon, 'build', '--base-paths', str(REPO), '--build-base', str(root / 'build'),
+               '--install-base', str(root / 'install'), '--merge-install',
+               '--event-handlers', 'console_direct-']
+    start = time.monotonic()
+    done = subprocess.run(command, cwd=root, env=env, capture_output=True, text=True,
+                          timeout=300)
+    print(f'colcon build took {time.monotonic() - start:.1f} s')
+    if done.returncode != 0:
+        pytest.fail(f'colcon build failed ({done.returncode}):\n{done.stdout[-4000:]}\n'
+                    f'{done.stderr[-4000:]}')
+    return root
+
+
+def installed_env(root: Path) -> dict[str, str]:
+    """The environment ``source install/setup.bash`` gives: the ament prefix and Python path of
+    the workspace, the venv underneath; the source tree is not on the path."""
+    install = root / 'install'
+    env = dict(os.environ)
+    env['AMENT_PREFIX_PATH'] = os.pathsep.join([str(install), str(VENV)])
+    env['PYTHONPATH'] = str(install / 'lib' / PYTHON_DIR / 'site-packages')
+    return env
+
+
+def ros2_run_executable(root: Path, package: str, executable: str) -> Path:
+    """What ``ros2 run PACKAGE EXECUTABLE`` runs: ``<prefix>/lib/<package>/<executable>``, the
+    prefix from the ament index."""
+    script = ('import sys\nfrom ament_index_python.packages import get_package_prefix\n'
+              'print(get_package_prefix(sys.argv[1]))\n')
+    done = subprocess.run([sys.executable, '-c', script, package], env=installed_env(root),
+                          cwd=root, capture_output=True, text=True, timeout=60, check=True)
+    prefix = Path(done.stdout.strip())
+    assert prefix == root / 'install'
+    path = prefix / 'lib' / package / executable
+    assert path.is_file() and os.access(path, os.X_OK), f'{path} is not an executable file'
+    return path
+
+
+def test_build_installs_the_executables_and_the_presets(workspace: Path) -> None:
+    share = workspace / 'install' / 'share' / 'volmap_ros'
+    assert (share / 'package.xml').is_file()
+    assert (share / 'config' / 'cocoon.yaml').is_file()
+    assert (workspace / 'install' / 'share' / 'ament_index' / 'resource_index' / 'packages'
+            / 'volmap_ros').is_file()
+    for executable in ('segmenter', 'replay'):
+        ros2_run_executable(workspace, 'volmap_ros', executable)
+
+
+def test_installed_segmenter_prints_the_shipped_settings(workspace: Path) -> None:
+    segmenter = ros2_run_executable(workspace, 'volmap_ros', 'segmenter')
+    done = subprocess.run([str(segmenter), '--print-params'], env=installed_env(workspace),
+                          cwd=workspace, capture_output=True, text=True, timeout=120)
+    assert done.returncode == 0, done.stderr
+    document = yaml.safe_load(done.stdout)
+    assert document['/**']['ros__parameters'] == config_to_dict(load_preset('cocoon'))
+
+
+def test_installed_segmenter_labels_a_frame_with_the_default_qos(
+        workspace: Path, weights_path: Path, ros_probe: RosProbe) -> None:
+    """The installed node, the shipped params file, sensor-data (best effort) input QoS: a frame
+    published here comes back labelled; SIGINT ends it with status 0."""
+    from rclpy.qos import QoSProfile, ReliabilityPolicy
+    from sensor_msgs.msg import PointCloud2
+    from std_msgs.msg import Header
+
+    from volmap_ros.pointcloud import rclpy_cloud, read_points
+    from volmap_ros.segmenter_node import ros_time
+
+    segmenter = ros2_run_executable(workspace, 'volmap_ros', 'segmenter')
+    params = workspace / 'install' / 'share' / 'volmap_ros' / 'config' / 'cocoon.yaml'
+    process = NodeProcess([str(segmenter), '--ros-args', '--params-file', str(params),
+                           '-p', f'model.weights:={weights_path}', '-p', 'model.threads:=1',
+                           '-p', 'output.topic:=/colcon_test/labels'],
+                          workspace / 'segmenter.log', cwd=workspace,
+                          env=installed_env(workspace))
+    node = ros_probe.node
+    config = load_preset('cocoon')
+    qos = QoSProfile(depth=5, reliability=ReliabilityPolicy.RELIABLE)
+    pubs = [node.create_publisher(PointCloud2, s.topic, qos) for s in config.sensors]
+    labels: list = []
+    sub = node.create_subscription(PointCloud2, '/colcon_test/labels', labels.append, qos)
+    try:
+        ros_probe.spin_until(lambda: all(p.get_subscription_count() for p in pubs)
+                             and sub.get_publisher_count() > 0
+                             and 'ready: subscribed' in process.log(), 60.0,
+                             'the installed segmenter to subscribe', [process])
+        log = process.log()
+        assert 'ready: subscribed to 5 topics' in log and f'weights {weights_path}' in log
+        rng = np.random.default_rng(0)
+        cloud = np.zeros(500, [('x', '<f4'), ('y', '<f4'), ('z', '<f4')])
+        cloud['x'] = rng.uniform(1.0, 20.0, 500)
+        for attempt in range(10):  # best effort: a first sample may go before matching
+            stamp = 3_000_000_000_000 + attempt * 100_000_000
+            for sensor, pub in zip(config.sensors, pubs):
+                pub.publish(rclpy_cloud(cloud, Header(stamp=ros_time(stamp),
+                                                      frame_id=sensor.frame_id)))
+            ros_probe.spin_for(0.5)
+            if labels:
+                break
+        assert labels, f'no labels from the installed segmenter:\n{process.log()}'
+        assert labels[0].header.frame_id == 'base_link'
+        assert len(read_points(labels[0])) in (500 * k for k in range(1, 6))
+    finally:
+        for pub in pubs:
+            node.destroy_publisher(pub)
+        node.destroy_subscription(sub)
+        status = process.stop()
+    assert status == 0, process.log()
+
+
+def test_installed_replay_runs(workspace: Path) -> None:
+    replay = ros2_run_executable(workspace, 'volmap_ros', 'replay')
+    done = subprocess.run([str(replay), '--help'], env=installed_env(workspace), cwd=workspace,
+                          capture_output=True, text=True, timeout=60)
+    assert done.returncode == 0 and '--start-offset' in done.stdout
+    done = subprocess.run([str(replay), str(workspace / 'no_bag')],
+                          env=installed_env(workspace), cwd=workspace, capture_output=True,
+                          text=True, timeout=60)
+    assert done.returncode == 1 and 'cannot play' in done.stderr
+
+
+def test_installed_segmenter_without_weights_exits_non_zero(workspace: Path) -> None:
+    segmenter = ros2_run_executable(workspace, 'volmap_ros', 'segmenter')
+    done = subprocess.run([str(segmenter), '--ros-args', '-p',
+                           f'model.weights:={workspace / "missing.pt"}'],
+                          env=installed_env(workspace), cwd=workspace, capture_output=True,
+                          text=True, timeout=120)
+    assert done.returncode != 0
+    assert 'cannot start: weights file not found' in done.stderr + done.stdout
+    assert 'Traceback' not in done.stderr

@@ -1,0 +1,294 @@
+"""``volmap segment-bag IN OUT``: the segmenter's pipeline over a recorded bag, without DDS.
+
+Example::
+
+    volmap segment-bag bags/drive7 bags/drive7_labelled --weights runs/cocoon.pt
+
+OUT is a new MCAP bag with every topic of IN (same log times, same offered QoS) plus
+``/volmap/labels`` (``output.topic``): one PointCloud2 per cycle, fields of
+:data:`volmap_ros.pipeline.OUTPUT_DTYPE`, frame ``vehicle_frame``. It runs exactly what the node
+runs: the same input checks (:func:`volmap_ros.sync.admit_cloud`) and the same grouping
+(:class:`volmap_ros.sync.CloudGrouper`) with the bag's log time as the clock, so a cycle's stamp
+(the earliest header stamp of its clouds) and content are those the node publishes when the bag
+is replayed into it. A cycle is written at the log time at which the node would run it: that of
+the cloud that completed it, or its timeout deadline.
+"""
+
+from __future__ import annotations
+
+import argparse
+from dataclasses import dataclass, field
+import os
+from pathlib import Path
+import shutil
+import sys
+import time
+from typing import Any, Callable, Iterator, Mapping, Sequence
+
+import numpy as np
+
+from volmap_ros.config import ConfigError, config_to_dict, flatten, load_preset, VolMapConfig
+from volmap_ros.pipeline import output_points, SegmentationResult, VolMapPipeline
+from volmap_ros.sync import admit_cloud, CloudGrouper, Group, INPUT_COUNTERS, stamp_to_ns
+
+
+@dataclass
+class Cycle:
+    """One segmented cycle of a bag (what the node publishes for it).
+
+    Attributes:
+        stamp_ns: header stamp of the labels message (earliest stamp of the group's clouds).
+        log_time_ns: the bag time at which it was run.
+        points: (N,) OUTPUT_DTYPE labelled cloud.
+        result: the pipeline's full result (timings, missing sensors, cell classes).
+        group: the grouped clouds.
+    """
+
+    stamp_ns: int
+    log_time_ns: int
+    points: np.ndarray
+    result: SegmentationResult
+    group: Group
+
+
+@dataclass
+class SegmentBagReport:
+    """What a run over a bag did."""
+
+    cycles: int = 0
+    complete: int = 0
+    partial: int = 0
+    messages: int = 0
+    points: int = 0
+    missing: dict[str, int] = field(default_factory=dict)
+    problems: dict[str, int] = field(default_factory=dict)
+    sync: dict[str, int] = field(default_factory=dict)
+    stage_ms: dict[str, float] = field(default_factory=dict)
+    skipped_topics: list[str] = field(default_factory=list)
+    wall_s: float = 0.0
+
+    def summary(self) -> str:
+        stages = ', '.join(f'{k} {v / max(self.cycles, 1):.1f}' for k, v in self.stage_ms.items())
+        dropped = {k: v for k, v in {**self.problems, **self.sync}.items()
+                   if v and (k in INPUT_COUNTERS or k.startswith('dropped') or k == 'resets')}
+        return (f'{self.cycles} cycles ({self.complete} complete, {self.partial} partial, '
+                f'missing {self.missing or "none"}), {self.points / max(self.cycles, 1):.0f} '
+                f'points/cycle, {self.messages} messages copied, in {self.wall_s:.1f} s; '
+                f'mean ms per cycle: {stages}; dropped {dropped or "nothing"}')
+
+
+class BagSegmenter:
+    """Feeds a bag's sensor clouds through admission, grouping and the pipeline."""
+
+    def __init__(self, pipeline: VolMapPipeline) -> None:
+        self.pipeline = pipeline
+        self.config = pipeline.config
+        self.grouper = CloudGrouper.from_config(self.config)
+        self.sensor_of_topic = {s.topic: s.name for s in self.config.sensors}
+        self.report = SegmentBagReport()
+        self.problem_log: list[tuple[str, str]] = []
+
+    def _cycle(self, group: Group, log_time_ns: int) -> Cycle:
+        clouds = {name: item.points for name, item in group.clouds.items()}
+        result = self.pipeline.segment(clouds)
+        result.timings_ms = {'decode': sum(i.decode_ms for i in group.clouds.values()),
+                             **result.timings_ms}
+        report = self.report
+        report.cycles += 1
+        report.points += len(result.points)
+        if group.complete:
+            report.complete += 1
+        else:
+            report.partial += 1
+        for name in result.missing_sensors:
+            report.missing[name] = report.missing.get(name, 0) + 1
+        for stage, ms in result.timings_ms.items():
+            report.stage_ms[stage] = report.stage_ms.get(stage, 0.0) + ms
+        return Cycle(group.stamp_ns, log_time_ns, output_points(result), result, group)
+
+    def _due(self, now_ns: int) -> Iterator[Cycle]:
+        """Cycles whose timeout deadline is at or before ``now_ns``."""
+        deadline = self.grouper.next_deadline_ns()
+        while deadline is not None and deadline <= now_ns:
+            for group in self.grouper.poll(deadline):
+                yield self._cycle(group, deadline)
+            deadline = self.grouper.next_deadline_ns()
+
+    def feed(self, topic: str, log_time_ns: int, msg: Any) -> Iterator[Cycle]:
+        """One message of the bag (log-time order) -> the cycles that ran up to it.
+
+        Cycles due by timeout before ``log_time_ns`` come first; then, for a sensor cloud, the
+        cycle it completes (if any).
+        """
+        yield from self._due(log_time_ns)
+        name = self.sensor_of_topic.get(topic)
+        if name is None:
+            return
+        admission = admit_cloud(self.pipeline, name, msg)
+        for kind, count in admission.counts.items():
+            self.report.problems[kind] = self.report.problems.get(kind, 0) + count
+        self.problem_log.extend((topic, text) for _kind, text in admission.problems)
+        if admission.item is None:
+            return
+        result = self.grouper.add(name, stamp_to_ns(msg.header.stamp), admission.item,
+                                  log_time_ns, monotonic=0.0)
+        for group in result.ready:
+            yield self._cycle(group, log_time_ns)
+
+    def finish(self) -> Iterator[Cycle]:
+        """The cycles still pending at the end of the bag (at their deadlines)."""
+        yield from self._due(np.iinfo(np.int64).max)
+        self.report.sync = dict(self.grouper.counters)
+
+
+def iter_cycles(messages: Iterator[tuple[str, int, Any]], pipeline: VolMapPipeline
+                ) -> Iterator[Cycle]:
+    """(topic, log_time_ns, msg) in log-time order -> the cycles the node would publish."""
+    segmenter = BagSegmenter(pipeline)
+    for topic, log_time_ns, msg in messages:
+        yield from segmenter.feed(topic, log_time_ns, msg)
+    yield from segmenter.finish()
+
+
+def _offered_qos(path: str | os.PathLike) -> dict[str, Any]:
+    """Topic -> the first offered QoS profile recorded with it (None when none was)."""
+    from rosbags.rosbag2 import Reader
+
+    with Reader(path) as reader:
+        return {c.topic: (c.ext.offered_qos_profiles[0] if getattr(c.ext, 'offered_qos_profiles',
+                                                                   None) else None)
+                for c in reader.connections}
+
+
+def segment_bag(in_path: str | os.PathLike, out_path: str | os.PathLike,
+                pipeline: VolMapPipeline, *, labels_topic: str | None = None,
+                on_cycle: Callable[[Cycle], None] | None = None, progress: bool = False
+                ) -> SegmentBagReport:
+    """Copy bag ``in_path`` to a new bag ``out_path`` and add the labels of every cycle.
+
+    Args:
+        in_path: a rosbag2 bag folder.
+        out_path: the new bag folder (must not exist).
+        pipeline: the pipeline to run (its config gives the rig, sync and output topic).
+        labels_topic: the topic to add (default ``output.topic``); an existing topic of that
+            name in the input is not copied (it is replaced).
+        on_cycle: called with each :class:`Cycle` (for the tests, the demo, evaluation).
+        progress: show a progress bar on stderr.
+
+    Returns:
+        the report; its ``skipped_topics`` lists input topics of message types this machine's
+        typestore does not know (not copied).
+    """
+    from tqdm import tqdm
+
+    from volmap_ros.bagio import bag_topics, iter_messages, make_header, open_writer, typestore
+    from volmap_ros.pointcloud import rosbags_cloud
+
+    config = pipeline.config
+    labels_topic = labels_topic or config.output.topic
+    start = time.perf_counter()
+    topics = bag_topics(in_path)
+    if not any(topics.get(s.topic, ('', 0))[1] for s in config.sensors):
+        raise ConfigError(f'{in_path}: none of the rig topics {[s.topic for s in config.sensors]}'
+                          f' has a message in the bag; its topics: {sorted(topics)}')
+    known = typestore().types
+    skipped = sorted(t for t, (msgtype, _count) in topics.items() if msgtype not in known)
+    copied = [t for t in topics if t not in skipped and t != labels_topic]
+    offered = _offered_qos(in_path)
+    segmenter = BagSegmenter(pipeline)
+    total = sum(topics[t][1] for t in copied)
+    with open_writer(out_path) as writer, tqdm(total=total, unit='msg', disable=not progress,
+                                               file=sys.stderr, desc='segment-bag') as bar:
+        for topic in copied:
+            writer.add_topic(topic, topics[topic][0], offered.get(topic))
+        writer.add_topic(labels_topic, 'sensor_msgs/msg/PointCloud2')
+
+        def write(cycles: Iterator[Cycle]) -> None:
+            for cycle in cycles:
+                header = make_header(cycle.stamp_ns, config.vehicle_frame)
+                writer.write(labels_topic, cycle.log_time_ns,
+                             rosbags_cloud(cycle.points, header, typestore()))
+                if on_cycle is not None:
+                    on_cycle(cycle)
+
+        for message in iter_messages(in_path, copied):
+            write(segmenter.feed(message.topic, message.log_time_ns, message.msg))
+            writer.write(message.topic, message.log_time_ns, message.msg)
+            segmenter.report.messages += 1
+            bar.update(1)
+        write(segmenter.finish())
+    report = segmenter.report
+    report.skipped_topics = skipped
+    report.wall_s = time.perf_counter() - start
+    return report
+
+
+# --------------------------------------------------------------------------- command line
+
+def override_config(config: VolMapConfig, assignments: Sequence[str]) -> VolMapConfig:
+    """Apply ``NAME:=VALUE`` (or ``NAME=VALUE``) parameter overrides, values parsed as YAML."""
+    import yaml
+
+    from volmap_ros.node_params import config_from_parameters
+
+    values: Mapping[str, Any] = flatten(config_to_dict(config))
+    values = dict(values)
+    for assignment in assignments:
+        name, sep, text = assignment.partition(':=')
+        if not sep:
+            name, sep, text = assignment.partition('=')
+        if not sep or not name:
+            raise ConfigError(f'-p {assignment!r}: expected NAME:=VALUE')
+        if name not in values:
+            raise ConfigError(f'-p {name}: not a parameter; see docs/node.md')
+        values[name] = yaml.safe_load(text)
+    return config_from_parameters(values)
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument('input', metavar='IN', help='rosbag2 bag folder to segment')
+    parser.add_argument('output', metavar='OUT', help='new bag folder: IN + /volmap/labels')
+    parser.add_argument('--rig', default='cocoon',
+                        help='preset (cocoon, kitti) or params file (default: cocoon)')
+    parser.add_argument('--weights', help='checkpoint (default: model.weights, or shipped)')
+    parser.add_argument('--threads', type=int, help='torch threads (default: model.threads)')
+    parser.add_argument('-p', '--param', action='append', default=[], metavar='NAME:=VALUE',
+                        help='override a parameter, as the node\'s -p (e.g. sync.timeout:=0.1)')
+    parser.add_argument('--overwrite', action='store_true', help='replace an existing OUT')
+    parser.add_argument('--quiet', action='store_true', help='no progress bar')
+
+
+def run(args: argparse.Namespace) -> int:
+    from volmap_ros.model import WeightsError
+
+    assignments = list(args.param)
+    if args.weights:
+        assignments.append(f'model.weights:={args.weights}')
+    if args.threads is not None:
+        assignments.append(f'model.threads:={args.threads}')
+    try:
+        config = override_config(load_preset(args.rig), assignments)
+        pipeline = VolMapPipeline.from_config(config)
+    except (ConfigError, WeightsError) as error:
+        print(f'volmap segment-bag: {error}', file=sys.stderr)
+        return 2
+    out = Path(args.output)
+    if out.exists():
+        if not args.overwrite:
+            print(f'volmap segment-bag: {out} exists (use --overwrite to replace it)',
+                  file=sys.stderr)
+            return 2
+        shutil.rmtree(out)
+    if not Path(args.input).exists():
+        print(f'volmap segment-bag: {args.input}: no such bag', file=sys.stderr)
+        return 2
+    try:
+        report = segment_bag(args.input, out, pipeline, progress=not args.quiet)
+    except ConfigError as error:
+        print(f'volmap segment-bag: {error}', file=sys.stderr)
+        return 2
+    if report.skipped_topics:
+        print(f'volmap segment-bag: not copied (message types unknown here): '
+              f'{report.skipped_topics}', file=sys.stderr)
+    print(f'wrote {out}: {report.summary()}')
+    return 0
