@@ -3,8 +3,9 @@
 from pathlib import Path
 
 import pytest
-from volmap_ros import config as cfg
 import yaml
+
+from volmap_ros import config as cfg
 
 REPO = Path(__file__).resolve().parents[1]
 

@@ -146,7 +146,7 @@ def test_stamp_loop_on_wall_clock_resets_without_losing_the_new_epoch():
         for k in range(5):
             for sensor, stamp, payload, _ in frame_clouds(k):
                 now += 4 * MS
-                groups += [grp for grp in g.add(sensor, stamp, payload, now).ready]
+                groups += list(g.add(sensor, stamp, payload, now).ready)
             now += FRAME
             groups += g.poll(now)
     assert len(groups) == 10
@@ -243,7 +243,7 @@ def test_old_epoch_stragglers_after_a_loop_are_dropped():
         for sensor, stamp, payload, now in clouds:
             groups += g.add(sensor, stamp, payload, now).ready
     assert len(groups) == 4
-    late = [c for c in frame_clouds(4)][3:]
+    late = list(frame_clouds(4))[3:]
     first, *rest = list(frame_clouds(0))
     result = g.add(*first)
     assert result.reset

@@ -225,8 +225,8 @@ def boxes_message(boxes: np.ndarray, stamp: int, frame_id: str,
     point = types['geometry_msgs/msg/Point']
     color_cls = types['std_msgs/msg/ColorRGBA']
     duration = types['builtin_interfaces/msg/Duration']
-    texture = types['sensor_msgs/msg/CompressedImage'](header=make_header(0, ''), format='',
-                                                      data=np.zeros(0, np.uint8))
+    texture = types['sensor_msgs/msg/CompressedImage'](
+        header=make_header(0, ''), format='', data=np.zeros(0, np.uint8))
     mesh = types['visualization_msgs/msg/MeshFile'](filename='', data=np.zeros(0, np.uint8))
 
     def marker(ns: str, ident: int, action: int, pose: Any, scale: Any, color: Any) -> Any:

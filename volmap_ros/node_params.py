@@ -17,7 +17,7 @@ import dataclasses
 from typing import Any, Mapping
 
 from volmap_ros.config import (config_from_dict, config_to_dict, ConfigError, flatten,
-                               SensorConfig, sensor_field_defaults, unflatten, VolMapConfig)
+                               sensor_field_defaults, SensorConfig, unflatten, VolMapConfig)
 
 SENSOR_FIELDS = tuple(f.name for f in dataclasses.fields(SensorConfig) if f.name != 'name')
 """Per-sensor parameter leaves, in declaration order (``sensors.<name>.<field>``)."""
@@ -37,7 +37,7 @@ DESCRIPTIONS = {
     'model.weights': 'checkpoint path; empty: the weights shipped in the package',
     'model.threads': 'torch intra-op threads; 0: all cores',
     'model.backend': 'inference engine: auto | eager | onnxruntime',
-    'sync.tolerance': 's; clouds within this of a group\'s first cloud are one cycle',
+    'sync.tolerance': "s; clouds within this of a group's first cloud are one cycle",
     'sync.timeout': 's on the node clock; run with the clouds that came this long after the first',
     'sync.max_age': 's; clouds older than this behind the newest are dropped',
     'output.topic': 'labelled PointCloud2',
@@ -46,7 +46,7 @@ DESCRIPTIONS = {
     'output.log_period': 's between throttled status logs',
     'qos.profile': 'input QoS: sensor_data (best effort) | reliable',
     'qos.depth': 'input history depth',
-    'sensors.names': 'the rig\'s sensors, in order (the output sensor field indexes it)',
+    'sensors.names': "the rig's sensors, in order (the output sensor field indexes it)",
     'topic': 'PointCloud2 input topic',
     'frame_id': 'expected header.frame_id; clouds of another frame are dropped',
     'vertical_angles_deg': 'layer elevations, ascending (ring 0 lowest)',

@@ -27,7 +27,7 @@ from typing import Any, Callable, Iterator, Mapping, Sequence
 
 import numpy as np
 
-from volmap_ros.config import ConfigError, config_to_dict, flatten, load_preset, VolMapConfig
+from volmap_ros.config import config_to_dict, ConfigError, flatten, load_preset, VolMapConfig
 from volmap_ros.pipeline import output_points, SegmentationResult, VolMapPipeline
 from volmap_ros.sync import admit_cloud, CloudGrouper, Group, INPUT_COUNTERS, stamp_to_ns
 
@@ -253,7 +253,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument('--weights', help='checkpoint (default: model.weights, or shipped)')
     parser.add_argument('--threads', type=int, help='torch threads (default: model.threads)')
     parser.add_argument('-p', '--param', action='append', default=[], metavar='NAME:=VALUE',
-                        help='override a parameter, as the node\'s -p (e.g. sync.timeout:=0.1)')
+                        help="override a parameter, as the node's -p (e.g. sync.timeout:=0.1)")
     parser.add_argument('--overwrite', action='store_true', help='replace an existing OUT')
     parser.add_argument('--quiet', action='store_true', help='no progress bar')
 

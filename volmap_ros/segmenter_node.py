@@ -220,8 +220,8 @@ class SegmenterNode(Node):
         self.grouper = CloudGrouper.from_config(config)
         self.colours = palette(config.class_names)
         self.topic_of = {s.name: s.topic for s in config.sensors}
-        self.invalid: dict[str, int] = {kind: 0 for kind in (*INPUT_COUNTERS, 'callback_errors',
-                                                             'cycle_errors')}
+        self.invalid: dict[str, int] = dict.fromkeys(
+            (*INPUT_COUNTERS, 'callback_errors', 'cycle_errors'), 0)
         self._warn_throttle = Throttle(max(config.output.log_period, 1.0))
         self._latencies: list[float] = []
         self._stage_sums: dict[str, float] = {}
@@ -415,7 +415,7 @@ class SegmenterNode(Node):
 def _parse_args(argv: Sequence[str]) -> argparse.Namespace:
     parser = argparse.ArgumentParser(
         prog='segmenter',
-        description='VolMap segmenter: fuses the rig\'s LiDAR topics and publishes per-point '
+        description="VolMap segmenter: fuses the rig's LiDAR topics and publishes per-point "
                     'labels. Settings are ROS parameters: --ros-args --params-file FILE or '
                     '-p NAME:=VALUE (see docs/node.md).')
     parser.add_argument('--print-params', action='store_true',

@@ -135,7 +135,7 @@ class SequenceStats:
             'below_ground_points': self.below_ground_points,
         }
 
-    def format(self) -> str:
+    def format(self) -> str:  # noqa: A003 - the report's natural name
         s = self.summary()
         lines = [
             f'frames: {s["frames"]}',

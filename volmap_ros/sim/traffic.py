@@ -75,9 +75,10 @@ class Traffic:
 
     def _add_ego(self) -> None:
         lane = self.lanes[self.ego_lane]
-        self._rows.append(dict(lane=self.ego_lane, cls=CAR, x=0.0, y=lane.y, direction=1,
-                               v=self.ego_speed, v0=self.ego_speed, jitter=0.0,
-                               size=(4.7, 1.8, 1.5), instance=0, active=True))
+        self._rows.append({'lane': self.ego_lane, 'cls': CAR, 'x': 0.0, 'y': lane.y,
+                           'direction': 1, 'v': self.ego_speed, 'v0': self.ego_speed,
+                           'jitter': 0.0, 'size': (4.7, 1.8, 1.5), 'instance': 0,
+                           'active': True})
         self._agent_parts.append(Parts.empty())
 
     def _rates(self, lane: Lane) -> list[tuple[int, float]]:
@@ -125,8 +126,9 @@ class Traffic:
         builder = PartBuilder()
         builder.set_frame(0.0, 0.0, 0.0, 0.0, owner=0)
         add_object(builder, cls, size, instance, rng)
-        row = dict(lane=lane_index, cls=cls, x=x, y=lane.y + offset, direction=direction,
-                   v=v0, v0=v0, jitter=jitter, size=size, instance=instance, active=True)
+        row = {'lane': lane_index, 'cls': cls, 'x': x, 'y': lane.y + offset,
+               'direction': direction, 'v': v0, 'v0': v0, 'jitter': jitter, 'size': size,
+               'instance': instance, 'active': True}
         return row, builder.build()
 
     def _populate(self) -> None:
