@@ -10,10 +10,10 @@ cycle into a partial one; with every sensor present the groups are the same as o
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from pathlib import Path
 import re
 import sys
 import time
-from pathlib import Path
 from typing import Any
 
 import numpy as np

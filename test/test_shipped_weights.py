@@ -1,0 +1,76 @@
+"""The weights shipped in the package: small, self-describing, and as good as the model card says.
+
+The cocoon weights are scored on a freshly simulated held-out sequence: seeds 9100-9111, never
+used for training (1000-1999) or for choosing the epoch (5000-5039), and distinct from the model
+card's own test seeds (9000-9049). Targets (the paper's cocoon figures): car IoU >= 85 %, truck
+IoU >= 65 %, on the raw points.
+"""
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from volmap_ros.config import config_to_dict, load_preset
+from volmap_ros.datasets import open_source
+from volmap_ros.evaluate import evaluate_frames
+from volmap_ros.model import load_model, shipped_weights_path
+from volmap_ros.pipeline import VolMapPipeline
+
+HELD_OUT = 'sim:9100-9111:5'
+TRAINING_SEEDS = range(1000, 2000)
+REAL = Path(__file__).resolve().parents[1].parent / 'shared' / 'data' / 'real'
+
+
+@pytest.mark.parametrize('preset', ['cocoon', 'kitti'])
+def test_shipped_weights_are_small_and_describe_themselves(preset):
+    path = shipped_weights_path(preset)
+    assert path.is_file(), f'no shipped weights at {path}'
+    assert path.stat().st_size < 5e6
+    model, checkpoint = load_model(path)
+    config = load_preset(preset)
+    assert tuple(checkpoint['model_config']['widths']) == (12, 24, 48, 96)
+    assert checkpoint['class_names'] == list(config.class_names)
+    assert checkpoint['rig']['grid'] == config_to_dict(config)['grid']
+    assert 'optimizer' not in checkpoint['extra']
+    training = checkpoint['extra']['training']
+    assert training['sources']['preset'] == preset
+    for spec in training['sources']['train']:  # the held-out seeds were never trained on
+        if spec.startswith('sim:'):
+            first, _, last = spec.split(':')[1].partition('-')
+            assert int(last or first) < 9000
+    # The node's loader accepts them for the preset (channels, classes).
+    VolMapPipeline.from_config(config)
+
+
+def test_cocoon_weights_meet_the_paper_targets_on_held_out_frames():
+    config = load_preset('cocoon')
+    model, _ = load_model(shipped_weights_path('cocoon'))
+    frames = list(open_source(HELD_OUT, config, workers=2))
+    assert len(frames) == 60
+    pipeline = VolMapPipeline.from_model(config, model, 'eager')
+    result = evaluate_frames({config.sensor_names: pipeline}, frames, config)
+    evaluation = result[config.sensor_names]
+    iou = dict(zip(config.class_names, evaluation.confusion.iou()))
+    table = evaluation.confusion.table(config.class_names)
+    assert evaluation.confusion.matrix[config.class_names.index('truck')].sum() > 1000, table
+    assert iou['car'] >= 0.85, table
+    assert iou['truck'] >= 0.65, table
+    for name in ('van', 'pedestrian', 'cyclist'):  # reported, and clearly learnt
+        assert np.isnan(iou[name]) or iou[name] > 0.3, table
+
+
+def test_kitti_weights_segment_a_real_kitti_frame():
+    scan = REAL / 'kitti_object' / 'training'
+    if not (scan / 'velodyne').is_dir():
+        pytest.skip(f'real KITTI object frames not found at {scan} (expected ../shared/data/real '
+                    'beside the repository)')
+    config = load_preset('kitti')
+    model, _ = load_model(shipped_weights_path('kitti'))
+    frames = list(open_source(f'kitti:{scan}', config))
+    pipeline = VolMapPipeline.from_model(config, model, 'eager')
+    evaluation = evaluate_frames({config.sensor_names: pipeline}, frames, config)
+    evaluation = evaluation[config.sensor_names]
+    # Trained on simulation only: the real-data figures go to the model card, whatever they
+    # are; here the network must at least keep the real background as background.
+    assert evaluation.confusion.iou()[0] > 0.8, evaluation.confusion.table(config.class_names)
