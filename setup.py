@@ -41,6 +41,8 @@ setup(
         'tqdm>=4.60',
         'pillow>=9',
         'onnxruntime>=1.17',
+        'onnx>=1.16',
+        'openvino>=2024.0',
     ] + ros_requires,
     extras_require={'test': ['pytest>=7', 'colcon-common-extensions', 'ros-jazzy-ament-flake8',
                              'flake8', 'flake8-quotes', 'flake8-import-order',

@@ -54,9 +54,30 @@ class Extrinsic:
 
     def apply(self, xyz: np.ndarray) -> np.ndarray:
         """Sensor-frame points (N, 3) -> vehicle-frame points (N, 3) float32."""
+        xyz = xyz.astype(np.float32, copy=False)
+        return self.apply_columns(xyz[:, 0], xyz[:, 1], xyz[:, 2])
+
+    def apply_columns(self, x: np.ndarray, y: np.ndarray, z: np.ndarray) -> np.ndarray:
+        """Sensor-frame coordinates, three (N,) float32 arrays -> vehicle-frame points (N, 3)
+        float32, Fortran-ordered (each coordinate contiguous, as the volume encoder and the
+        output cloud read them).
+
+        Nine scaled adds per point rather than ``xyz @ R.T``: numpy hands that (N, 3) x (3, 3)
+        product to its multithreaded BLAS, which is slow for an inner dimension of 3, collapses
+        (~40x) when other processes load the cores, and leaves BLAS threads spinning that take a
+        core from the inference engine (KITTI inference 8.3 ms instead of 4.4 ms).
+        """
         rotation = self.rotation.astype(np.float32)
-        return (xyz.astype(np.float32, copy=False) @ rotation.T
-                + self.translation.astype(np.float32))
+        translation = self.translation.astype(np.float32)
+        out = np.empty((3, x.shape[0]), np.float32)
+        scratch = np.empty(x.shape[0], np.float32)
+        for axis in range(3):  # the three output axes, not the points
+            row, value = rotation[axis], out[axis]
+            np.multiply(x, row[0], out=value)
+            value += np.multiply(y, row[1], out=scratch)
+            value += np.multiply(z, row[2], out=scratch)
+            value += translation[axis]
+        return out.T
 
     def inverse_apply(self, xyz: np.ndarray) -> np.ndarray:
         """Vehicle-frame points (N, 3) -> sensor-frame points (N, 3) float32."""
@@ -110,10 +131,14 @@ def rings_from_elevation(xyz_sensor: np.ndarray, vertical_angles_deg: Sequence[f
     angles = np.asarray(vertical_angles_deg, dtype=np.float64)
     if angles.size == 1:
         return np.zeros(xyz_sensor.shape[0], np.uint16)
-    x, y, z = (xyz_sensor[:, i].astype(np.float64) for i in range(3))
-    elevation = np.degrees(np.arctan2(z, np.hypot(x, y)))
-    midpoints = (angles[1:] + angles[:-1]) / 2
-    return np.searchsorted(midpoints, elevation).astype(np.uint16)
+    x, y, z = (xyz_sensor[:, i].astype(np.float32) for i in range(3))
+    midpoints = np.deg2rad((angles[1:] + angles[:-1]) / 2)
+    # Compare slopes z / r with tan(midpoints) rather than atan2(z, r) with the midpoints: the
+    # same order (tan rises over (-90, 90) degrees), without an arctan per point, in float32.
+    with np.errstate(divide='ignore', invalid='ignore'):
+        slope = z / np.hypot(x, y)
+    slope[np.isnan(slope)] = 0.0  # a point at the origin: atan2(0, 0) = 0
+    return np.searchsorted(np.tan(midpoints).astype(np.float32), slope).astype(np.uint16)
 
 
 def _field_as(cloud: np.ndarray, name: str, dtype: type) -> np.ndarray:
@@ -152,25 +177,27 @@ class SensorFrontend:
             raise PointFieldError(f'cloud has no {"/".join(missing)} field; fields: '
                                   f'{list(names)}')
         cloud = cloud.reshape(-1)
-        xyz = np.stack([_field_as(cloud, axis, np.float32) for axis in 'xyz'], axis=1)
-        finite = np.isfinite(xyz).all(axis=1)
+        # Contiguous copies of the coordinates (the fields are strided views of the message);
+        # per column, as np.isfinite(xyz).all(axis=1) reduces over a length-3 axis, ~6x slower.
+        x, y, z = (np.ascontiguousarray(_field_as(cloud, axis, np.float32)) for axis in 'xyz')
+        finite = np.isfinite(x) & np.isfinite(y) & np.isfinite(z)
         dropped = int(finite.size - np.count_nonzero(finite))
         if dropped:
-            xyz = xyz[finite]
             cloud = cloud[finite]
-        n = xyz.shape[0]
+            x, y, z = x[finite], y[finite], z[finite]
+        n = x.shape[0]
         if 'intensity' in names:
             intensity = _field_as(cloud, 'intensity', np.float32)
             intensity = np.nan_to_num(intensity, nan=0.0, posinf=0.0, neginf=0.0)
         else:
             intensity = np.zeros(n, np.float32)
         if 'ring' in names:
-            ring = np.minimum(_field_as(cloud, 'ring', np.int64), self.sensor.layers - 1)
-            ring = np.maximum(ring, 0).astype(np.uint16)
+            ring = _field_as(cloud, 'ring', np.int64)
+            ring = np.clip(ring, 0, self.sensor.layers - 1).astype(np.uint16)
         else:
-            ring = rings_from_elevation(xyz, self.sensor.vertical_angles_deg)
+            ring = rings_from_elevation(np.vstack([x, y, z]).T, self.sensor.vertical_angles_deg)
         points = Points(
-            xyz=self.extrinsic.apply(xyz),
+            xyz=self.extrinsic.apply_columns(x, y, z),
             intensity=intensity,
             ring=ring,
             sensor=np.full(n, self.index, np.uint8),

@@ -80,7 +80,8 @@ class VolMapPipeline:
     @classmethod
     def from_model(cls, config: VolMapConfig, model: VolMapNet,
                    backend: str | None = None) -> 'VolMapPipeline':
-        return cls(config, make_engine(model, backend or config.model.backend))
+        return cls(config, make_engine(model, backend or config.model.backend,
+                                       config.grid.shape))
 
     @classmethod
     def from_config(cls, config: VolMapConfig, weights: str | None = None) -> 'VolMapPipeline':

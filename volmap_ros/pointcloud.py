@@ -263,11 +263,12 @@ def _is_dense(points: np.ndarray) -> bool:
 
 
 def make_cloud_msg(points: np.ndarray, header: Any, cloud_cls: type, field_cls: type,
-                   height: int = 1) -> Any:
+                   height: int = 1, is_dense: bool | None = None) -> Any:
     """A PointCloud2 of ``cloud_cls`` (rclpy's or a rosbags typestore's) from (N,) points.
 
     The points fill ``height`` rows of ``N / height`` in row-major order (no row padding);
-    ``is_dense`` is True only when every float x, y and z is finite. A rosbags message (a
+    ``is_dense`` None means True only when every float x, y and z is finite (a caller that knows,
+    such as the segmenter with its filtered points, saves that check). A rosbags message (a
     dataclass) gets ``data`` as a (N * point_step,) uint8 array, possibly sharing memory with
     ``points``; any other class is built from keywords and then given ``data`` as an
     ``array.array('B')`` (one copy, none more under rclpy's field checks).
@@ -282,9 +283,14 @@ def make_cloud_msg(points: np.ndarray, header: Any, cloud_cls: type, field_cls: 
                         count=spec.count) for spec in layout.fields]
     kwargs = {'header': header, 'height': height, 'width': width, 'fields': fields,
               'is_bigendian': False, 'point_step': layout.point_step,
-              'row_step': width * layout.point_step, 'is_dense': _is_dense(points)}
+              'row_step': width * layout.point_step,
+              'is_dense': _is_dense(points) if is_dense is None else bool(is_dense)}
     if is_dataclass(cloud_cls):
         return cloud_cls(data=layout.data, **kwargs)
+    if '_check_fields' in getattr(cloud_cls, '__slots__', ()):
+        # rclpy (Jazzy): with field checks off (its default) the data setter copies the array
+        # once more; with them on it keeps the array as it is.
+        kwargs['check_fields'] = True
     msg = cloud_cls(**kwargs)
     data = array.array('B')
     data.frombytes(layout.data)
@@ -292,11 +298,12 @@ def make_cloud_msg(points: np.ndarray, header: Any, cloud_cls: type, field_cls: 
     return msg
 
 
-def rclpy_cloud(points: np.ndarray, header: Any, height: int = 1) -> Any:
+def rclpy_cloud(points: np.ndarray, header: Any, height: int = 1,
+                is_dense: bool | None = None) -> Any:
     """An rclpy ``sensor_msgs.msg.PointCloud2`` of (N,) points; see :func:`make_cloud_msg`."""
     from sensor_msgs.msg import PointCloud2, PointField
 
-    return make_cloud_msg(points, header, PointCloud2, PointField, height)
+    return make_cloud_msg(points, header, PointCloud2, PointField, height, is_dense)
 
 
 def rosbags_cloud(points: np.ndarray, header: Any, typestore: Any, height: int = 1) -> Any:

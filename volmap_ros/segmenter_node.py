@@ -339,9 +339,11 @@ class SegmenterNode(Node):
         start = time.perf_counter()
         header = Header(stamp=ros_time(group.stamp_ns), frame_id=self.config.vehicle_frame)
         points = output_points(result)
-        self.labels_pub.publish(rclpy_cloud(points, header))
+        # The fused points are finite (decode drops NaN/Inf), so is_dense need not be computed.
+        self.labels_pub.publish(rclpy_cloud(points, header, is_dense=True))
         if self.colored_pub.get_subscription_count() > 0:
-            self.colored_pub.publish(rclpy_cloud(colorize(points, self.colours), header))
+            self.colored_pub.publish(rclpy_cloud(colorize(points, self.colours), header,
+                                                 is_dense=True))
             self.colored_cycles += 1
         timings = {'sync_wait': sync_wait_ms,
                    'decode': sum(item.decode_ms for item in group.clouds.values()),

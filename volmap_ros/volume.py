@@ -60,10 +60,11 @@ class VolumeEncoder:
             rows = np.floor((x - g.x_min) / g.cell_size)
             cols = np.floor((y - g.y_min) / g.cell_size)
             inside = (rows >= 0) & (rows < self.rows) & (cols >= 0) & (cols < self.cols)
-        if g.azimuth_fov_deg < 360.0:
-            inside &= np.abs(np.arctan2(y, x)) <= self._half_fov
+        index = np.flatnonzero(inside)
+        if g.azimuth_fov_deg < 360.0:  # the azimuth only of the points inside the rectangle
+            index = index[np.abs(np.arctan2(y[index], x[index])) <= self._half_fov]
         flat = np.full(xyz.shape[0], OUTSIDE_ROI, np.int64)
-        flat[inside] = rows[inside].astype(np.int64) * self.cols + cols[inside].astype(np.int64)
+        flat[index] = rows[index].astype(np.int64) * self.cols + cols[index].astype(np.int64)
         return flat
 
     def channel(self, ring: np.ndarray, layers: np.ndarray) -> np.ndarray:
@@ -124,7 +125,8 @@ def labels_to_points(cell_values: np.ndarray, cell_index: np.ndarray, fill: floa
 
     Points with cell index OUTSIDE_ROI get ``fill`` (UNLABELLED for labels, 0 for confidence).
     """
-    result = np.full(cell_index.shape[0], fill, cell_values.dtype)
-    inside = cell_index >= 0
-    result[inside] = cell_values[cell_index[inside]]
-    return result
+    # One gather from the cell values with ``fill`` appended: OUTSIDE_ROI (-1) picks the fill.
+    table = np.empty(cell_values.shape[0] + 1, cell_values.dtype)
+    table[:-1] = cell_values
+    table[-1] = fill
+    return table[cell_index]

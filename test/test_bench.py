@@ -1,0 +1,112 @@
+"""``volmap bench`` in a tiny configuration: the JSON it writes, not its timings."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from volmap_ros.bench import _parse_weights, BenchError, STAGES, summary, synthetic_scan
+from volmap_ros.config import load_preset
+from volmap_ros.inference import AUTO_ORDER
+
+REPO = Path(__file__).resolve().parent.parent
+TINY = ['--cycles', '5', '--warmup', '1', '--frames', '2', '--peak-size', '256']
+
+
+def run_bench(tmp_path: Path, *options: str) -> dict:
+    out = tmp_path / 'bench.json'
+    command = [sys.executable, '-m', 'volmap_ros.cli', 'bench', *TINY, '--json', str(out),
+               *options]
+    done = subprocess.run(command, cwd=REPO, capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, f'{done.stdout[-3000:]}\n{done.stderr[-3000:]}'
+    assert 'GFLOP/s' in done.stdout and 'paper' in done.stdout
+    return json.loads(out.read_text())
+
+
+def check_timing(entry: dict, what: str) -> None:
+    assert set(entry) >= {'median_ms', 'p95_ms'}, what
+    for key in ('median_ms', 'p95_ms'):
+        assert isinstance(entry[key], float) and entry[key] >= 0.0, (what, key)
+    assert entry['p95_ms'] >= entry['median_ms'], what
+
+
+def check_preset(result: dict, preset: str, backends: tuple[str, ...]) -> None:
+    r = result[preset]
+    assert set(r['stages']) == set(STAGES)
+    for stage in STAGES:
+        check_timing(r['stages'][stage], f'{preset}.{stage}')
+    check_timing(r['total'], f'{preset}.total')
+    assert r['total']['median_ms'] >= r['stages']['inference']['median_ms']
+    assert isinstance(r['gflop'], float) and 0.01 < r['gflop'] < 100
+    assert isinstance(r['gflops'], float) and r['gflops'] > 0
+    assert r['peak_share'] == pytest.approx(r['gflops'] / result['peak_gflops'])
+    assert r['backend'] in backends
+    assert r['model']['source'] in ('checkpoint', 'random-init')
+    assert r['cycles'] == 5 and r['warmup'] == 1
+    assert r['grid'] == list(load_preset(preset).grid.shape)
+    assert r['points'] > 0
+
+
+def test_bench_json_tiny(tmp_path: Path) -> None:
+    result = run_bench(tmp_path, '--presets', 'cocoon,kitti', '--backend', 'eager')
+    assert {'cocoon', 'kitti', 'peak_gflops', 'threads'} <= set(result)
+    assert isinstance(result['peak_gflops'], float) and result['peak_gflops'] > 0
+    assert isinstance(result['threads'], int) and result['threads'] >= 1
+    for preset in ('cocoon', 'kitti'):
+        check_preset(result, preset, ('eager',))
+    assert result['cocoon']['paper_ms'] == 19.8 and result['kitti']['paper_ms'] == 25.7
+    assert result['cocoon']['model']['widths'] == [12, 24, 48, 96] or \
+        result['cocoon']['model']['source'] == 'checkpoint'
+
+
+def test_bench_auto_backend_and_checkpoint(tmp_path: Path, weights_path: Path) -> None:
+    result = run_bench(tmp_path, '--presets', 'cocoon', '--threads', '1',
+                       '--weights', f'cocoon={weights_path}', '--compare-backends')
+    check_preset(result, 'cocoon', AUTO_ORDER)
+    assert result['threads'] == 1
+    backends = result['cocoon']['backends']
+    assert {'eager', 'eager-unfolded', result['cocoon']['backend']} <= set(backends)
+    for name, timing in backends.items():
+        check_timing(timing, name)
+        assert timing['gflops'] > 0
+    model = result['cocoon']['model']
+    assert model['source'] == 'checkpoint' and model['path'] == str(weights_path)
+    assert len(model['sha256']) == 16
+
+
+def test_synthetic_scans_have_the_sensor_point_rate() -> None:
+    cocoon = load_preset('cocoon')
+    rng = np.random.default_rng(0)
+    total = sum(synthetic_scan(s, rng).size for s in cocoon.sensors)
+    assert 10_500 < total < 12_000  # 5 x 580 columns x 4 layers, minus dropout
+    kitti = load_preset('kitti')
+    scan = synthetic_scan(kitti.sensors[0], rng)
+    assert 115_000 < scan.size < 135_000
+    front = np.abs(np.degrees(np.arctan2(scan['y'], scan['x']))) <= 45.0
+    assert 0.2 < front.mean() < 0.3
+    assert scan['ring'].max() == 63 and np.isfinite(scan['x']).all()
+
+
+def test_options() -> None:
+    assert _parse_weights(['a.pt'], ['cocoon', 'kitti']) == {'cocoon': 'a.pt', 'kitti': 'a.pt'}
+    assert _parse_weights(['kitti=k.pt', 'c.pt'], ['cocoon', 'kitti']) == {
+        'kitti': 'k.pt', 'cocoon': 'c.pt'}
+    with pytest.raises(BenchError, match='nuscenes'):
+        _parse_weights(['nuscenes=n.pt'], ['cocoon'])
+    assert summary([1.0, 2.0, 3.0, 4.0]) == {'median_ms': 2.5, 'p95_ms': pytest.approx(3.85)}
+
+
+def test_real_kitti_scans(tmp_path: Path) -> None:
+    from volmap_ros.bench import REAL_DATA, REAL_SCANS
+
+    if not any(REAL_DATA.glob(REAL_SCANS[0])):
+        pytest.skip(f'real KITTI scans not found under {REAL_DATA} (../shared/data/real)')
+    result = run_bench(tmp_path, '--presets', 'kitti,cocoon', '--backend', 'eager', '--source',
+                       'real')
+    assert result['kitti']['source'] == 'real' and result['kitti']['points'] > 100_000
+    assert result['cocoon']['source'] == 'synthetic'
