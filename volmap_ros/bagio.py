@@ -28,6 +28,7 @@ import functools
 import math
 import os
 from pathlib import Path
+import shutil
 from typing import Any, Iterable, Iterator, Sequence
 
 import numpy as np
@@ -147,6 +148,16 @@ class BagWriter:
 
     def __exit__(self, *exc: Any) -> None:
         self.close()
+
+
+def clear_output(path: str | os.PathLike, overwrite: bool) -> Path:
+    """Make room for a new bag at ``path``: FileExistsError if it exists and not ``overwrite``."""
+    path = Path(path)
+    if path.exists():
+        if not overwrite:
+            raise FileExistsError(f'{path} exists (use --overwrite to replace it)')
+        shutil.rmtree(path)
+    return path
 
 
 def open_writer(path: str | os.PathLike, compress: bool = False) -> BagWriter:

@@ -20,7 +20,6 @@ import argparse
 from dataclasses import dataclass, field
 import os
 from pathlib import Path
-import shutil
 import sys
 import time
 from typing import Any, Callable, Iterator, Mapping, Sequence
@@ -272,13 +271,12 @@ def run(args: argparse.Namespace) -> int:
     except (ConfigError, WeightsError) as error:
         print(f'volmap segment-bag: {error}', file=sys.stderr)
         return 2
-    out = Path(args.output)
-    if out.exists():
-        if not args.overwrite:
-            print(f'volmap segment-bag: {out} exists (use --overwrite to replace it)',
-                  file=sys.stderr)
-            return 2
-        shutil.rmtree(out)
+    from volmap_ros.bagio import clear_output
+    try:
+        out = clear_output(args.output, args.overwrite)
+    except FileExistsError as error:
+        print(f'volmap segment-bag: {error}', file=sys.stderr)
+        return 2
     if not Path(args.input).exists():
         print(f'volmap segment-bag: {args.input}: no such bag', file=sys.stderr)
         return 2

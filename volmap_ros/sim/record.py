@@ -11,8 +11,6 @@ the 3D boxes, ``/tf_static`` and ``/tf`` (see :mod:`volmap_ros.bagio` for the la
 from __future__ import annotations
 
 import argparse
-from pathlib import Path
-import shutil
 import sys
 import time
 
@@ -46,7 +44,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     from tqdm import tqdm
 
-    from volmap_ros.bagio import SimBagWriter
+    from volmap_ros.bagio import clear_output, SimBagWriter
     from volmap_ros.sim.scene import SceneConfig, SceneConfigError
     from volmap_ros.sim.sequence import Simulator
     from volmap_ros.sim.stats import SequenceStats
@@ -62,13 +60,11 @@ def run(args: argparse.Namespace) -> int:
     except (ConfigError, SceneConfigError, ValueError) as error:
         print(f'volmap simulate: {error}', file=sys.stderr)
         return 2
-    out = Path(args.out)
-    if out.exists():
-        if not args.overwrite:
-            print(f'volmap simulate: {out} exists (use --overwrite to replace it)',
-                  file=sys.stderr)
-            return 2
-        shutil.rmtree(out)
+    try:
+        out = clear_output(args.out, args.overwrite)
+    except FileExistsError as error:
+        print(f'volmap simulate: {error}', file=sys.stderr)
+        return 2
     start = time.perf_counter()
     sim_seconds = 0.0
     counts = np.zeros(len(config.class_names), np.int64)
