@@ -39,7 +39,7 @@ BACKENDS = ('auto', 'eager', 'onnxruntime', 'openvino', 'openvino-bf16')
 
 AUTO_ORDER = ('openvino', 'onnxruntime', 'eager')
 """What ``auto`` tries, fastest first as measured by ``volmap bench`` on a 2-core Xeon (AVX-512):
-OpenVINO fp32 3.7 ms, ONNX Runtime 5.8 ms, eager 5.7 ms for the cocoon grid (docs/performance.md).
+OpenVINO fp32 3.7 ms, ONNX Runtime 5.8 ms, eager 5.7 ms for the cocoon grid (README, Performance).
 Reduced precision is never picked automatically."""
 
 ONNX_OPSET = 17
@@ -310,7 +310,7 @@ def agreement(engine: InferenceEngine, reference: InferenceEngine, volume: np.nd
 
 
 # fp32 engines must match eager almost everywhere; bf16 only within a coarse sanity bound (its
-# real check is the IoU on held-out data, see docs/performance.md).
+# real check is the IoU on held-out data, see the README, Performance).
 _CHECK_LIMITS = {'fp32': (0.9999, 1e-3), 'bf16': (0.98, 0.05)}
 
 

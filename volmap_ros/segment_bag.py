@@ -239,7 +239,7 @@ def override_config(config: VolMapConfig, assignments: Sequence[str]) -> VolMapC
         if not sep or not name:
             raise ConfigError(f'-p {assignment!r}: expected NAME:=VALUE')
         if name not in values:
-            raise ConfigError(f'-p {name}: not a parameter; see docs/node.md')
+            raise ConfigError(f'-p {name}: not a parameter; see the README, Parameters')
         values[name] = yaml.safe_load(text)
     return config_from_parameters(values)
 

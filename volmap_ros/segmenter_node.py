@@ -419,7 +419,7 @@ def _parse_args(argv: Sequence[str]) -> argparse.Namespace:
         prog='segmenter',
         description="VolMap segmenter: fuses the rig's LiDAR topics and publishes per-point "
                     'labels. Settings are ROS parameters: --ros-args --params-file FILE or '
-                    '-p NAME:=VALUE (see docs/node.md).')
+                    '-p NAME:=VALUE (see the README, Parameters).')
     parser.add_argument('--print-params', action='store_true',
                         help='print the effective settings as a ROS 2 params file and exit '
                              '(no weights loaded, nothing subscribed)')
