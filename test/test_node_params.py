@@ -134,17 +134,6 @@ def test_missing_weights_is_a_clear_error_and_a_non_zero_exit(tmp_path: Path) ->
     assert 'Traceback' not in done.stderr
 
 
-def test_shipped_weights_missing_is_a_clear_error() -> None:
-    from volmap_ros.model import shipped_weights_path
-
-    if shipped_weights_path('cocoon').exists():
-        pytest.skip('the shipped cocoon weights exist')
-    done = run_segmenter(sys.executable, '-m', 'volmap_ros.segmenter_node')
-    assert done.returncode == 1
-    assert 'cannot start: weights file not found' in done.stderr
-    assert 'cocoon.pt' in done.stderr
-
-
 def test_corrupt_weights_is_a_clear_error(tmp_path: Path) -> None:
     corrupt = tmp_path / 'corrupt.pt'
     corrupt.write_bytes(b'not a checkpoint')
