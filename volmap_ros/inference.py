@@ -32,10 +32,8 @@ import numpy as np
 import torch
 from torch import nn
 
+from volmap_ros.config import BACKENDS
 from volmap_ros.model import VolMapNet
-
-BACKENDS = ('auto', 'eager', 'onnxruntime', 'openvino', 'openvino-bf16')
-"""Values of ``model.backend``."""
 
 AUTO_ORDER = ('openvino', 'onnxruntime', 'eager')
 """What ``auto`` tries, fastest first as measured by ``volmap bench`` on a 2-core Xeon (AVX-512):
