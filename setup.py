@@ -55,8 +55,8 @@ setup(
     tests_require=['pytest'],
     entry_points={
         'console_scripts': [
-            'segmenter = volmap_ros.segmenter_node:main',
-            'replay = volmap_ros.replay_node:main',
+            'segmenter = volmap_ros.ros.segmenter:main',
+            'replay = volmap_ros.ros.replay:main',
             'volmap = volmap_ros.cli:main',
         ],
     },

@@ -34,6 +34,7 @@
       weights: ''           # empty: the weights shipped in the package for model.preset
       threads: 0            # 0: all cores
       backend: auto         # auto | eager | onnxruntime | openvino | openvino-bf16
+      check_rig: true       # refuse weights trained on another grid
     sync:
       tolerance: 0.04       # clouds whose stamps lie within this of a group's first are one cycle
       timeout: 0.06         # run with what came this long after a group's first cloud

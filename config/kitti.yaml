@@ -27,6 +27,7 @@
       weights: ''
       threads: 0
       backend: auto
+      check_rig: true
     sync:
       tolerance: 0.04
       timeout: 0.06

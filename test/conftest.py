@@ -1,27 +1,17 @@
-"""Shared fixtures: an isolated DDS domain, a random-init checkpoint, a simulated cocoon bag, and
-helpers to run the nodes as subprocesses and to talk to them from the test process."""
+"""Shared fixtures: an isolated DDS domain, a random-init checkpoint, a simulated cocoon bag,
+the nodes as subprocesses and the test process's own rclpy node (classes in helpers.py)."""
 
 from __future__ import annotations
 
 import os
 from pathlib import Path
-import signal
 import subprocess
 import sys
-import time
 from typing import Any, Callable, Sequence
 
 import pytest
 
-REPO = Path(__file__).resolve().parent.parent
-VENV = Path(sys.prefix)
-WIDTHS = (12, 24, 48, 96)
-BAG_FRAMES = 20
-BAG_SEED = 7
-PIPELINE_PARAMS = ('-p', 'model.threads:=1', '-p', 'model.backend:=eager')
-"""How the nodes under test and the offline reference run the network: one thread, eager
-PyTorch, so that both compute the same floats (the default ``auto`` backend is covered by the
-colcon test of the installed node)."""
+from helpers import BAG_FRAMES, BAG_SEED, make_pipeline, NodeProcess, REPO, RosProbe, VENV, WIDTHS
 
 
 def _domain_id() -> int:
@@ -60,7 +50,7 @@ def ros_environment() -> dict[str, str]:
 
 @pytest.fixture(scope='session')
 def weights_path(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    """A deterministic random-init cocoon checkpoint (the shipped weights do not exist yet)."""
+    """A deterministic random-init cocoon checkpoint: tests of the plumbing, not of accuracy."""
     import torch
 
     from volmap_ros.config import config_to_dict, load_preset
@@ -87,59 +77,6 @@ def sim_bag(tmp_path_factory: pytest.TempPathFactory) -> Path:
     return out
 
 
-# --------------------------------------------------------------------------- processes
-
-class NodeProcess:
-    """A node running as a subprocess, its output in a log file."""
-
-    def __init__(self, command: Sequence[str], log_path: Path, cwd: Path = REPO,
-                 env: dict[str, str] | None = None) -> None:
-        self.command = list(command)
-        self.log_path = log_path
-        self._log = open(log_path, 'w')
-        self.proc = subprocess.Popen(self.command, cwd=cwd, stdout=self._log,
-                                     stderr=subprocess.STDOUT, env=env,
-                                     start_new_session=True)
-
-    def alive(self) -> bool:
-        return self.proc.poll() is None
-
-    def log(self, tail: int = 4000) -> str:
-        self._log.flush()
-        try:
-            return self.log_path.read_text()[-tail:]
-        except FileNotFoundError:
-            return ''
-
-    def wait(self, timeout: float) -> int:
-        try:
-            return self.proc.wait(timeout)
-        except subprocess.TimeoutExpired:
-            pytest.fail(f'{self.command[:4]} still running after {timeout} s:\n{self.log()}')
-
-    def stop(self, timeout: float = 10.0) -> int | None:
-        """SIGINT, then SIGKILL after ``timeout``; returns the exit status."""
-        if self.proc.poll() is None:
-            self.proc.send_signal(signal.SIGINT)
-            try:
-                self.proc.wait(timeout)
-            except subprocess.TimeoutExpired:
-                self.proc.kill()
-                self.proc.wait(timeout)
-        self._log.close()
-        return self.proc.returncode
-
-
-def segmenter_command(weights: Path, *params: str, extra: Sequence[str] = ()) -> list[str]:
-    """``python -m volmap_ros.segmenter_node`` with the test weights, PIPELINE_PARAMS and
-    ``-p`` overrides."""
-    command = [sys.executable, '-m', 'volmap_ros.segmenter_node', *extra, '--ros-args',
-               '-p', f'model.weights:={weights}', *PIPELINE_PARAMS]
-    for param in params:
-        command += ['-p', param]
-    return command
-
-
 @pytest.fixture
 def start_node(tmp_path: Path) -> Callable[..., NodeProcess]:
     """Start subprocesses; every one is stopped when the test ends."""
@@ -155,51 +92,6 @@ def start_node(tmp_path: Path) -> Callable[..., NodeProcess]:
         process.stop()
 
 
-# --------------------------------------------------------------------------- the test process
-
-class RosProbe:
-    """The test process's own rclpy node: publishes inputs, collects outputs, spins."""
-
-    def __init__(self) -> None:
-        import rclpy
-        from rclpy.executors import SingleThreadedExecutor
-
-        self.rclpy = rclpy
-        self.context = rclpy.context.Context()
-        rclpy.init(context=self.context)
-        self.node = rclpy.create_node(f'volmap_test_probe_{os.getpid()}', context=self.context)
-        self.executor = SingleThreadedExecutor(context=self.context)
-        self.executor.add_node(self.node)
-
-    def spin_for(self, seconds: float) -> None:
-        end = time.monotonic() + seconds
-        while time.monotonic() < end:
-            self.executor.spin_once(timeout_sec=min(0.01, max(0.0, end - time.monotonic())))
-
-    def spin_until(self, predicate: Callable[[], bool], timeout: float,
-                   what: str | Callable[[], str], processes: Sequence[NodeProcess] = ()) -> None:
-        """Spin until ``predicate()``; fail naming ``what`` (a string, or a callable giving one
-        at the time of failure) with the processes' logs if it does not come."""
-        end = time.monotonic() + timeout
-        while not predicate():
-            if callable(what) and (not all(p.alive() for p in processes)
-                                   or time.monotonic() > end):
-                what = what()
-            for process in processes:
-                if not process.alive():
-                    pytest.fail(f'{what}: {process.command[:4]} exited with '
-                                f'{process.proc.returncode}:\n{process.log()}')
-            if time.monotonic() > end:
-                logs = '\n'.join(f'--- {p.command[:4]}\n{p.log()}' for p in processes)
-                pytest.fail(f'timed out after {timeout} s waiting for {what}\n{logs}')
-            self.executor.spin_once(timeout_sec=0.01)
-
-    def close(self) -> None:
-        self.executor.shutdown()
-        self.node.destroy_node()
-        self.rclpy.try_shutdown(context=self.context)
-
-
 @pytest.fixture(scope='session')
 def ros_probe(ros_environment: dict[str, str]) -> RosProbe:
     probe = RosProbe()
@@ -207,25 +99,11 @@ def ros_probe(ros_environment: dict[str, str]) -> RosProbe:
     probe.close()
 
 
-# --------------------------------------------------------------------------- offline reference
-
-def make_pipeline(weights: Path, *params: str) -> Any:
-    """The cocoon pipeline with the test weights, one torch thread (as the nodes under test)
-    and ``NAME:=VALUE`` overrides."""
-    from volmap_ros.config import load_preset
-    from volmap_ros.pipeline import VolMapPipeline
-    from volmap_ros.segment_bag import override_config
-
-    assignments = [f'model.weights:={weights}', *(p for p in PIPELINE_PARAMS if p != '-p'),
-                   *params]
-    return VolMapPipeline.from_config(override_config(load_preset('cocoon'), assignments))
-
-
 @pytest.fixture(scope='session')
 def offline_run(sim_bag: Path, weights_path: Path, tmp_path_factory: pytest.TempPathFactory
                 ) -> tuple[Path, list[Any], Any]:
     """``segment_bag`` over the simulated bag: (output bag, cycles, report)."""
-    from volmap_ros.segment_bag import segment_bag
+    from volmap_ros.offline import segment_bag
 
     out = tmp_path_factory.mktemp('segmented') / 'cocoon_labels'
     cycles: list[Any] = []

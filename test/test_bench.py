@@ -10,11 +10,13 @@ import sys
 import numpy as np
 import pytest
 
-from volmap_ros.bench import _parse_weights, BenchError, STAGES, summary, synthetic_scan
+from helpers import REAL_DATA, REPO
+from volmap_ros.cli.bench import _parse_weights, BenchError, STAGES, summary, synthetic_scan
 from volmap_ros.config import load_preset
 from volmap_ros.inference import AUTO_ORDER
 
-REPO = Path(__file__).resolve().parent.parent
+pytestmark = [pytest.mark.slow]
+
 TINY = ['--cycles', '5', '--warmup', '1', '--frames', '2', '--peak-size', '256']
 
 
@@ -102,7 +104,7 @@ def test_options() -> None:
 
 
 def test_real_kitti_scans(tmp_path: Path) -> None:
-    from volmap_ros.bench import REAL_DATA, REAL_SCANS
+    from volmap_ros.cli.bench import REAL_SCANS
 
     if not any(REAL_DATA.glob(REAL_SCANS[0])):
         pytest.skip(f'real KITTI scans not found under {REAL_DATA} (../shared/data/real)')

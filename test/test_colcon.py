@@ -14,8 +14,10 @@ import numpy as np
 import pytest
 import yaml
 
-from conftest import NodeProcess, REPO, RosProbe, VENV
+from helpers import NodeProcess, REPO, RosProbe, VENV
 from volmap_ros.config import config_to_dict, load_preset
+
+pytestmark = [pytest.mark.ros, pytest.mark.slow]
 
 PYTHON_DIR = f'python{sys.version_info.major}.{sys.version_info.minor}'
 
@@ -94,7 +96,7 @@ def test_installed_segmenter_labels_a_frame_with_the_default_qos(
     from std_msgs.msg import Header
 
     from volmap_ros.pointcloud import rclpy_cloud, read_points
-    from volmap_ros.segmenter_node import ros_time
+    from volmap_ros.ros.segmenter import ros_time
 
     segmenter = ros2_run_executable(workspace, 'volmap_ros', 'segmenter')
     params = workspace / 'install' / 'share' / 'volmap_ros' / 'config' / 'cocoon.yaml'

@@ -2,9 +2,13 @@
 
 import json
 
+import pytest
+
 from volmap_ros import cli
 from volmap_ros.bagio import bag_topics
 from volmap_ros.model import shipped_weights_path
+
+pytestmark = [pytest.mark.slow]
 
 
 def test_tiny_demo_leaves_bag_png_and_scores(tmp_path, capsys):

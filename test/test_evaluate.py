@@ -8,8 +8,10 @@ import torch
 
 from volmap_ros import cli
 from volmap_ros.config import config_to_dict, load_preset
-from volmap_ros.datasets import LabelledFrame, select_sensors, toy_frames
-from volmap_ros.evaluate import ablation_table, evaluate_model, scored_truth, segment_frame
+from volmap_ros.data.frames import LabelledFrame, select_sensors
+from volmap_ros.data.toy import toy_frames
+from volmap_ros.learning.evaluation import (ablation_table, evaluate_model, scored_truth,
+                                            segment_frame)
 from volmap_ros.model import save_checkpoint, VolMapNet, VolMapNetConfig
 from volmap_ros.pipeline import VolMapPipeline
 from volmap_ros.viz import bev_comparison, class_palette
@@ -66,8 +68,8 @@ def test_points_outside_the_roi_are_not_counted(cocoon):
     frame = toy_frames(cocoon, 1, seed=6, ground_points=300)[0]
     far = frame.points.select(np.arange(10))
     far.xyz = far.xyz + np.array([100.0, 0.0, 0.0], np.float32)
+    from volmap_ros.data.frames import sort_by_sensor
     from volmap_ros.fusion import fuse
-    from volmap_ros.datasets import sort_by_sensor
     points, labels = sort_by_sensor(fuse([frame.points, far]),
                                     np.concatenate([frame.labels, np.full(10, 1, np.uint8)]))
     joined = LabelledFrame(points, labels)

@@ -11,8 +11,8 @@ import torch
 from torch import nn
 
 from volmap_ros import inference
-from volmap_ros.inference import (AUTO_ORDER, BACKENDS, check_volume, DeferredEngine,
-                                  EagerEngine, EngineUnavailable, fold_batchnorm, make_engine)
+from volmap_ros.inference import (AUTO_ORDER, BACKENDS, check_volume, DeferredEngine, EagerEngine,
+                                  EngineUnavailable, fold_batchnorm, make_engine)
 from volmap_ros.model import VolMapNet, VolMapNetConfig
 
 WIDTHS = (12, 24, 48, 96)

@@ -1,16 +1,16 @@
 """The KITTI object loader on the real frames: box labels, camera view, per-box point counts."""
 
-from pathlib import Path
-
 import numpy as np
 import pytest
 
+from helpers import REAL_DATA
 from volmap_ros.config import DEFAULT_CLASS_NAMES
-from volmap_ros.kitti import (box_corners_rect, KittiFormatError, KittiObjectDataset,
-                              points_in_boxes, read_objects, read_semantickitti)
+from volmap_ros.data.kitti import (box_corners_rect, KittiFormatError, KittiObjectDataset,
+                                   points_in_boxes, read_objects)
+from volmap_ros.data.semantickitti import read_semantickitti
 from volmap_ros.volume import UNLABELLED
 
-REAL = Path(__file__).resolve().parents[1].parent / 'shared' / 'data' / 'real'
+REAL = REAL_DATA
 KITTI = REAL / 'kitti_object' / 'training'
 SEMANTICKITTI = REAL / 'semantickitti' / 'sequences' / '00'
 
@@ -117,7 +117,7 @@ def test_squeezeseg_frames():
     path = REAL / 'squeezeseg' / '2011_09_26_0001_0000000010.npy'
     if not path.exists():
         pytest.skip(f'real SqueezeSeg frames not found at {path}')
-    from volmap_ros.kitti import read_squeezeseg
+    from volmap_ros.data.squeezeseg import read_squeezeseg
     cloud, labels = read_squeezeseg(path)
     assert len(cloud) == 28_500
     assert (labels == DEFAULT_CLASS_NAMES.index('car')).sum() == 1858

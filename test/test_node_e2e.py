@@ -19,11 +19,13 @@ from typing import Any
 import numpy as np
 import pytest
 
-from conftest import BAG_FRAMES, make_pipeline, NodeProcess, RosProbe, segmenter_command
-from volmap_ros.bagio import read_frames
+from helpers import BAG_FRAMES, make_pipeline, NodeProcess, RosProbe, segmenter_command
 from volmap_ros.config import load_preset
 from volmap_ros.pointcloud import read_points
-from volmap_ros.sync import NS_PER_S, stamp_to_ns
+from volmap_ros.sim.bag import read_frames
+from volmap_ros.stamps import NS_PER_S, stamp_to_ns
+
+pytestmark = [pytest.mark.ros, pytest.mark.slow]
 
 CONFIG = load_preset('cocoon')
 SENSOR_TOPICS = [s.topic for s in CONFIG.sensors]
@@ -91,7 +93,7 @@ class Segmenter:
                timeout: float = 60.0) -> tuple[Collected, str]:
         """Replay ``bag`` and collect until ``expected`` labels came and the replay ended."""
         self.current = Collected()
-        command = [sys.executable, '-m', 'volmap_ros.replay_node', str(bag),
+        command = [sys.executable, '-m', 'volmap_ros.ros.replay', str(bag),
                    '--wait-for-subscribers', '60', '--wait-topics', *SENSOR_TOPICS, '/clock',
                    '--linger', '1.5', *args]
         replay = start_node(command, name='replay')

@@ -16,11 +16,13 @@ from typing import Any
 import numpy as np
 import pytest
 
-from conftest import make_pipeline, NodeProcess, RosProbe, segmenter_command
+from helpers import make_pipeline, NodeProcess, RosProbe, segmenter_command
 from volmap_ros.config import load_preset
 from volmap_ros.pipeline import OUTPUT_DTYPE
 from volmap_ros.pointcloud import read_points
-from volmap_ros.sync import NS_PER_S
+from volmap_ros.stamps import NS_PER_S
+
+pytestmark = [pytest.mark.ros, pytest.mark.slow]
 
 CONFIG = load_preset('cocoon')
 TIMEOUT_S = 0.25
@@ -85,7 +87,7 @@ class Harness:
         from std_msgs.msg import Header
 
         from volmap_ros.pointcloud import rclpy_cloud
-        from volmap_ros.segmenter_node import ros_time
+        from volmap_ros.ros.segmenter import ros_time
 
         sensor = CONFIG.sensor(name)
         offset = int(sensor.stamp_offset * NS_PER_S)
@@ -325,7 +327,7 @@ def test_colored_copy_is_published_only_while_subscribed(harness: Harness) -> No
     from rclpy.qos import QoSProfile, ReliabilityPolicy
     from sensor_msgs.msg import PointCloud2
 
-    from volmap_ros.segmenter_node import palette
+    from volmap_ros.ros.segmenter import palette
 
     assert int(harness.normal_cycle()['colored_cycles']) == 0
     colored: list[Any] = []

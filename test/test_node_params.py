@@ -1,37 +1,58 @@
 """The segmenter's ROS parameters: defaults = the shipped preset, params files and ``-p``
-overrides, errors that name the parameter, and a clear non-zero exit without weights."""
+overrides, errors that name the parameter, and a clear non-zero exit without weights.
+
+The executable's ``main`` runs in the test process (its own rclpy init and shutdown, output
+captured at the file descriptors): a tenth of a second where a subprocess takes seconds.
+"""
 
 from __future__ import annotations
 
 from pathlib import Path
-import subprocess
-import sys
 from typing import Any
 
 import pytest
 import yaml
 
-from conftest import REPO, segmenter_command
-from volmap_ros.config import config_to_dict, ConfigError, flatten, load_preset
-from volmap_ros.node_params import (config_from_parameters, description, parameter_defaults,
-                                    plain_value, sensor_parameter_defaults)
+from helpers import REPO, segmenter_command
+from volmap_ros.config import (config_from_parameters, config_to_dict, ConfigError, description,
+                               flatten, load_preset, parameter_defaults, plain_value,
+                               sensor_parameter_defaults)
+
+pytestmark = [pytest.mark.ros]
 
 COCOON = load_preset('cocoon')
 
 
-def print_params(*ros_args: str) -> dict[str, Any]:
-    """Run ``segmenter --print-params --ros-args ...``; the printed ``ros__parameters``."""
-    command = [sys.executable, '-m', 'volmap_ros.segmenter_node', '--print-params']
-    if ros_args:
-        command += ['--ros-args', *ros_args]
-    done = subprocess.run(command, cwd=REPO, capture_output=True, text=True, timeout=120)
-    assert done.returncode == 0, done.stderr
-    return yaml.safe_load(done.stdout)['/**']['ros__parameters']
+class Segmenter:
+    """``segmenter`` in-process: ``run(*argv)`` -> (exit status, stdout, stderr)."""
+
+    def __init__(self, capfd: pytest.CaptureFixture[str]) -> None:
+        self.capfd = capfd
+
+    def run(self, *argv: str) -> tuple[int, str, str]:
+        from volmap_ros.ros.segmenter import main
+
+        self.capfd.readouterr()
+        code = main(['segmenter', *argv])
+        out, err = self.capfd.readouterr()
+        return code, out, err
+
+    def command(self, command: list[str]) -> tuple[int, str, str]:
+        """A :func:`helpers.segmenter_command` list (python -m module ...), run in-process."""
+        assert command[1:3] == ['-m', 'volmap_ros.ros.segmenter'], command
+        return self.run(*command[3:])
+
+    def print_params(self, *ros_args: str) -> dict[str, Any]:
+        """``segmenter --print-params --ros-args ...``: the printed ``ros__parameters``."""
+        code, out, err = self.run('--print-params', *(('--ros-args', *ros_args) if ros_args
+                                                      else ()))
+        assert code == 0, err
+        return yaml.safe_load(out)['/**']['ros__parameters']
 
 
-def run_segmenter(*command: str, timeout: float = 120) -> subprocess.CompletedProcess:
-    return subprocess.run(list(command), cwd=REPO, capture_output=True, text=True,
-                          timeout=timeout)
+@pytest.fixture
+def segmenter(capfd: pytest.CaptureFixture[str]) -> Segmenter:
+    return Segmenter(capfd)
 
 
 # --------------------------------------------------------------------------- without DDS
@@ -72,22 +93,23 @@ def test_config_from_parameters_round_trips_and_names_bad_values() -> None:
 
 # --------------------------------------------------------------------------- the executable
 
-def test_defaults_are_the_shipped_preset() -> None:
-    assert print_params() == config_to_dict(COCOON)
+def test_defaults_are_the_shipped_preset(segmenter: Segmenter) -> None:
+    assert segmenter.print_params() == config_to_dict(COCOON)
 
 
-def test_shipped_params_file_gives_the_same_settings_as_the_defaults() -> None:
-    assert print_params('--params-file', str(REPO / 'config' / 'cocoon.yaml')) == (
+def test_shipped_params_file_gives_the_same_settings_as_the_defaults(
+        segmenter: Segmenter) -> None:
+    assert segmenter.print_params('--params-file', str(REPO / 'config' / 'cocoon.yaml')) == (
         config_to_dict(COCOON))
 
 
-def test_kitti_params_file_swaps_the_rig() -> None:
-    params = print_params('--params-file', str(REPO / 'config' / 'kitti.yaml'))
+def test_kitti_params_file_swaps_the_rig(segmenter: Segmenter) -> None:
+    params = segmenter.print_params('--params-file', str(REPO / 'config' / 'kitti.yaml'))
     assert params == config_to_dict(load_preset('kitti'))
     assert params['sensors']['names'] == ['velodyne']
 
 
-def test_overrides_and_a_params_file_of_a_new_rig(tmp_path: Path) -> None:
+def test_overrides_and_a_params_file_of_a_new_rig(segmenter: Segmenter, tmp_path: Path) -> None:
     rig = tmp_path / 'rig.yaml'
     rig.write_text(yaml.safe_dump({'/**': {'ros__parameters': {
         'sensors': {'names': ['front', 'rear'],
@@ -96,8 +118,8 @@ def test_overrides_and_a_params_file_of_a_new_rig(tmp_path: Path) -> None:
                     'rear': {'topic': '/rear/points', 'frame_id': 'rear_lidar',
                              'vertical_angles_deg': [0.0], 'rotation_rpy_deg': [0, 0, 180]}},
         'sync': {'timeout': 0.1}}}}))
-    params = print_params('--params-file', str(rig), '-p', 'output.topic:=/labels',
-                          '-p', 'qos.profile:=reliable', '-p', 'sync.tolerance:=0.02')
+    params = segmenter.print_params('--params-file', str(rig), '-p', 'output.topic:=/labels',
+                                    '-p', 'qos.profile:=reliable', '-p', 'sync.tolerance:=0.02')
     assert params['sensors']['names'] == ['front', 'rear']
     assert params['sensors']['front']['translation'] == [2.0, 0.0, 1.0]
     assert params['sensors']['rear']['max_range'] == 80.0  # the dataclass default
@@ -107,42 +129,47 @@ def test_overrides_and_a_params_file_of_a_new_rig(tmp_path: Path) -> None:
     assert params['grid'] == config_to_dict(COCOON)['grid']
 
 
-def test_invalid_value_is_a_clear_error_naming_the_parameter() -> None:
-    done = run_segmenter(sys.executable, '-m', 'volmap_ros.segmenter_node', '--print-params',
-                         '--ros-args', '-p', 'grid.cell_size:=0.7')
-    assert done.returncode == 1
-    assert 'cannot start: grid.cell_size (0.7) must divide' in done.stderr
-    done = run_segmenter(sys.executable, '-m', 'volmap_ros.segmenter_node', '--print-params',
-                         '--ros-args', '-p', 'qos.profile:=fast')
-    assert done.returncode == 1 and 'qos.profile' in done.stderr
-    done = run_segmenter(sys.executable, '-m', 'volmap_ros.segmenter_node', '--print-params',
-                         '--ros-args', '-p', 'sensors.names:=[S1, S9]')
-    assert done.returncode == 1 and 'sensors.S9.topic is not set' in done.stderr
+def test_invalid_value_is_a_clear_error_naming_the_parameter(segmenter: Segmenter) -> None:
+    code, _out, err = segmenter.run('--print-params', '--ros-args', '-p', 'grid.cell_size:=0.7')
+    assert code == 1
+    assert 'cannot start: grid.cell_size (0.7) must divide' in err
+    code, _out, err = segmenter.run('--print-params', '--ros-args', '-p', 'qos.profile:=fast')
+    assert code == 1 and 'qos.profile' in err
+    code, _out, err = segmenter.run('--print-params', '--ros-args', '-p',
+                                    'sensors.names:=[S1, S9]')
+    assert code == 1 and 'sensors.S9.topic is not set' in err
 
 
-def test_unknown_parameter_is_reported(tmp_path: Path) -> None:
-    done = run_segmenter(sys.executable, '-m', 'volmap_ros.segmenter_node', '--print-params',
-                         '--ros-args', '-p', 'grid.cel_size:=0.5')
-    assert done.returncode == 0
-    assert 'parameter grid.cel_size is not a volmap_ros parameter' in done.stderr
+def test_unknown_parameter_is_reported(segmenter: Segmenter) -> None:
+    code, _out, err = segmenter.run('--print-params', '--ros-args', '-p', 'grid.cel_size:=0.5')
+    assert code == 0
+    assert 'parameter grid.cel_size is not a volmap_ros parameter' in err
 
 
-def test_missing_weights_is_a_clear_error_and_a_non_zero_exit(tmp_path: Path) -> None:
-    done = run_segmenter(*segmenter_command(tmp_path / 'nothing.pt'))
-    assert done.returncode == 1
-    assert f'cannot start: weights file not found: {tmp_path / "nothing.pt"}' in done.stderr
-    assert 'Traceback' not in done.stderr
+def test_missing_weights_is_a_clear_error_and_a_non_zero_exit(
+        segmenter: Segmenter, tmp_path: Path) -> None:
+    code, _out, err = segmenter.command(segmenter_command(tmp_path / 'nothing.pt'))
+    assert code == 1
+    assert f'cannot start: weights file not found: {tmp_path / "nothing.pt"}' in err
+    assert 'Traceback' not in err
 
 
-def test_corrupt_weights_is_a_clear_error(tmp_path: Path) -> None:
+def test_corrupt_weights_is_a_clear_error(segmenter: Segmenter, tmp_path: Path) -> None:
     corrupt = tmp_path / 'corrupt.pt'
     corrupt.write_bytes(b'not a checkpoint')
-    done = run_segmenter(*segmenter_command(corrupt))
-    assert done.returncode == 1
-    assert 'is not a readable checkpoint' in done.stderr
+    code, _out, err = segmenter.command(segmenter_command(corrupt))
+    assert code == 1
+    assert 'is not a readable checkpoint' in err
 
 
-def test_weights_for_other_classes_are_refused(tmp_path: Path, weights_path: Path) -> None:
-    done = run_segmenter(*segmenter_command(weights_path, 'class_names:=[bg, thing]'))
-    assert done.returncode == 1
-    assert 'were trained for classes' in done.stderr
+def test_weights_for_other_classes_are_refused(segmenter: Segmenter, weights_path: Path) -> None:
+    command = segmenter_command(weights_path, 'class_names:=[bg, thing]')
+    code, _out, err = segmenter.command(command)
+    assert code == 1
+    assert 'were trained for classes' in err
+
+
+def test_weights_for_another_grid_are_refused(segmenter: Segmenter, weights_path: Path) -> None:
+    code, _out, err = segmenter.command(segmenter_command(weights_path, 'grid.cell_size:=0.5'))
+    assert code == 1
+    assert 'trained with grid.cell_size = 0.4 but the configuration has 0.5' in err

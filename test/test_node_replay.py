@@ -8,9 +8,13 @@ import sys
 import time
 from typing import Any
 
-from conftest import BAG_FRAMES, RosProbe
+import pytest
+
+from helpers import BAG_FRAMES, RosProbe
 from volmap_ros.bagio import bag_topics
-from volmap_ros.sync import stamp_to_ns
+from volmap_ros.stamps import stamp_to_ns
+
+pytestmark = [pytest.mark.ros, pytest.mark.slow]
 
 S1 = '/lidar/s1/points'
 
@@ -30,7 +34,7 @@ def test_offset_rate_topics_and_clock(ros_probe: RosProbe, start_node: Any, sim_
             node.create_subscription(Clock, '/clock', lambda m: clock.append(
                 stamp_to_ns(m.clock)), qos)]
     try:
-        replay = start_node([sys.executable, '-m', 'volmap_ros.replay_node', str(sim_bag),
+        replay = start_node([sys.executable, '-m', 'volmap_ros.ros.replay', str(sim_bag),
                              '--topics', S1, '/no/such/topic', '--start-offset', '1.0',
                              '--rate', '2.0', '--wait-for-subscribers', '30',
                              '--linger', '0.2'], name='replay')
@@ -59,7 +63,7 @@ def test_unknown_message_types_are_skipped(start_node: Any, sim_bag: Path,
                                            ros_environment: dict) -> None:
     import importlib.util
 
-    replay = start_node([sys.executable, '-m', 'volmap_ros.replay_node', str(sim_bag),
+    replay = start_node([sys.executable, '-m', 'volmap_ros.ros.replay', str(sim_bag),
                          '--rate', '20', '--no-clock', '--linger', '0'], name='replay')
     replay.wait(60.0)
     assert replay.proc.returncode == 0, replay.log()
@@ -74,7 +78,7 @@ def test_unknown_message_types_are_skipped(start_node: Any, sim_bag: Path,
 
 
 def test_a_missing_bag_is_an_error(start_node: Any, tmp_path: Path) -> None:
-    replay = start_node([sys.executable, '-m', 'volmap_ros.replay_node',
+    replay = start_node([sys.executable, '-m', 'volmap_ros.ros.replay',
                          str(tmp_path / 'nothing')], name='replay')
     assert replay.wait(60.0) == 1
     assert 'cannot play' in replay.log()

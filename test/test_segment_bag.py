@@ -10,13 +10,14 @@ from typing import Any, Callable
 import numpy as np
 import pytest
 
-from conftest import BAG_FRAMES, make_pipeline, REPO
-from volmap_ros.bagio import bag_topics, iter_messages, open_writer, read_frames
+from helpers import BAG_FRAMES, make_pipeline, REPO
+from volmap_ros.bagio import bag_topics, iter_messages, open_writer
 from volmap_ros.config import load_preset
+from volmap_ros.offline import segment_bag
 from volmap_ros.pipeline import OUTPUT_DTYPE
 from volmap_ros.pointcloud import read_points
-from volmap_ros.segment_bag import segment_bag
-from volmap_ros.sync import NS_PER_S, stamp_to_ns
+from volmap_ros.sim.bag import read_frames
+from volmap_ros.stamps import NS_PER_S, stamp_to_ns
 
 CONFIG = load_preset('cocoon')
 LABELS = '/volmap/labels'

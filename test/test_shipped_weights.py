@@ -12,10 +12,12 @@ import numpy as np
 import pytest
 
 from volmap_ros.config import config_to_dict, load_preset
-from volmap_ros.datasets import open_source
-from volmap_ros.evaluate import evaluate_frames
+from volmap_ros.data.sources import open_source, SourceOptions
+from volmap_ros.learning.evaluation import evaluate_frames
 from volmap_ros.model import load_model, shipped_weights_path
 from volmap_ros.pipeline import VolMapPipeline
+
+pytestmark = [pytest.mark.slow]
 
 HELD_OUT = 'sim:9100-9111:5'
 TRAINING_SEEDS = range(1000, 2000)
@@ -46,7 +48,7 @@ def test_shipped_weights_are_small_and_describe_themselves(preset):
 def test_cocoon_weights_meet_the_paper_targets_on_held_out_frames():
     config = load_preset('cocoon')
     model, _ = load_model(shipped_weights_path('cocoon'))
-    frames = list(open_source(HELD_OUT, config, workers=2))
+    frames = list(open_source(HELD_OUT, config, SourceOptions(workers=2)))
     assert len(frames) == 60
     pipeline = VolMapPipeline.from_model(config, model, 'eager')
     result = evaluate_frames({config.sensor_names: pipeline}, frames, config)

@@ -13,8 +13,7 @@ from volmap_ros.sim import POINT_DTYPE, SceneConfig, Simulator
 from volmap_ros.sim.lidar import RigScanner
 from volmap_ros.sim.raycast import (intersect_boxes, intersect_cylinders, intersect_ellipsoids,
                                     intersect_ground)
-from volmap_ros.sim.scene import (CAR, Ground, PartBuilder, Parts, PEDESTRIAN, RoadLayout,
-                                  TRUCK)
+from volmap_ros.sim.scene import CAR, Ground, PartBuilder, Parts, PEDESTRIAN, RoadLayout, TRUCK
 
 
 @pytest.fixture(scope='module')

@@ -4,12 +4,22 @@ from __future__ import annotations
 
 import pytest
 
-from volmap_ros.sync import CloudGrouper, group_stream, seconds_to_ns, stamp_to_ns
+from volmap_ros.stamps import seconds_to_ns, stamp_to_ns
+from volmap_ros.sync import CloudGrouper, StreamGrouper
 
 NAMES = ('S1', 'S2', 'S3', 'S4', 'S5')
 MS = 1_000_000
 FRAME = 100 * MS
 T0 = 1_000 * 1_000_000_000
+
+
+def group_stream(g: CloudGrouper, clouds) -> list:
+    """(sensor, stamp_ns, payload, now_ns) in arrival order -> (group, run at ns), as offline."""
+    stream = StreamGrouper(g)
+    ready = []
+    for sensor, stamp, payload, now in clouds:
+        ready += stream.add(sensor, stamp, payload, now)
+    return ready + stream.finish()
 
 
 def grouper(names=NAMES, tolerance=0.04, timeout=0.06, max_age=1.0) -> CloudGrouper:

@@ -6,12 +6,16 @@ import torch
 
 from volmap_ros import cli
 from volmap_ros.config import config_to_dict, load_preset
-from volmap_ros.datasets import (Augmentation, class_cell_counts, DataSourceError,
-                                 encode_frame, LabelledCloudBag, load_frames, NO_AUGMENTATION,
-                                 open_source, parse_ids, save_frames, select_sensors,
-                                 simulation_rig, toy_frames, VolumeDataset)
+from volmap_ros.data.augment import Augmentation, NO_AUGMENTATION
+from volmap_ros.data.cache import load_frames, save_frames
+from volmap_ros.data.dataset import class_cell_counts, encode_frame, VolumeDataset
+from volmap_ros.data.frames import DataSourceError, parse_ids, select_sensors
+from volmap_ros.data.labelled import LabelledCloudBag
+from volmap_ros.data.sim import simulation_rig
+from volmap_ros.data.sources import open_source, SourceOptions
+from volmap_ros.data.toy import toy_frames
+from volmap_ros.learning.training import train, TrainingError, TrainOptions
 from volmap_ros.model import load_checkpoint, load_model
-from volmap_ros.train import train, TrainingError, TrainOptions
 from volmap_ros.volume import UNLABELLED, VolumeEncoder
 
 
@@ -197,20 +201,20 @@ def test_train_command_line(tmp_path, capsys):
     out = tmp_path / 'cli'
     code = cli.main(['train', '--data', 'toy:1:12', '--val', 'toy:2:2', '--epochs', '2',
                      '--batch-size', '4', '--optimizer', 'adam', '--lr', '2e-3', '--widths',
-                     '8,8,16,16', '--output', str(out), '--no-progress', '--threads', '1'])
+                     '8,8,16,16', '--output', str(out), '--quiet', '--threads', '1'])
     assert code == 0
     assert (out / 'model.pt').is_file() and (out / 'train_frames.npz').is_file()
     assert 'weights' in capsys.readouterr().out
     # Resume from the command line picks up after epoch 1.
     code = cli.main(['train', '--data', 'toy:1:12', '--epochs', '3', '--batch-size', '4',
                      '--optimizer', 'adam', '--widths', '8,8,16,16', '--output', str(out),
-                     '--resume', str(out / 'last.pt'), '--no-progress', '--threads', '1'])
+                     '--resume', str(out / 'last.pt'), '--quiet', '--threads', '1'])
     assert code == 0
     assert load_checkpoint(out / 'last.pt')['extra']['epoch'] == 2
 
 
 def test_simulated_source_feeds_training(tmp_path, cocoon):
-    frames = list(open_source('sim:1000-1001:2', cocoon, workers=1))
+    frames = list(open_source('sim:1000-1001:2', cocoon, SourceOptions(workers=1)))
     assert len(frames) == 4
     for frame in frames:
         assert len(frame) > 1000 and frame.labels.shape == (len(frame),)
@@ -220,9 +224,9 @@ def test_simulated_source_feeds_training(tmp_path, cocoon):
 
 
 def test_simulated_bag_source_matches_the_simulator(tmp_path, cocoon):
-    from volmap_ros.bagio import write_sim_bag
-    from volmap_ros.datasets import frame_from_scans
+    from volmap_ros.data.frames import frame_from_scans
     from volmap_ros.sim import Simulator
+    from volmap_ros.sim.bag import write_sim_bag
 
     sim_frames = list(Simulator(cocoon, None, seed=1003).frames(2))
     write_sim_bag(tmp_path / 'drive', cocoon, sim_frames)

@@ -15,7 +15,7 @@ import os
 from pathlib import Path
 import sys
 import typing
-from typing import Any, Mapping
+from typing import Any, Mapping, Sequence
 
 import yaml
 
@@ -98,21 +98,23 @@ class ModelConfig:
     ``weights`` empty means the weights shipped inside the package for the preset named by
     ``preset``; the network's shape (widths, classes) comes from the checkpoint itself.
     ``threads`` 0 means all cores. ``backend``: one of BACKENDS; ``auto`` picks the fastest
-    available (see ``volmap bench``), ``eager`` always works.
+    available (see ``volmap bench``), ``eager`` always works. ``check_rig`` false runs weights
+    trained on another grid (cell size, ROI, channels) instead of refusing them.
     """
 
     preset: str = 'cocoon'
     weights: str = ''
     threads: int = 0
     backend: str = 'auto'
+    check_rig: bool = True
 
 
 @dataclass(frozen=True)
 class SyncConfig:
     """Grouping of the sensor clouds into one cycle (seconds, on the node's clock)."""
 
-    tolerance: float = 0.05
-    timeout: float = 0.08
+    tolerance: float = 0.04
+    timeout: float = 0.06
     max_age: float = 1.0
 
 
@@ -172,6 +174,11 @@ def _coerce(value: Any, annotation: Any, key: str) -> Any:
         if not isinstance(value, (list, tuple)):
             raise ConfigError(f'{key}: expected a list, got {type(value).__name__} {value!r}')
         return tuple(_coerce(v, item_type, f'{key}[{i}]') for i, v in enumerate(value))
+    if annotation is bool:
+        if not isinstance(value, bool):
+            raise ConfigError(f'{key}: expected true or false, got {type(value).__name__} '
+                              f'{value!r}')
+        return value
     if annotation is float:
         if isinstance(value, bool) or not isinstance(value, (int, float)):
             raise ConfigError(f'{key}: expected a number, got {type(value).__name__} {value!r}')
@@ -449,3 +456,117 @@ def sensor_field_defaults() -> dict[str, Any]:
     return {f.name: (list(f.default) if isinstance(f.default, tuple) else f.default)
             for f in dataclasses.fields(SensorConfig)
             if f.default is not dataclasses.MISSING}
+
+
+SENSOR_FIELDS = tuple(f.name for f in dataclasses.fields(SensorConfig) if f.name != 'name')
+"""Per-sensor parameter leaves, in declaration order (``sensors.<name>.<field>``)."""
+
+DESCRIPTIONS = {
+    'vehicle_frame': 'frame of the output cloud and of the extrinsics (REP 103)',
+    'class_names': 'label i of the output is class_names[i]; 255 = outside the ROI',
+    'grid.x_min': 'ROI start along x, metres (vehicle frame)',
+    'grid.x_max': 'ROI end along x, metres',
+    'grid.y_min': 'ROI start along y, metres',
+    'grid.y_max': 'ROI end along y, metres',
+    'grid.cell_size': 'cell edge, metres (must divide the ROI)',
+    'grid.channels': 'volume channels C (layers are binned into them)',
+    'grid.azimuth_fov_deg': 'points outside +-fov/2 around +x are outside the ROI',
+    'grid.intensity_max': 'intensity that maps to 1.0 in the volume',
+    'model.preset': 'preset whose shipped weights are used when model.weights is empty',
+    'model.weights': 'checkpoint path; empty: the weights shipped in the package',
+    'model.threads': 'inference threads (PyTorch, ONNX Runtime, OpenVINO); 0: all cores',
+    'model.backend': 'inference engine: auto | eager | onnxruntime | openvino | openvino-bf16',
+    'model.check_rig': 'refuse weights trained on another grid (false: run them anyway)',
+    'sync.tolerance': "s; clouds within this of a group's first cloud are one cycle",
+    'sync.timeout': 's on the node clock; run with the clouds that came this long after the first',
+    'sync.max_age': 's; clouds older than this behind the newest are dropped',
+    'output.topic': 'labelled PointCloud2',
+    'output.colored_topic': 'colourised copy (rgb field), computed only while subscribed',
+    'output.slow_cycle_ms': 'diagnostics WARN above this latency',
+    'output.log_period': 's between throttled status logs',
+    'qos.profile': 'input QoS: sensor_data (best effort) | reliable',
+    'qos.depth': 'input history depth',
+    'sensors.names': "the rig's sensors, in order (the output sensor field indexes it)",
+    'topic': 'PointCloud2 input topic',
+    'frame_id': 'expected header.frame_id; clouds of another frame are dropped',
+    'vertical_angles_deg': 'layer elevations, ascending (ring 0 lowest)',
+    'translation': 'sensor -> vehicle translation [x, y, z], metres',
+    'rotation_rpy_deg': 'sensor -> vehicle rotation [roll, pitch, yaw], degrees',
+    'horizontal_fov_deg': 'horizontal field of view (simulator)',
+    'horizontal_resolution_deg': 'azimuth step (simulator)',
+    'min_range': 'metres (simulator)',
+    'max_range': 'metres (simulator)',
+    'range_noise_std': 'metres (simulator)',
+    'dropout': 'fraction of lost returns (simulator)',
+    'stamp_offset': 's; header stamp offset of this sensor (simulator)',
+}
+
+
+def description(name: str) -> str:
+    """Human description of a dotted parameter name (per-sensor fields by their leaf)."""
+    if name in DESCRIPTIONS:
+        return DESCRIPTIONS[name]
+    return DESCRIPTIONS.get(name.rsplit('.', 1)[-1], '')
+
+
+def parameter_defaults(config: VolMapConfig) -> dict[str, Any]:
+    """Dotted parameter name -> default value (lists for tuples), ``sensors.names`` first."""
+    flat = flatten(config_to_dict(config))
+    ordered = {'sensors.names': flat.pop('sensors.names')}
+    ordered.update(flat)
+    return ordered
+
+
+def sensor_parameter_defaults(name: str, defaults: VolMapConfig) -> dict[str, Any]:
+    """``sensors.<name>.<field>`` -> default (None: required, no default) for one sensor."""
+    if name in defaults.sensor_names:
+        section = config_to_dict(defaults)['sensors'][name]
+    else:
+        section = sensor_field_defaults()
+    return {f'sensors.{name}.{leaf}': section.get(leaf) for leaf in SENSOR_FIELDS}
+
+
+def plain_value(value: Any) -> Any:
+    """A value read from rclpy (``array.array`` for some arrays) -> plain Python (lists)."""
+    if value is None or isinstance(value, (bool, int, float, str)):
+        return value
+    if isinstance(value, (list, tuple)):
+        return [plain_value(v) for v in value]
+    try:
+        return [plain_value(v) for v in value.tolist()]
+    except AttributeError:
+        return list(value)
+
+
+def config_from_parameters(values: Mapping[str, Any]) -> VolMapConfig:
+    """Dotted parameter values -> a validated VolMapConfig.
+
+    None marks a parameter that was declared without a default and never set. Raises
+    ConfigError naming the parameter.
+    """
+    missing = [name for name, value in values.items() if value is None]
+    if missing:
+        raise ConfigError(f'parameter {missing[0]} is not set (a sensor that is not in the '
+                          f'default rig needs topic, frame_id and vertical_angles_deg)')
+    return config_from_dict(unflatten({name: plain_value(v) for name, v in values.items()}))
+
+
+def apply_overrides(config: VolMapConfig, assignments: Sequence[str]) -> VolMapConfig:
+    """Apply ``NAME:=VALUE`` (or ``NAME=VALUE``) parameter overrides, values parsed as YAML.
+
+    The offline tools' ``-p``, with the node's names and checks; ConfigError names the bad one.
+    """
+    values = parameter_defaults(config)
+    for assignment in assignments:
+        name, sep, text = assignment.partition(':=')
+        if not sep:
+            name, sep, text = assignment.partition('=')
+        if not sep or not name:
+            raise ConfigError(f'-p {assignment!r}: expected NAME:=VALUE')
+        if name not in values:
+            raise ConfigError(f'-p {name}: not a parameter; see the README, Parameters')
+        try:
+            values[name] = yaml.safe_load(text)
+        except yaml.YAMLError:
+            raise ConfigError(f'-p {name}: {text!r} is not a YAML value') from None
+    return config_from_parameters(values)

@@ -10,11 +10,14 @@ from __future__ import annotations
 from dataclasses import asdict, dataclass
 import os
 from pathlib import Path
-from typing import Any
+from typing import Any, TYPE_CHECKING
 
 import torch
 from torch import nn
 import torch.nn.functional as F  # noqa: N812
+
+if TYPE_CHECKING:
+    from volmap_ros.config import VolMapConfig
 
 CHECKPOINT_FORMAT = 'volmap_ros/checkpoint/1'
 
@@ -25,11 +28,15 @@ class WeightsError(RuntimeError):
 
 @dataclass(frozen=True)
 class VolMapNetConfig:
-    """Shape of the network: C input channels, K classes, the four level widths."""
+    """Shape of the network: C input channels, K classes, the four level widths.
+
+    The default widths are those of the shipped weights (chosen by latency, see the README);
+    training and the benchmark take them from here.
+    """
 
     in_channels: int = 4
     num_classes: int = 6
-    widths: tuple[int, ...] = (16, 32, 64, 128)
+    widths: tuple[int, ...] = (12, 24, 48, 96)
 
 
 def _conv_bn_relu(cin: int, cout: int) -> nn.Sequential:
@@ -170,3 +177,48 @@ def load_model(path: str | os.PathLike) -> tuple[VolMapNet, dict[str, Any]]:
 def shipped_weights_path(preset: str) -> Path:
     """The weights installed inside the package for a preset (cocoon, kitti)."""
     return Path(__file__).resolve().parent / 'weights' / f'{preset}.pt'
+
+
+RIG_CHECKED = ('x_min', 'x_max', 'y_min', 'y_max', 'cell_size', 'channels', 'azimuth_fov_deg',
+               'intensity_max')
+"""The grid fields a checkpoint must share with the running configuration."""
+
+
+def resolve_weights(config: 'VolMapConfig', weights: str | os.PathLike | None = None) -> Path:
+    """The one weights rule: ``weights`` if given, else ``model.weights``, else the weights
+    shipped in the package for ``model.preset``."""
+    return Path(weights or config.model.weights or shipped_weights_path(config.model.preset))
+
+
+def check_fits(model: VolMapNet, checkpoint: dict[str, Any], config: 'VolMapConfig',
+               source: str) -> None:
+    """WeightsError unless the checkpoint was trained for this configuration's volume.
+
+    Checks the network's input channels and the class names, and (unless ``model.check_rig``
+    is false) the grid the checkpoint records: the same weights on another cell size or ROI
+    would run without complaint and label nonsense.
+    """
+    if model.config.in_channels != config.grid.channels:
+        raise WeightsError(f'weights {source} take {model.config.in_channels} channels but '
+                           f'grid.channels is {config.grid.channels}')
+    names = tuple(checkpoint.get('class_names', ()))
+    if names != tuple(config.class_names):
+        raise WeightsError(f'weights {source} were trained for classes {list(names)} but '
+                           f'class_names is {list(config.class_names)}')
+    trained = (checkpoint.get('rig') or {}).get('grid') or {}
+    if not config.model.check_rig or not trained:
+        return
+    for name in RIG_CHECKED:
+        if name in trained and float(trained[name]) != float(getattr(config.grid, name)):
+            raise WeightsError(f'weights {source} were trained with grid.{name} = {trained[name]}'
+                               f' but the configuration has {getattr(config.grid, name)} (set '
+                               'model.check_rig to false to run them anyway)')
+
+
+def load_weights(config: 'VolMapConfig', weights: str | os.PathLike | None = None
+                 ) -> tuple[VolMapNet, dict[str, Any], Path]:
+    """(model in eval mode, checkpoint, path) by :func:`resolve_weights`, checked to fit."""
+    path = resolve_weights(config, weights)
+    model, checkpoint = load_model(path)
+    check_fits(model, checkpoint, config, str(path))
+    return model, checkpoint, path

@@ -14,7 +14,7 @@ import numpy as np
 from volmap_ros.config import VolMapConfig
 from volmap_ros.fusion import fuse, Points, SensorFrontend, SensorTransformResult
 from volmap_ros.inference import InferenceEngine, make_engine, set_threads
-from volmap_ros.model import load_model, shipped_weights_path, VolMapNet, WeightsError
+from volmap_ros.model import load_weights, VolMapNet
 from volmap_ros.pointcloud import read_points
 from volmap_ros.volume import labels_to_points, UNLABELLED, VolumeEncoder
 
@@ -56,18 +56,6 @@ def _ms(start: float) -> float:
     return (time.perf_counter() - start) * 1000.0
 
 
-def check_model_fits(model: VolMapNet, checkpoint: Mapping[str, Any], config: VolMapConfig,
-                     source: str) -> None:
-    """WeightsError unless the network's channels and classes match the configuration."""
-    if model.config.in_channels != config.grid.channels:
-        raise WeightsError(f'weights {source} take {model.config.in_channels} channels but '
-                           f'grid.channels is {config.grid.channels}')
-    names = tuple(checkpoint.get('class_names', ()))
-    if names != tuple(config.class_names):
-        raise WeightsError(f'weights {source} were trained for classes {list(names)} but '
-                           f'class_names is {list(config.class_names)}')
-
-
 class VolMapPipeline:
     """Fusion -> volume -> network -> back-projection for one rig."""
 
@@ -86,9 +74,7 @@ class VolMapPipeline:
     @classmethod
     def from_config(cls, config: VolMapConfig, weights: str | None = None) -> 'VolMapPipeline':
         """Load the weights named by ``weights`` / ``config.model.weights`` (empty: shipped)."""
-        path = weights or config.model.weights or str(shipped_weights_path(config.model.preset))
-        model, checkpoint = load_model(path)
-        check_model_fits(model, checkpoint, config, path)
+        model, _checkpoint, _path = load_weights(config, weights)
         set_threads(config.model.threads)
         return cls.from_model(config, model)
 

@@ -1,6 +1,9 @@
 """Grouping of the sensors' clouds into cycles by header stamp; free of ROS.
 
-The segmenter node and ``volmap segment-bag`` share this logic, so offline = online. Times are
+One rule for every consumer, so offline = online: the segmenter node drives
+:class:`CloudGrouper` with its clock and timers; ``volmap segment-bag`` and the bag sources that
+training and evaluation read drive the same grouper through :class:`StreamGrouper`, with the
+bag's log time as the clock. Times are
 integer nanoseconds: ``stamp_ns`` is a cloud's header stamp, ``now_ns`` the node's clock (ROS
 time, simulated under ``use_sim_time``; the bag's log time offline).
 
@@ -33,12 +36,12 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 import time
-from typing import Any, Iterable, Sequence
+from typing import Any, Sequence
 
 from volmap_ros.fusion import PointFieldError, Points
 from volmap_ros.pointcloud import CloudFormatError
+from volmap_ros.stamps import NS_PER_S, seconds_to_ns
 
-NS_PER_S = 1_000_000_000
 MAX_CLOUD_POINTS = 2_000_000
 """A cloud with more points than this is dropped (a 128-layer LiDAR gives ~260 k per scan)."""
 INPUT_COUNTERS = ('wrong_frame', 'too_large', 'invalid_cloud', 'empty_cloud', 'nonfinite_points')
@@ -47,16 +50,6 @@ MAX_PENDING_GROUPS = 16
 """More pending groups than this (a clock that does not advance) emits the oldest."""
 
 DROP_REASONS = ('late', 'stale', 'duplicate', 'unknown_sensor')
-
-
-def seconds_to_ns(seconds: float) -> int:
-    """Seconds (float) -> integer nanoseconds, rounded."""
-    return int(round(seconds * NS_PER_S))
-
-
-def stamp_to_ns(stamp: Any) -> int:
-    """A ``builtin_interfaces/Time`` (rclpy or rosbags: ``sec``, ``nanosec``) -> nanoseconds."""
-    return int(stamp.sec) * NS_PER_S + int(stamp.nanosec)
 
 
 @dataclass
@@ -458,26 +451,37 @@ def admit_cloud(pipeline: Any, sensor_name: str, msg: Any) -> Admission:
 
 # --------------------------------------------------------------------------- offline
 
-def group_stream(grouper: CloudGrouper, clouds: Iterable[tuple[str, int, Any, int]]
-                 ) -> Iterable[tuple[Group, int]]:
-    """Offline grouping: (sensor, stamp_ns, payload, now_ns) in arrival order -> groups.
+class StreamGrouper:
+    """A :class:`CloudGrouper` run over a recorded stream, with its log time as the clock.
 
-    Yields (group, emit_ns): each ready group with the clock time at which the node would run it
-    (the arrival that completed it, or its timeout deadline). The pending groups are flushed at
-    the end. This is how ``volmap segment-bag`` replays a bag's log times through the grouper.
+    It does what the node does when the same clouds arrive at their log times: a group runs when
+    its last cloud arrives, or at its timeout deadline on the clock (polled before each later
+    arrival, as the node's timer would), and what is pending at the end runs at its deadline.
+    Every method returns (group, clock ns at which the node would run it), oldest first.
     """
-    for sensor, stamp_ns, payload, now_ns in clouds:
-        deadline = grouper.next_deadline_ns()
+
+    def __init__(self, grouper: CloudGrouper) -> None:
+        self.grouper = grouper
+
+    def due(self, now_ns: int) -> list[tuple[Group, int]]:
+        """The groups whose timeout deadline is at or before ``now_ns``."""
+        ready: list[tuple[Group, int]] = []
+        deadline = self.grouper.next_deadline_ns()
         while deadline is not None and deadline <= now_ns:
-            for group in grouper.poll(deadline):
-                yield group, deadline
-            deadline = grouper.next_deadline_ns()
-        for group in grouper.add(sensor, stamp_ns, payload, now_ns).ready:
-            yield group, now_ns
-    deadline = grouper.next_deadline_ns()
-    while deadline is not None:
-        for group in grouper.poll(deadline):
-            yield group, deadline
-        deadline = grouper.next_deadline_ns()
-    for group in grouper.flush():
-        yield group, grouper.last_clock_ns or 0
+            ready.extend((group, deadline) for group in self.grouper.poll(deadline))
+            deadline = self.grouper.next_deadline_ns()
+        return ready
+
+    def add(self, sensor: str, stamp_ns: int, payload: Any, now_ns: int
+            ) -> list[tuple[Group, int]]:
+        """One cloud arriving at ``now_ns``: the groups due before it, then those it completes."""
+        ready = self.due(now_ns)
+        result = self.grouper.add(sensor, stamp_ns, payload, now_ns, monotonic=0.0)
+        ready.extend((group, now_ns) for group in result.ready)
+        return ready
+
+    def finish(self) -> list[tuple[Group, int]]:
+        """The end of the stream: every pending group at its deadline."""
+        ready = self.due(2 ** 63 - 1)
+        ready.extend((group, self.grouper.last_clock_ns or 0) for group in self.grouper.flush())
+        return ready

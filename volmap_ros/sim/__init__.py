@@ -2,7 +2,7 @@
 
 ``Simulator(config, SceneConfig(density=0.5), seed=0).frames(n)`` yields :class:`SimFrame` s:
 one :class:`SensorScan` per sensor (points in its own frame, per-point class and instance) and
-the 3D boxes. ``volmap simulate`` (:mod:`volmap_ros.sim.record`) records them as an MCAP bag.
+the 3D boxes. ``volmap simulate`` (:mod:`volmap_ros.cli.simulate`) records them as an MCAP bag.
 """
 
 from volmap_ros.sim.frames import BOX_DTYPE, GT_DTYPE, POINT_DTYPE, SensorScan, SimFrame

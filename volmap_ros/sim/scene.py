@@ -21,6 +21,8 @@ from typing import Sequence
 
 import numpy as np
 
+from volmap_ros.config import DEFAULT_CLASS_NAMES
+
 # Part kinds.
 BOX = 0
 CYLINDER = 1
@@ -33,7 +35,7 @@ VAN = 2
 TRUCK = 3
 PEDESTRIAN = 4
 CYCLIST = 5
-SIM_CLASS_NAMES = ('background', 'car', 'van', 'truck', 'pedestrian', 'cyclist')
+SIM_CLASS_NAMES = DEFAULT_CLASS_NAMES
 SELF = 254
 """Label of the ego vehicle's own body: it absorbs rays (self-occlusion) and yields no points."""
 

@@ -37,11 +37,13 @@ from typing import Any, Sequence
 
 import numpy as np
 
+from volmap_ros.data.sources import default_real_data
+from volmap_ros.model import VolMapNetConfig
+
 PAPER_MS = {'cocoon': 19.8, 'kitti': 25.7}
 """The paper's inference times (its model alone, on its CPU)."""
 
 STAGES = ('decode', 'fusion', 'volume', 'inference', 'backproject', 'encode')
-DEFAULT_WIDTHS = (12, 24, 48, 96)
 CLOUD_DTYPE = np.dtype([
     ('x', '<f4'), ('y', '<f4'), ('z', '<f4'), ('intensity', '<f4'), ('ring', '<u2'),
     ('time', '<f4'),
@@ -49,8 +51,6 @@ CLOUD_DTYPE = np.dtype([
 """Fields of a synthetic cloud: a typical driver's (and the simulator's) point layout."""
 
 
-REAL_DATA = Path(__file__).resolve().parent.parent.parent / 'shared' / 'data' / 'real'
-"""Where a checkout finds the real KITTI scans (``../shared/data/real`` beside the repository)."""
 REAL_SCANS = ('kitti_object/training/velodyne/*.bin', 'semantickitti/sequences/*/velodyne/*.bin')
 
 
@@ -71,12 +71,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument('--weights', action='append', default=[], metavar='[PRESET=]PATH',
                         help='checkpoint for a preset (or for every preset without PRESET=); '
                              'default: the shipped weights if installed, else random init')
-    parser.add_argument('--widths', default=','.join(map(str, DEFAULT_WIDTHS)),
+    parser.add_argument('--widths', default=','.join(map(str, VolMapNetConfig.widths)),
                         help='level widths of the random-init network; default: %(default)s')
     parser.add_argument('--source', choices=('synthetic', 'sim', 'real'), default='synthetic',
                         help='synthetic full-rate clouds, simulated drives, or (kitti only; the '
                              'cocoon gets synthetic) the real HDL-64 scans of --real-data')
-    parser.add_argument('--real-data', default=str(REAL_DATA),
+    parser.add_argument('--real-data', default=str(default_real_data()),
                         help='folder of the real frames (default: %(default)s)')
     parser.add_argument('--frames', type=int, default=10,
                         help='distinct frames, used in turn; default: %(default)s')
@@ -132,7 +132,7 @@ def synthetic_scan(sensor: Any, rng: np.random.Generator) -> np.ndarray:
 
 def real_scans(folder: str | os.PathLike, count: int) -> list[np.ndarray]:
     """Up to ``count`` real HDL-64 scans (x, y, z, intensity; no ring) from ``folder``."""
-    from volmap_ros.kitti import read_velodyne
+    from volmap_ros.data.kitti import read_velodyne
 
     paths = sorted(p for pattern in REAL_SCANS for p in Path(folder).glob(pattern))
     if not paths:
@@ -142,7 +142,7 @@ def real_scans(folder: str | os.PathLike, count: int) -> list[np.ndarray]:
 
 
 def make_frames(config: Any, source: str, count: int, seed: int,
-                real_data: str | os.PathLike = REAL_DATA) -> list[dict[str, Any]]:
+                real_data: str | os.PathLike | None = None) -> list[dict[str, Any]]:
     """``count`` frames, each {sensor name: rclpy PointCloud2 in the sensor frame}."""
     from builtin_interfaces.msg import Time
     from std_msgs.msg import Header
@@ -153,7 +153,8 @@ def make_frames(config: Any, source: str, count: int, seed: int,
         if len(config.sensors) != 1:
             raise BenchError(f'--source real: real scans are of one HDL-64, the rig has '
                              f'{len(config.sensors)} sensors')
-        clouds = [{config.sensors[0].name: scan} for scan in real_scans(real_data, count)]
+        scans = real_scans(real_data or default_real_data(), count)
+        clouds = [{config.sensors[0].name: scan} for scan in scans]
     elif source == 'sim':
         from volmap_ros.sim import SceneConfig, Simulator
 
@@ -192,14 +193,11 @@ def load_network(config: Any, preset: str, weights: str | None, widths: tuple[in
     neither exists, a random init of ``widths`` (seeded)."""
     import torch
 
-    from volmap_ros.model import (load_model, shipped_weights_path, VolMapNet,
-                                  VolMapNetConfig)
-    from volmap_ros.pipeline import check_model_fits
+    from volmap_ros.model import load_weights, resolve_weights, VolMapNet
 
-    path = Path(weights) if weights else shipped_weights_path(config.model.preset)
+    path = resolve_weights(config, weights)
     if weights or path.is_file():
-        model, checkpoint = load_model(path)
-        check_model_fits(model, checkpoint, config, str(path))
+        model, _checkpoint, path = load_weights(config, weights)
         digest = hashlib.sha256(path.read_bytes()).hexdigest()[:16]
         return model, {'source': 'checkpoint', 'path': str(path), 'sha256': digest,
                        'widths': list(model.config.widths)}
@@ -241,9 +239,9 @@ def precision_check(model: Any, config: Any, spec: str, backend: str) -> dict[st
     """Point IoU of fp32 (eager) and ``backend`` on the frames of ``spec``, and the gap."""
     import os
 
-    from volmap_ros.datasets import open_source
-    from volmap_ros.evaluate import evaluate_model
+    from volmap_ros.data.sources import open_source
     from volmap_ros.inference import make_engine
+    from volmap_ros.learning.evaluation import evaluate_model
 
     frames = list(open_source(spec, config, workers=os.cpu_count() or 1))
     make_engine(model, backend, config.grid.shape, strict=True)  # EngineUnavailable if not here
@@ -395,9 +393,9 @@ def format_table(results: dict[str, Any]) -> str:
 
 def run_bench(presets: Sequence[str], cycles: int = 200, warmup: int = 20, threads: int = 0,
               backend: str = 'auto', weights: dict[str, str] | None = None,
-              widths: tuple[int, ...] = DEFAULT_WIDTHS, source: str = 'synthetic',
+              widths: tuple[int, ...] = VolMapNetConfig.widths, source: str = 'synthetic',
               frames: int = 10, seed: int = 0, peak_size: int = 2048, iou_check: str = '',
-              low_precision: str = 'openvino-bf16', real_data: str | os.PathLike = REAL_DATA,
+              low_precision: str = 'openvino-bf16', real_data: str | os.PathLike | None = None,
               compare: bool = False, log: Any = None) -> dict[str, Any]:
     """Benchmark ``presets``; the JSON-ready results (see the module docstring)."""
     from volmap_ros.config import load_preset

@@ -17,11 +17,12 @@ from __future__ import annotations
 from dataclasses import dataclass
 import os
 from pathlib import Path
-from typing import Mapping, Sequence
+from typing import Iterator, Mapping, Sequence
 
 import numpy as np
 
-from volmap_ros.config import DEFAULT_CLASS_NAMES
+from volmap_ros.config import DEFAULT_CLASS_NAMES, VolMapConfig
+from volmap_ros.data.frames import frame_from_clouds, LabelledFrame
 from volmap_ros.volume import UNLABELLED
 
 KITTI_IMAGE_SIZE = (1242, 375)
@@ -40,24 +41,6 @@ KITTI_TYPE_TO_CLASS: Mapping[str, str | None] = {
 }
 """KITTI object type -> class name; None: an ignore region (its points are unlabelled)."""
 
-SEMANTICKITTI_TO_CLASS: Mapping[int, str | None] = {
-    0: None,               # unlabelled
-    1: None,               # outlier
-    10: 'car', 252: 'car',                   # car, moving-car
-    18: 'truck', 258: 'truck',               # truck, moving-truck
-    20: 'van', 259: 'van',                   # other-vehicle (closest to van), moving
-    30: 'pedestrian', 254: 'pedestrian',     # person, moving-person
-    31: 'cyclist', 253: 'cyclist',           # bicyclist, moving-bicyclist
-    13: None, 257: None,                     # bus: no class of ours, ignored
-    16: None, 256: None,                     # on-rails: ignored
-    32: None, 255: None,                     # motorcyclist: ignored
-}
-"""SemanticKITTI semantic id -> class name (None: ignored); every other id is background."""
-
-SQUEEZESEG_TO_CLASS: Mapping[int, str] = {
-    0: 'background', 1: 'car', 2: 'pedestrian', 3: 'cyclist'}
-"""SqueezeSeg label -> class name. Its 0 ("unknown") is everything not in a tracklet box of a
-car, pedestrian or cyclist: background, but also vans and trucks, which it does not label."""
 
 POINT_DTYPE = np.dtype([('x', '<f4'), ('y', '<f4'), ('z', '<f4'), ('intensity', '<f4')])
 """Structured dtype of a KITTI scan as given to :class:`volmap_ros.fusion.SensorFrontend`."""
@@ -363,54 +346,21 @@ class KittiObjectDataset:
         return KittiFrame(frame_id, cloud, labels, instances, in_view, objects, boxes)
 
 
-def read_semantickitti(scan_path: str | os.PathLike, label_path: str | os.PathLike,
-                       class_names: Sequence[str] = DEFAULT_CLASS_NAMES
-                       ) -> tuple[np.ndarray, np.ndarray]:
-    """A SemanticKITTI scan and its ``.label`` file -> (N,) POINT_DTYPE, (N,) uint8 labels.
+class KittiFrames:
+    """A KITTI object folder through the rig's single sensor (the ``kitti`` preset)."""
 
-    Semantic ids map to classes by SEMANTICKITTI_TO_CLASS (ignored ids -> UNLABELLED); any
-    other id is background.
-    """
-    cloud = read_velodyne(scan_path)
-    label_path = Path(label_path)
-    try:
-        raw = np.fromfile(label_path, dtype='<u4')
-    except FileNotFoundError:
-        raise KittiFormatError(f'labels not found: {label_path}') from None
-    if raw.size != cloud.size:
-        raise KittiFormatError(f'{label_path}: {raw.size} labels for {cloud.size} points')
-    semantic = (raw & 0xFFFF).astype(np.int64)
-    lookup = np.zeros(1 << 16, np.uint8)
-    for semantic_id, name in SEMANTICKITTI_TO_CLASS.items():
-        if name is None or name not in class_names:
-            lookup[semantic_id] = UNLABELLED
-        else:
-            lookup[semantic_id] = list(class_names).index(name)
-    return cloud, lookup[semantic]
+    def __init__(self, config: VolMapConfig, root: str | os.PathLike,
+                 frame_ids: Sequence[str] | None = None) -> None:
+        from volmap_ros.data.kitti import KittiObjectDataset
+        self.config = config
+        self.dataset = KittiObjectDataset(root, config.class_names, frame_ids)
 
+    def __len__(self) -> int:
+        return len(self.dataset)
 
-def read_squeezeseg(path: str | os.PathLike, class_names: Sequence[str] = DEFAULT_CLASS_NAMES
-                    ) -> tuple[np.ndarray, np.ndarray]:
-    """A SqueezeSeg ``.npy`` (64, 512, 6: x, y, z, intensity, range, label) -> its valid pixels
-    as (N,) POINT_DTYPE (Velodyne frame) and (N,) uint8 labels (SQUEEZESEG_TO_CLASS)."""
-    path = Path(path)
-    try:
-        grid = np.load(path, allow_pickle=False)
-    except FileNotFoundError:
-        raise KittiFormatError(f'SqueezeSeg frame not found: {path}') from None
-    if grid.ndim != 3 or grid.shape[2] != 6:
-        raise KittiFormatError(f'{path}: expected shape (H, W, 6), got {grid.shape}')
-    pixels = grid.reshape(-1, 6)
-    valid = pixels[:, 4] > 0
-    pixels = pixels[valid]
-    cloud = np.zeros(pixels.shape[0], POINT_DTYPE)
-    for column, name in enumerate(('x', 'y', 'z', 'intensity')):
-        cloud[name] = pixels[:, column]
-    lookup = np.full(256, UNLABELLED, np.uint8)
-    for label, name in SQUEEZESEG_TO_CLASS.items():
-        if name in class_names:
-            lookup[label] = list(class_names).index(name)
-    raw = pixels[:, 5].astype(np.int64)
-    if raw.min() < 0 or raw.max() > 255:
-        raise KittiFormatError(f'{path}: label {int(raw.max())} out of range')
-    return cloud, lookup[raw]
+    def __iter__(self) -> Iterator[LabelledFrame]:
+        sensor = self.config.sensors[0].name
+        for index in range(len(self.dataset)):
+            frame = self.dataset[index]
+            yield frame_from_clouds(self.config, {sensor: frame.cloud}, {sensor: frame.labels},
+                                    f'kitti:{frame.frame_id}')

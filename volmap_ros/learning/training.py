@@ -1,4 +1,4 @@
-"""``volmap train``: train VolMapNet on simulated drives, simulated bags, KITTI or labelled bags.
+"""Training of VolMapNet (``volmap train``) on simulated drives, bags, KITTI or labelled bags.
 
 The paper's recipe is the default: SGD (momentum 0.9), learning rate 1e-4, batch 16, weighted
 cross-entropy with ENet class weights computed from the training set's labelled cells, the loss
@@ -17,11 +17,10 @@ model::
 
 from __future__ import annotations
 
-import argparse
 from dataclasses import asdict, dataclass, field
 import json
+import logging
 import math
-import os
 from pathlib import Path
 import sys
 import time
@@ -31,15 +30,18 @@ import numpy as np
 import torch
 from torch.utils.data import DataLoader
 
-from volmap_ros.config import config_to_dict, load_preset, VolMapConfig
-from volmap_ros.datasets import (Augmentation, class_cell_counts, LabelledFrame, load_frames,
-                                 load_sources, save_frames, VolumeDataset)
-from volmap_ros.evaluate import add_data_arguments, evaluate_model, source_options
+from volmap_ros.config import config_to_dict, VolMapConfig
+from volmap_ros.data.augment import Augmentation
+from volmap_ros.data.cache import load_frames, save_frames
+from volmap_ros.data.dataset import class_cell_counts, VolumeDataset
+from volmap_ros.data.frames import LabelledFrame
+from volmap_ros.data.sources import load_sources, SourceOptions
+from volmap_ros.learning.evaluation import evaluate_model
 from volmap_ros.metrics import ConfusionMatrix, enet_class_weights, weighted_cross_entropy
 from volmap_ros.model import load_checkpoint, save_checkpoint, VolMapNet, VolMapNetConfig
 from volmap_ros.volume import UNLABELLED
 
-DEFAULT_WIDTHS = (12, 24, 48, 96)
+LOG = logging.getLogger(__name__)
 HELD_OUT_SEEDS_FROM = 9000
 """Simulation seeds from here on are the held-out test set: never train or select on them."""
 
@@ -59,7 +61,7 @@ class TrainOptions:
     momentum: float = 0.9
     weight_decay: float = 1e-4
     schedule: str = 'cosine'
-    widths: tuple[int, ...] = DEFAULT_WIDTHS
+    widths: tuple[int, ...] = VolMapNetConfig.widths
     seed: int = 0
     loader_workers: int = 0
     threads: int = 0
@@ -158,9 +160,8 @@ def train_one_epoch(model: VolMapNet, loader: DataLoader, optimizer: torch.optim
     iterator = loader
     bar = None
     if progress:
-        from tqdm import tqdm
-        bar = tqdm(loader, desc=f'epoch {epoch}', unit='batch', dynamic_ncols=True,
-                   file=sys.stderr, leave=False)
+        from volmap_ros.progress import progress_bar
+        bar = progress_bar(loader, desc=f'epoch {epoch}', unit='batch', leave=False)
         iterator = bar
     car = class_names.index('car') if 'car' in class_names else None
     truck = class_names.index('truck') if 'truck' in class_names else None
@@ -287,11 +288,11 @@ def train(config: VolMapConfig, train_frames: Sequence[LabelledFrame],
         if scheduler is not None and resume['extra'].get('scheduler'):
             scheduler.load_state_dict(resume['extra']['scheduler'])
 
-    print(f'training on {len(train_frames)} frames ({steps_per_epoch} batches of '
-          f'{options.batch_size}), validating on {len(val_frames)}; {options.optimizer} lr '
-          f'{options.lr:g}, {options.epochs} epochs, {torch.get_num_threads()} threads; '
-          f'labelled cells per class {counts.tolist()}, ENet weights '
-          f'{[round(float(w), 2) for w in weights]}', file=sys.stderr)
+    LOG.info(f'training on {len(train_frames)} frames ({steps_per_epoch} batches of '
+             f'{options.batch_size}), validating on {len(val_frames)}; {options.optimizer} lr '
+             f'{options.lr:g}, {options.epochs} epochs, {torch.get_num_threads()} threads; '
+             f'labelled cells per class {counts.tolist()}, ENet weights '
+             f'{[round(float(w), 2) for w in weights]}')
     started = time.perf_counter()
     for epoch in range(start_epoch, options.epochs):
         stats = train_one_epoch(model, make_loader(dataset, options, epoch), optimizer,
@@ -321,12 +322,12 @@ def train(config: VolMapConfig, train_frames: Sequence[LabelledFrame],
                             extra={'training': summary, 'epoch': epoch})
         _log_epoch(stats, config.class_names, improved)
         if options.stop_after and epoch + 1 - start_epoch >= options.stop_after:
-            print(f'stopping after epoch {epoch} (--stop-after {options.stop_after}); resume '
-                  f'with --resume {last_path}', file=sys.stderr)
+            LOG.info(f'stopping after epoch {epoch} (--stop-after {options.stop_after}); '
+                     f'resume with --resume {last_path}')
             break
         if options.max_minutes and elapsed > options.max_minutes * 60:
-            print(f'stopping after epoch {epoch}: {elapsed / 60:.1f} min > --max-minutes '
-                  f'{options.max_minutes}', file=sys.stderr)
+            LOG.info(f'stopping after epoch {epoch}: {elapsed / 60:.1f} min > --max-minutes '
+                     f'{options.max_minutes}')
             break
     elapsed = elapsed_before + time.perf_counter() - started
     if not export_path.exists():
@@ -348,131 +349,38 @@ def _log_epoch(stats: dict[str, Any], class_names: Sequence[str], improved: bool
         parts.append(f'val IoU % {shown}; objects {100 * (stats["val_miou_objects"] or 0):.1f}')
     if improved:
         parts.append('(best)')
-    print('; '.join(parts), file=sys.stderr, flush=True)
+    LOG.info('; '.join(parts))
 
 
 # --------------------------------------------------------------------------- data
 
 def frames_for(specs: Sequence[str], config: VolMapConfig, cache: Path | None,
-               options: dict[str, Any], preset: str) -> list[LabelledFrame]:
+               options: SourceOptions, preset: str) -> list[LabelledFrame]:
     """Load the frames of ``specs``, through a ``.npz`` cache keyed by the specs if given."""
-    key = json.dumps({'specs': list(specs), 'preset': preset,
-                      'frames_per_seed': options['frames_per_seed'],
-                      'density': options['density'], 'ego_body': options['ego_body'],
-                      'label_topic': options['label_topic'],
-                      'label_field': options['label_field']}, sort_keys=True)
+    settings = asdict(options)
+    settings.pop('workers')
+    key = json.dumps({'specs': list(specs), 'preset': preset, **settings}, sort_keys=True)
     if cache is not None:
         key_path = cache.with_suffix('.json')
         if cache.exists() and key_path.exists() and key_path.read_text() == key:
             frames = load_frames(cache)
-            print(f'{len(frames)} frames from the cache {cache}', file=sys.stderr)
+            LOG.info(f'{len(frames)} frames from the cache {cache}')
             return frames
     started = time.perf_counter()
-    frames = load_sources(specs, config, progress=True, **options)
-    print(f'{len(frames)} frames of {", ".join(specs)} in {time.perf_counter() - started:.0f} s',
-          file=sys.stderr)
+    frames = load_sources(specs, config, options, progress=True)
+    LOG.info(f'{len(frames)} frames of {", ".join(specs)} in '
+             f'{time.perf_counter() - started:.0f} s')
     if cache is not None:
         save_frames(cache, frames)
         cache.with_suffix('.json').write_text(key)
     return frames
 
 
-def _warn_held_out(specs: Sequence[str]) -> None:
-    from volmap_ros.datasets import parse_ids
+def warn_held_out(specs: Sequence[str]) -> None:
+    from volmap_ros.data.frames import parse_ids
     for spec in specs:
         if spec.startswith('sim:'):
             seeds = parse_ids(spec[4:].split(':')[0])
             if max(seeds) >= HELD_OUT_SEEDS_FROM:
-                print(f'warning: {spec} uses seeds >= {HELD_OUT_SEEDS_FROM}, the held-out test '
-                      'range; the test figures will not be honest', file=sys.stderr)
-
-
-# --------------------------------------------------------------------------- command line
-
-def add_arguments(parser: argparse.ArgumentParser) -> None:
-    add_data_arguments(parser)
-    parser.add_argument('--data', action='append', metavar='SPEC', required=True,
-                        help='training frames, repeatable: sim:SEEDS[:FRAMES], bag:PATH, '
-                             'kitti:DIR[:IDS], semantickitti:DIR[:IDS], squeezeseg:PATH, '
-                             'labelled:PATH (x, y, z, intensity, label[, ring, sensor] in the '
-                             'vehicle frame), cache:FILE')
-    parser.add_argument('--val', action='append', metavar='SPEC', default=[],
-                        help='validation frames (same forms) for choosing the best epoch')
-    parser.add_argument('--output', default='runs/train',
-                        help='folder for last.pt, best.pt, model.pt, frame caches')
-    parser.add_argument('--epochs', type=int, default=20)
-    parser.add_argument('--batch-size', type=int, default=16)
-    parser.add_argument('--optimizer', choices=('sgd', 'adam'), default='sgd',
-                        help='sgd (the paper, momentum 0.9) or adam (AdamW)')
-    parser.add_argument('--lr', type=float, default=1e-4, help='learning rate (paper: 1e-4)')
-    parser.add_argument('--momentum', type=float, default=0.9)
-    parser.add_argument('--weight-decay', type=float, default=1e-4)
-    parser.add_argument('--schedule', choices=('cosine', 'step', 'constant'), default='cosine')
-    parser.add_argument('--widths', default=','.join(map(str, DEFAULT_WIDTHS)),
-                        help='the four U-Net level widths (default 12,24,48,96)')
-    parser.add_argument('--seed', type=int, default=0, help='seed of init, shuffling, aug.')
-    parser.add_argument('--loader-workers', type=int, default=0,
-                        help='DataLoader processes for augmentation + encoding (default 0)')
-    parser.add_argument('--resume', default='', help='continue from a last.pt')
-    parser.add_argument('--init', default='', help='start from these weights (fine-tuning)')
-    parser.add_argument('--max-minutes', type=float, default=0.0,
-                        help='stop after the epoch that passes this wall-clock time')
-    parser.add_argument('--stop-after', type=int, default=0,
-                        help='run only this many epochs now (the schedule still spans '
-                             '--epochs); continue later with --resume')
-    parser.add_argument('--no-cache', action='store_true',
-                        help='do not keep the loaded frames as .npz in the output folder')
-    parser.add_argument('--rotate-deg', type=float, default=10.0,
-                        help='augmentation: rotation about z within +-this (degrees)')
-    parser.add_argument('--mirror-p', type=float, default=0.5,
-                        help='augmentation: probability of mirroring y -> -y')
-    parser.add_argument('--intensity-jitter', type=float, default=0.1,
-                        help='augmentation: frame-wide intensity factor within 1 +- this')
-    parser.add_argument('--intensity-noise', type=float, default=0.05,
-                        help='augmentation: per-point multiplicative intensity noise (std)')
-    parser.add_argument('--drop-sensor-p', type=float, default=0.25,
-                        help='augmentation: probability of dropping 1..n-1 sensors')
-    parser.add_argument('--intensity-log-jitter', type=float, default=0.0,
-                        help='augmentation: a further intensity factor exp(U(-a, a)) (0: off)')
-    parser.add_argument('--no-progress', action='store_true', help='no progress bar')
-
-
-def options_from_args(args: argparse.Namespace) -> TrainOptions:
-    try:
-        widths = tuple(int(w) for w in args.widths.split(','))
-    except ValueError:
-        raise TrainingError(f'--widths: expected four integers, got {args.widths!r}') from None
-    if len(widths) != 4:
-        raise TrainingError(f'--widths: expected four integers, got {args.widths!r}')
-    return TrainOptions(
-        epochs=args.epochs, batch_size=args.batch_size, optimizer=args.optimizer, lr=args.lr,
-        momentum=args.momentum, weight_decay=args.weight_decay, schedule=args.schedule,
-        widths=widths, seed=args.seed, loader_workers=args.loader_workers,
-        threads=args.threads,
-        augmentation=Augmentation(args.rotate_deg, args.mirror_p, args.intensity_jitter,
-                                  args.intensity_noise, args.drop_sensor_p,
-                                  args.intensity_log_jitter),
-        output=args.output, resume=args.resume, init=args.init, max_minutes=args.max_minutes,
-        stop_after=args.stop_after, progress=not args.no_progress)
-
-
-def run(args: argparse.Namespace) -> int:
-    config = load_preset(args.preset)
-    options = options_from_args(args)
-    _warn_held_out(args.data)
-    source_kwargs = source_options(args)
-    output = Path(args.output)
-    cache = None if args.no_cache else output / 'train_frames.npz'
-    val_cache = None if args.no_cache else output / 'val_frames.npz'
-    train_frames = frames_for(args.data, config, cache, source_kwargs, args.preset)
-    val_frames = (frames_for(args.val, config, val_cache, source_kwargs, args.preset)
-                  if args.val else [])
-    sources = {'preset': args.preset, 'train': list(args.data), 'val': list(args.val),
-               'frames_per_seed': args.frames_per_seed, 'density': args.density,
-               'ego_body': not args.no_ego_body,
-               'train_frames': len(train_frames),
-               'val_frames': len(val_frames)}
-    result = train(config, train_frames, val_frames, options, sources)
-    print(f'done in {result.elapsed_s / 60:.1f} min; weights {result.export_path} '
-          f'({os.path.getsize(result.export_path) / 1e6:.1f} MB)')
-    return 0
+                LOG.warning(f'{spec} uses seeds >= {HELD_OUT_SEEDS_FROM}, the held-out test '
+                            'range; the test figures will not be honest')

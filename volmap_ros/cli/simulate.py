@@ -38,13 +38,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument('--overwrite', action='store_true', help='replace an existing --out')
     parser.add_argument('--stats', action='store_true',
                         help='print statistics of the drive (points per class, ranges, ...)')
-    parser.add_argument('--quiet', action='store_true', help='no progress bar')
 
 
 def run(args: argparse.Namespace) -> int:
-    from tqdm import tqdm
-
-    from volmap_ros.bagio import clear_output, SimBagWriter
+    from volmap_ros.bagio import clear_output
+    from volmap_ros.progress import progress_bar
+    from volmap_ros.sim.bag import SimBagWriter
     from volmap_ros.sim.scene import SceneConfig, SceneConfigError
     from volmap_ros.sim.sequence import Simulator
     from volmap_ros.sim.stats import SequenceStats
@@ -72,8 +71,7 @@ def run(args: argparse.Namespace) -> int:
     with SimBagWriter(out, config, compress=args.compress,
                       ground_truth=not args.no_ground_truth) as writer:
         frames = simulator.frames(args.frames)
-        with tqdm(total=args.frames, unit='frame', disable=args.quiet, file=sys.stderr,
-                  desc='simulate') as progress:
+        with progress_bar(total=args.frames, unit='frame', desc='simulate') as progress:
             while True:
                 tick = time.perf_counter()
                 frame = next(frames, None)

@@ -1,14 +1,11 @@
-"""``volmap segment-bag IN OUT``: the segmenter's pipeline over a recorded bag, without DDS.
-
-Example::
-
-    volmap segment-bag bags/drive7 bags/drive7_labelled --weights runs/cocoon.pt
+"""The segmenter's pipeline over a recorded bag, without DDS (``volmap segment-bag IN OUT``).
 
 OUT is a new MCAP bag with every topic of IN (same log times, same offered QoS) plus
 ``/volmap/labels`` (``output.topic``): one PointCloud2 per cycle, fields of
 :data:`volmap_ros.pipeline.OUTPUT_DTYPE`, frame ``vehicle_frame``. It runs exactly what the node
 runs: the same input checks (:func:`volmap_ros.sync.admit_cloud`) and the same grouping
-(:class:`volmap_ros.sync.CloudGrouper`) with the bag's log time as the clock, so a cycle's stamp
+(:class:`volmap_ros.sync.StreamGrouper`: the node's grouper with the bag's log time as the
+clock), so a cycle's stamp
 (the earliest header stamp of its clouds) and content are those the node publishes when the bag
 is replayed into it. A cycle is written at the log time at which the node would run it: that of
 the cloud that completed it, or its timeout deadline.
@@ -16,19 +13,17 @@ the cloud that completed it, or its timeout deadline.
 
 from __future__ import annotations
 
-import argparse
 from dataclasses import dataclass, field
 import os
-from pathlib import Path
-import sys
 import time
-from typing import Any, Callable, Iterator, Mapping, Sequence
+from typing import Any, Callable, Iterator
 
 import numpy as np
 
-from volmap_ros.config import config_to_dict, ConfigError, flatten, load_preset, VolMapConfig
+from volmap_ros.config import ConfigError
 from volmap_ros.pipeline import output_points, SegmentationResult, VolMapPipeline
-from volmap_ros.sync import admit_cloud, CloudGrouper, Group, INPUT_COUNTERS, stamp_to_ns
+from volmap_ros.stamps import stamp_to_ns
+from volmap_ros.sync import admit_cloud, CloudGrouper, Group, INPUT_COUNTERS, StreamGrouper
 
 
 @dataclass
@@ -82,7 +77,7 @@ class BagSegmenter:
     def __init__(self, pipeline: VolMapPipeline) -> None:
         self.pipeline = pipeline
         self.config = pipeline.config
-        self.grouper = CloudGrouper.from_config(self.config)
+        self.stream = StreamGrouper(CloudGrouper.from_config(self.config))
         self.sensor_of_topic = {s.topic: s.name for s in self.config.sensors}
         self.report = SegmentBagReport()
         self.problem_log: list[tuple[str, str]] = []
@@ -105,13 +100,9 @@ class BagSegmenter:
             report.stage_ms[stage] = report.stage_ms.get(stage, 0.0) + ms
         return Cycle(group.stamp_ns, log_time_ns, output_points(result), result, group)
 
-    def _due(self, now_ns: int) -> Iterator[Cycle]:
-        """Cycles whose timeout deadline is at or before ``now_ns``."""
-        deadline = self.grouper.next_deadline_ns()
-        while deadline is not None and deadline <= now_ns:
-            for group in self.grouper.poll(deadline):
-                yield self._cycle(group, deadline)
-            deadline = self.grouper.next_deadline_ns()
+    def _cycles(self, ready: list[tuple[Group, int]]) -> Iterator[Cycle]:
+        for group, log_time_ns in ready:
+            yield self._cycle(group, log_time_ns)
 
     def feed(self, topic: str, log_time_ns: int, msg: Any) -> Iterator[Cycle]:
         """One message of the bag (log-time order) -> the cycles that ran up to it.
@@ -119,34 +110,24 @@ class BagSegmenter:
         Cycles due by timeout before ``log_time_ns`` come first; then, for a sensor cloud, the
         cycle it completes (if any).
         """
-        yield from self._due(log_time_ns)
         name = self.sensor_of_topic.get(topic)
         if name is None:
+            yield from self._cycles(self.stream.due(log_time_ns))
             return
         admission = admit_cloud(self.pipeline, name, msg)
         for kind, count in admission.counts.items():
             self.report.problems[kind] = self.report.problems.get(kind, 0) + count
         self.problem_log.extend((topic, text) for _kind, text in admission.problems)
         if admission.item is None:
+            yield from self._cycles(self.stream.due(log_time_ns))
             return
-        result = self.grouper.add(name, stamp_to_ns(msg.header.stamp), admission.item,
-                                  log_time_ns, monotonic=0.0)
-        for group in result.ready:
-            yield self._cycle(group, log_time_ns)
+        yield from self._cycles(self.stream.add(name, stamp_to_ns(msg.header.stamp),
+                                                admission.item, log_time_ns))
 
     def finish(self) -> Iterator[Cycle]:
         """The cycles still pending at the end of the bag (at their deadlines)."""
-        yield from self._due(np.iinfo(np.int64).max)
-        self.report.sync = dict(self.grouper.counters)
-
-
-def iter_cycles(messages: Iterator[tuple[str, int, Any]], pipeline: VolMapPipeline
-                ) -> Iterator[Cycle]:
-    """(topic, log_time_ns, msg) in log-time order -> the cycles the node would publish."""
-    segmenter = BagSegmenter(pipeline)
-    for topic, log_time_ns, msg in messages:
-        yield from segmenter.feed(topic, log_time_ns, msg)
-    yield from segmenter.finish()
+        yield from self._cycles(self.stream.finish())
+        self.report.sync = dict(self.stream.grouper.counters)
 
 
 def _offered_qos(path: str | os.PathLike) -> dict[str, Any]:
@@ -178,10 +159,9 @@ def segment_bag(in_path: str | os.PathLike, out_path: str | os.PathLike,
         the report; its ``skipped_topics`` lists input topics of message types this machine's
         typestore does not know (not copied).
     """
-    from tqdm import tqdm
-
     from volmap_ros.bagio import bag_topics, iter_messages, make_header, open_writer, typestore
     from volmap_ros.pointcloud import rosbags_cloud
+    from volmap_ros.progress import progress_bar
 
     config = pipeline.config
     labels_topic = labels_topic or config.output.topic
@@ -196,8 +176,8 @@ def segment_bag(in_path: str | os.PathLike, out_path: str | os.PathLike,
     offered = _offered_qos(in_path)
     segmenter = BagSegmenter(pipeline)
     total = sum(topics[t][1] for t in copied)
-    with open_writer(out_path) as writer, tqdm(total=total, unit='msg', disable=not progress,
-                                               file=sys.stderr, desc='segment-bag') as bar:
+    with open_writer(out_path) as writer, progress_bar(total=total, unit='msg', enabled=progress,
+                                                       desc='segment-bag') as bar:
         for topic in copied:
             writer.add_topic(topic, topics[topic][0], offered.get(topic))
         writer.add_topic(labels_topic, 'sensor_msgs/msg/PointCloud2')
@@ -220,73 +200,3 @@ def segment_bag(in_path: str | os.PathLike, out_path: str | os.PathLike,
     report.skipped_topics = skipped
     report.wall_s = time.perf_counter() - start
     return report
-
-
-# --------------------------------------------------------------------------- command line
-
-def override_config(config: VolMapConfig, assignments: Sequence[str]) -> VolMapConfig:
-    """Apply ``NAME:=VALUE`` (or ``NAME=VALUE``) parameter overrides, values parsed as YAML."""
-    import yaml
-
-    from volmap_ros.node_params import config_from_parameters
-
-    values: Mapping[str, Any] = flatten(config_to_dict(config))
-    values = dict(values)
-    for assignment in assignments:
-        name, sep, text = assignment.partition(':=')
-        if not sep:
-            name, sep, text = assignment.partition('=')
-        if not sep or not name:
-            raise ConfigError(f'-p {assignment!r}: expected NAME:=VALUE')
-        if name not in values:
-            raise ConfigError(f'-p {name}: not a parameter; see the README, Parameters')
-        values[name] = yaml.safe_load(text)
-    return config_from_parameters(values)
-
-
-def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument('input', metavar='IN', help='rosbag2 bag folder to segment')
-    parser.add_argument('output', metavar='OUT', help='new bag folder: IN + /volmap/labels')
-    parser.add_argument('--rig', default='cocoon',
-                        help='preset (cocoon, kitti) or params file (default: cocoon)')
-    parser.add_argument('--weights', help='checkpoint (default: model.weights, or shipped)')
-    parser.add_argument('--threads', type=int, help='torch threads (default: model.threads)')
-    parser.add_argument('-p', '--param', action='append', default=[], metavar='NAME:=VALUE',
-                        help="override a parameter, as the node's -p (e.g. sync.timeout:=0.1)")
-    parser.add_argument('--overwrite', action='store_true', help='replace an existing OUT')
-    parser.add_argument('--quiet', action='store_true', help='no progress bar')
-
-
-def run(args: argparse.Namespace) -> int:
-    from volmap_ros.model import WeightsError
-
-    assignments = list(args.param)
-    if args.weights:
-        assignments.append(f'model.weights:={args.weights}')
-    if args.threads is not None:
-        assignments.append(f'model.threads:={args.threads}')
-    try:
-        config = override_config(load_preset(args.rig), assignments)
-        pipeline = VolMapPipeline.from_config(config)
-    except (ConfigError, WeightsError) as error:
-        print(f'volmap segment-bag: {error}', file=sys.stderr)
-        return 2
-    from volmap_ros.bagio import clear_output
-    try:
-        out = clear_output(args.output, args.overwrite)
-    except FileExistsError as error:
-        print(f'volmap segment-bag: {error}', file=sys.stderr)
-        return 2
-    if not Path(args.input).exists():
-        print(f'volmap segment-bag: {args.input}: no such bag', file=sys.stderr)
-        return 2
-    try:
-        report = segment_bag(args.input, out, pipeline, progress=not args.quiet)
-    except ConfigError as error:
-        print(f'volmap segment-bag: {error}', file=sys.stderr)
-        return 2
-    if report.skipped_topics:
-        print(f'volmap segment-bag: not copied (message types unknown here): '
-              f'{report.skipped_topics}', file=sys.stderr)
-    print(f'wrote {out}: {report.summary()}')
-    return 0

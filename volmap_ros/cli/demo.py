@@ -44,14 +44,15 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help=f'scene seed (default {DEFAULT_SEED}, held out from training)')
     parser.add_argument('--density', type=float, default=0.5,
                         help='traffic density 0..1 (default 0.5)')
+    parser.add_argument('--rig', default='cocoon',
+                        help='preset (cocoon, kitti) or rig YAML to simulate (default cocoon)')
     parser.add_argument('--weights', default='',
-                        help='checkpoint (default: the cocoon weights shipped in the package)')
+                        help="checkpoint (default: model.weights, else the rig's shipped ones)")
     parser.add_argument('--threads', type=int, default=0, help='threads (0 = all cores)')
     parser.add_argument('--backend', default='',
                         help="inference backend (default: the preset's, auto)")
     parser.add_argument('--bev-frame', type=int, default=-1,
                         help='frame drawn in bev.png (default: the middle one)')
-    parser.add_argument('--quiet', action='store_true', help='no progress bars')
 
 
 def _clear(out: Path) -> None:
@@ -68,38 +69,35 @@ def _clear(out: Path) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from tqdm import tqdm
-
-    from volmap_ros.bagio import write_sim_bag
     from volmap_ros.config import load_preset
-    from volmap_ros.evaluate import Evaluation
     from volmap_ros.inference import set_threads
+    from volmap_ros.learning.evaluation import Evaluation
     from volmap_ros.metrics import ConfusionMatrix
-    from volmap_ros.model import load_model, shipped_weights_path
-    from volmap_ros.pipeline import check_model_fits, VolMapPipeline
-    from volmap_ros.segment_bag import Cycle, segment_bag
+    from volmap_ros.model import load_weights
+    from volmap_ros.offline import Cycle, segment_bag
+    from volmap_ros.pipeline import VolMapPipeline
+    from volmap_ros.progress import progress_bar
     from volmap_ros.sim import SceneConfig, Simulator
+    from volmap_ros.sim.bag import write_sim_bag
     from volmap_ros.viz import save_bev
     from volmap_ros.volume import UNLABELLED
 
     if args.frames < 1:
         print('volmap demo: --frames must be >= 1', file=sys.stderr)
         return 2
-    config = load_preset('cocoon')
+    config = load_preset(args.rig)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     _clear(out)
-    weights = args.weights or str(shipped_weights_path('cocoon'))
-    model, checkpoint = load_model(weights)
-    check_model_fits(model, checkpoint, config, weights)
+    model, _checkpoint, weights = load_weights(config, args.weights)
     threads = set_threads(args.threads)
     pipeline = VolMapPipeline.from_model(config, model, args.backend or None)
 
     # 1. Simulate and record.
     start = time.perf_counter()
     simulator = Simulator(config, SceneConfig(density=args.density), seed=args.seed)
-    frames = list(tqdm(simulator.frames(args.frames), total=args.frames, unit='frame',
-                       desc='simulate', disable=args.quiet, file=sys.stderr))
+    frames = list(progress_bar(simulator.frames(args.frames), total=args.frames,
+                               unit='frame', desc='simulate'))
     drive = out / 'drive'
     write_sim_bag(drive, config, frames)
     simulate_s = time.perf_counter() - start
@@ -135,7 +133,7 @@ def run(args: argparse.Namespace) -> int:
     pipeline.segment_arrays({scan.sensor: scan.points for scan in frames[0].clouds})
     start = time.perf_counter()
     labelled = out / 'drive_labelled'
-    report = segment_bag(drive, labelled, pipeline, on_cycle=score, progress=not args.quiet)
+    report = segment_bag(drive, labelled, pipeline, on_cycle=score, progress=True)
     segment_s = time.perf_counter() - start
 
     names = config.class_names
@@ -148,7 +146,7 @@ def run(args: argparse.Namespace) -> int:
     print(f'latency per cycle, median ms: {stages}; total {median.get("total", 0.0):.1f} '
           f'(p95 {np.percentile(evaluation.timings_ms.get("total", [0.0]), 95):.1f})')
     document = evaluation.to_dict(names)
-    document.update(seed=args.seed, density=args.density, weights=weights,
+    document.update(seed=args.seed, density=args.density, weights=str(weights),
                     engine=pipeline.engine.name, threads=threads, cycles=report.cycles,
                     bag=str(drive), labelled_bag=str(labelled), bev=str(out / 'bev.png'))
     (out / 'demo.json').write_text(json.dumps(document, indent=2) + '\n')

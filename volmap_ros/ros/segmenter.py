@@ -4,7 +4,7 @@
 
 A thin rclpy shell around ROS-free parts: :class:`volmap_ros.pipeline.VolMapPipeline` (decode,
 fusion, volume, network, back-projection), :class:`volmap_ros.sync.CloudGrouper` (which clouds
-form a cycle) and :mod:`volmap_ros.node_params` (parameters <-> config). Each sensor callback
+form a cycle) and :mod:`volmap_ros.ros.parameters` (parameters <-> config). Each sensor callback
 decodes its cloud and transforms it into the vehicle frame on arrival; a cycle only concatenates,
 encodes, infers and publishes. Bad input is logged (throttled, naming the topic), dropped or
 filtered, and counted on /diagnostics; the node keeps running.
@@ -33,12 +33,12 @@ import yaml
 
 from volmap_ros.config import (config_to_dict, ConfigError, load_preset, ROS_PARAMETERS_KEY,
                                VolMapConfig)
-from volmap_ros.model import shipped_weights_path, WeightsError
-from volmap_ros.node_params import declare_config
+from volmap_ros.model import resolve_weights, WeightsError
 from volmap_ros.pipeline import output_points, SegmentationResult, STAGES, VolMapPipeline
 from volmap_ros.pointcloud import rclpy_cloud
-from volmap_ros.sync import (admit_cloud, CloudGrouper, Group, INPUT_COUNTERS, NS_PER_S,
-                             stamp_to_ns)
+from volmap_ros.ros.parameters import declare_config, NODE_OPTIONS
+from volmap_ros.stamps import NS_PER_S, stamp_to_ns
+from volmap_ros.sync import admit_cloud, CloudGrouper, Group, INPUT_COUNTERS
 from volmap_ros.volume import UNLABELLED
 
 NODE_NAME = 'volmap_segmenter'
@@ -208,12 +208,12 @@ class SegmenterNode(Node):
 
     def __init__(self, pipeline_factory: Callable[[VolMapConfig], VolMapPipeline] | None
                  = None, **node_kwargs: Any) -> None:
-        super().__init__(NODE_NAME, **node_kwargs)
+        super().__init__(NODE_NAME, **{**NODE_OPTIONS, **node_kwargs})
         log = self.get_logger()
         config, unknown = declare_config(self, load_preset('cocoon'))
         warn_unknown(log, unknown)
         self.config = config
-        weights = config.model.weights or str(shipped_weights_path(config.model.preset))
+        weights = str(resolve_weights(config))
         factory = pipeline_factory or VolMapPipeline.from_config
         self.pipeline = factory(config)
         warmup_ms = self._warm_up()
@@ -434,7 +434,7 @@ def main(args: Sequence[str] | None = None) -> int:
     node = None
     try:
         if options.print_params:
-            node = Node(NODE_NAME, start_parameter_services=False)
+            node = Node(NODE_NAME, start_parameter_services=False, **NODE_OPTIONS)
             config, unknown = declare_config(node, load_preset('cocoon'))
             warn_unknown(node.get_logger(), unknown)
             sys.stdout.write(params_yaml(config))

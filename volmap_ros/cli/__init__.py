@@ -1,0 +1,45 @@
+"""The ``volmap`` command: one entry point, a subcommand per tool.
+
+Each subcommand lives in its own module of this package with ``add_arguments(parser)`` and
+``run(args) -> int``; modules are imported only when their subcommand runs, so ``volmap --help``
+stays fast. Every subcommand takes ``--quiet`` and ``--verbose`` (:mod:`.common`).
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import sys
+from typing import Sequence
+
+from volmap_ros.cli.common import add_logging_arguments, configure_logging
+
+SUBCOMMANDS = {
+    'simulate': ('volmap_ros.cli.simulate', 'simulate a drive of a rig, record it as an MCAP bag'),
+    'segment-bag': ('volmap_ros.cli.segment_bag', 'run the pipeline over a bag, add the labels'),
+    'train': ('volmap_ros.cli.train', 'train VolMapNet on simulated bags, KITTI or labelled bags'),
+    'evaluate': ('volmap_ros.cli.evaluate', 'per-class IoU on raw points, confusion matrix'),
+    'demo': ('volmap_ros.cli.demo', 'simulate, segment and score a short cocoon drive'),
+    'bench': ('volmap_ros.cli.bench', 'measure the segmentation cycle stage by stage'),
+}
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    argv = list(sys.argv[1:] if argv is None else argv)
+    parser = argparse.ArgumentParser(prog='volmap', description=__doc__.splitlines()[0])
+    subparsers = parser.add_subparsers(dest='command', metavar='COMMAND')
+    subparsers.required = True
+    for name, (module_name, help_text) in SUBCOMMANDS.items():
+        sub = subparsers.add_parser(name, help=help_text, description=help_text)
+        sub.set_defaults(module_name=module_name)
+        if argv[:1] == [name]:
+            add_logging_arguments(sub)
+            importlib.import_module(module_name).add_arguments(sub)
+    args = parser.parse_args(argv)
+    configure_logging(args)
+    module = importlib.import_module(args.module_name)
+    return int(module.run(args) or 0)
+
+
+if __name__ == '__main__':
+    sys.exit(main())

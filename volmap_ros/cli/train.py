@@ -1,0 +1,119 @@
+"""``volmap train``: train VolMapNet on simulated drives, bags, KITTI or labelled bags.
+
+Every default comes from :class:`volmap_ros.learning.training.TrainOptions` (and its
+:class:`volmap_ros.data.augment.Augmentation`); see :mod:`volmap_ros.learning.training`
+for the recipe.
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import logging
+import os
+from pathlib import Path
+
+from volmap_ros.cli.common import add_data_arguments, data_help, source_options
+from volmap_ros.config import load_preset
+from volmap_ros.data.augment import Augmentation
+from volmap_ros.learning.training import (frames_for, train, TrainingError, TrainOptions,
+                                          warn_held_out)
+
+DEFAULTS = TrainOptions()
+AUGMENTATION = Augmentation()
+LOG = logging.getLogger(__name__)
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    add_data_arguments(parser)
+    parser.add_argument('--data', action='append', metavar='SPEC', required=True,
+                        help=data_help('training frames'))
+    parser.add_argument('--val', action='append', metavar='SPEC', default=[],
+                        help='validation frames (same forms) for choosing the best epoch')
+    parser.add_argument('--output', default=DEFAULTS.output,
+                        help='folder for last.pt, best.pt, model.pt, frame caches')
+    parser.add_argument('--epochs', type=int, default=DEFAULTS.epochs)
+    parser.add_argument('--batch-size', type=int, default=DEFAULTS.batch_size,
+                        help='global batch (default %(default)s)')
+    parser.add_argument('--optimizer', choices=('sgd', 'adam'), default=DEFAULTS.optimizer,
+                        help='sgd (the paper, momentum 0.9) or adam (AdamW)')
+    parser.add_argument('--lr', type=float, default=DEFAULTS.lr,
+                        help='learning rate (default and paper: %(default)s)')
+    parser.add_argument('--momentum', type=float, default=DEFAULTS.momentum)
+    parser.add_argument('--weight-decay', type=float, default=DEFAULTS.weight_decay)
+    parser.add_argument('--schedule', choices=('cosine', 'step', 'constant'),
+                        default=DEFAULTS.schedule)
+    parser.add_argument('--widths', default=','.join(map(str, DEFAULTS.widths)),
+                        help='the four U-Net level widths (default %(default)s)')
+    parser.add_argument('--seed', type=int, default=DEFAULTS.seed,
+                        help='seed of init, shuffling, aug.')
+    parser.add_argument('--loader-workers', type=int, default=DEFAULTS.loader_workers,
+                        help='DataLoader processes for augmentation + encoding')
+    parser.add_argument('--resume', default=DEFAULTS.resume, help='continue from a last.pt')
+    parser.add_argument('--init', default=DEFAULTS.init,
+                        help='start from these weights (fine-tuning)')
+    parser.add_argument('--max-minutes', type=float, default=DEFAULTS.max_minutes,
+                        help='stop after the epoch that passes this wall-clock time')
+    parser.add_argument('--stop-after', type=int, default=DEFAULTS.stop_after,
+                        help='run only this many epochs now (the schedule still spans '
+                             '--epochs); continue later with --resume')
+    parser.add_argument('--no-cache', action='store_true',
+                        help='do not keep the loaded frames as .npz in the output folder')
+    parser.add_argument('--rotate-deg', type=float, default=AUGMENTATION.rotate_deg,
+                        help='augmentation: rotation about z within +-this (degrees)')
+    parser.add_argument('--mirror-p', type=float, default=AUGMENTATION.mirror_p,
+                        help='augmentation: probability of mirroring y -> -y')
+    parser.add_argument('--intensity-jitter', type=float,
+                        default=AUGMENTATION.intensity_scale,
+                        help='augmentation: frame-wide intensity factor within 1 +- this')
+    parser.add_argument('--intensity-noise', type=float,
+                        default=AUGMENTATION.intensity_noise,
+                        help='augmentation: per-point multiplicative intensity noise (std)')
+    parser.add_argument('--drop-sensor-p', type=float, default=AUGMENTATION.drop_sensor_p,
+                        help='augmentation: probability of dropping 1..n-1 sensors')
+    parser.add_argument('--intensity-log-jitter', type=float,
+                        default=AUGMENTATION.intensity_log_scale,
+                        help='augmentation: a further intensity factor exp(U(-a, a)) (0: off)')
+
+
+def options_from_args(args: argparse.Namespace) -> TrainOptions:
+    try:
+        widths = tuple(int(w) for w in args.widths.split(','))
+    except ValueError:
+        raise TrainingError(f'--widths: expected four integers, got {args.widths!r}') from None
+    if len(widths) != 4:
+        raise TrainingError(f'--widths: expected four integers, got {args.widths!r}')
+    return TrainOptions(
+        epochs=args.epochs, batch_size=args.batch_size, optimizer=args.optimizer, lr=args.lr,
+        momentum=args.momentum, weight_decay=args.weight_decay, schedule=args.schedule,
+        widths=widths, seed=args.seed, loader_workers=args.loader_workers,
+        threads=args.threads,
+        augmentation=dataclasses.replace(
+            AUGMENTATION, rotate_deg=args.rotate_deg, mirror_p=args.mirror_p,
+            intensity_scale=args.intensity_jitter, intensity_noise=args.intensity_noise,
+            drop_sensor_p=args.drop_sensor_p, intensity_log_scale=args.intensity_log_jitter),
+        output=args.output, resume=args.resume, init=args.init, max_minutes=args.max_minutes,
+        stop_after=args.stop_after)
+
+
+def run(args: argparse.Namespace) -> int:
+    config = load_preset(args.preset)
+    options = options_from_args(args)
+    warn_held_out(args.data)
+    source_kwargs = source_options(args)
+    output = Path(args.output)
+    cache = None if args.no_cache else output / 'train_frames.npz'
+    val_cache = None if args.no_cache else output / 'val_frames.npz'
+    train_frames = frames_for(args.data, config, cache, source_kwargs, args.preset)
+    val_frames = (frames_for(args.val, config, val_cache, source_kwargs, args.preset)
+                  if args.val else [])
+    sources = {'preset': args.preset, 'train': list(args.data), 'val': list(args.val),
+               'frames_per_seed': args.frames_per_seed, 'density': args.density,
+               'ego_body': not args.no_ego_body,
+               'train_frames': len(train_frames),
+               'val_frames': len(val_frames)}
+    result = train(config, train_frames, val_frames, options, sources)
+    print(f'done: {len(train_frames)} frames x {len(result.history)} epochs in '
+          f'{result.elapsed_s / 60:.1f} min; weights {result.export_path} '
+          f'({os.path.getsize(result.export_path) / 1e6:.1f} MB)')
+    return 0

@@ -1,0 +1,111 @@
+"""Training samples: a frame's volume, its per-cell target and per-point truth; the torch dataset.
+
+A :class:`Sample` is the encoded volume, the per-cell target (the majority class of the cell's
+labelled points, UNLABELLED for empty cells) and the per-point ground truth with each point's
+cell for the IoU on raw points.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Callable, Iterable, Sequence
+
+import numpy as np
+import torch
+from torch.utils.data import Dataset
+
+from volmap_ros.config import VolMapConfig
+from volmap_ros.data.augment import Augmentation
+from volmap_ros.data.frames import LabelledFrame
+from volmap_ros.volume import UNLABELLED, VolumeEncoder
+
+
+@dataclass
+class Sample:
+    """One encoded frame.
+
+    Attributes:
+        volume: (C, H, W) float32 VolMap volume.
+        target: (H, W) int64 class per cell, UNLABELLED for cells with no labelled point.
+        labels: (N,) uint8 per-point ground truth.
+        cell_index: (N,) int64 flat cell of each point, OUTSIDE_ROI (-1) outside.
+    """
+
+    volume: np.ndarray
+    target: np.ndarray
+    labels: np.ndarray
+    cell_index: np.ndarray
+
+
+def occupied_cell_labels(cell_index: np.ndarray, point_labels: np.ndarray, num_cells: int,
+                         num_classes: int) -> np.ndarray:
+    """:func:`volmap_ros.volume.cell_labels` (majority class, ties to the higher id), computed
+    on the occupied cells only: the same (H * W,) uint8 result, several times faster."""
+    keep = (cell_index >= 0) & (point_labels < num_classes)
+    key = cell_index[keep] * num_classes + point_labels[keep].astype(np.int64)
+    unique_keys, counts = np.unique(key, return_counts=True)
+    cells, classes = np.divmod(unique_keys, num_classes)
+    occupied, row = np.unique(cells, return_inverse=True)
+    votes = np.zeros((occupied.size, num_classes), np.int64)
+    votes[row, classes] = counts
+    target = np.full(num_cells, UNLABELLED, np.uint8)
+    target[occupied] = (num_classes - 1 - np.argmax(votes[:, ::-1], axis=1)).astype(np.uint8)
+    return target
+
+
+def encode_frame(encoder: VolumeEncoder, frame: LabelledFrame, num_classes: int) -> Sample:
+    """A frame -> its volume (a new array), per-cell target and per-point ground truth."""
+    volume = np.empty(encoder.grid.shape, np.float32)
+    encoded = encoder.encode(frame.points, out=volume)
+    target = occupied_cell_labels(encoded.cell_index, frame.labels, encoder.num_cells,
+                                  num_classes)
+    return Sample(volume, target.reshape(encoder.rows, encoder.cols).astype(np.int64),
+                  frame.labels, encoded.cell_index)
+
+
+def class_cell_counts(frames: Iterable[LabelledFrame], config: VolMapConfig) -> np.ndarray:
+    """Labelled cells per class over a set of frames (for ENet weights); -> (K,) int64."""
+    encoder = VolumeEncoder(config.grid)
+    k = len(config.class_names)
+    counts = np.zeros(k, np.int64)
+    for frame in frames:
+        cell = encoder.cell_index(frame.points.xyz)
+        target = occupied_cell_labels(cell, frame.labels, encoder.num_cells, k)
+        counts += np.bincount(target[target < k], minlength=k)[:k]
+    return counts
+
+
+class VolumeDataset(Dataset):
+    """In-memory frames -> (volume (C, H, W), target (H, W)) tensors, augmented per epoch.
+
+    The augmentation of item ``i`` in epoch ``e`` is drawn from ``seed``, ``e`` and ``i`` only, so
+    a run is repeatable whatever the number of workers.
+    """
+
+    def __init__(self, frames: Sequence[LabelledFrame], config: VolMapConfig,
+                 augmentation: Augmentation | None = None, seed: int = 0,
+                 transform: Callable[[LabelledFrame], LabelledFrame] | None = None) -> None:
+        self.frames = frames
+        self.config = config
+        self.augmentation = augmentation
+        self.seed = seed
+        self.epoch = 0
+        self.transform = transform
+        self.encoder = VolumeEncoder(config.grid)
+        self.num_classes = len(config.class_names)
+
+    def set_epoch(self, epoch: int) -> None:
+        self.epoch = epoch
+
+    def __len__(self) -> int:
+        return len(self.frames)
+
+    def __getitem__(self, index: int) -> tuple[torch.Tensor, torch.Tensor]:
+        frame = self.frames[index]
+        if self.transform is not None:
+            frame = self.transform(frame)
+        if self.augmentation is not None:
+            rng = np.random.default_rng((self.seed, self.epoch, index))
+            frame = self.augmentation(frame, rng)
+        sample = encode_frame(self.encoder, frame, self.num_classes)
+        return torch.from_numpy(sample.volume), torch.from_numpy(sample.target)

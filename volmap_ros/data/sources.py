@@ -1,0 +1,164 @@
+"""A frame source from its spec, ``KIND:ARGS``; the kinds are listed in :data:`SOURCE_KINDS`.
+
+Each kind lives in its own module of :mod:`volmap_ros.data`, imported only when a spec names it
+(so reading KITTI does not import the simulator, nor a bag source the KITTI readers).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+import importlib
+import os
+from pathlib import Path
+from typing import Iterable, Sequence
+
+from volmap_ros.config import OutputConfig, VolMapConfig
+from volmap_ros.data.frames import DataSourceError, LabelledFrame, parse_ids
+
+SOURCE_KINDS = {
+    'sim': 'SEEDS[:FRAMES]: drives simulated on the fly, FRAMES frames per seed',
+    'bag': 'PATH: simulated rosbag2 bags with ground truth (a bag, a folder, a comma list)',
+    'kitti': 'DIR[:IDS]: a KITTI object folder (velodyne, label_2, calib), labels from boxes',
+    'semantickitti': 'SEQUENCE_DIR[:IDS]: SemanticKITTI scans with per-point labels',
+    'squeezeseg': "PATH: SqueezeSeg's KITTI .npy frames (a file, a folder or a comma list)",
+    'labelled': 'PATH: bags with a labelled PointCloud2 in the vehicle frame',
+    'cache': 'PATH: frames saved earlier by save_frames (.npz)',
+    'toy': 'SEED[:FRAMES]: box-world frames for smoke tests',
+}
+"""Source kind -> what its ``ARGS`` are (the help text of ``--data``)."""
+
+REAL_DATA_ENV = 'VOLMAP_REAL_DATA'
+"""Environment variable: the folder of real labelled scans (see :func:`default_real_data`)."""
+
+
+def default_real_data() -> Path:
+    """The real labelled scans: ``$VOLMAP_REAL_DATA``, else ``../shared/data/real`` from the
+    working directory (the layout beside a checkout; run from the repository root)."""
+    return Path(os.environ.get(REAL_DATA_ENV) or Path('..') / 'shared' / 'data' / 'real')
+
+
+DATA_HELP = '; '.join(f'{kind}:{text.split(":")[0]}' for kind, text in SOURCE_KINDS.items())
+"""The spec forms in one line, for argparse help."""
+
+
+@dataclass(frozen=True)
+class SourceOptions:
+    """Options that apply to some source kinds (the CLI's data arguments take these defaults).
+
+    Attributes:
+        frames_per_seed: ``sim``/``toy`` frames per seed when the spec does not say.
+        density: ``sim`` traffic density D or a range LOW-HIGH drawn per seed ('' = default).
+        ego_body: ``sim``: the ego's body occludes the sensors (False for a roof LiDAR).
+        workers: processes for simulating frames.
+        label_topic: ``labelled`` bags: the labelled PointCloud2 topic.
+        label_field: ``labelled`` bags: the class field.
+    """
+
+    frames_per_seed: int = 10
+    density: str = ''
+    ego_body: bool = True
+    workers: int = 1
+    label_topic: str = OutputConfig.topic
+    label_field: str = 'label'
+
+
+def _kind_module(kind: str):
+    return importlib.import_module(f'volmap_ros.data.{kind}')
+
+
+def open_source(spec: str, config: VolMapConfig, options: SourceOptions = SourceOptions()
+                ) -> Iterable[LabelledFrame]:
+    """A frame source from its spec (see :data:`SOURCE_KINDS` for the forms)."""
+    kind, _, rest = spec.partition(':')
+    if kind not in SOURCE_KINDS:
+        raise DataSourceError(f'data source {spec!r}: unknown kind {kind!r}; expected one of '
+                              f'{", ".join(SOURCE_KINDS)}')
+    if not rest:
+        raise DataSourceError(f'data source {spec!r}: expected KIND:ARGS with KIND one of '
+                              f'{", ".join(SOURCE_KINDS)}')
+    if kind == 'sim':
+        from volmap_ros.data.sim import parse_density, SimulatedFrames
+        seeds, _, frames = rest.partition(':')
+        return SimulatedFrames(config, parse_ids(seeds), _count(frames, options, spec),
+                               parse_density(options.density), options.workers,
+                               options.ego_body)
+    if kind == 'toy':
+        from volmap_ros.data.toy import toy_frames
+        seed, _, frames = rest.partition(':')
+        return toy_frames(config, _count(frames, options, spec), _integer(seed, spec))
+    if kind in ('kitti', 'semantickitti', 'squeezeseg') and len(config.sensors) != 1:
+        raise DataSourceError(f'data source {spec!r}: KITTI scans need a one-LiDAR rig such as '
+                              f'--preset kitti; this rig has {list(config.sensor_names)}')
+    if kind == 'kitti':
+        return _kind_module(kind).KittiFrames(config, *_path_and_ids(rest))
+    if kind == 'semantickitti':
+        return _kind_module(kind).SemanticKittiFrames(config, *_path_and_ids(rest))
+    paths = _expand(rest, spec)
+    if kind == 'bag':
+        return _kind_module(kind).SimulatedBags(config, paths)
+    if kind == 'squeezeseg':
+        return _kind_module(kind).SqueezeSegFrames(config, [p for p in paths
+                                                            if p.suffix == '.npy'])
+    if kind == 'labelled':
+        return _kind_module(kind).LabelledCloudBag(config, paths, options.label_topic,
+                                                   options.label_field)
+    if len(paths) != 1:
+        raise DataSourceError(f'data source {spec!r}: one cache file expected')
+    return _kind_module(kind).CachedFrames(paths[0])
+
+
+def _integer(text: str, spec: str) -> int:
+    try:
+        return int(text)
+    except ValueError:
+        raise DataSourceError(f'data source {spec!r}: {text!r} is not an integer') from None
+
+
+def _count(text: str, options: SourceOptions, spec: str) -> int:
+    """Frames per seed: the spec's ``:FRAMES`` or the option; must be >= 1."""
+    count = _integer(text, spec) if text else options.frames_per_seed
+    if count < 1:
+        raise DataSourceError(f'data source {spec!r}: frames per seed must be >= 1, got {count}')
+    return count
+
+
+def _path_and_ids(rest: str) -> tuple[str, list[str] | None]:
+    """``PATH[:IDS]`` -> path and zero-padded six-digit frame ids (None: all)."""
+    path, sep, ids = rest.rpartition(':')
+    if not sep or not ids or not all(c.isdigit() or c in ',-' for c in ids):
+        return rest, None
+    return path, [f'{i:06d}' for i in parse_ids(ids)]
+
+
+def _expand(rest: str, spec: str) -> list[Path]:
+    """Comma-separated paths; a folder of bags (folders with metadata.yaml or .mcap files)
+    expands to its bags."""
+    paths: list[Path] = []
+    for part in rest.split(','):
+        path = Path(part)
+        if not path.exists():
+            raise DataSourceError(f'data source {spec!r}: {path} does not exist')
+        if path.is_dir() and not (path / 'metadata.yaml').exists():
+            inner = sorted(p.parent for p in path.glob('*/metadata.yaml'))
+            inner += sorted(p for p in path.glob('*.mcap'))
+            inner += sorted(p for p in path.glob('*.npz'))
+            inner += sorted(p for p in path.glob('*.npy'))
+            paths.extend(inner or [path])
+        else:
+            paths.append(path)
+    return paths
+
+
+def load_sources(specs: Sequence[str], config: VolMapConfig,
+                 options: SourceOptions = SourceOptions(), progress: bool = False
+                 ) -> list[LabelledFrame]:
+    """All frames of the given sources, in memory (a training set)."""
+    frames: list[LabelledFrame] = []
+    for spec in specs:
+        source = open_source(spec, config, options)
+        iterator: Iterable[LabelledFrame] = source
+        if progress:
+            from volmap_ros.progress import progress_bar
+            iterator = progress_bar(source, desc=f'loading {spec}', unit='frame')
+        frames.extend(iterator)
+    return frames

@@ -1,0 +1,1 @@
+"""The rclpy nodes: the only modules of the package that import rclpy."""
