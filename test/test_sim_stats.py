@@ -12,6 +12,8 @@ from volmap_ros.config import load_preset
 from volmap_ros.sim import SceneConfig, Simulator
 from volmap_ros.sim.stats import SequenceStats
 
+pytestmark = [pytest.mark.slow]
+
 FRAMES = 250
 
 

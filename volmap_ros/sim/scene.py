@@ -50,7 +50,6 @@ SIZE_STATS: dict[int, tuple[tuple[float, float, float], tuple[float, float, floa
 SEGMENT_LENGTH = 40.0
 SIDEWALK_RISE = 4.0
 """Beyond the curb the ground rises at the sidewalk slope for this many metres, then levels."""
-SEGMENT_KINDS = ('urban', 'suburban', 'rural')
 
 
 class SceneConfigError(ValueError):
