@@ -113,3 +113,25 @@ def test_fuse_concatenates_in_rig_order_and_skips_missing():
     fused = fuse(parts)
     assert fused.sensor.tolist() == [0, 1, 1, 3, 3, 3, 3, 4, 4, 4, 4, 4]
     assert len(fuse([None, None])) == 0
+
+
+def test_ring_table_matches_the_boundary_comparison() -> None:
+    """The lookup gives the nearest configured angle, as comparing each slope with the
+    boundaries does (ties within float32 rounding of a boundary may go either way)."""
+    from volmap_ros.config import load_preset
+    from volmap_ros.fusion import RingTable
+
+    rng = np.random.default_rng(3)
+    xyz = rng.normal(0.0, 10.0, (100_000, 3)).astype(np.float32)
+    xyz[:5] = 0.0  # points at the origin: elevation 0
+    for preset in ('kitti', 'cocoon'):
+        angles = np.asarray(load_preset(preset).sensors[0].vertical_angles_deg)
+        elevation = np.degrees(np.arctan2(xyz[:, 2].astype(np.float64),
+                                          np.hypot(xyz[:, 0], xyz[:, 1]).astype(np.float64)))
+        expected = np.searchsorted((angles[1:] + angles[:-1]) / 2, elevation)
+        ring = RingTable(angles)(*(np.ascontiguousarray(xyz[:, i]) for i in range(3)))
+        assert ring.dtype == np.uint16
+        wrong = np.flatnonzero(ring != expected)
+        assert wrong.size <= 2, wrong.size
+        assert np.all(np.abs(ring[wrong].astype(int) - expected[wrong]) == 1)
+    assert not RingTable([0.0])(*xyz.T.copy()).any()
