@@ -1,13 +1,12 @@
 """The rig configuration: shipped presets load, round-trip, and bad YAML names the key."""
 
-from pathlib import Path
+import dataclasses
 
 import pytest
 import yaml
 
+from helpers import REPO
 from volmap_ros import config as cfg
-
-REPO = Path(__file__).resolve().parents[1]
 
 
 def write(tmp_path, params):
@@ -114,3 +113,15 @@ def test_sensor_ablation_subset():
     assert config.sensor_names == ('S1', 'S5')
     with pytest.raises(cfg.ConfigError, match='S9'):
         cfg.load_preset('cocoon').with_sensors(['S9'])
+
+
+@pytest.mark.parametrize('preset', ['cocoon', 'kitti'])
+def test_presets_override_only_the_rig(preset):
+    """One source for each default: the node, sync, output and QoS settings of a shipped preset
+    are the dataclass defaults; a preset overrides the rig (sensors, grid, model.preset)."""
+    config = cfg.load_preset(preset)
+    assert config.sync == cfg.SyncConfig()
+    assert config.output == cfg.OutputConfig()
+    assert config.qos == cfg.QosConfig()
+    assert dataclasses.replace(config.model, preset='cocoon') == cfg.ModelConfig()
+    assert config.class_names == cfg.DEFAULT_CLASS_NAMES
