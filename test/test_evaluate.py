@@ -96,7 +96,7 @@ def test_bev_picture(cocoon, tmp_path):
     frame = toy_frames(cocoon, 1, seed=8, ground_points=300)[0]
     image = bev_comparison(frame.points.xyz, frame.labels, frame.labels, cocoon.grid,
                            cocoon.class_names, title='test')
-    assert image.size[0] == 2 * 400 + 12 and image.size[1] > 600
+    assert image.size[0] > 2 * 480 and image.size[1] > 680  # ROI + 4 m margins, axes
     pixels = np.asarray(image)
     car_colour = class_palette(cocoon.class_names)[1]
     assert (pixels == car_colour).all(axis=2).sum() > 100

@@ -325,7 +325,7 @@ def test_colored_copy_is_published_only_while_subscribed(harness: Harness) -> No
     from rclpy.qos import QoSProfile, ReliabilityPolicy
     from sensor_msgs.msg import PointCloud2
 
-    from volmap_ros.segmenter_node import palette
+    from volmap_ros.viz import packed_rgb
 
     assert int(harness.normal_cycle()['colored_cycles']) == 0
     colored: list[Any] = []
@@ -347,7 +347,7 @@ def test_colored_copy_is_published_only_while_subscribed(harness: Harness) -> No
         assert rgb.dtype.names == ('x', 'y', 'z', 'rgb', 'label')
         assert match[0].header.frame_id == 'base_link'
         np.testing.assert_array_equal(rgb['label'], labels['label'])
-        colours = palette(CONFIG.class_names)
+        colours = packed_rgb(CONFIG.class_names)
         np.testing.assert_array_equal(rgb['rgb'].view(np.uint32), colours[labels['label']])
         assert len(clouds) == 5
     finally:

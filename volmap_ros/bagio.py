@@ -42,6 +42,7 @@ from volmap_ros.config import VolMapConfig
 from volmap_ros.fusion import quaternion_from_rpy
 from volmap_ros.pointcloud import CloudFormatError, read_points, rosbags_cloud
 from volmap_ros.sim.frames import BOX_DTYPE, GT_DTYPE, SensorScan, SimFrame
+from volmap_ros.viz import class_rgb_float
 
 BAG_VERSION = 9
 """rosbag2 metadata version written (ROS 2 Jazzy's)."""
@@ -54,8 +55,6 @@ POINTCLOUD2 = 'sensor_msgs/msg/PointCloud2'
 MARKER_ARRAY = 'visualization_msgs/msg/MarkerArray'
 TF_MESSAGE = 'tf2_msgs/msg/TFMessage'
 _INFINITE = QosTime(9223372036, 854775807)
-CLASS_COLORS = ((0.6, 0.6, 0.6), (0.1, 0.5, 1.0), (0.0, 1.0, 1.0), (1.0, 0.5, 0.0),
-                (1.0, 0.1, 0.1), (1.0, 0.0, 1.0))
 
 
 class BagFormatError(ValueError):
@@ -235,6 +234,7 @@ def boxes_message(boxes: np.ndarray, stamp: int, frame_id: str,
     vector3 = types['geometry_msgs/msg/Vector3']
     point = types['geometry_msgs/msg/Point']
     color_cls = types['std_msgs/msg/ColorRGBA']
+    colours = class_rgb_float(class_names)
     duration = types['builtin_interfaces/msg/Duration']
     texture = types['sensor_msgs/msg/CompressedImage'](
         header=make_header(0, ''), format='', data=np.zeros(0, np.uint8))
@@ -254,7 +254,7 @@ def boxes_message(boxes: np.ndarray, stamp: int, frame_id: str,
                       color_cls(r=0.0, g=0.0, b=0.0, a=0.0))]
     for box in boxes:   # one marker per object: a few dozen per frame
         class_id = int(box['class_id'])
-        r, g, b = CLASS_COLORS[class_id % len(CLASS_COLORS)]
+        r, g, b = (float(v) for v in colours[class_id])
         cx, cy, cz = (float(v) for v in box['center'])
         length, width, height = (float(v) for v in box['size'])
         pose = pose_cls(position=point(x=cx, y=cy, z=cz),

@@ -79,7 +79,7 @@ def run(args: argparse.Namespace) -> int:
     from volmap_ros.pipeline import check_model_fits, VolMapPipeline
     from volmap_ros.segment_bag import Cycle, segment_bag
     from volmap_ros.sim import SceneConfig, Simulator
-    from volmap_ros.viz import save_bev
+    from volmap_ros.viz import bev_title, save_bev
     from volmap_ros.volume import UNLABELLED
 
     if args.frames < 1:
@@ -128,7 +128,7 @@ def run(args: argparse.Namespace) -> int:
         evaluation.add(truth, result)
         if len(cycles) == bev_index:
             save_bev(out / 'bev.png', result.points.xyz, result.labels, truth, config.grid,
-                     config.class_names, title=f'seed {args.seed} frame {bev_index}')
+                     config.class_names, title=bev_title(str(drive), str(bev_index), weights))
         cycles.append({'stamp_ns': cycle.stamp_ns, 'points': len(result.points)})
 
     # Build the inference engine before timing (the first call compiles it), unscored.

@@ -219,6 +219,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="write a bird's-eye view of prediction vs ground truth")
     parser.add_argument('--bev-frame', type=int, default=0,
                         help='which frame (0-based) --bev draws (default 0)')
+    parser.add_argument('--confusion-png', metavar='PNG',
+                        help='write the confusion matrix (all sensors of --sensors) as a picture')
+    parser.add_argument('--iou-by-range-png', metavar='PNG',
+                        help='write the IoU of --range-class per 10 m range bin as a bar chart, '
+                             'and its numbers beside it (PNG with .json)')
+    parser.add_argument('--range-class', default='car',
+                        help='the class --iou-by-range-png draws (default car)')
     parser.add_argument('--max-frames', type=int, default=0,
                         help='stop after this many frames (0 = all)')
 
@@ -257,11 +264,23 @@ def run(args: argparse.Namespace) -> int:
     options = source_options(args)
 
     bev_frame: dict[str, Any] = {}
+    by_range = None
+    if args.iou_by_range_png:
+        from volmap_ros.range_metrics import RangeIoU
+        if args.range_class not in config.class_names:
+            print(f'volmap evaluate: --range-class {args.range_class!r} is not a class of '
+                  f'{list(config.class_names)}', file=sys.stderr)
+            return 2
+        by_range = RangeIoU(config.class_names, config.grid)
 
     def keep_bev(number: int, names: tuple[str, ...], frame: LabelledFrame,
                  result: SegmentationResult) -> None:
-        if args.bev and number == args.bev_frame and names == main_set:
+        if names != main_set:
+            return
+        if args.bev and number == args.bev_frame:
             bev_frame.update(frame=frame, result=result)
+        if by_range is not None:
+            by_range.update(frame.points.xyz, scored_truth(frame, result), result.labels)
 
     start = time.perf_counter()
     results: dict[tuple[str, ...], Evaluation] = {}
@@ -299,6 +318,8 @@ def run(args: argparse.Namespace) -> int:
         document['data'] = list(specs)
         if args.ablation:
             document['ablation'] = {'+'.join(k): v.to_dict(names) for k, v in results.items()}
+        if by_range is not None:
+            document['iou_by_range'] = by_range.to_dict()
         Path(args.json).parent.mkdir(parents=True, exist_ok=True)
         Path(args.json).write_text(json.dumps(document, indent=2) + '\n')
         print(f'wrote {args.json}')
@@ -309,7 +330,27 @@ def run(args: argparse.Namespace) -> int:
             return 1
         from volmap_ros.viz import save_bev
         frame, result = bev_frame['frame'], bev_frame['result']
+        from volmap_ros.viz import bev_title
         save_bev(args.bev, frame.points.xyz, result.labels, scored_truth(frame, result),
-                 config.grid, names, title=f'{frame.name} ({" + ".join(main_set)})')
+                 config.grid, names, title=bev_title(', '.join(specs), frame.name, weights,
+                                                     ' + '.join(main_set)))
         print(f'wrote {args.bev}')
+    if args.confusion_png:
+        from volmap_ros.viz import save_confusion_png
+        save_confusion_png(args.confusion_png, main.confusion.matrix, names,
+                           title=f'{", ".join(specs)}: {main.frames} frames, '
+                                 f'{main.confusion.points:,} points; weights {Path(weights).name}')
+        print(f'wrote {args.confusion_png}')
+    if by_range is not None:
+        from volmap_ros.viz import save_range_iou_png
+        bins = by_range.to_dict()
+        png = Path(args.iou_by_range_png)
+        save_range_iou_png(png, bins, args.range_class,
+                           title=f'{args.range_class} IoU by range: {", ".join(specs)}, '
+                                 f'{main.frames} frames; weights {Path(weights).name}')
+        numbers = png.with_suffix('.json')
+        numbers.write_text(json.dumps({'class': args.range_class, 'bin_m': by_range.bin_m,
+                                       'weights': str(weights), 'data': list(specs),
+                                       'frames': main.frames, 'bins': bins}, indent=2) + '\n')
+        print(f'wrote {png} and {numbers}')
     return 0

@@ -39,6 +39,7 @@ from volmap_ros.pipeline import output_points, SegmentationResult, STAGES, VolMa
 from volmap_ros.pointcloud import rclpy_cloud
 from volmap_ros.sync import (admit_cloud, CloudGrouper, Group, INPUT_COUNTERS, NS_PER_S,
                              stamp_to_ns)
+from volmap_ros.viz import packed_rgb
 from volmap_ros.volume import UNLABELLED
 
 NODE_NAME = 'volmap_segmenter'
@@ -53,42 +54,12 @@ WARMUP_CYCLES = 2
 POLL_PERIOD_MAX = 0.01
 """Seconds: the sync timer period is timeout / 4, at most this."""
 
-CLASS_COLOURS = {
-    'background': (150, 150, 150), 'car': (30, 120, 255), 'van': (0, 210, 210),
-    'truck': (255, 150, 0), 'pedestrian': (255, 40, 40), 'cyclist': (220, 0, 220),
-}
-UNLABELLED_COLOUR = (60, 60, 60)
 COLOURED_DTYPE = np.dtype([('x', '<f4'), ('y', '<f4'), ('z', '<f4'), ('rgb', '<f4'),
                            ('label', 'u1')])
 """Fields of the RViz copy on output.colored_topic: ``rgb`` packed as in PCL."""
 
 
 # --------------------------------------------------------------------------- ROS-free helpers
-
-def palette(class_names: Sequence[str]) -> np.ndarray:
-    """One 0x00RRGGBB colour per class, index 255 for unlabelled; (256,) uint32.
-
-    Known class names have fixed colours; others get evenly spread hues.
-    """
-    colours = np.zeros(256, np.uint32)
-    colours[:] = (UNLABELLED_COLOUR[0] << 16) | (UNLABELLED_COLOUR[1] << 8) | UNLABELLED_COLOUR[2]
-    count = len(class_names)
-    hues = (np.arange(count) * 0.618034) % 1.0
-    for index, name in enumerate(class_names):
-        if name in CLASS_COLOURS:
-            r, g, b = CLASS_COLOURS[name]
-        else:
-            r, g, b = (int(255 * v) for v in _hsv_to_rgb(float(hues[index]), 0.8, 1.0))
-        colours[index] = (r << 16) | (g << 8) | b
-    return colours
-
-
-def _hsv_to_rgb(h: float, s: float, v: float) -> tuple[float, float, float]:
-    i = int(h * 6.0) % 6
-    f = h * 6.0 - int(h * 6.0)
-    p, q, t = v * (1 - s), v * (1 - f * s), v * (1 - (1 - f) * s)
-    return [(v, t, p), (q, v, p), (p, v, t), (p, q, v), (t, p, v), (v, p, q)][i]
-
 
 def colorize(points: np.ndarray, colours: np.ndarray) -> np.ndarray:
     """Labelled points (N,) OUTPUT_DTYPE -> (N,) COLOURED_DTYPE with ``rgb`` from the label."""
@@ -218,7 +189,7 @@ class SegmenterNode(Node):
         self.pipeline = factory(config)
         warmup_ms = self._warm_up()
         self.grouper = CloudGrouper.from_config(config)
-        self.colours = palette(config.class_names)
+        self.colours = packed_rgb(config.class_names)
         self.topic_of = {s.name: s.topic for s in config.sensors}
         self.invalid: dict[str, int] = dict.fromkeys(
             (*INPUT_COUNTERS, 'callback_errors', 'cycle_errors'), 0)
