@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import os
 from pathlib import Path
+import re
 import shutil
 import subprocess
 import sys
@@ -136,6 +137,9 @@ def test_installed_segmenter_labels_a_frame_with_the_default_qos(
         node.destroy_subscription(sub)
         status = process.stop()
     assert status == 0, process.log()
+    assert re.search(r'stopped after [0-9.]+ s: [1-9]\d* cycles \(\d+ complete, \d+ partial\), '
+                     r'latency mean [0-9.]+ ms, max [0-9.]+ ms; dropped ', process.log()), \
+        process.log()
 
 
 def test_installed_replay_runs(workspace: Path) -> None:

@@ -77,6 +77,7 @@ def run(args: argparse.Namespace) -> int:
     from volmap_ros.metrics import ConfusionMatrix
     from volmap_ros.model import load_model, shipped_weights_path
     from volmap_ros.pipeline import check_model_fits, VolMapPipeline
+    from volmap_ros.progress import print_summary, show_progress
     from volmap_ros.segment_bag import Cycle, segment_bag
     from volmap_ros.sim import SceneConfig, Simulator
     from volmap_ros.viz import bev_title, save_bev
@@ -99,7 +100,8 @@ def run(args: argparse.Namespace) -> int:
     start = time.perf_counter()
     simulator = Simulator(config, SceneConfig(density=args.density), seed=args.seed)
     frames = list(tqdm(simulator.frames(args.frames), total=args.frames, unit='frame',
-                       desc='simulate', disable=args.quiet, file=sys.stderr))
+                       desc='simulate', disable=not show_progress(args.quiet),
+                       file=sys.stderr))
     drive = out / 'drive'
     write_sim_bag(drive, config, frames)
     simulate_s = time.perf_counter() - start
@@ -135,7 +137,8 @@ def run(args: argparse.Namespace) -> int:
     pipeline.segment_arrays({scan.sensor: scan.points for scan in frames[0].clouds})
     start = time.perf_counter()
     labelled = out / 'drive_labelled'
-    report = segment_bag(drive, labelled, pipeline, on_cycle=score, progress=not args.quiet)
+    report = segment_bag(drive, labelled, pipeline, on_cycle=score,
+                         progress=show_progress(args.quiet))
     segment_s = time.perf_counter() - start
 
     names = config.class_names
@@ -154,4 +157,6 @@ def run(args: argparse.Namespace) -> int:
     (out / 'demo.json').write_text(json.dumps(document, indent=2) + '\n')
     print(f'left behind: {drive}/ (simulated drive with ground truth), {labelled}/ (with '
           f'/volmap/labels), {out / "bev.png"}, {out / "demo.json"}')
+    print_summary('demo', len(frames), 'frames', simulate_s + segment_s,
+                  f'simulated in {simulate_s:.1f} s, segmented in {segment_s:.1f} s')
     return 0

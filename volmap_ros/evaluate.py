@@ -26,6 +26,7 @@ from volmap_ros.config import load_preset, VolMapConfig
 from volmap_ros.datasets import (LabelledFrame, open_source, select_sensors, split_by_sensor)
 from volmap_ros.metrics import ConfusionMatrix
 from volmap_ros.pipeline import SegmentationResult, VolMapPipeline
+from volmap_ros.progress import print_summary, show_progress
 from volmap_ros.volume import UNLABELLED
 
 DEFAULT_TEST_DATA = 'sim:9000-9049:4'
@@ -291,7 +292,8 @@ def run(args: argparse.Namespace) -> int:
         def shifted(number, names, frame, result, offset=offset):
             keep_bev(number + offset, names, frame, result)
 
-        part = evaluate_frames(pipelines, frames, config, on_frame=shifted, progress=True)
+        part = evaluate_frames(pipelines, frames, config, on_frame=shifted,
+                               progress=show_progress())
         for names, evaluation in part.items():
             if names in results:
                 results[names].confusion.merge(evaluation.confusion)
@@ -353,4 +355,6 @@ def run(args: argparse.Namespace) -> int:
                                        'weights': str(weights), 'data': list(specs),
                                        'frames': main.frames, 'bins': bins}, indent=2) + '\n')
         print(f'wrote {png} and {numbers}')
+    print_summary('evaluate', main.frames, 'frames', elapsed,
+                  f'{len(sets)} sensor set(s), {main.confusion.points} points')
     return 0

@@ -84,10 +84,17 @@ class PlaybackStats:
     def total(self) -> int:
         return sum(self.published.values())
 
+    @property
+    def frames(self) -> int:
+        """Frames played: the message count of the busiest topic (one per sensor and frame)."""
+        return max(self.published.values(), default=0)
+
     def summary(self) -> str:
         mean = self.lag_sum_ms / self.total if self.total else 0.0
         topics = ', '.join(f'{topic} {count}' for topic, count in self.published.items())
-        return (f'published {self.total} messages in {self.wall_s:.2f} s over {self.loops} '
+        rate = self.frames / self.wall_s if self.wall_s > 0 else 0.0
+        return (f'{self.frames} frames in {self.wall_s:.1f} s ({rate:.1f} frames/s); '
+                f'published {self.total} messages in {self.wall_s:.2f} s over {self.loops} '
                 f'pass(es); lag behind schedule mean {mean:.2f} ms, max {self.max_lag_ms:.2f} ms'
                 f'; {topics}')
 
@@ -285,6 +292,7 @@ def main(args: Sequence[str] | None = None) -> int:
     rclpy.init(args=argv, signal_handler_options=SignalHandlerOptions.NO)
     node = Node(NODE_NAME)
     log = node.get_logger()
+    player = None
     try:
         with Reader(options.bag) as reader:
             player = BagPlayer(node, reader, options)
@@ -303,6 +311,8 @@ def main(args: Sequence[str] | None = None) -> int:
         log.fatal(f'cannot play {options.bag}: {exc}')
         return 1
     except KeyboardInterrupt:
+        if player is not None:
+            log.info(f'interrupted: {player.stats.summary()}')
         return 0
     finally:
         node.destroy_node()

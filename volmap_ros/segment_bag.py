@@ -28,6 +28,7 @@ import numpy as np
 
 from volmap_ros.config import config_to_dict, ConfigError, flatten, load_preset, VolMapConfig
 from volmap_ros.pipeline import output_points, SegmentationResult, VolMapPipeline
+from volmap_ros.progress import print_summary, show_progress
 from volmap_ros.sync import admit_cloud, CloudGrouper, Group, INPUT_COUNTERS, stamp_to_ns
 
 
@@ -281,7 +282,7 @@ def run(args: argparse.Namespace) -> int:
         print(f'volmap segment-bag: {args.input}: no such bag', file=sys.stderr)
         return 2
     try:
-        report = segment_bag(args.input, out, pipeline, progress=not args.quiet)
+        report = segment_bag(args.input, out, pipeline, progress=show_progress(args.quiet))
     except ConfigError as error:
         print(f'volmap segment-bag: {error}', file=sys.stderr)
         return 2
@@ -289,4 +290,5 @@ def run(args: argparse.Namespace) -> int:
         print(f'volmap segment-bag: not copied (message types unknown here): '
               f'{report.skipped_topics}', file=sys.stderr)
     print(f'wrote {out}: {report.summary()}')
+    print_summary('segment-bag', report.cycles, 'cycles', report.wall_s)
     return 0

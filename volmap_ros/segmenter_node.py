@@ -37,6 +37,7 @@ from volmap_ros.model import shipped_weights_path, WeightsError
 from volmap_ros.node_params import declare_config
 from volmap_ros.pipeline import output_points, SegmentationResult, STAGES, VolMapPipeline
 from volmap_ros.pointcloud import rclpy_cloud
+from volmap_ros.progress import NodeRunStats
 from volmap_ros.sync import (admit_cloud, CloudGrouper, Group, INPUT_COUNTERS, NS_PER_S,
                              stamp_to_ns)
 from volmap_ros.viz import packed_rgb
@@ -200,6 +201,8 @@ class SegmenterNode(Node):
         self._last_cycle_clock: int | None = None
         self.cycles = 0
         self.colored_cycles = 0
+        self.run_stats = NodeRunStats()
+        self._started = time.monotonic()
 
         output_qos = QoSProfile(depth=5, reliability=ReliabilityPolicy.RELIABLE,
                                 history=HistoryPolicy.KEEP_LAST)
@@ -362,6 +365,7 @@ class SegmenterNode(Node):
 
     def _log_status(self, report: CycleReport) -> None:
         self._latencies.append(report.latency_ms)
+        self.run_stats.add(report.latency_ms)
         for stage, ms in report.timings_ms.items():
             self._stage_sums[stage] = self._stage_sums.get(stage, 0.0) + ms
         now = time.monotonic()
@@ -419,6 +423,9 @@ def main(args: Sequence[str] | None = None) -> int:
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     finally:
+        if isinstance(node, SegmenterNode):
+            node.get_logger().info(node.run_stats.line(node.counters(),
+                                                       time.monotonic() - node._started))
         if node is not None:
             node.destroy_node()
         rclpy.try_shutdown()

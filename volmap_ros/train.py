@@ -37,6 +37,7 @@ from volmap_ros.datasets import (Augmentation, class_cell_counts, LabelledFrame,
 from volmap_ros.evaluate import add_data_arguments, evaluate_model, source_options
 from volmap_ros.metrics import ConfusionMatrix, enet_class_weights, weighted_cross_entropy
 from volmap_ros.model import load_checkpoint, save_checkpoint, VolMapNet, VolMapNetConfig
+from volmap_ros.progress import print_summary, show_progress
 from volmap_ros.volume import UNLABELLED
 
 DEFAULT_WIDTHS = (12, 24, 48, 96)
@@ -368,7 +369,7 @@ def frames_for(specs: Sequence[str], config: VolMapConfig, cache: Path | None,
             print(f'{len(frames)} frames from the cache {cache}', file=sys.stderr)
             return frames
     started = time.perf_counter()
-    frames = load_sources(specs, config, progress=True, **options)
+    frames = load_sources(specs, config, progress=show_progress(), **options)
     print(f'{len(frames)} frames of {", ".join(specs)} in {time.perf_counter() - started:.0f} s',
           file=sys.stderr)
     if cache is not None:
@@ -453,7 +454,7 @@ def options_from_args(args: argparse.Namespace) -> TrainOptions:
                                   args.intensity_noise, args.drop_sensor_p,
                                   args.intensity_log_jitter),
         output=args.output, resume=args.resume, init=args.init, max_minutes=args.max_minutes,
-        stop_after=args.stop_after, progress=not args.no_progress)
+        stop_after=args.stop_after, progress=show_progress(args.no_progress))
 
 
 def run(args: argparse.Namespace) -> int:
@@ -475,4 +476,7 @@ def run(args: argparse.Namespace) -> int:
     result = train(config, train_frames, val_frames, options, sources)
     print(f'done in {result.elapsed_s / 60:.1f} min; weights {result.export_path} '
           f'({os.path.getsize(result.export_path) / 1e6:.1f} MB)')
+    samples = len(train_frames) * len(result.history)
+    print_summary('train', samples, 'samples', result.elapsed_s,
+                  f'{len(train_frames)} frames x {len(result.history)} epochs')
     return 0

@@ -17,6 +17,7 @@ import time
 import numpy as np
 
 from volmap_ros.config import ConfigError, load_preset
+from volmap_ros.progress import print_summary, show_progress
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -72,7 +73,8 @@ def run(args: argparse.Namespace) -> int:
     with SimBagWriter(out, config, compress=args.compress,
                       ground_truth=not args.no_ground_truth) as writer:
         frames = simulator.frames(args.frames)
-        with tqdm(total=args.frames, unit='frame', disable=args.quiet, file=sys.stderr,
+        with tqdm(total=args.frames, unit='frame', disable=not show_progress(args.quiet),
+                  file=sys.stderr,
                   desc='simulate') as progress:
             while True:
                 tick = time.perf_counter()
@@ -98,4 +100,5 @@ def run(args: argparse.Namespace) -> int:
           f'{1000 * sim_seconds / writer.frames:.1f} ms)')
     if stats is not None:
         print(stats.format())
+    print_summary('simulate', writer.frames, 'frames', elapsed)
     return 0
