@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import os
 from pathlib import Path
+import shutil
 import signal
 import subprocess
 import sys
@@ -85,6 +86,29 @@ def sim_bag(tmp_path_factory: pytest.TempPathFactory) -> Path:
         pytest.fail(f'simulate failed ({done.returncode}):\n{done.stdout[-3000:]}\n'
                     f'{done.stderr[-3000:]}')
     return out
+
+
+@pytest.fixture(scope='session')
+def workspace(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """A colcon workspace with volmap_ros built and installed (no network, no symlinks); one per
+    session, shared by test_colcon.py and test_launch_files.py."""
+    colcon = shutil.which('colcon', path=str(VENV / 'bin')) or shutil.which('colcon')
+    if colcon is None:
+        pytest.fail('colcon is not installed (pip install colcon-common-extensions)')
+    root = tmp_path_factory.mktemp('colcon_ws')
+    env = dict(os.environ, PIP_NO_INDEX='1', COLCON_HOME=str(root / '.colcon'))
+    env['PATH'] = os.pathsep.join([str(VENV / 'bin'), env.get('PATH', '')])
+    command = [colcon, 'build', '--base-paths', str(REPO), '--build-base', str(root / 'build'),
+               '--install-base', str(root / 'install'), '--merge-install',
+               '--event-handlers', 'console_direct-']
+    start = time.monotonic()
+    done = subprocess.run(command, cwd=root, env=env, capture_output=True, text=True,
+                          timeout=300)
+    print(f'colcon build took {time.monotonic() - start:.1f} s')
+    if done.returncode != 0:
+        pytest.fail(f'colcon build failed ({done.returncode}):\n{done.stdout[-4000:]}\n'
+                    f'{done.stderr[-4000:]}')
+    return root
 
 
 # --------------------------------------------------------------------------- processes

@@ -6,41 +6,16 @@ from __future__ import annotations
 import os
 from pathlib import Path
 import re
-import shutil
 import subprocess
 import sys
-import time
 
 import numpy as np
-import pytest
 import yaml
 
-from conftest import NodeProcess, REPO, RosProbe, VENV
+from conftest import NodeProcess, RosProbe, VENV
 from volmap_ros.config import config_to_dict, load_preset
 
 PYTHON_DIR = f'python{sys.version_info.major}.{sys.version_info.minor}'
-
-
-@pytest.fixture(scope='module')
-def workspace(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    """A colcon workspace with volmap_ros built and installed (no network, no symlinks)."""
-    colcon = shutil.which('colcon', path=str(VENV / 'bin')) or shutil.which('colcon')
-    if colcon is None:
-        pytest.fail('colcon is not installed (pip install colcon-common-extensions)')
-    root = tmp_path_factory.mktemp('colcon_ws')
-    env = dict(os.environ, PIP_NO_INDEX='1', COLCON_HOME=str(root / '.colcon'))
-    env['PATH'] = os.pathsep.join([str(VENV / 'bin'), env.get('PATH', '')])
-    command = [colcon, 'build', '--base-paths', str(REPO), '--build-base', str(root / 'build'),
-               '--install-base', str(root / 'install'), '--merge-install',
-               '--event-handlers', 'console_direct-']
-    start = time.monotonic()
-    done = subprocess.run(command, cwd=root, env=env, capture_output=True, text=True,
-                          timeout=300)
-    print(f'colcon build took {time.monotonic() - start:.1f} s')
-    if done.returncode != 0:
-        pytest.fail(f'colcon build failed ({done.returncode}):\n{done.stdout[-4000:]}\n'
-                    f'{done.stderr[-4000:]}')
-    return root
 
 
 def installed_env(root: Path) -> dict[str, str]:
