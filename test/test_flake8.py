@@ -15,5 +15,5 @@ def test_flake8():
         'ros-jazzy-ament-flake8, or apt install ros-jazzy-ament-flake8)').main_with_errors
     rc, errors = main_with_errors(argv=['--config', str(REPO / 'setup.cfg'),
                                         str(REPO / 'volmap_ros'), str(REPO / 'test'),
-                                        str(REPO / 'setup.py')])
+                                        str(REPO / 'tools'), str(REPO / 'setup.py')])
     assert rc == 0, f'Found {len(errors)} code style errors / warnings:\n' + '\n'.join(errors)
