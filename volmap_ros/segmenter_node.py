@@ -423,11 +423,12 @@ def main(args: Sequence[str] | None = None) -> int:
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     finally:
-        if isinstance(node, SegmenterNode):
-            node.get_logger().info(node.run_stats.line(node.counters(),
-                                                       time.monotonic() - node._started))
+        summary = (node.run_stats.line(node.counters(), time.monotonic() - node._started)
+                   if isinstance(node, SegmenterNode) else None)
         if node is not None:
             node.destroy_node()
+        if summary:  # after destroy_node: not to /rosout, whose context SIGINT has shut down
+            get_logger(NODE_NAME).info(summary)
         rclpy.try_shutdown()
     return 0
 
