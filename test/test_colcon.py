@@ -111,10 +111,10 @@ def test_installed_segmenter_labels_a_frame_with_the_default_qos(
             node.destroy_publisher(pub)
         node.destroy_subscription(sub)
         status = process.stop()
-    assert status == 0, process.log()
+    log = process.log_path.read_text()
+    assert status == 0, log
     assert re.search(r'stopped after [0-9.]+ s: [1-9]\d* cycles \(\d+ complete, \d+ partial\), '
-                     r'latency mean [0-9.]+ ms, max [0-9.]+ ms; dropped ', process.log()), \
-        process.log()
+                     r'latency mean [0-9.]+ ms, max [0-9.]+ ms; dropped ', log), log[-3000:]
 
 
 def test_installed_replay_runs(workspace: Path) -> None:
