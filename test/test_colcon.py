@@ -48,7 +48,7 @@ def test_build_installs_the_executables_and_the_presets(workspace: Path) -> None
     assert (share / 'config' / 'cocoon.yaml').is_file()
     assert (workspace / 'install' / 'share' / 'ament_index' / 'resource_index' / 'packages'
             / 'volmap_ros').is_file()
-    for executable in ('segmenter', 'replay'):
+    for executable in ('segmenter', 'replay', 'volmap'):
         ros2_run_executable(workspace, 'volmap_ros', executable)
 
 
@@ -137,3 +137,12 @@ def test_installed_segmenter_without_weights_exits_non_zero(workspace: Path) -> 
     assert done.returncode != 0
     assert 'cannot start: weights file not found' in done.stderr + done.stdout
     assert 'Traceback' not in done.stderr
+
+
+def test_installed_volmap_command_runs(workspace: Path) -> None:
+    """``ros2 run volmap_ros volmap ...``: the tools from the colcon install."""
+    volmap = ros2_run_executable(workspace, 'volmap_ros', 'volmap')
+    done = subprocess.run([str(volmap), '--help'], env=installed_env(workspace), cwd=workspace,
+                          capture_output=True, text=True, timeout=60)
+    assert done.returncode == 0, done.stderr
+    assert all(name in done.stdout for name in ('simulate', 'segment-bag', 'evaluate'))

@@ -51,9 +51,10 @@ def test_no_other_colour_table_in_the_package() -> None:
         text = path.read_text()
         for name in ('CLASS_COLOURS', 'CLASS_COLORS', 'UNLABELLED_COLOUR'):
             assert name not in text, f'{path} defines or uses {name}'
-    node = (REPO / 'volmap_ros' / 'segmenter_node.py').read_text()
-    assert 'packed_rgb(config.class_names)' in node
-    assert 'class_rgb_float(class_names)' in (REPO / 'volmap_ros' / 'bagio.py').read_text()
+    sources = ''.join(path.read_text() for path in (REPO / 'volmap_ros').rglob('*.py')
+                      if path.name != 'viz.py')
+    assert 'packed_rgb(config.class_names)' in sources  # the node's rgb cloud
+    assert 'class_rgb_float(class_names)' in sources  # the box markers
 
 
 def test_viz_imports_neither_rclpy_nor_pillow() -> None:

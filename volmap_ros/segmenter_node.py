@@ -202,7 +202,7 @@ class SegmenterNode(Node):
         self.cycles = 0
         self.colored_cycles = 0
         self.run_stats = NodeRunStats()
-        self._started = time.monotonic()
+        self.started_monotonic = time.monotonic()
 
         output_qos = QoSProfile(depth=5, reliability=ReliabilityPolicy.RELIABLE,
                                 history=HistoryPolicy.KEEP_LAST)
@@ -423,7 +423,7 @@ def main(args: Sequence[str] | None = None) -> int:
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     finally:
-        summary = (node.run_stats.line(node.counters(), time.monotonic() - node._started)
+        summary = (node.run_stats.line(node.counters(), time.monotonic() - node.started_monotonic)
                    if isinstance(node, SegmenterNode) else None)
         if node is not None:
             node.destroy_node()
