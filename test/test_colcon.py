@@ -5,43 +5,20 @@ from __future__ import annotations
 
 import os
 from pathlib import Path
-import shutil
+import re
 import subprocess
 import sys
-import time
 
 import numpy as np
 import pytest
 import yaml
 
-from helpers import NodeProcess, REPO, RosProbe, VENV
+from helpers import NodeProcess, RosProbe, VENV
 from volmap_ros.config import config_to_dict, load_preset
 
 pytestmark = [pytest.mark.ros, pytest.mark.slow]
 
 PYTHON_DIR = f'python{sys.version_info.major}.{sys.version_info.minor}'
-
-
-@pytest.fixture(scope='module')
-def workspace(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    """A colcon workspace with volmap_ros built and installed (no network, no symlinks)."""
-    colcon = shutil.which('colcon', path=str(VENV / 'bin')) or shutil.which('colcon')
-    if colcon is None:
-        pytest.fail('colcon is not installed (pip install colcon-common-extensions)')
-    root = tmp_path_factory.mktemp('colcon_ws')
-    env = dict(os.environ, PIP_NO_INDEX='1', COLCON_HOME=str(root / '.colcon'))
-    env['PATH'] = os.pathsep.join([str(VENV / 'bin'), env.get('PATH', '')])
-    command = [colcon, 'build', '--base-paths', str(REPO), '--build-base', str(root / 'build'),
-               '--install-base', str(root / 'install'), '--merge-install',
-               '--event-handlers', 'console_direct-']
-    start = time.monotonic()
-    done = subprocess.run(command, cwd=root, env=env, capture_output=True, text=True,
-                          timeout=300)
-    print(f'colcon build took {time.monotonic() - start:.1f} s')
-    if done.returncode != 0:
-        pytest.fail(f'colcon build failed ({done.returncode}):\n{done.stdout[-4000:]}\n'
-                    f'{done.stderr[-4000:]}')
-    return root
 
 
 def installed_env(root: Path) -> dict[str, str]:
@@ -74,7 +51,7 @@ def test_build_installs_the_executables_and_the_presets(workspace: Path) -> None
     assert (share / 'config' / 'cocoon.yaml').is_file()
     assert (workspace / 'install' / 'share' / 'ament_index' / 'resource_index' / 'packages'
             / 'volmap_ros').is_file()
-    for executable in ('segmenter', 'replay'):
+    for executable in ('segmenter', 'replay', 'volmap'):
         ros2_run_executable(workspace, 'volmap_ros', executable)
 
 
@@ -137,7 +114,10 @@ def test_installed_segmenter_labels_a_frame_with_the_default_qos(
             node.destroy_publisher(pub)
         node.destroy_subscription(sub)
         status = process.stop()
-    assert status == 0, process.log()
+    log = process.log_path.read_text()
+    assert status == 0, log
+    assert re.search(r'stopped after [0-9.]+ s: [1-9]\d* cycles \(\d+ complete, \d+ partial\), '
+                     r'latency mean [0-9.]+ ms, max [0-9.]+ ms; dropped ', log), log[-3000:]
 
 
 def test_installed_replay_runs(workspace: Path) -> None:
@@ -160,3 +140,12 @@ def test_installed_segmenter_without_weights_exits_non_zero(workspace: Path) -> 
     assert done.returncode != 0
     assert 'cannot start: weights file not found' in done.stderr + done.stdout
     assert 'Traceback' not in done.stderr
+
+
+def test_installed_volmap_command_runs(workspace: Path) -> None:
+    """``ros2 run volmap_ros volmap ...``: the tools from the colcon install."""
+    volmap = ros2_run_executable(workspace, 'volmap_ros', 'volmap')
+    done = subprocess.run([str(volmap), '--help'], env=installed_env(workspace), cwd=workspace,
+                          capture_output=True, text=True, timeout=60)
+    assert done.returncode == 0, done.stderr
+    assert all(name in done.stdout for name in ('simulate', 'segment-bag', 'evaluate'))

@@ -76,10 +76,10 @@ def run(args: argparse.Namespace) -> int:
     from volmap_ros.model import load_weights
     from volmap_ros.offline import Cycle, segment_bag
     from volmap_ros.pipeline import VolMapPipeline
-    from volmap_ros.progress import progress_bar
+    from volmap_ros.progress import print_summary, progress_bar
     from volmap_ros.sim import SceneConfig, Simulator
     from volmap_ros.sim.bag import write_sim_bag
-    from volmap_ros.viz import save_bev
+    from volmap_ros.viz import bev_title, save_bev
     from volmap_ros.volume import UNLABELLED
 
     if args.frames < 1:
@@ -126,7 +126,7 @@ def run(args: argparse.Namespace) -> int:
         evaluation.add(truth, result)
         if len(cycles) == bev_index:
             save_bev(out / 'bev.png', result.points.xyz, result.labels, truth, config.grid,
-                     config.class_names, title=f'seed {args.seed} frame {bev_index}')
+                     config.class_names, title=bev_title(str(drive), str(bev_index), str(weights)))
         cycles.append({'stamp_ns': cycle.stamp_ns, 'points': len(result.points)})
 
     # Build the inference engine before timing (the first call compiles it), unscored.
@@ -152,4 +152,6 @@ def run(args: argparse.Namespace) -> int:
     (out / 'demo.json').write_text(json.dumps(document, indent=2) + '\n')
     print(f'left behind: {drive}/ (simulated drive with ground truth), {labelled}/ (with '
           f'/volmap/labels), {out / "bev.png"}, {out / "demo.json"}')
+    print_summary('demo', len(frames), 'frames', simulate_s + segment_s,
+                  f'simulated in {simulate_s:.1f} s, segmented in {segment_s:.1f} s')
     return 0

@@ -17,6 +17,7 @@ from volmap_ros.config import apply_overrides, ConfigError, load_preset
 from volmap_ros.model import WeightsError
 from volmap_ros.offline import segment_bag
 from volmap_ros.pipeline import VolMapPipeline
+from volmap_ros.progress import print_summary
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -54,7 +55,7 @@ def run(args: argparse.Namespace) -> int:
         print(f'volmap segment-bag: {args.input}: no such bag', file=sys.stderr)
         return 2
     try:
-        report = segment_bag(args.input, out, pipeline, progress=not args.quiet)
+        report = segment_bag(args.input, out, pipeline, progress=True)
     except ConfigError as error:
         print(f'volmap segment-bag: {error}', file=sys.stderr)
         return 2
@@ -62,4 +63,5 @@ def run(args: argparse.Namespace) -> int:
         print(f'volmap segment-bag: not copied (message types unknown here): '
               f'{report.skipped_topics}', file=sys.stderr)
     print(f'wrote {out}: {report.summary()}')
+    print_summary('segment-bag', report.cycles, 'cycles', report.wall_s)
     return 0

@@ -42,7 +42,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from volmap_ros.bagio import clear_output
-    from volmap_ros.progress import progress_bar
+    from volmap_ros.progress import print_summary, progress_bar
     from volmap_ros.sim.bag import SimBagWriter
     from volmap_ros.sim.scene import SceneConfig, SceneConfigError
     from volmap_ros.sim.sequence import Simulator
@@ -96,4 +96,5 @@ def run(args: argparse.Namespace) -> int:
           f'{1000 * sim_seconds / writer.frames:.1f} ms)')
     if stats is not None:
         print(stats.format())
+    print_summary('simulate', writer.frames, 'frames', elapsed)
     return 0

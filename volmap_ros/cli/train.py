@@ -18,6 +18,7 @@ from volmap_ros.config import load_preset
 from volmap_ros.data.augment import Augmentation
 from volmap_ros.learning.training import (frames_for, train, TrainingError, TrainOptions,
                                           warn_held_out)
+from volmap_ros.progress import print_summary
 
 DEFAULTS = TrainOptions()
 AUGMENTATION = Augmentation()
@@ -113,7 +114,7 @@ def run(args: argparse.Namespace) -> int:
                'train_frames': len(train_frames),
                'val_frames': len(val_frames)}
     result = train(config, train_frames, val_frames, options, sources)
-    print(f'done: {len(train_frames)} frames x {len(result.history)} epochs in '
-          f'{result.elapsed_s / 60:.1f} min; weights {result.export_path} '
-          f'({os.path.getsize(result.export_path) / 1e6:.1f} MB)')
+    print(f'weights {result.export_path} ({os.path.getsize(result.export_path) / 1e6:.1f} MB)')
+    print_summary('train', len(train_frames) * len(result.history), 'samples',
+                  result.elapsed_s, f'{len(train_frames)} frames x {len(result.history)} epochs')
     return 0

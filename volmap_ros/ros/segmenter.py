@@ -36,9 +36,11 @@ from volmap_ros.config import (config_to_dict, ConfigError, load_preset, ROS_PAR
 from volmap_ros.model import resolve_weights, WeightsError
 from volmap_ros.pipeline import output_points, SegmentationResult, STAGES, VolMapPipeline
 from volmap_ros.pointcloud import rclpy_cloud
+from volmap_ros.progress import NodeRunStats
 from volmap_ros.ros.parameters import declare_config, NODE_OPTIONS
 from volmap_ros.stamps import NS_PER_S, stamp_to_ns
 from volmap_ros.sync import admit_cloud, CloudGrouper, Group, INPUT_COUNTERS
+from volmap_ros.viz import packed_rgb
 from volmap_ros.volume import UNLABELLED
 
 NODE_NAME = 'volmap_segmenter'
@@ -53,42 +55,12 @@ WARMUP_CYCLES = 2
 POLL_PERIOD_MAX = 0.01
 """Seconds: the sync timer period is timeout / 4, at most this."""
 
-CLASS_COLOURS = {
-    'background': (150, 150, 150), 'car': (30, 120, 255), 'van': (0, 210, 210),
-    'truck': (255, 150, 0), 'pedestrian': (255, 40, 40), 'cyclist': (220, 0, 220),
-}
-UNLABELLED_COLOUR = (60, 60, 60)
 COLOURED_DTYPE = np.dtype([('x', '<f4'), ('y', '<f4'), ('z', '<f4'), ('rgb', '<f4'),
                            ('label', 'u1')])
 """Fields of the RViz copy on output.colored_topic: ``rgb`` packed as in PCL."""
 
 
 # --------------------------------------------------------------------------- ROS-free helpers
-
-def palette(class_names: Sequence[str]) -> np.ndarray:
-    """One 0x00RRGGBB colour per class, index 255 for unlabelled; (256,) uint32.
-
-    Known class names have fixed colours; others get evenly spread hues.
-    """
-    colours = np.zeros(256, np.uint32)
-    colours[:] = (UNLABELLED_COLOUR[0] << 16) | (UNLABELLED_COLOUR[1] << 8) | UNLABELLED_COLOUR[2]
-    count = len(class_names)
-    hues = (np.arange(count) * 0.618034) % 1.0
-    for index, name in enumerate(class_names):
-        if name in CLASS_COLOURS:
-            r, g, b = CLASS_COLOURS[name]
-        else:
-            r, g, b = (int(255 * v) for v in _hsv_to_rgb(float(hues[index]), 0.8, 1.0))
-        colours[index] = (r << 16) | (g << 8) | b
-    return colours
-
-
-def _hsv_to_rgb(h: float, s: float, v: float) -> tuple[float, float, float]:
-    i = int(h * 6.0) % 6
-    f = h * 6.0 - int(h * 6.0)
-    p, q, t = v * (1 - s), v * (1 - f * s), v * (1 - (1 - f) * s)
-    return [(v, t, p), (q, v, p), (p, v, t), (p, q, v), (t, p, v), (v, p, q)][i]
-
 
 def colorize(points: np.ndarray, colours: np.ndarray) -> np.ndarray:
     """Labelled points (N,) OUTPUT_DTYPE -> (N,) COLOURED_DTYPE with ``rgb`` from the label."""
@@ -218,7 +190,7 @@ class SegmenterNode(Node):
         self.pipeline = factory(config)
         warmup_ms = self._warm_up()
         self.grouper = CloudGrouper.from_config(config)
-        self.colours = palette(config.class_names)
+        self.colours = packed_rgb(config.class_names)
         self.topic_of = {s.name: s.topic for s in config.sensors}
         self.invalid: dict[str, int] = dict.fromkeys(
             (*INPUT_COUNTERS, 'callback_errors', 'cycle_errors'), 0)
@@ -229,6 +201,8 @@ class SegmenterNode(Node):
         self._last_cycle_clock: int | None = None
         self.cycles = 0
         self.colored_cycles = 0
+        self.run_stats = NodeRunStats()
+        self.started_monotonic = time.monotonic()
 
         output_qos = QoSProfile(depth=5, reliability=ReliabilityPolicy.RELIABLE,
                                 history=HistoryPolicy.KEEP_LAST)
@@ -391,6 +365,7 @@ class SegmenterNode(Node):
 
     def _log_status(self, report: CycleReport) -> None:
         self._latencies.append(report.latency_ms)
+        self.run_stats.add(report.latency_ms)
         for stage, ms in report.timings_ms.items():
             self._stage_sums[stage] = self._stage_sums.get(stage, 0.0) + ms
         now = time.monotonic()
@@ -448,8 +423,12 @@ def main(args: Sequence[str] | None = None) -> int:
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     finally:
+        summary = (node.run_stats.line(node.counters(), time.monotonic() - node.started_monotonic)
+                   if isinstance(node, SegmenterNode) else None)
         if node is not None:
             node.destroy_node()
+        if summary:  # after destroy_node: not to /rosout, whose context SIGINT has shut down
+            get_logger(NODE_NAME).info(summary)
         rclpy.try_shutdown()
     return 0
 

@@ -39,6 +39,7 @@ from volmap_ros.pointcloud import CloudFormatError, read_points, rosbags_cloud
 from volmap_ros.sim.frames import BOX_DTYPE, GT_DTYPE, SensorScan, SimFrame
 from volmap_ros.stamps import seconds_to_ns, stamp_to_ns
 from volmap_ros.sync import CloudGrouper, Group, StreamGrouper
+from volmap_ros.viz import class_rgb_float
 
 GROUND_TRUTH_PREFIX = '/volmap/ground_truth/'
 BOXES_TOPIC = GROUND_TRUTH_PREFIX + 'boxes'
@@ -47,8 +48,6 @@ TF_STATIC_TOPIC = '/tf_static'
 WORLD_FRAME = 'odom'
 MARKER_ARRAY = 'visualization_msgs/msg/MarkerArray'
 TF_MESSAGE = 'tf2_msgs/msg/TFMessage'
-CLASS_COLORS = ((0.6, 0.6, 0.6), (0.1, 0.5, 1.0), (0.0, 1.0, 1.0), (1.0, 0.5, 0.0),
-                (1.0, 0.1, 0.1), (1.0, 0.0, 1.0))
 
 
 def ground_truth_topic(sensor_name: str) -> str:
@@ -86,6 +85,7 @@ def boxes_message(boxes: np.ndarray, stamp: int, frame_id: str,
     vector3 = types['geometry_msgs/msg/Vector3']
     point = types['geometry_msgs/msg/Point']
     color_cls = types['std_msgs/msg/ColorRGBA']
+    colours = class_rgb_float(class_names)
     duration = types['builtin_interfaces/msg/Duration']
     texture = types['sensor_msgs/msg/CompressedImage'](
         header=make_header(0, ''), format='', data=np.zeros(0, np.uint8))
@@ -105,7 +105,7 @@ def boxes_message(boxes: np.ndarray, stamp: int, frame_id: str,
                       color_cls(r=0.0, g=0.0, b=0.0, a=0.0))]
     for box in boxes:   # one marker per object: a few dozen per frame
         class_id = int(box['class_id'])
-        r, g, b = CLASS_COLORS[class_id % len(CLASS_COLORS)]
+        r, g, b = (float(v) for v in colours[class_id])
         cx, cy, cz = (float(v) for v in box['center'])
         length, width, height = (float(v) for v in box['size'])
         pose = pose_cls(position=point(x=cx, y=cy, z=cz),
