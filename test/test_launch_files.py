@@ -21,8 +21,10 @@ import pytest
 import yaml
 
 from helpers import REPO
-from volmap_ros.bagio import BOXES_TOPIC
 from volmap_ros.config import load_preset, parameter_defaults
+from volmap_ros.sim.bag import BOXES_TOPIC
+
+pytestmark = [pytest.mark.ros, pytest.mark.slow]
 
 PACKAGE = 'volmap_ros'
 LAUNCH_FILES = ('segmenter.launch.xml', 'replay_and_segment.launch.xml')

@@ -71,8 +71,8 @@ def test_one_weights_rule_and_the_rig_check(tmp_path) -> None:
     import dataclasses
 
     from volmap_ros.config import config_to_dict, load_preset
-    from volmap_ros.model import (check_fits, load_weights, resolve_weights,
-                                  shipped_weights_path, WeightsError)
+    from volmap_ros.model import (check_fits, load_weights, resolve_weights, shipped_weights_path,
+                                  WeightsError)
 
     cocoon = load_preset('cocoon')
     assert resolve_weights(cocoon) == shipped_weights_path('cocoon')

@@ -14,7 +14,7 @@ import torch
 
 from volmap_ros import cli
 from volmap_ros.config import config_to_dict, load_preset
-from volmap_ros.datasets import toy_frames
+from volmap_ros.data.toy import toy_frames
 from volmap_ros.model import save_checkpoint, VolMapNet, VolMapNetConfig
 from volmap_ros.range_metrics import max_range, RangeIoU
 from volmap_ros.viz import (bev_comparison, CLASS_COLOURS, class_palette, class_rgb_float,

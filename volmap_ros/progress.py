@@ -8,9 +8,10 @@ carriage-return noise; each run ends with :func:`summary_line` on stdout, e.g.
 
 from __future__ import annotations
 
+import contextlib
 import os
 import sys
-from typing import Any, Iterable, TextIO
+from typing import Any, Iterable, Iterator, TextIO
 
 
 def interactive(stream: TextIO | None = None) -> bool:
@@ -23,11 +24,26 @@ def interactive(stream: TextIO | None = None) -> bool:
         return False
 
 
+_quiet = False
+"""True while a ``volmap --quiet`` command runs (:func:`quiet`)."""
+
+
+@contextlib.contextmanager
+def quiet(enabled: bool = True) -> Iterator[None]:
+    """No progress bars inside the block (``volmap --quiet``); restored after it."""
+    global _quiet
+    before, _quiet = _quiet, _quiet or enabled
+    try:
+        yield
+    finally:
+        _quiet = before
+
+
 def show_progress(quiet: bool = False) -> bool:
-    """Whether a command draws progress bars: not ``--quiet``, and ``VOLMAP_PROGRESS`` (0 off,
-    1 on; ``volmap --quiet`` sets 0) or else whether stderr is a terminal."""
+    """Whether a command draws progress bars: not quiet (the argument or :func:`quiet`), and
+    ``VOLMAP_PROGRESS`` (0 off, 1 on) or else whether stderr is a terminal."""
     setting = os.environ.get('VOLMAP_PROGRESS', '')
-    if quiet or setting == '0':
+    if quiet or _quiet or setting == '0':
         return False
     return setting == '1' or interactive()
 

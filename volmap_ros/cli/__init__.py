@@ -13,6 +13,7 @@ import sys
 from typing import Sequence
 
 from volmap_ros.cli.common import add_logging_arguments, configure_logging
+from volmap_ros.progress import quiet
 
 SUBCOMMANDS = {
     'simulate': ('volmap_ros.cli.simulate', 'simulate a drive of a rig, record it as an MCAP bag'),
@@ -38,7 +39,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = parser.parse_args(argv)
     configure_logging(args)
     module = importlib.import_module(args.module_name)
-    return int(module.run(args) or 0)
+    with quiet(args.quiet):
+        return int(module.run(args) or 0)
 
 
 if __name__ == '__main__':

@@ -62,5 +62,3 @@ def configure_logging(args: argparse.Namespace) -> None:
     level = (logging.WARNING if getattr(args, 'quiet', False)
              else logging.DEBUG if getattr(args, 'verbose', False) else logging.INFO)
     logging.basicConfig(level=level, format='%(message)s', force=True)
-    if getattr(args, 'quiet', False):
-        os.environ['VOLMAP_PROGRESS'] = '0'

@@ -7,7 +7,7 @@ On a fresh machine with only the package's shipped weights::
 1. simulates the five-LiDAR cocoon driving through a scene of seed ``--seed`` (9900 by
    default: a held-out seed, never trained on) and records it as a rosbag2 MCAP bag
    (``drive/``) with per-point ground truth;
-2. runs the bag through the segmenter's offline pipeline (:func:`volmap_ros.segment_bag.
+2. runs the bag through the segmenter's offline pipeline (:func:`volmap_ros.offline.
    segment_bag`: the node's admission, grouping and pipeline), which writes ``drive_labelled/``
    with ``/volmap/labels``;
 3. compares every labelled point with its ground truth and prints the per-class IoU, the
