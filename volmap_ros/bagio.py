@@ -20,6 +20,7 @@ from rosbags.rosbag2 import Reader, StoragePlugin, Writer
 from rosbags.rosbag2.enums import CompressionFormat, CompressionMode
 from rosbags.typesys import get_typestore, Stores
 
+from volmap_ros.errors import VolmapError
 from volmap_ros.stamps import NS_PER_S
 
 BAG_VERSION = 9
@@ -28,7 +29,7 @@ POINTCLOUD2 = 'sensor_msgs/msg/PointCloud2'
 _INFINITE = QosTime(9223372036, 854775807)
 
 
-class BagFormatError(ValueError):
+class BagFormatError(VolmapError, ValueError):
     """A bag lacks what is asked of it, or its ground truth does not match its clouds."""
 
 

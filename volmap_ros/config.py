@@ -19,13 +19,15 @@ from typing import Any, Mapping, Sequence
 
 import yaml
 
+from volmap_ros.errors import VolmapError
+
 DEFAULT_CLASS_NAMES = ('background', 'car', 'van', 'truck', 'pedestrian', 'cyclist')
 PRESETS = ('cocoon', 'kitti')
 BACKENDS = ('auto', 'eager', 'onnxruntime', 'openvino', 'openvino-bf16')
 ROS_PARAMETERS_KEY = 'ros__parameters'
 
 
-class ConfigError(ValueError):
+class ConfigError(VolmapError, ValueError):
     """A configuration value is missing, of the wrong type or impossible; names the key."""
 
 

@@ -11,9 +11,10 @@ from typing import Sequence
 import numpy as np
 
 from volmap_ros.config import SensorConfig
+from volmap_ros.errors import VolmapError
 
 
-class PointFieldError(ValueError):
+class PointFieldError(VolmapError, ValueError):
     """A decoded cloud lacks a field the pipeline needs (x, y, z)."""
 
 

@@ -33,6 +33,7 @@ import torch
 from torch import nn
 
 from volmap_ros.config import BACKENDS
+from volmap_ros.errors import VolmapError
 from volmap_ros.model import VolMapNet
 
 AUTO_ORDER = ('openvino', 'onnxruntime', 'eager')
@@ -48,7 +49,7 @@ _PACKAGES = {'onnxruntime': ('onnx', 'onnxruntime'), 'openvino': ('openvino',),
 _LOG = logging.getLogger(__name__)
 
 
-class EngineUnavailable(RuntimeError):
+class EngineUnavailable(VolmapError, RuntimeError):
     """A backend cannot run here: its package is missing, or export, compilation or the check
     against eager failed. The message names the backend and the cause."""
 

@@ -16,13 +16,15 @@ import torch
 from torch import nn
 import torch.nn.functional as F  # noqa: N812
 
+from volmap_ros.errors import VolmapError
+
 if TYPE_CHECKING:
     from volmap_ros.config import VolMapConfig
 
 CHECKPOINT_FORMAT = 'volmap_ros/checkpoint/1'
 
 
-class WeightsError(RuntimeError):
+class WeightsError(VolmapError, RuntimeError):
     """A weights file is missing, unreadable or does not fit the configuration."""
 
 

@@ -20,6 +20,8 @@ from typing import Any
 
 import numpy as np
 
+from volmap_ros.errors import VolmapError
+
 INT8 = 1
 UINT8 = 2
 INT16 = 3
@@ -39,7 +41,7 @@ _MESSAGE_ATTRIBUTES = ('height', 'width', 'fields', 'is_bigendian', 'point_step'
                        'data')
 
 
-class CloudFormatError(ValueError):
+class CloudFormatError(VolmapError, ValueError):
     """A PointCloud2 (or an array to encode as one) is malformed; the message names the problem."""
 
 

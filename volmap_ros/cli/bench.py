@@ -38,6 +38,7 @@ from typing import Any, Sequence
 import numpy as np
 
 from volmap_ros.data.sources import default_real_data
+from volmap_ros.errors import VolmapError
 from volmap_ros.model import VolMapNetConfig
 
 PAPER_MS = {'cocoon': 19.8, 'kitti': 25.7}
@@ -54,7 +55,7 @@ CLOUD_DTYPE = np.dtype([
 REAL_SCANS = ('kitti_object/training/velodyne/*.bin', 'semantickitti/sequences/*/velodyne/*.bin')
 
 
-class BenchError(ValueError):
+class BenchError(VolmapError, ValueError):
     """A bad benchmark option; the message names it."""
 
 

@@ -27,11 +27,13 @@ from typing import Any
 
 import numpy as np
 
+from volmap_ros.errors import VolmapError
+
 DEFAULT_SEED = 9900
 DEFAULT_OUT = 'volmap_demo'
 
 
-class DemoError(RuntimeError):
+class DemoError(VolmapError, RuntimeError):
     """The demo cannot go on (an output in the way, a cycle whose points do not match)."""
 
 

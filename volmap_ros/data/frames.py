@@ -13,11 +13,12 @@ from typing import Mapping, Sequence
 import numpy as np
 
 from volmap_ros.config import VolMapConfig
+from volmap_ros.errors import VolmapError
 from volmap_ros.fusion import Points, SensorFrontend
 from volmap_ros.volume import UNLABELLED
 
 
-class DataSourceError(ValueError):
+class DataSourceError(VolmapError, ValueError):
     """A data source spec or file is malformed or missing; the message names it."""
 
 

@@ -23,6 +23,7 @@ import numpy as np
 
 from volmap_ros.config import DEFAULT_CLASS_NAMES, VolMapConfig
 from volmap_ros.data.frames import frame_from_clouds, LabelledFrame
+from volmap_ros.errors import VolmapError
 from volmap_ros.volume import UNLABELLED
 
 KITTI_IMAGE_SIZE = (1242, 375)
@@ -46,7 +47,7 @@ POINT_DTYPE = np.dtype([('x', '<f4'), ('y', '<f4'), ('z', '<f4'), ('intensity', 
 """Structured dtype of a KITTI scan as given to :class:`volmap_ros.fusion.SensorFrontend`."""
 
 
-class KittiFormatError(ValueError):
+class KittiFormatError(VolmapError, ValueError):
     """A KITTI file is missing or malformed; the message names the file and the problem."""
 
 

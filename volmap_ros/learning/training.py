@@ -36,6 +36,7 @@ from volmap_ros.data.cache import load_frames, save_frames
 from volmap_ros.data.dataset import class_cell_counts, VolumeDataset
 from volmap_ros.data.frames import LabelledFrame
 from volmap_ros.data.sources import load_sources, SourceOptions
+from volmap_ros.errors import VolmapError
 from volmap_ros.learning.evaluation import evaluate_model
 from volmap_ros.metrics import ConfusionMatrix, enet_class_weights, weighted_cross_entropy
 from volmap_ros.model import load_checkpoint, save_checkpoint, VolMapNet, VolMapNetConfig
@@ -46,7 +47,7 @@ HELD_OUT_SEEDS_FROM = 9000
 """Simulation seeds from here on are the held-out test set: never train or select on them."""
 
 
-class TrainingError(RuntimeError):
+class TrainingError(VolmapError, RuntimeError):
     """Training cannot start or go on (no frames, a checkpoint that does not fit)."""
 
 

@@ -32,13 +32,15 @@ from rclpy.utilities import remove_ros_args
 from rosbags.rosbag2 import Reader, ReaderError
 from rosgraph_msgs.msg import Clock
 
+from volmap_ros.errors import VolmapError
+
 NODE_NAME = 'volmap_replay'
 NS_PER_S = 1_000_000_000
 LATCHED_TOPICS = ('/tf_static',)
 """Topics published transient-local when the bag recorded no QoS for them."""
 
 
-class ReplayError(RuntimeError):
+class ReplayError(VolmapError, RuntimeError):
     """The bag cannot be opened or holds nothing to play."""
 
 

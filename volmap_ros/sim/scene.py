@@ -22,6 +22,7 @@ from typing import Sequence
 import numpy as np
 
 from volmap_ros.config import DEFAULT_CLASS_NAMES
+from volmap_ros.errors import VolmapError
 
 # Part kinds.
 BOX = 0
@@ -52,7 +53,7 @@ SIDEWALK_RISE = 4.0
 """Beyond the curb the ground rises at the sidewalk slope for this many metres, then levels."""
 
 
-class SceneConfigError(ValueError):
+class SceneConfigError(VolmapError, ValueError):
     """A scene knob is out of its range; the message names it."""
 
 
