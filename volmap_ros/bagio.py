@@ -3,16 +3,35 @@
 Generic helpers only (:func:`open_writer`, :class:`BagWriter`, :func:`iter_messages`,
 :func:`bag_topics`, :func:`make_header`), serving every bag tool; the simulator's own bag layout
 is :mod:`volmap_ros.sim.bag`.
+
+Nothing lost, nothing silent:
+
+* A bag is written into a hidden staging folder beside its destination and moved into place only
+  when complete (:class:`BagWriter`): a crash, a full disk or Ctrl-C leaves the old bag (or
+  nothing), never half a bag; an existing destination is replaced only then, with ``overwrite``.
+* Every bag written carries CRC-32s (rosbags writes none): of each chunk's records, of the data
+  section and of the summary (:func:`add_crcs`). Readers check them (:func:`verify_integrity`
+  before reading; rosbags checks the chunk CRCs as it decompresses), so a flipped byte is an
+  error, not a silently changed message.
+* Every failure to read a bag (missing or malformed ``metadata.yaml``, a truncated or corrupt
+  MCAP) is a :class:`BagFormatError` naming the file, the offset where known and what was wrong.
+  With ``salvage`` the readers instead yield the messages that can still be read (every chunk
+  whose CRC holds, up to the first unreadable record) and report what was lost.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from contextlib import contextmanager
+from dataclasses import dataclass, field
 import functools
+import logging
 import os
 from pathlib import Path
 import shutil
-from typing import Any, Iterable, Iterator
+import struct
+import tempfile
+from typing import Any, BinaryIO, Iterable, Iterator
+import zlib
 
 from rosbags.interfaces import (Qos, QosDurability, QosHistory, QosLiveliness, QosReliability,
                                 QosTime)
@@ -20,17 +39,29 @@ from rosbags.rosbag2 import Reader, StoragePlugin, Writer
 from rosbags.rosbag2.enums import CompressionFormat, CompressionMode
 from rosbags.typesys import get_typestore, Stores
 
-from volmap_ros.errors import VolmapError
+from volmap_ros.errors import OutputError, VolmapError
 from volmap_ros.stamps import NS_PER_S
 
 BAG_VERSION = 9
 """rosbag2 metadata version written (ROS 2 Jazzy's)."""
 POINTCLOUD2 = 'sensor_msgs/msg/PointCloud2'
 _INFINITE = QosTime(9223372036, 854775807)
+MCAP_MAGIC = b'\x89MCAP0\r\n'
+_OP_FOOTER, _OP_CHUNK, _OP_DATA_END = 0x02, 0x06, 0x0F
+_FOOTER_SIZE = 1 + 8 + 8 + 8 + 4
+"""Bytes of the footer record (opcode, length, summary_start, summary_offset_start, crc)."""
+STAGING_PREFIX = '.volmap-partial-'
+"""Prefix of the hidden folder a bag is written into before it is moved into place."""
+LOG = logging.getLogger(__name__)
 
 
 class BagFormatError(VolmapError, ValueError):
-    """A bag lacks what is asked of it, or its ground truth does not match its clouds."""
+    """A bag is unreadable or corrupt, lacks what is asked of it, or its ground truth does not
+    match its clouds; names the file (and offset) and what was wrong."""
+
+
+class OutputExistsError(OutputError, FileExistsError):
+    """The output exists and replacing it was not asked for."""
 
 
 @functools.cache
@@ -67,14 +98,27 @@ class BagWriter:
     :meth:`write`, which serialises them to CDR.
     """
 
-    def __init__(self, path: str | os.PathLike, compress: bool = False) -> None:
+    def __init__(self, path: str | os.PathLike, compress: bool = False,
+                 overwrite: bool = False) -> None:
         self.path = Path(path)
-        if self.path.exists():
-            raise FileExistsError(f'{self.path} exists; rosbag2 writes new bags only')
-        self._writer = Writer(self.path, version=BAG_VERSION, storage_plugin=StoragePlugin.MCAP)
-        if compress:
-            self._writer.set_compression(CompressionMode.STORAGE, CompressionFormat.ZSTD)
-        self._writer.open()
+        self.overwrite = overwrite
+        check_output(self.path, overwrite)
+        try:
+            self._staging = Path(tempfile.mkdtemp(prefix=STAGING_PREFIX + self.path.name + '-',
+                                                  dir=self.path.parent))
+        except OSError as error:
+            raise OutputError(f'{self.path}: cannot write here: {error.strerror or error}'
+                              ) from None
+        self._writer: Any = None
+        try:
+            self._writer = Writer(self._staging / self.path.name, version=BAG_VERSION,
+                                  storage_plugin=StoragePlugin.MCAP)
+            if compress:
+                self._writer.set_compression(CompressionMode.STORAGE, CompressionFormat.ZSTD)
+            self._writer.open()
+        except BaseException:
+            self.abort()
+            raise
         self._connections: dict[str, tuple[Any, str]] = {}
         self.counts: dict[str, int] = {}
 
@@ -95,35 +139,391 @@ class BagWriter:
         except KeyError:
             raise KeyError(f'topic {topic} was not added; topics: {list(self._connections)}'
                            ) from None
-        self._writer.write(connection, int(log_time_ns),
-                           typestore().serialize_cdr(msg, msgtype))
+        try:
+            self._writer.write(connection, int(log_time_ns),
+                               typestore().serialize_cdr(msg, msgtype))
+        except OSError as error:  # a full disk: nothing is left at path (see __exit__)
+            raise OutputError(f'{self.path}: could not be written ({error.strerror or error}); '
+                              'it is left as it was') from None
         self.counts[topic] += 1
 
     def close(self) -> None:
-        if self._writer is not None:
-            self._writer.close()
-            self._writer = None
+        """Finish the bag: write its summary and CRCs, then move it into place.
+
+        Raises OutputError (the staging folder is removed, an older bag at ``path`` is kept)
+        when the bag cannot be completed, for example on a full disk.
+        """
+        if self._writer is None:
+            return
+        writer, self._writer = self._writer, None
+        staged = self._staging / self.path.name
+        try:
+            writer.close()
+            for mcap in sorted(staged.glob('*.mcap')):
+                add_crcs(mcap)
+            check_output(self.path, self.overwrite)
+            if self.path.exists():
+                old = self._staging / (self.path.name + '.old')
+                os.replace(self.path, old)
+            os.replace(staged, self.path)
+        except OSError as error:
+            raise OutputError(f'{self.path}: could not be written '
+                              f'({error.strerror or error}); it is left as it was') from None
+        finally:
+            self.abort()
+
+    def abort(self) -> None:
+        """Drop the bag being written (the staging folder); ``path`` stays as it was."""
+        self._writer = None
+        shutil.rmtree(self._staging, ignore_errors=True)
 
     def __enter__(self) -> 'BagWriter':
         return self
 
-    def __exit__(self, *exc: Any) -> None:
-        self.close()
+    def __exit__(self, exc_type: Any, *exc: Any) -> None:
+        if exc_type is None:
+            self.close()
+        else:
+            self.abort()
 
 
-def clear_output(path: str | os.PathLike, overwrite: bool) -> Path:
-    """Make room for a new bag at ``path``: FileExistsError if it exists and not ``overwrite``."""
+def check_output(path: str | os.PathLike, overwrite: bool,
+                 inputs: Iterable[str | os.PathLike] = ()) -> Path:
+    """Check that a new bag can go to ``path``, changing nothing; returns ``path``.
+
+    Raises:
+        OutputExistsError: ``path`` exists and not ``overwrite``.
+        OutputError: ``path`` exists and is not a bag folder (a file), its parent is not a
+            writable folder, or it is (or contains, or lies inside) one of ``inputs``.
+    """
     path = Path(path)
-    if path.exists():
+    target = path.resolve()
+    for source in inputs:
+        source = Path(source).resolve()
+        if target == source or source in target.parents or target in source.parents:
+            raise OutputError(f'{path}: the output would overwrite the input {source}; choose '
+                              'another output folder')
+    if path.exists() or path.is_symlink():
         if not overwrite:
-            raise FileExistsError(f'{path} exists (use --overwrite to replace it)')
-        shutil.rmtree(path)
+            raise OutputExistsError(f'{path} exists (use --overwrite to replace it)')
+        if not path.is_dir():
+            raise OutputError(f'{path} exists and is not a folder; not replaced')
+    parent = target.parent
+    if not parent.is_dir():
+        what = 'is not a folder' if parent.exists() else 'does not exist'
+        raise OutputError(f'{path}: cannot write here: {parent} {what}')
+    if not os.access(parent, os.W_OK | os.X_OK):
+        raise OutputError(f'{path}: cannot write here: {parent} is not writable')
     return path
 
 
-def open_writer(path: str | os.PathLike, compress: bool = False) -> BagWriter:
-    """A new MCAP bag at ``path`` (a folder that must not exist yet)."""
-    return BagWriter(path, compress)
+def open_writer(path: str | os.PathLike, compress: bool = False,
+                overwrite: bool = False) -> BagWriter:
+    """A new MCAP bag at ``path``; an existing bag there is replaced (with ``overwrite``) only
+    when the new one is complete."""
+    return BagWriter(path, compress, overwrite)
+
+
+# --------------------------------------------------------------------------- integrity
+
+def _decompress(data: bytes, compression: str, size: int, where: str) -> bytes:
+    try:
+        if compression == 'zstd':
+            import zstandard
+
+            return zstandard.ZstdDecompressor().decompress(data, max_output_size=size)
+        if compression == 'lz4':
+            import lz4.frame
+
+            return lz4.frame.decompress(data)
+    except Exception as error:  # noqa: BLE001 - each codec raises its own types
+        raise BagFormatError(f'{where}: chunk does not decompress ({error})') from None
+    if compression:
+        raise BagFormatError(f'{where}: unknown chunk compression {compression[:40]!r}')
+    return data
+
+
+def _chunk_records(body: bytes, where: str) -> tuple[int, bytes]:
+    """(stored CRC, uncompressed records) of a chunk record's body."""
+    try:
+        _start, _end, size, crc, name_length = struct.unpack_from('<QQQII', body, 0)
+        compression = body[32:32 + name_length].decode()
+        (compressed_size,) = struct.unpack_from('<Q', body, 32 + name_length)
+    except (struct.error, UnicodeDecodeError) as error:
+        raise BagFormatError(f'{where}: malformed chunk header ({error})') from None
+    start = 40 + name_length
+    data = body[start:start + compressed_size]
+    if len(data) != compressed_size:
+        raise BagFormatError(f'{where}: chunk holds {len(data)} of {compressed_size} bytes')
+    raw = _decompress(data, compression, size, where)
+    if len(raw) != size:
+        raise BagFormatError(f'{where}: chunk has {len(raw)} bytes, expected {size}')
+    return crc, raw
+
+
+def _read_record(stream: BinaryIO, offset: int, path: Path) -> tuple[int, bytes]:
+    head = stream.read(9)
+    if len(head) < 9:
+        raise BagFormatError(f'{path}: truncated at byte {offset} (no footer: the file ends '
+                             'inside its data)')
+    opcode, length = struct.unpack('<BQ', head)
+    body = stream.read(length) if length < 1 << 34 else b''
+    if len(body) != length:
+        raise BagFormatError(f'{path}: truncated at byte {offset}: record 0x{opcode:02x} of '
+                             f'{length} bytes, {len(body)} left in the file')
+    return opcode, body
+
+
+def add_crcs(path: str | os.PathLike) -> None:
+    """Write the chunk, data-section and summary CRC-32s into an MCAP file that lacks them.
+
+    Rewrites 4 bytes per chunk, the DataEnd record and the footer in place (one sequential
+    read of the file). Raises BagFormatError if the file is not a complete MCAP.
+    """
+    path = Path(path)
+    with open(path, 'r+b') as stream:
+        if stream.read(8) != MCAP_MAGIC:
+            raise BagFormatError(f'{path}: not an MCAP file (bad magic)')
+        data_crc = zlib.crc32(MCAP_MAGIC)
+        offset = 8
+        while True:
+            opcode, body = _read_record(stream, offset, path)
+            end = offset + 9 + len(body)
+            if opcode == _OP_DATA_END:
+                stream.seek(offset + 9)
+                stream.write(struct.pack('<I', data_crc))
+                break
+            if opcode == _OP_CHUNK:
+                _stored, raw = _chunk_records(body, f'{path} chunk at byte {offset}')
+                crc = struct.pack('<I', zlib.crc32(raw))
+                stream.seek(offset + 9 + 24)
+                stream.write(crc)
+                stream.seek(end)
+                body = body[:24] + crc + body[28:]
+            data_crc = zlib.crc32(body, zlib.crc32(struct.pack('<BQ', opcode, len(body)),
+                                                   data_crc))
+            offset = end
+        size = stream.seek(0, os.SEEK_END)
+        footer_at = size - len(MCAP_MAGIC) - _FOOTER_SIZE
+        stream.seek(footer_at)
+        footer = stream.read(_FOOTER_SIZE)
+        if footer[0] != _OP_FOOTER:
+            raise BagFormatError(f'{path}: no footer at byte {footer_at}')
+        (summary_start,) = struct.unpack_from('<Q', footer, 9)
+        if summary_start:
+            stream.seek(summary_start)
+            crc = zlib.crc32(footer[:-4], zlib.crc32(stream.read(footer_at - summary_start)))
+            stream.seek(size - len(MCAP_MAGIC) - 4)
+            stream.write(struct.pack('<I', crc))
+
+
+@dataclass
+class IntegrityReport:
+    """What a full read of a bag's MCAP files found.
+
+    Attributes:
+        counts: topic -> messages readable (in chunks whose CRC holds).
+        start_ns, end_ns: log-time range of those messages (None if none).
+        chunks: chunks read; ``crc_chunks``: of which carried a CRC (checked).
+        problems: one line per damage found (file, offset, what); empty for a sound bag.
+        crc: ``ok`` (every CRC present and right), ``absent`` (no CRCs to check) or ``bad``.
+    """
+
+    counts: dict[str, int] = field(default_factory=dict)
+    types: dict[str, str] = field(default_factory=dict)
+    start_ns: int | None = None
+    end_ns: int | None = None
+    chunks: int = 0
+    crc_chunks: int = 0
+    problems: list[str] = field(default_factory=list)
+    crc: str = 'ok'
+
+
+def bag_files(path: str | os.PathLike) -> list[Path]:
+    """The storage files of a bag folder as its ``metadata.yaml`` lists them.
+
+    Reads the metadata alone (not the files), so it works on a bag whose MCAP is damaged.
+    Raises BagFormatError for a missing folder, a missing or malformed ``metadata.yaml``.
+    """
+    import yaml
+
+    path = Path(path)
+    _check_folder(path)
+    try:
+        document = yaml.safe_load((path / 'metadata.yaml').read_text())
+        names = document['rosbag2_bagfile_information']['relative_file_paths']
+        files = [path / str(name) for name in names]
+    except (OSError, UnicodeDecodeError, yaml.YAMLError) as error:
+        raise BagFormatError(f'{path / "metadata.yaml"}: unreadable: {_one_line(error)}'
+                             ) from None
+    except (KeyError, TypeError):
+        raise BagFormatError(f'{path / "metadata.yaml"}: not rosbag2 metadata (no '
+                             'rosbag2_bagfile_information.relative_file_paths)') from None
+    if not files:
+        raise BagFormatError(f'{path / "metadata.yaml"}: lists no storage files')
+    for file in files:
+        if not file.is_file():
+            raise BagFormatError(f'{path}: storage file {file.name} listed in metadata.yaml is '
+                                 'missing')
+    return files
+
+
+def scan_mcap(path: str | os.PathLike, report: IntegrityReport | None = None,
+              on_message: Any = None) -> IntegrityReport:
+    """Read an MCAP file record by record, checking every CRC it carries.
+
+    Messages of chunks whose CRC fails are skipped and the damage noted; reading stops at the
+    first record that cannot be parsed (truncation). ``on_message(topic, msgtype, log_time_ns,
+    raw)`` is called for each sound message in file order.
+    """
+    path = Path(path)
+    report = report if report is not None else IntegrityReport()
+    topic_of: dict[int, tuple[str, str]] = {}
+    schemas: dict[int, str] = {}
+
+    def records(raw: bytes, where: str) -> None:
+        position = 0
+        while position + 9 <= len(raw):
+            opcode, length = struct.unpack_from('<BQ', raw, position)
+            body = raw[position + 9:position + 9 + length]
+            position += 9 + length
+            if opcode == 0x03:   # schema: id, name
+                (ident, name_length) = struct.unpack_from('<HI', body, 0)
+                schemas[ident] = body[6:6 + name_length].decode(errors='replace')
+            elif opcode == 0x04:   # channel: id, schema id, topic
+                ident, schema, topic_length = struct.unpack_from('<HHI', body, 0)
+                topic_of[ident] = (body[8:8 + topic_length].decode(errors='replace'),
+                                   schemas.get(schema, ''))
+                report.types.setdefault(*topic_of[ident])
+                report.counts.setdefault(topic_of[ident][0], 0)
+            elif opcode == 0x05:   # message: channel, sequence, log time, publish time, data
+                channel, _sequence, log_time = struct.unpack_from('<HIQ', body, 0)
+                topic, msgtype = topic_of.get(channel, (f'<channel {channel}>', ''))
+                report.counts[topic] = report.counts.get(topic, 0) + 1
+                report.start_ns = log_time if report.start_ns is None else min(report.start_ns,
+                                                                               log_time)
+                report.end_ns = log_time if report.end_ns is None else max(report.end_ns,
+                                                                           log_time)
+                if on_message is not None:
+                    on_message(topic, msgtype, log_time, body[22:])
+        if position != len(raw):
+            raise BagFormatError(f'{where}: records overrun the chunk')
+
+    try:
+        stream = open(path, 'rb')
+    except OSError as error:
+        report.problems.append(f'{path}: cannot be read ({error.strerror or error})')
+        report.crc = 'bad'
+        return report
+    with stream:
+        data_crc = zlib.crc32(MCAP_MAGIC)
+        try:
+            if stream.read(8) != MCAP_MAGIC:
+                raise BagFormatError(f'{path}: not an MCAP file (bad magic at byte 0)')
+            offset = 8
+            while True:
+                opcode, body = _read_record(stream, offset, path)
+                where = f'{path} record 0x{opcode:02x} at byte {offset}'
+                if opcode == _OP_DATA_END:
+                    (stored,) = struct.unpack_from('<I', body, 0)
+                    if stored and stored != data_crc:
+                        report.problems.append(f'{where}: data section CRC mismatch (stored '
+                                               f'{stored:08x}, computed {data_crc:08x})')
+                    elif not stored:
+                        report.crc = 'absent' if report.crc == 'ok' else report.crc
+                    break
+                data_crc = zlib.crc32(body, zlib.crc32(struct.pack('<BQ', opcode, len(body)),
+                                                       data_crc))
+                offset += 9 + len(body)
+                if opcode == _OP_CHUNK:
+                    report.chunks += 1
+                    try:
+                        stored, raw = _chunk_records(body, where)
+                        if stored:
+                            report.crc_chunks += 1
+                            if zlib.crc32(raw) != stored:
+                                raise BagFormatError(f'{where}: chunk CRC mismatch (stored '
+                                                     f'{stored:08x}, computed '
+                                                     f'{zlib.crc32(raw):08x}); its messages '
+                                                     'are skipped')
+                        records(raw, where)
+                    except (BagFormatError, struct.error, UnicodeDecodeError) as error:
+                        report.problems.append(str(error))
+                elif opcode in (0x03, 0x04, 0x05):
+                    records(struct.pack('<BQ', opcode, len(body)) + body, where)
+            summary = _check_summary(stream, path)
+            if summary:
+                report.problems.append(summary)
+        except (BagFormatError, struct.error) as error:
+            report.problems.append(str(error))
+    if report.problems:
+        report.crc = 'bad'
+    elif report.chunks and report.crc_chunks < report.chunks:
+        report.crc = 'absent'
+    return report
+
+
+def _check_summary(stream: BinaryIO, path: Path) -> str:
+    """'' if the footer's summary CRC holds (or is absent), else what is wrong."""
+    size = stream.seek(0, os.SEEK_END)
+    footer_at = size - len(MCAP_MAGIC) - _FOOTER_SIZE
+    if footer_at < 8:
+        return f'{path}: too short for an MCAP file ({size} bytes)'
+    stream.seek(footer_at)
+    footer = stream.read(_FOOTER_SIZE + len(MCAP_MAGIC))
+    if footer[_FOOTER_SIZE:] != MCAP_MAGIC or footer[0] != _OP_FOOTER:
+        return f'{path}: no footer at byte {footer_at} (truncated or overwritten)'
+    summary_start, _summary_offsets, stored = struct.unpack_from('<QQI', footer, 9)
+    if not stored:
+        return ''
+    if not 8 <= summary_start <= footer_at:
+        return f'{path}: footer at byte {footer_at} points to summary byte {summary_start}'
+    stream.seek(summary_start)
+    crc = zlib.crc32(footer[:_FOOTER_SIZE - 4],
+                     zlib.crc32(stream.read(footer_at - summary_start)))
+    if crc != stored:
+        return (f'{path}: summary CRC mismatch at byte {summary_start} (stored {stored:08x}, '
+                f'computed {crc:08x})')
+    return ''
+
+
+def verify_integrity(path: str | os.PathLike) -> None:
+    """BagFormatError unless every MCAP file of the bag passes its summary and data-section
+    CRC (when it has them): a cheap check of every byte before a bag is read (~1 GB/s)."""
+    for mcap in bag_files(path):
+        try:
+            with open(mcap, 'rb') as stream:
+                problem = _check_summary(stream, mcap)
+                if problem:
+                    raise BagFormatError(problem)
+                size = stream.seek(0, os.SEEK_END)
+                stream.seek(size - len(MCAP_MAGIC) - _FOOTER_SIZE + 9)
+                (summary_start,) = struct.unpack('<Q', stream.read(8))
+                if not summary_start:
+                    continue
+                data_end = summary_start - 13
+                stream.seek(data_end)
+                record = stream.read(13)
+                if len(record) != 13 or record[0] != _OP_DATA_END:
+                    continue  # another writer's layout: the chunk CRCs still protect it
+                (stored,) = struct.unpack_from('<I', record, 9)
+                if not stored:
+                    continue
+                stream.seek(0)
+                crc, left = 0, data_end
+                while left:
+                    block = stream.read(min(left, 1 << 22))
+                    if not block:
+                        break
+                    crc = zlib.crc32(block, crc)
+                    left -= len(block)
+                if crc != stored:
+                    raise BagFormatError(f'{mcap}: data section CRC mismatch (stored '
+                                         f'{stored:08x}, computed {crc:08x}): the file is '
+                                         'corrupt; volmap check-bag says where')
+        except OSError as error:
+            raise BagFormatError(f'{mcap}: cannot be read ({error.strerror or error})'
+                                 ) from None
 
 
 # --------------------------------------------------------------------------- generic reading
@@ -138,29 +538,165 @@ class BagMessage:
     msg: Any
 
 
-def bag_topics(path: str | os.PathLike) -> dict[str, tuple[str, int]]:
-    """Topic -> (message type, message count) of a bag."""
-    with Reader(path) as reader:
-        return {name: (info.msgtype or '', info.msgcount) for name, info in reader.topics.items()}
+def _one_line(error: BaseException) -> str:
+    text = ' '.join(str(error).split()) or type(error).__name__
+    return text if len(text) <= 300 else text[:300] + '...'
 
 
-def iter_messages(path: str | os.PathLike, topics: Iterable[str] | None = None
+def _check_folder(path: Path) -> None:
+    if not path.exists():
+        raise BagFormatError(f'{path}: no such bag')
+    if not path.is_dir():
+        raise BagFormatError(f'{path}: not a bag folder (a rosbag2 bag is a folder with '
+                             'metadata.yaml)')
+    if not (path / 'metadata.yaml').is_file():
+        raise BagFormatError(f'{path}: no metadata.yaml (not a rosbag2 bag, or an unfinished '
+                             'one)')
+
+
+def _damage(path: Path, error: BaseException) -> str:
+    """What is wrong with a bag rosbags cannot open: the first damage a scan finds (file and
+    offset), else rosbags' own message."""
+    try:
+        report = IntegrityReport()
+        for mcap in bag_files(path):
+            scan_mcap(mcap, report)
+    except BagFormatError as problem:
+        return str(problem)
+    return report.problems[0] if report.problems else _one_line(error)
+
+
+@contextmanager
+def open_reader(path: str | os.PathLike) -> Iterator[Reader]:
+    """A rosbags Reader of bag folder ``path``; every failure to open it is a BagFormatError."""
+    path = Path(path)
+    bag_files(path)  # a missing folder or metadata.yaml, a malformed one: say so plainly
+    try:
+        reader = Reader(path)
+        reader.open()
+    except Exception as error:  # noqa: BLE001 - rosbags raises many types for a bad bag
+        raise BagFormatError(f'{path}: cannot be opened: {_damage(path, error)}; --salvage '
+                             'reads what is left') from None
+    try:
+        yield reader
+    finally:
+        reader.close()
+
+
+def bag_topics(path: str | os.PathLike, salvage: bool = False) -> dict[str, tuple[str, int]]:
+    """Topic -> (message type, message count) of a bag (from its summary).
+
+    With ``salvage``, a bag that cannot be opened is scanned instead: the counts are then those
+    of the messages that can still be read.
+    """
+    try:
+        with open_reader(path) as reader:
+            return {name: (info.msgtype or '', info.msgcount)
+                    for name, info in reader.topics.items()}
+    except BagFormatError:
+        if not salvage:
+            raise
+    report = IntegrityReport()
+    for mcap in bag_files(path):
+        scan_mcap(mcap, report)
+    return {topic: (report.types.get(topic, ''), count) for topic, count in report.counts.items()}
+
+
+def offered_qos(path: str | os.PathLike, salvage: bool = False) -> dict[str, Any]:
+    """Topic -> the first offered QoS profile recorded with it (None when none was; {} for a
+    bag that cannot be opened, with ``salvage``)."""
+    try:
+        with open_reader(path) as reader:
+            return {c.topic: (c.ext.offered_qos_profiles[0]
+                              if getattr(c.ext, 'offered_qos_profiles', None) else None)
+                    for c in reader.connections}
+    except BagFormatError:
+        if not salvage:
+            raise
+        return {}
+
+
+@dataclass
+class ReadStatus:
+    """How a read of a bag went: ``damage`` is None for a sound bag, else what was lost."""
+
+    messages: int = 0
+    damage: str | None = None
+    salvaged: bool = False
+
+
+def iter_messages(path: str | os.PathLike, topics: Iterable[str] | None = None,
+                  salvage: bool = False, status: ReadStatus | None = None
                   ) -> Iterator[BagMessage]:
     """The messages of ``topics`` (all if None) in log-time order, deserialised.
 
-    Raises BagFormatError if a requested topic is not in the bag.
+    The bag's CRCs are checked first (:func:`verify_integrity`). Raises BagFormatError if a
+    requested topic is not in the bag, or (unless ``salvage``) if the bag is damaged. With
+    ``salvage`` a damaged bag yields the messages that can be read (sound chunks up to the first
+    unreadable record, sorted by log time) and ``status.damage`` says what was lost.
     """
+    path = Path(path)
+    status = status if status is not None else ReadStatus()
     store = typestore()
-    with Reader(path) as reader:
-        connections = reader.connections
-        if topics is not None:
-            wanted = set(topics)
-            present = {c.topic for c in connections}
-            missing = sorted(wanted - present)
-            if missing:
-                raise BagFormatError(f'{path}: no topic {missing[0]}; the bag has '
-                                     f'{sorted(present)}')
-            connections = [c for c in connections if c.topic in wanted]
-        for connection, log_time, raw in reader.messages(connections=connections):
-            yield BagMessage(connection.topic, connection.msgtype, log_time,
-                             store.deserialize_cdr(raw, connection.msgtype))
+    files = bag_files(path)
+    try:
+        present = set(bag_topics(path))
+        verify_integrity(path)
+    except BagFormatError as error:
+        if not salvage:
+            raise BagFormatError(f'{error} (--salvage reads what is left)') from None
+        yield from _salvage(path, files, set(topics) if topics is not None else None, status,
+                            store)
+        return
+    wanted = set(present if topics is None else topics)
+    missing = sorted(wanted - present)
+    if missing:
+        raise BagFormatError(f'{path}: no topic {missing[0]}; the bag has {sorted(present)}')
+    emitted = 0
+    log_time = None
+    try:
+        with open_reader(path) as reader:
+            connections = [c for c in reader.connections if c.topic in wanted]
+            for connection, log_time, raw in reader.messages(connections=connections):
+                message = BagMessage(connection.topic, connection.msgtype, log_time,
+                                     store.deserialize_cdr(raw, connection.msgtype))
+                emitted += 1
+                status.messages = emitted
+                yield message
+    except BagFormatError:
+        raise
+    except Exception as error:  # noqa: BLE001 - rosbags raises many types on corrupt data
+        where = (f'after {emitted} messages (log time {log_time})' if emitted
+                 else 'at the first message')
+        problem = f'{path}: unreadable {where}: {_one_line(error)}'
+        if not salvage or emitted:
+            # A partial read was already handed out; say so rather than repeat it.
+            raise BagFormatError(problem + ('' if salvage else
+                                            ' (--salvage reads what is left)')) from None
+        yield from _salvage(path, files, wanted, status, store)
+
+
+def _salvage(path: Path, files: list[Path], wanted: set[str] | None, status: ReadStatus,
+             store: Any) -> Iterator[BagMessage]:
+    """The sound messages of a damaged bag, in log-time order; notes the damage in status."""
+    found: list[tuple[int, int, str, str, bytes]] = []
+    report = IntegrityReport()
+
+    def keep(topic: str, msgtype: str, log_time: int, raw: bytes) -> None:
+        if wanted is None or topic in wanted:
+            found.append((log_time, len(found), topic, msgtype, raw))
+
+    for mcap in files:
+        scan_mcap(mcap, report, keep)
+    found.sort()
+    status.salvaged = True
+    status.damage = '; '.join(report.problems) or f'{path}: damaged'
+    LOG.warning(f'{path}: damaged ({status.damage}); salvaging {len(found)} readable messages')
+    for number, (log_time, _index, topic, msgtype, raw) in enumerate(found):
+        try:
+            msg = store.deserialize_cdr(raw, msgtype)
+        except Exception as error:  # noqa: BLE001 - a corrupt message in a bag without CRCs
+            status.damage += f'; {topic} at {log_time}: undecodable ({_one_line(error)})'
+            continue
+        status.messages = number + 1
+        yield BagMessage(topic, msgtype, log_time, msg)

@@ -150,7 +150,9 @@ def load_checkpoint(path: str | os.PathLike) -> dict[str, Any]:
     try:
         checkpoint = torch.load(path, map_location='cpu', weights_only=True)
     except Exception as exc:  # noqa: BLE001 - torch raises many types for a corrupt file
-        raise WeightsError(f'weights file {path} is not a readable checkpoint: {exc}') from None
+        detail = ' '.join(str(exc).split())[:200] or type(exc).__name__
+        raise WeightsError(f'weights file {path} is not a readable checkpoint ('
+                           f'{type(exc).__name__}: {detail})') from None
     if not isinstance(checkpoint, dict) or checkpoint.get('format') != CHECKPOINT_FORMAT:
         raise WeightsError(f'weights file {path} is not a volmap_ros checkpoint '
                            f'(expected format {CHECKPOINT_FORMAT!r})')

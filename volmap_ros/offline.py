@@ -59,6 +59,7 @@ class SegmentBagReport:
     sync: dict[str, int] = field(default_factory=dict)
     stage_ms: dict[str, float] = field(default_factory=dict)
     skipped_topics: list[str] = field(default_factory=list)
+    damage: str | None = None
     wall_s: float = 0.0
 
     def summary(self) -> str:
@@ -130,54 +131,58 @@ class BagSegmenter:
         self.report.sync = dict(self.stream.grouper.counters)
 
 
-def _offered_qos(path: str | os.PathLike) -> dict[str, Any]:
-    """Topic -> the first offered QoS profile recorded with it (None when none was)."""
-    from rosbags.rosbag2 import Reader
-
-    with Reader(path) as reader:
-        return {c.topic: (c.ext.offered_qos_profiles[0] if getattr(c.ext, 'offered_qos_profiles',
-                                                                   None) else None)
-                for c in reader.connections}
-
-
 def segment_bag(in_path: str | os.PathLike, out_path: str | os.PathLike,
                 pipeline: VolMapPipeline, *, labels_topic: str | None = None,
-                on_cycle: Callable[[Cycle], None] | None = None, progress: bool = False
-                ) -> SegmentBagReport:
+                on_cycle: Callable[[Cycle], None] | None = None, progress: bool = False,
+                overwrite: bool = False, salvage: bool = False) -> SegmentBagReport:
     """Copy bag ``in_path`` to a new bag ``out_path`` and add the labels of every cycle.
+
+    The input is checked (readable, CRCs, rig topics) and the output place too before anything
+    is written; OUT appears only when complete (:class:`volmap_ros.bagio.BagWriter`).
 
     Args:
         in_path: a rosbag2 bag folder.
-        out_path: the new bag folder (must not exist).
+        out_path: the new bag folder (must not exist unless ``overwrite``; never the input).
         pipeline: the pipeline to run (its config gives the rig, sync and output topic).
         labels_topic: the topic to add (default ``output.topic``); an existing topic of that
             name in the input is not copied (it is replaced).
         on_cycle: called with each :class:`Cycle` (for the tests, the demo, evaluation).
         progress: show a progress bar on stderr.
+        overwrite: replace an existing ``out_path`` (once the new bag is complete).
+        salvage: segment what can be read of a damaged input (sound chunks up to the damage)
+            instead of failing; ``report.damage`` then says what was lost.
 
     Returns:
         the report; its ``skipped_topics`` lists input topics of message types this machine's
         typestore does not know (not copied).
+
+    Raises:
+        BagFormatError: the input is missing, unreadable or (without ``salvage``) damaged.
+        OutputError: OUT exists (without ``overwrite``), is the input, or cannot be written.
+        ConfigError: no rig topic has a message in the input.
     """
-    from volmap_ros.bagio import bag_topics, iter_messages, make_header, open_writer, typestore
+    from volmap_ros.bagio import (bag_topics, check_output, iter_messages, make_header,
+                                  offered_qos, open_writer, ReadStatus, typestore)
     from volmap_ros.pointcloud import rosbags_cloud
     from volmap_ros.progress import progress_bar
 
     config = pipeline.config
     labels_topic = labels_topic or config.output.topic
     start = time.perf_counter()
-    topics = bag_topics(in_path)
+    topics = bag_topics(in_path, salvage=salvage)
+    check_output(out_path, overwrite, inputs=[in_path])
     if not any(topics.get(s.topic, ('', 0))[1] for s in config.sensors):
         raise ConfigError(f'{in_path}: none of the rig topics {[s.topic for s in config.sensors]}'
                           f' has a message in the bag; its topics: {sorted(topics)}')
     known = typestore().types
     skipped = sorted(t for t, (msgtype, _count) in topics.items() if msgtype not in known)
     copied = [t for t in topics if t not in skipped and t != labels_topic]
-    offered = _offered_qos(in_path)
+    offered = offered_qos(in_path, salvage=salvage)
     segmenter = BagSegmenter(pipeline)
     total = sum(topics[t][1] for t in copied)
-    with open_writer(out_path) as writer, progress_bar(total=total, unit='msg', enabled=progress,
-                                                       desc='segment-bag') as bar:
+    status = ReadStatus()
+    with open_writer(out_path, overwrite=overwrite) as writer, progress_bar(
+            total=total, unit='msg', enabled=progress, desc='segment-bag') as bar:
         for topic in copied:
             writer.add_topic(topic, topics[topic][0], offered.get(topic))
         writer.add_topic(labels_topic, 'sensor_msgs/msg/PointCloud2')
@@ -190,7 +195,7 @@ def segment_bag(in_path: str | os.PathLike, out_path: str | os.PathLike,
                 if on_cycle is not None:
                     on_cycle(cycle)
 
-        for message in iter_messages(in_path, copied):
+        for message in iter_messages(in_path, copied, salvage=salvage, status=status):
             write(segmenter.feed(message.topic, message.log_time_ns, message.msg))
             writer.write(message.topic, message.log_time_ns, message.msg)
             segmenter.report.messages += 1
@@ -198,5 +203,6 @@ def segment_bag(in_path: str | os.PathLike, out_path: str | os.PathLike,
         write(segmenter.finish())
     report = segmenter.report
     report.skipped_topics = skipped
+    report.damage = status.damage
     report.wall_s = time.perf_counter() - start
     return report

@@ -3,6 +3,9 @@
 Each subcommand lives in its own module of this package with ``add_arguments(parser)`` and
 ``run(args) -> int``; modules are imported only when their subcommand runs, so ``volmap --help``
 stays fast. Every subcommand takes ``--quiet`` and ``--verbose`` (:mod:`.common`).
+
+Failures the user can fix (:class:`volmap_ros.errors.VolmapError`, and ``OSError`` of an output)
+print one line ``volmap COMMAND: what`` on stderr and exit 2; Ctrl-C exits 130.
 """
 
 from __future__ import annotations
@@ -13,6 +16,7 @@ import sys
 from typing import Sequence
 
 from volmap_ros.cli.common import add_logging_arguments, configure_logging
+from volmap_ros.errors import VolmapError
 
 SUBCOMMANDS = {
     'simulate': ('volmap_ros.cli.simulate', 'simulate a drive of a rig, record it as an MCAP bag'),
@@ -21,6 +25,7 @@ SUBCOMMANDS = {
     'evaluate': ('volmap_ros.cli.evaluate', 'per-class IoU on raw points, confusion matrix'),
     'demo': ('volmap_ros.cli.demo', 'simulate, segment and score a short cocoon drive'),
     'bench': ('volmap_ros.cli.bench', 'measure the segmentation cycle stage by stage'),
+    'check-bag': ('volmap_ros.cli.check_bag', 'message counts, time range and CRCs of a bag'),
 }
 
 
@@ -38,7 +43,18 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = parser.parse_args(argv)
     configure_logging(args)
     module = importlib.import_module(args.module_name)
-    return int(module.run(args) or 0)
+    try:
+        return int(module.run(args) or 0)
+    except VolmapError as error:
+        print(f'volmap {args.command}: {error}', file=sys.stderr)
+        return 2
+    except OSError as error:  # an output that cannot be written, a full disk
+        where = f'{error.filename}: ' if error.filename else ''
+        print(f'volmap {args.command}: {where}{error.strerror or error}', file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print(f'volmap {args.command}: interrupted', file=sys.stderr)
+        return 130
 
 
 if __name__ == '__main__':

@@ -4,11 +4,77 @@ from __future__ import annotations
 
 import argparse
 import logging
+import math
 import os
+from pathlib import Path
+from typing import Any, Callable, Mapping
 
 from volmap_ros.data import DATA_HELP, SourceOptions
+from volmap_ros.errors import clip_text, VolmapError
 
 DEFAULTS = SourceOptions()
+
+
+class ArgumentError(VolmapError, ValueError):
+    """A command-line option has an impossible value; names the option."""
+
+
+def _finite(value: Any) -> bool:
+    return isinstance(value, (int, float)) and math.isfinite(value)
+
+
+RULES: dict[str, tuple[Callable[[Any], bool], str]] = {
+    'count': (lambda v: v >= 1, 'an integer >= 1'),
+    'cores': (lambda v: v >= 0, 'an integer >= 0 (0 = all cores)'),
+    'natural': (lambda v: v >= 0, 'an integer >= 0'),
+    'positive': (lambda v: _finite(v) and v > 0, 'a finite number > 0'),
+    'non_negative': (lambda v: _finite(v) and v >= 0, 'a finite number >= 0'),
+    'probability': (lambda v: _finite(v) and 0 <= v <= 1, 'a probability in [0, 1]'),
+    'fraction': (lambda v: _finite(v) and 0 <= v < 1, 'a number in [0, 1)'),
+}
+"""Named checks of :func:`check_arguments`: (predicate, what the value must be)."""
+
+DATA_RULES = {'frames_per_seed': 'count', 'workers': 'cores', 'threads': 'cores'}
+"""The checks of :func:`add_data_arguments`' options."""
+
+
+def check_arguments(args: argparse.Namespace, rules: Mapping[str, str]) -> None:
+    """ArgumentError naming the first option (attribute -> RULES key) whose value is impossible
+    (and DataSourceError for a malformed ``--density``)."""
+    if getattr(args, 'density', None):
+        from volmap_ros.data.sim import parse_density
+
+        parse_density(args.density)
+    for attribute, rule in rules.items():
+        value = getattr(args, attribute, None)
+        if value is None:
+            continue
+        predicate, text = RULES[rule]
+        if not predicate(value):
+            option = '--' + attribute.replace('_', '-')
+            raise ArgumentError(f'{option}: must be {text}, got {clip_text(value)}')
+
+
+def check_writable_file(option: str, path: str | None) -> None:
+    """ArgumentError unless a file can be created at ``path`` (its folder may be created)."""
+    if not path:
+        return
+    target = Path(path)
+    if target.is_dir():
+        raise ArgumentError(f'{option} {path}: is a folder, expected a file name')
+    parent = target.parent
+    while not parent.exists():
+        parent = parent.parent
+    if not parent.is_dir():
+        raise ArgumentError(f'{option} {path}: cannot be written: {parent} is not a folder')
+    if not os.access(parent, os.W_OK | os.X_OK):
+        raise ArgumentError(f'{option} {path}: cannot be written: {parent} is not writable')
+
+
+def check_readable_file(option: str, path: str | None) -> None:
+    """ArgumentError unless ``path`` is empty or an existing file."""
+    if path and not Path(path).is_file():
+        raise ArgumentError(f'{option} {path}: no such file')
 
 
 def add_data_arguments(parser: argparse.ArgumentParser) -> None:

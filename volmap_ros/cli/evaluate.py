@@ -6,13 +6,15 @@ See :mod:`volmap_ros.learning.evaluation` for how points are scored.
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 from pathlib import Path
 import sys
 import time
 from typing import Any, Iterable
 
-from volmap_ros.cli.common import add_data_arguments, data_help, source_options
+from volmap_ros.cli.common import (add_data_arguments, ArgumentError, check_arguments,
+                                   check_writable_file, data_help, DATA_RULES, source_options)
 from volmap_ros.config import load_preset
 from volmap_ros.data import LabelledFrame, open_source
 from volmap_ros.learning.evaluation import (ablation_table, DEFAULT_TEST_DATA, evaluate_frames,
@@ -39,6 +41,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help='which frame (0-based) --bev draws (default 0)')
     parser.add_argument('--max-frames', type=int, default=0,
                         help='stop after this many frames (0 = all)')
+    parser.add_argument('--salvage', action='store_true',
+                        help='bag sources: score the frames that can be read of a damaged bag '
+                             '(exit status 3, naming the damage) instead of failing')
 
 
 def _limited(frames: Iterable[LabelledFrame], count: int) -> Iterable[LabelledFrame]:
@@ -52,6 +57,9 @@ def run(args: argparse.Namespace) -> int:
     from volmap_ros.inference import set_threads
     from volmap_ros.model import load_weights
 
+    check_arguments(args, {**DATA_RULES, 'max_frames': 'natural', 'bev_frame': 'natural'})
+    check_writable_file('--json', args.json)
+    check_writable_file('--bev', args.bev)
     config = load_preset(args.preset)
     set_threads(args.threads)
     model, _checkpoint, weights = load_weights(config, args.weights)
@@ -68,7 +76,8 @@ def run(args: argparse.Namespace) -> int:
     pipelines = {names: VolMapPipeline.from_model(config.with_sensors(names), model)
                  for names in sets}
     specs = args.data or [DEFAULT_TEST_DATA]
-    options = source_options(args)
+    options = dataclasses.replace(source_options(args), salvage=args.salvage)
+    damage: list[str] = []
 
     bev_frame: dict[str, Any] = {}
 
@@ -81,7 +90,8 @@ def run(args: argparse.Namespace) -> int:
     results: dict[tuple[str, ...], Evaluation] = {}
     offset = 0
     for spec in specs:
-        frames = _limited(open_source(spec, config, options), args.max_frames)
+        source = open_source(spec, config, options)
+        frames = _limited(source, args.max_frames)
 
         def shifted(number, names, frame, result, offset=offset):
             keep_bev(number + offset, names, frame, result)
@@ -96,9 +106,12 @@ def run(args: argparse.Namespace) -> int:
             else:
                 results[names] = evaluation
         offset += part[main_set].frames
+        damage.extend(getattr(source, 'damage', ()))
     elapsed = time.perf_counter() - start
 
     main = results[main_set]
+    if not main.frames:
+        raise ArgumentError(f'no frame scored: the data {", ".join(specs)} gave no frames')
     names = config.class_names
     print(f'weights {weights}; data {", ".join(specs)}; sensors {" + ".join(main_set)}; '
           f'{main.frames} frames, {main.confusion.points} points in the ROI, {elapsed:.0f} s')
@@ -126,4 +139,8 @@ def run(args: argparse.Namespace) -> int:
         save_bev(args.bev, frame.points.xyz, result.labels, scored_truth(frame, result),
                  config.grid, names, title=f'{frame.name} ({" + ".join(main_set)})')
         print(f'wrote {args.bev}')
+    if damage:
+        print(f'volmap evaluate: salvaged: scored the {main.frames} frames that could be read; '
+              f'{"; ".join(damage)}', file=sys.stderr)
+        return 3
     return 0

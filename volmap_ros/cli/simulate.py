@@ -41,7 +41,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from volmap_ros.bagio import clear_output
+    from volmap_ros.bagio import check_output
     from volmap_ros.progress import progress_bar
     from volmap_ros.sim.bag import SimBagWriter
     from volmap_ros.sim.scene import SceneConfig, SceneConfigError
@@ -59,17 +59,13 @@ def run(args: argparse.Namespace) -> int:
     except (ConfigError, SceneConfigError, ValueError) as error:
         print(f'volmap simulate: {error}', file=sys.stderr)
         return 2
-    try:
-        out = clear_output(args.out, args.overwrite)
-    except FileExistsError as error:
-        print(f'volmap simulate: {error}', file=sys.stderr)
-        return 2
+    out = check_output(args.out, args.overwrite)
     start = time.perf_counter()
     sim_seconds = 0.0
     counts = np.zeros(len(config.class_names), np.int64)
     stats = SequenceStats(config, simulator.ground) if args.stats else None
     with SimBagWriter(out, config, compress=args.compress,
-                      ground_truth=not args.no_ground_truth) as writer:
+                      ground_truth=not args.no_ground_truth, overwrite=args.overwrite) as writer:
         frames = simulator.frames(args.frames)
         with progress_bar(total=args.frames, unit='frame', desc='simulate') as progress:
             while True:

@@ -13,7 +13,8 @@ import logging
 import os
 from pathlib import Path
 
-from volmap_ros.cli.common import add_data_arguments, data_help, source_options
+from volmap_ros.cli.common import (add_data_arguments, ArgumentError, check_arguments,
+                                   check_readable_file, data_help, DATA_RULES, source_options)
 from volmap_ros.config import load_preset
 from volmap_ros.data.augment import Augmentation
 from volmap_ros.learning.training import (frames_for, train, TrainingError, TrainOptions,
@@ -76,13 +77,39 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help='augmentation: a further intensity factor exp(U(-a, a)) (0: off)')
 
 
+TRAIN_RULES = {
+    **DATA_RULES, 'epochs': 'count', 'batch_size': 'count', 'lr': 'positive',
+    'momentum': 'fraction', 'weight_decay': 'non_negative', 'loader_workers': 'natural',
+    'max_minutes': 'non_negative', 'stop_after': 'natural', 'rotate_deg': 'non_negative',
+    'mirror_p': 'probability', 'intensity_jitter': 'fraction',
+    'intensity_noise': 'non_negative', 'drop_sensor_p': 'probability',
+    'intensity_log_jitter': 'non_negative'}
+"""Option -> the check of :func:`volmap_ros.cli.common.check_arguments`."""
+
+
+def check_train_arguments(args: argparse.Namespace) -> None:
+    """ArgumentError naming the first impossible option; nothing is read or written."""
+    check_arguments(args, TRAIN_RULES)
+    check_readable_file('--resume', args.resume)
+    check_readable_file('--init', args.init)
+    output = Path(args.output)
+    if output.exists() and not output.is_dir():
+        raise ArgumentError(f'--output {args.output}: exists and is not a folder')
+    parent = output
+    while not parent.exists():
+        parent = parent.parent
+    if not parent.is_dir() or not os.access(parent, os.W_OK | os.X_OK):
+        raise ArgumentError(f'--output {args.output}: cannot be written ({parent} is not a '
+                            'writable folder)')
+
+
 def options_from_args(args: argparse.Namespace) -> TrainOptions:
     try:
         widths = tuple(int(w) for w in args.widths.split(','))
     except ValueError:
         raise TrainingError(f'--widths: expected four integers, got {args.widths!r}') from None
-    if len(widths) != 4:
-        raise TrainingError(f'--widths: expected four integers, got {args.widths!r}')
+    if len(widths) != 4 or min(widths) < 1:
+        raise TrainingError(f'--widths: expected four integers >= 1, got {args.widths!r}')
     return TrainOptions(
         epochs=args.epochs, batch_size=args.batch_size, optimizer=args.optimizer, lr=args.lr,
         momentum=args.momentum, weight_decay=args.weight_decay, schedule=args.schedule,
@@ -97,6 +124,7 @@ def options_from_args(args: argparse.Namespace) -> TrainOptions:
 
 
 def run(args: argparse.Namespace) -> int:
+    check_train_arguments(args)
     config = load_preset(args.preset)
     options = options_from_args(args)
     warn_held_out(args.data)

@@ -52,6 +52,8 @@ class SourceOptions:
         workers: processes for simulating frames.
         label_topic: ``labelled`` bags: the labelled PointCloud2 topic.
         label_field: ``labelled`` bags: the class field.
+        salvage: ``bag`` sources: read what is left of a damaged bag instead of failing (the
+            source's ``damage`` lists what was lost).
     """
 
     frames_per_seed: int = 10
@@ -60,6 +62,7 @@ class SourceOptions:
     workers: int = 1
     label_topic: str = OutputConfig.topic
     label_field: str = 'label'
+    salvage: bool = False
 
 
 def _kind_module(kind: str):
@@ -95,7 +98,7 @@ def open_source(spec: str, config: VolMapConfig, options: SourceOptions = Source
         return _kind_module(kind).SemanticKittiFrames(config, *_path_and_ids(rest))
     paths = _expand(rest, spec)
     if kind == 'bag':
-        return _kind_module(kind).SimulatedBags(config, paths)
+        return _kind_module(kind).SimulatedBags(config, paths, options.salvage)
     if kind == 'squeezeseg':
         return _kind_module(kind).SqueezeSegFrames(config, [p for p in paths
                                                             if p.suffix == '.npy'])

@@ -32,7 +32,7 @@ from typing import Any, Iterable, Iterator, Sequence
 import numpy as np
 
 from volmap_ros.bagio import (bag_topics, BagFormatError, iter_messages, LATCHED_QOS, make_header,
-                              open_writer, POINTCLOUD2, qos, typestore)
+                              open_writer, POINTCLOUD2, qos, ReadStatus, typestore)
 from volmap_ros.config import VolMapConfig
 from volmap_ros.fusion import quaternion_from_rpy
 from volmap_ros.pointcloud import CloudFormatError, read_points, rosbags_cloud
@@ -165,10 +165,10 @@ class SimBagWriter:
     """Writes simulator frames into a new bag in the layout of this module's docstring."""
 
     def __init__(self, path: str | os.PathLike, config: VolMapConfig, compress: bool = False,
-                 ground_truth: bool = True) -> None:
+                 ground_truth: bool = True, overwrite: bool = False) -> None:
         self.config = config
         self.ground_truth = ground_truth
-        self.bag = open_writer(path, compress)
+        self.bag = open_writer(path, compress, overwrite)
         self._static_written = False
         for sensor in config.sensors:
             self.bag.add_topic(sensor.topic, POINTCLOUD2)
@@ -212,7 +212,7 @@ class SimBagWriter:
         return self
 
     def __exit__(self, *exc: Any) -> None:
-        self.close()
+        self.bag.__exit__(*exc)  # a failed or interrupted recording leaves no bag
 
 
 def write_sim_bag(path: str | os.PathLike, config: VolMapConfig, frames: Iterable[SimFrame],
@@ -250,8 +250,8 @@ class BagFrame:
         return sum(len(c) for c in self.clouds if c is not None)
 
 
-def read_frames(bag_path: str | os.PathLike, config: VolMapConfig, ground_truth: bool = True
-                ) -> Iterator[BagFrame]:
+def read_frames(bag_path: str | os.PathLike, config: VolMapConfig, ground_truth: bool = True,
+                salvage: bool = False, status: ReadStatus | None = None) -> Iterator[BagFrame]:
     """The bag's sensor clouds grouped into rig cycles, with their ground truth.
 
     The clouds are grouped as the segmenter groups them (``config.sync``, the bag's log time as
@@ -259,11 +259,15 @@ def read_frames(bag_path: str | os.PathLike, config: VolMapConfig, ground_truth:
     truth (when ``ground_truth`` and present) is matched to its cloud by sensor and exact stamp;
     boxes by the frame stamp (within ``sync.tolerance``).
 
+    With ``salvage`` a damaged bag gives the frames of what can still be read
+    (:func:`volmap_ros.bagio.iter_messages`); ``status.damage`` then says what was lost.
+
     Raises:
-        BagFormatError: none of the rig's sensor topics is in the bag, a cloud is malformed, or
-            a ground-truth cloud does not have as many points as its sensor cloud.
+        BagFormatError: the bag is unreadable or (without ``salvage``) damaged, none of the
+            rig's sensor topics is in the bag, a cloud is malformed, or a ground-truth cloud
+            does not have as many points as its sensor cloud.
     """
-    topics = bag_topics(bag_path)
+    topics = bag_topics(bag_path, salvage=salvage)
     sensor_of = {s.topic: s for s in config.sensors if s.topic in topics}
     if not sensor_of:
         raise BagFormatError(f'{bag_path}: none of the rig topics '
@@ -313,7 +317,7 @@ def read_frames(bag_path: str | os.PathLike, config: VolMapConfig, ground_truth:
         emitted += 1
         return frame
 
-    for message in iter_messages(bag_path, wanted):
+    for message in iter_messages(bag_path, wanted, salvage=salvage, status=status):
         # A ground-truth cloud is logged at its sensor cloud's stamp, right after it: a cycle
         # that ran at log time t has all its ground truth once the log time passes t.
         while waiting and waiting[0][1] < message.log_time_ns:
