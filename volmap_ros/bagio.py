@@ -104,6 +104,7 @@ class BagWriter:
         self.overwrite = overwrite
         check_output(self.path, overwrite)
         try:
+            self.path.parent.mkdir(parents=True, exist_ok=True)
             self._staging = Path(tempfile.mkdtemp(prefix=STAGING_PREFIX + self.path.name + '-',
                                                   dir=self.path.parent))
         except OSError as error:
@@ -193,8 +194,9 @@ def check_output(path: str | os.PathLike, overwrite: bool,
 
     Raises:
         OutputExistsError: ``path`` exists and not ``overwrite``.
-        OutputError: ``path`` exists and is not a bag folder (a file), its parent is not a
-            writable folder, or it is (or contains, or lies inside) one of ``inputs``.
+        OutputError: ``path`` exists and is not a bag folder (a file), its nearest existing
+            parent is not a writable folder, or it is (or contains, or lies inside) one of
+            ``inputs``.
     """
     path = Path(path)
     target = path.resolve()
@@ -209,9 +211,10 @@ def check_output(path: str | os.PathLike, overwrite: bool,
         if not path.is_dir():
             raise OutputError(f'{path} exists and is not a folder; not replaced')
     parent = target.parent
+    while not parent.exists() and parent != parent.parent:
+        parent = parent.parent  # missing folders are created
     if not parent.is_dir():
-        what = 'is not a folder' if parent.exists() else 'does not exist'
-        raise OutputError(f'{path}: cannot write here: {parent} {what}')
+        raise OutputError(f'{path}: cannot write here: {parent} is not a folder')
     if not os.access(parent, os.W_OK | os.X_OK):
         raise OutputError(f'{path}: cannot write here: {parent} is not writable')
     return path

@@ -13,13 +13,14 @@ from dataclasses import dataclass, field
 import math
 import os
 from pathlib import Path
+import re
 import sys
 import typing
 from typing import Any, Mapping, Sequence
 
 import yaml
 
-from volmap_ros.errors import VolmapError
+from volmap_ros.errors import clip_text, VolmapError
 
 DEFAULT_CLASS_NAMES = ('background', 'car', 'van', 'truck', 'pedestrian', 'cyclist')
 PRESETS = ('cocoon', 'kitti')
@@ -219,7 +220,52 @@ def _build(cls: type, data: Mapping[str, Any], prefix: str, extra: Mapping[str, 
     return cls(**kwargs)
 
 
+MAX_GRID_CELLS = 1 << 22
+"""At most this many cells H * W (4 M: a 0.05 m grid over 100 m x 100 m)."""
+_NAME = re.compile(r'[A-Za-z][A-Za-z0-9_]*')
+_TOPIC_TOKEN = re.compile(r'[A-Za-z_][A-Za-z0-9_]*')
+
+
+def check_topic_name(key: str, topic: str) -> None:
+    """ConfigError unless ``topic`` is a valid ROS 2 topic name (rcl's rules, without
+    substitutions): tokens of letters, digits and underscores not starting with a digit,
+    separated by single slashes, an optional leading ``/`` or ``~/``, no trailing slash."""
+    if topic.startswith('~/'):
+        body = topic[2:]
+    else:
+        body = topic[1:] if topic.startswith('/') else topic
+    tokens = body.split('/')
+    if not body or not all(_TOPIC_TOKEN.fullmatch(token) for token in tokens):
+        raise ConfigError(f'{key}: {clip_text(topic)} is not a valid ROS topic name (tokens '
+                          'of letters, digits and _ not starting with a digit, separated by /)')
+
+
+def _bounded(key: str, value: float, low: float, high: float, *, low_open: bool = False,
+             unit: str = '') -> None:
+    """ConfigError naming ``key`` unless ``low <= value <= high`` (``low < value`` if
+    ``low_open``)."""
+    if (value <= low if low_open else value < low) or value > high:
+        bracket = '(' if low_open else '['
+        raise ConfigError(f'{key}: must be in {bracket}{low:g}, {high:g}]{unit}, got {value!r}')
+
+
 def _validate_sensor(s: SensorConfig, key: str) -> None:
+    if not _NAME.fullmatch(s.name):
+        raise ConfigError(f'sensors.names: {clip_text(s.name)} is not a valid sensor name '
+                          '(a letter, then letters, digits or _; it is part of parameter names)')
+    check_topic_name(f'{key}.topic', s.topic)
+    for index, angle in enumerate(s.vertical_angles_deg):
+        _bounded(f'{key}.vertical_angles_deg[{index}]', angle, -90.0, 90.0, unit=' degrees')
+    for index, value in enumerate(s.translation):
+        _bounded(f'{key}.translation[{index}]', value, -1000.0, 1000.0, unit=' m')
+    for index, value in enumerate(s.rotation_rpy_deg):
+        _bounded(f'{key}.rotation_rpy_deg[{index}]', value, -360.0, 360.0, unit=' degrees')
+    _bounded(f'{key}.horizontal_resolution_deg', s.horizontal_resolution_deg, 0.001, 360.0)
+    _bounded(f'{key}.max_range', s.max_range, 0.0, 10000.0, low_open=True, unit=' m')
+    _bounded(f'{key}.range_noise_std', s.range_noise_std, 0.0, 10.0, unit=' m')
+    _bounded(f'{key}.stamp_offset', s.stamp_offset, -1.0, 1.0, unit=' s')
+    if s.layers > 1024:
+        raise ConfigError(f'{key}.vertical_angles_deg: at most 1024 layers, got {s.layers}')
     if s.layers == 0:
         raise ConfigError(f'{key}.vertical_angles_deg: needs at least one layer')
     if list(s.vertical_angles_deg) != sorted(s.vertical_angles_deg):
@@ -258,8 +304,11 @@ def _validate(config: VolMapConfig) -> None:
         if abs(cells - round(cells)) > 1e-6 or round(cells) < 1:
             raise ConfigError(f'grid.cell_size ({g.cell_size}) must divide the {axis} extent '
                               f'({extent} m) into whole cells')
-    if g.channels < 1:
-        raise ConfigError(f'grid.channels: must be >= 1, got {g.channels}')
+    if g.rows * g.cols > MAX_GRID_CELLS:
+        raise ConfigError(f'grid.cell_size ({g.cell_size}) gives {g.rows} x {g.cols} cells, more '
+                          f'than {MAX_GRID_CELLS}')
+    if not 1 <= g.channels <= 64:
+        raise ConfigError(f'grid.channels: must be in [1, 64], got {g.channels}')
     if not 0.0 < g.azimuth_fov_deg <= 360.0:
         raise ConfigError(f'grid.azimuth_fov_deg: must be in (0, 360], got {g.azimuth_fov_deg}')
     if g.intensity_max <= 0.0:
@@ -279,16 +328,29 @@ def _validate(config: VolMapConfig) -> None:
     if config.model.backend not in BACKENDS:
         raise ConfigError(f'model.backend: must be one of {", ".join(BACKENDS)}, got '
                           f'{config.model.backend!r}')
-    if config.model.threads < 0:
-        raise ConfigError('model.threads: must be >= 0 (0 = all cores)')
+    if not 0 <= config.model.threads <= 1024:
+        raise ConfigError(f'model.threads: must be in [0, 1024] (0 = all cores), got '
+                          f'{config.model.threads}')
     s = config.sync
-    if s.tolerance <= 0.0 or s.timeout <= 0.0 or s.max_age <= 0.0:
-        raise ConfigError('sync.tolerance, sync.timeout and sync.max_age must be > 0')
+    _bounded('sync.max_age', s.max_age, 0.0, 60.0, low_open=True, unit=' s')
+    _bounded('sync.tolerance', s.tolerance, 0.0, min(1.0, s.max_age), low_open=True,
+             unit=' s (and <= sync.max_age)')
+    _bounded('sync.timeout', s.timeout, 0.0, min(10.0, s.max_age), low_open=True,
+             unit=' s (and <= sync.max_age)')
+    o = config.output
+    check_topic_name('output.topic', o.topic)
+    check_topic_name('output.colored_topic', o.colored_topic)
+    if o.topic == o.colored_topic:
+        raise ConfigError(f'output.colored_topic: must differ from output.topic ({o.topic})')
+    _bounded('output.slow_cycle_ms', o.slow_cycle_ms, 0.0, 60000.0, low_open=True, unit=' ms')
+    _bounded('output.log_period', o.log_period, 0.0, 3600.0, low_open=True, unit=' s')
+    if not config.vehicle_frame:
+        raise ConfigError('vehicle_frame: must not be empty')
     if config.qos.profile not in ('sensor_data', 'reliable'):
         raise ConfigError(f'qos.profile: must be sensor_data or reliable, got '
                           f'{config.qos.profile!r}')
-    if config.qos.depth < 1:
-        raise ConfigError('qos.depth: must be >= 1')
+    if not 1 <= config.qos.depth <= 1000:
+        raise ConfigError(f'qos.depth: must be in [1, 1000], got {config.qos.depth}')
     topics = [sensor.topic for sensor in config.sensors]
     if len(set(topics)) != len(topics):
         raise ConfigError(f'sensors: two sensors share a topic in {topics}')
@@ -567,8 +629,20 @@ def apply_overrides(config: VolMapConfig, assignments: Sequence[str]) -> VolMapC
             raise ConfigError(f'-p {assignment!r}: expected NAME:=VALUE')
         if name not in values:
             raise ConfigError(f'-p {name}: not a parameter; see the README, Parameters')
-        try:
-            values[name] = yaml.safe_load(text)
-        except yaml.YAMLError:
-            raise ConfigError(f'-p {name}: {text!r} is not a YAML value') from None
+        values[name] = parse_parameter_value(name, text)
     return config_from_parameters(values)
+
+
+def parse_parameter_value(name: str, text: str) -> Any:
+    """The value of ``-p NAME:=TEXT`` as ROS parses it: YAML, with ``1e9`` a number (as rcl's
+    parser has it, unlike PyYAML's YAML 1.1). ConfigError if ``text`` is not YAML."""
+    try:
+        value = yaml.safe_load(text)
+    except yaml.YAMLError:
+        raise ConfigError(f'-p {name}: {clip_text(text)} is not a YAML value') from None
+    if isinstance(value, str) and value.strip().lower().lstrip('+-') not in ('nan', 'inf'):
+        try:
+            return float(value)
+        except ValueError:
+            return value
+    return value

@@ -168,7 +168,8 @@ class SensorFrontend:
     def to_vehicle(self, cloud: np.ndarray) -> SensorTransformResult:
         """Structured array with x, y, z (and optionally intensity, ring) -> vehicle frame.
 
-        Points with a NaN or Inf coordinate are dropped and counted. A missing intensity is
+        Points with a NaN or Inf coordinate, before or after the transform (a finite float32
+        near its maximum can overflow), are dropped and counted. A missing intensity is
         zero; a missing ring is derived from the elevation angle. A ring outside the sensor's
         configured layers is clipped to the top layer.
         """
@@ -197,14 +198,22 @@ class SensorFrontend:
             ring = np.clip(ring, 0, self.sensor.layers - 1).astype(np.uint16)
         else:
             ring = rings_from_elevation(np.vstack([x, y, z]).T, self.sensor.vertical_angles_deg)
+        with np.errstate(over='ignore', invalid='ignore'):
+            xyz = self.extrinsic.apply_columns(x, y, z)
+        # Finite float32 input near 3e38 overflows to Inf in the transform: drop those too.
+        finite = np.isfinite(xyz[:, 0]) & np.isfinite(xyz[:, 1]) & np.isfinite(xyz[:, 2])
+        overflowed = int(n - np.count_nonzero(finite))
+        if overflowed:
+            xyz, intensity, ring = xyz[finite], intensity[finite], ring[finite]
+            n -= overflowed
         points = Points(
-            xyz=self.extrinsic.apply_columns(x, y, z),
+            xyz=xyz,
             intensity=intensity,
             ring=ring,
             sensor=np.full(n, self.index, np.uint8),
             layers=np.full(n, self.sensor.layers, np.uint16),
         )
-        return SensorTransformResult(points, dropped)
+        return SensorTransformResult(points, dropped + overflowed)
 
 
 def fuse(clouds: Sequence[Points | None]) -> Points:

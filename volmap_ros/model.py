@@ -169,6 +169,11 @@ def model_from_checkpoint(checkpoint: dict[str, Any], source: str = '<checkpoint
         model.load_state_dict(checkpoint['state_dict'])
     except (KeyError, RuntimeError, TypeError, ValueError) as exc:
         raise WeightsError(f'weights {source} do not match their model config: {exc}') from None
+    for name, tensor in model.state_dict().items():
+        if tensor.is_floating_point() and not bool(torch.isfinite(tensor).all()):
+            bad = int((~torch.isfinite(tensor)).sum())
+            raise WeightsError(f'weights {source}: {name} holds {bad} NaN/Inf values of '
+                               f'{tensor.numel()}; refusing them (a diverged training?)')
     return model.eval()
 
 

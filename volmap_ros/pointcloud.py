@@ -114,7 +114,11 @@ def _field_dtype(fields: Any, point_step: int, byteorder: str) -> np.dtype:
                                    f'count {count}) ends at byte {end}, past point_step '
                                    f'{point_step}')
         names.append(name)
-        formats.append(base if count == 1 else np.dtype((base, (count,))))
+        try:
+            formats.append(base if count == 1 else np.dtype((base, (count,))))
+        except (ValueError, TypeError, OverflowError) as error:
+            raise CloudFormatError(f'field {name!r} count {count} cannot be represented: '
+                                   f'{error}') from None
         offsets.append(offset)
     try:
         return np.dtype({'names': names, 'formats': formats, 'offsets': offsets,
@@ -151,6 +155,21 @@ def _byte_view(data: Any) -> np.ndarray:
 
 
 def read_points(msg: Any, require_xyz: bool = True) -> np.ndarray:
+    """Decode a PointCloud2 into a structured array; see :func:`_read_points`.
+
+    Every failure is a CloudFormatError: numpy's own errors for a layout past what it can
+    represent (a field count of 2**31, a size that overflows) are mapped to it as well.
+    """
+    try:
+        return _read_points(msg, require_xyz)
+    except CloudFormatError:
+        raise
+    except (ValueError, TypeError, OverflowError, MemoryError, IndexError) as error:
+        raise CloudFormatError(f'cloud cannot be decoded: {type(error).__name__}: '
+                               f'{str(error)[:200]}') from None
+
+
+def _read_points(msg: Any, require_xyz: bool = True) -> np.ndarray:
     """Decode a PointCloud2 into a structured array.
 
     Args:

@@ -13,27 +13,58 @@ value and its error names the parameter.
 
 from __future__ import annotations
 
-from typing import Any
+import re
+from typing import Any, Mapping, Sequence
 
 from volmap_ros.config import (config_from_parameters, ConfigError, description,
-                               parameter_defaults, plain_value, sensor_parameter_defaults,
-                               VolMapConfig)
+                               parameter_defaults, parse_parameter_value, plain_value,
+                               sensor_parameter_defaults, VolMapConfig)
+from volmap_ros.errors import clip_text
 
 NODE_OPTIONS = {'automatically_declare_parameters_from_overrides': True}
 """Keyword arguments of the node for :func:`declare_config`: rclpy then declares every override
 (params file, ``-p``) on creation, so that they can be listed through the public API and the
 ones outside the vocabulary reported."""
 RCLPY_PARAMETERS = ('use_sim_time', 'start_type_description_service')
+SENSOR_NAME = re.compile(r'[A-Za-z][A-Za-z0-9_]*')
+"""A sensor name: part of its parameter names (``sensors.<name>.topic``)."""
 """Parameters that rclpy itself declares on every node."""
 
 
-def declare_config(node: Any, defaults: VolMapConfig) -> tuple[VolMapConfig, list[str]]:
+def command_line_overrides(argv: Sequence[str], node_name: str) -> dict[str, str]:
+    """``-p NAME:=VALUE`` (and ``--param``) of the ``--ros-args`` in ``argv`` -> {NAME: VALUE}
+    text, for this node (``node_name:NAME:=VALUE``) or all nodes; later ones win."""
+    overrides: dict[str, str] = {}
+    in_ros_args = False
+    items = list(argv)
+    for index, item in enumerate(items):
+        if item == '--ros-args':
+            in_ros_args = True
+        elif item == '--':
+            in_ros_args = False
+        elif in_ros_args and item in ('-p', '--param') and index + 1 < len(items):
+            name, sep, value = items[index + 1].partition(':=')
+            if not sep:
+                continue
+            target, colon, leaf = name.rpartition(':')
+            if colon and target.lstrip('/') != node_name:
+                continue
+            overrides[leaf if colon else name] = value
+    return overrides
+
+
+def declare_config(node: Any, defaults: VolMapConfig,
+                   command_overrides: Mapping[str, str] | None = None
+                   ) -> tuple[VolMapConfig, list[str]]:
     """Declare every parameter of the vocabulary on ``node`` and build the config from them.
 
     ``node`` must have been created with :data:`NODE_OPTIONS`. Returns (config, unknown) where
     ``unknown`` lists the parameter overrides given to the node (params file, ``-p``) that are
     not part of the vocabulary: probably a typo, reported by the caller (and left undeclared).
-    Raises ConfigError for an invalid or missing value.
+    ``command_overrides`` are the command line's ``-p`` texts (:func:`command_line_overrides`):
+    each is parsed and checked like a params-file value, so that a wrong type fails even where
+    rcl quietly kept a params file's value of another type. Raises ConfigError for an invalid or
+    missing value.
     """
     from rcl_interfaces.msg import ParameterDescriptor
 
@@ -54,7 +85,13 @@ def declare_config(node: Any, defaults: VolMapConfig) -> tuple[VolMapConfig, lis
     names = declare('sensors.names', base.pop('sensors.names'))
     values['sensors.names'] = names
     if not isinstance(names, list) or not all(isinstance(n, str) for n in names):
-        raise ConfigError(f'sensors.names: expected a list of strings, got {names!r}')
+        raise ConfigError(f'sensors.names: expected a list of strings, got {clip_text(names)}')
+    if len(set(names)) != len(names):
+        raise ConfigError(f'sensors.names: duplicate names in {clip_text(names)}')
+    for name in names:
+        if not SENSOR_NAME.fullmatch(name):
+            raise ConfigError(f'sensors.names: {clip_text(name)} is not a valid sensor name (a '
+                              'letter, then letters, digits or _)')
     for name in names:
         for param, default in sensor_parameter_defaults(name, defaults).items():
             values[param] = declare(param, default)
@@ -62,4 +99,9 @@ def declare_config(node: Any, defaults: VolMapConfig) -> tuple[VolMapConfig, lis
         if not param.startswith('sensors.'):
             values[param] = declare(param, default)
     unknown = sorted(name for name in overrides if name not in values)
+    for name, text in (command_overrides or {}).items():
+        if name in values:
+            given = parse_parameter_value(name, text)
+            if given != values[name]:
+                values[name] = given  # the node kept another value: check what was asked
     return config_from_parameters(values), unknown

@@ -22,6 +22,8 @@ from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 import numpy as np
 import rclpy
+from rclpy.event_handler import SubscriptionEventCallbacks
+from rclpy.exceptions import NameValidationException, ParameterException
 from rclpy.executors import ExternalShutdownException
 from rclpy.logging import get_logger
 from rclpy.node import Node
@@ -31,14 +33,14 @@ from sensor_msgs.msg import PointCloud2
 from std_msgs.msg import Header
 import yaml
 
-from volmap_ros.config import (config_to_dict, ConfigError, load_preset, ROS_PARAMETERS_KEY,
-                               VolMapConfig)
-from volmap_ros.model import resolve_weights, WeightsError
+from volmap_ros.config import config_to_dict, load_preset, ROS_PARAMETERS_KEY, VolMapConfig
+from volmap_ros.errors import MAX_TEXT, VolmapError
+from volmap_ros.model import resolve_weights
 from volmap_ros.pipeline import output_points, SegmentationResult, STAGES, VolMapPipeline
 from volmap_ros.pointcloud import rclpy_cloud
-from volmap_ros.ros.parameters import declare_config, NODE_OPTIONS
+from volmap_ros.ros.parameters import command_line_overrides, declare_config, NODE_OPTIONS
 from volmap_ros.stamps import NS_PER_S, stamp_to_ns
-from volmap_ros.sync import admit_cloud, CloudGrouper, Group, INPUT_COUNTERS
+from volmap_ros.sync import admit_cloud, ArrivalMonitor, CloudGrouper, Group, INPUT_COUNTERS
 from volmap_ros.volume import UNLABELLED
 
 NODE_NAME = 'volmap_segmenter'
@@ -207,10 +209,11 @@ class SegmenterNode(Node):
     """Subscribes to the rig's topics, groups their clouds, publishes labels per cycle."""
 
     def __init__(self, pipeline_factory: Callable[[VolMapConfig], VolMapPipeline] | None
-                 = None, **node_kwargs: Any) -> None:
+                 = None, argv: Sequence[str] | None = None, **node_kwargs: Any) -> None:
         super().__init__(NODE_NAME, **{**NODE_OPTIONS, **node_kwargs})
         log = self.get_logger()
-        config, unknown = declare_config(self, load_preset('cocoon'))
+        config, unknown = declare_config(self, load_preset('cocoon'), command_line_overrides(
+            sys.argv if argv is None else argv, NODE_NAME))
         warn_unknown(log, unknown)
         self.config = config
         weights = str(resolve_weights(config))
@@ -222,6 +225,9 @@ class SegmenterNode(Node):
         self.topic_of = {s.name: s.topic for s in config.sensors}
         self.invalid: dict[str, int] = dict.fromkeys(
             (*INPUT_COUNTERS, 'callback_errors', 'cycle_errors'), 0)
+        self.arrivals = ArrivalMonitor(config.sensor_names)
+        self.dds_lost = dict.fromkeys(config.sensor_names, 0)
+        """Per sensor: samples the middleware reported lost (the message_lost QoS event)."""
         self._warn_throttle = Throttle(max(config.output.log_period, 1.0))
         self._latencies: list[float] = []
         self._stage_sums: dict[str, float] = {}
@@ -250,7 +256,8 @@ class SegmenterNode(Node):
             self.create_subscription(
                 PointCloud2, s.topic,
                 lambda msg, name=s.name, topic=s.topic: self._on_cloud(name, topic, msg),
-                input_qos)
+                input_qos, event_callbacks=SubscriptionEventCallbacks(
+                    message_lost=lambda info, name=s.name: self._on_message_lost(name, info)))
             for s in config.sensors]
         period = min(config.sync.timeout / 4.0, POLL_PERIOD_MAX)
         self._sync_timer = self.create_timer(period, self._on_sync_timer)
@@ -275,7 +282,17 @@ class SegmenterNode(Node):
         suppressed = self._warn_throttle((topic, problem))
         if suppressed is not None:
             more = f' ({suppressed} more since the last warning)' if suppressed else ''
+            if len(text) > 4 * MAX_TEXT:
+                text = f'{text[:4 * MAX_TEXT]}... ({len(text)} characters)'
             self.get_logger().warning(f'{topic}: {text}{more}')
+
+    def _on_message_lost(self, name: str, info: Any) -> None:
+        """The middleware lost samples of a sensor's topic (rmw message_lost event)."""
+        count = int(getattr(info, 'total_count_change', 0) or 0)
+        self.dds_lost[name] += count
+        self._warn(self.topic_of[name], 'dds_lost', f'{count} clouds lost by the middleware '
+                   f'({self.dds_lost[name]} in all; large clouds best-effort: see the README, '
+                   'Large clouds over DDS)')
 
     def _on_cloud(self, name: str, topic: str, msg: Any) -> None:
         try:
@@ -287,6 +304,14 @@ class SegmenterNode(Node):
     def _handle_cloud(self, name: str, topic: str, msg: Any) -> None:
         arrival = time.monotonic()
         now_ns = self.get_clock().now().nanoseconds
+        try:
+            lost = self.arrivals.add(name, stamp_to_ns(msg.header.stamp))
+        except (AttributeError, TypeError, ValueError):
+            lost = 0
+        if lost:
+            self._warn(topic, 'lost', f'{lost} clouds missing before stamp '
+                       f'{stamp_to_ns(msg.header.stamp) / NS_PER_S:.3f} (stamp gap; '
+                       f'{self.arrivals.lost[name]} in all): they never reached the node')
         admission = admit_cloud(self.pipeline, name, msg)
         for kind, text in admission.problems:
             self._warn(topic, kind, text)
@@ -361,9 +386,14 @@ class SegmenterNode(Node):
     # ------------------------------------------------------------ health
 
     def counters(self) -> dict[str, int]:
-        """Cycle, sync and input counters since the start."""
+        """Cycle, sync, input and loss counters since the start: ``lost_clouds`` (stamp gaps,
+        per sensor as ``lost.<name>``) and ``dds_lost`` (the middleware's message_lost)."""
+        lost = {f'lost.{name}': count for name, count in self.arrivals.lost.items()}
         return {'cycles': self.cycles, 'colored_cycles': self.colored_cycles,
-                **self.grouper.counters, **self.invalid}
+                **self.grouper.counters, **self.invalid,
+                'lost_clouds': sum(self.arrivals.lost.values()),
+                'dds_lost': sum(self.dds_lost.values()), **lost,
+                **{f'arrived.{name}': count for name, count in self.arrivals.arrived.items()}}
 
     def _publish_diagnostics(self, report: CycleReport) -> None:
         level, message = diagnostic_level(report, self.config.output.slow_cycle_ms)
@@ -402,13 +432,18 @@ class SegmenterNode(Node):
                            for stage, total in self._stage_sums.items())
         counters = self.counters()
         dropped = {k: v for k, v in counters.items()
-                   if v and (k.startswith('dropped') or k in self.invalid)}
+                   if v and (k.startswith('dropped') or k in self.invalid
+                             or k in ('lost_clouds', 'dds_lost') or k.startswith('lost.'))}
+        rates = ', '.join(f'{name} {hz:.1f}' + (f'/{expected:.1f}' if expected else '')
+                          for name, hz in self.arrivals.rates().items()
+                          for expected in (self.arrivals.expected_hz(name),))
         self.get_logger().info(
             f'{count} cycles in {now - self._last_log:.1f} s: latency mean '
             f'{latencies.mean():.1f} ms, max {latencies.max():.1f} ms; stages (ms) '
             f'{stages}; last {report.points} points, missing {list(report.missing)}; '
             f'totals cycles {counters["cycles"]} partial {counters["partial"]} '
-            f'resets {counters["resets"]}; dropped {dropped}')
+            f'resets {counters["resets"]}; arrivals Hz (got/stamps say) {rates}; '
+            f'dropped {dropped}')
         self._latencies.clear()
         self._stage_sums.clear()
         self._last_log = now
@@ -426,24 +461,61 @@ def _parse_args(argv: Sequence[str]) -> argparse.Namespace:
     return parser.parse_args(list(argv))
 
 
+def _one_line(error: BaseException) -> str:
+    text = ' '.join(str(error).split()) or type(error).__name__
+    return text if len(text) <= 4 * MAX_TEXT else text[:4 * MAX_TEXT] + '...'
+
+
+def check_params_files(argv: Sequence[str]) -> str:
+    """'' if every ``--params-file`` of the ``--ros-args`` is a readable ROS 2 parameters file,
+    else one line saying which is not and why (rcl's own error is a multi-line dump)."""
+    items = list(argv)
+    for index, item in enumerate(items[:-1]):
+        if item != '--params-file':
+            continue
+        path = items[index + 1]
+        try:
+            with open(path) as stream:
+                document = yaml.safe_load(stream)
+        except OSError as error:
+            return f'--params-file {path}: cannot be read ({error.strerror or error})'
+        except (yaml.YAMLError, UnicodeDecodeError) as error:
+            return f'--params-file {path}: not valid YAML: {_one_line(error)}'
+        if not isinstance(document, dict) or not document or not all(
+                isinstance(section, dict) and ROS_PARAMETERS_KEY in section
+                for section in document.values()):
+            return (f'--params-file {path}: not a ROS 2 parameters file (expected node names, '
+                    f'e.g. /**, each with a {ROS_PARAMETERS_KEY} section)')
+    return ''
+
+
 def main(args: Sequence[str] | None = None) -> int:
     """``ros2 run volmap_ros segmenter``: 0 after a clean shutdown, 1 on a start-up error."""
     argv = list(sys.argv if args is None else args)
-    options = _parse_args(remove_ros_args(argv)[1:])
-    rclpy.init(args=argv)
+    problem = check_params_files(argv)
+    if problem:
+        get_logger(NODE_NAME).fatal(f'cannot start: {problem}')
+        return 1
+    try:
+        options = _parse_args(remove_ros_args(argv)[1:])
+        rclpy.init(args=argv)
+    except Exception as exc:  # noqa: BLE001 - rcl reports bad arguments as a bare RCLError
+        get_logger(NODE_NAME).fatal(f'cannot start: bad --ros-args: {_one_line(exc)}')
+        return 1
     node = None
     try:
         if options.print_params:
             node = Node(NODE_NAME, start_parameter_services=False, **NODE_OPTIONS)
-            config, unknown = declare_config(node, load_preset('cocoon'))
+            config, unknown = declare_config(node, load_preset('cocoon'),
+                                             command_line_overrides(argv, NODE_NAME))
             warn_unknown(node.get_logger(), unknown)
             sys.stdout.write(params_yaml(config))
             sys.stdout.flush()
             return 0
-        node = SegmenterNode()
+        node = SegmenterNode(argv=argv)
         rclpy.spin(node)
-    except (ConfigError, WeightsError) as exc:
-        get_logger(NODE_NAME).fatal(f'cannot start: {exc}')
+    except (VolmapError, NameValidationException, ParameterException) as exc:
+        get_logger(NODE_NAME).fatal(f'cannot start: {_one_line(exc)}')
         return 1
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
