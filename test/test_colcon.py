@@ -72,6 +72,7 @@ def test_build_installs_the_executables_and_the_presets(workspace: Path) -> None
     share = workspace / 'install' / 'share' / 'volmap_ros'
     assert (share / 'package.xml').is_file()
     assert (share / 'config' / 'cocoon.yaml').is_file()
+    assert (share / 'config' / 'fastdds_large_clouds.xml').is_file()
     assert (workspace / 'install' / 'share' / 'ament_index' / 'resource_index' / 'packages'
             / 'volmap_ros').is_file()
     for executable in ('segmenter', 'replay'):

@@ -26,6 +26,7 @@ SUBCOMMANDS = {
     'demo': ('volmap_ros.cli.demo', 'simulate, segment and score a short cocoon drive'),
     'bench': ('volmap_ros.cli.bench', 'measure the segmentation cycle stage by stage'),
     'check-bag': ('volmap_ros.cli.check_bag', 'message counts, time range and CRCs of a bag'),
+    'soak': ('volmap_ros.cli.soak', 'the segmenter under a steady load over DDS, for minutes'),
 }
 
 
