@@ -11,9 +11,10 @@ from typing import Sequence
 import numpy as np
 
 from volmap_ros.config import SensorConfig
+from volmap_ros.errors import VolmapError
 
 
-class PointFieldError(ValueError):
+class PointFieldError(VolmapError, ValueError):
     """A decoded cloud lacks a field the pipeline needs (x, y, z)."""
 
 
@@ -162,9 +163,9 @@ class RingTable:
         """Sensor-frame coordinates, three (N,) float32 arrays -> (N,) uint16 ring."""
         if self.layers < 2:
             return np.zeros(x.shape[0], np.uint16)
-        key = x * x
-        key += y * y
-        with np.errstate(divide='ignore', invalid='ignore'):
+        with np.errstate(over='ignore', divide='ignore', invalid='ignore'):
+            key = x * x
+            key += y * y
             np.divide(z * np.abs(z), key, out=key)
         key[np.isnan(key)] = 0.0  # a point at the origin: elevation 0
         position = key - self.origin
@@ -213,7 +214,8 @@ class SensorFrontend:
     def to_vehicle(self, cloud: np.ndarray) -> SensorTransformResult:
         """Structured array with x, y, z (and optionally intensity, ring) -> vehicle frame.
 
-        Points with a NaN or Inf coordinate are dropped and counted. A missing intensity is
+        Points with a NaN or Inf coordinate, before or after the transform (a finite float32
+        near its maximum can overflow), are dropped and counted. A missing intensity is
         zero; a missing ring is derived from the elevation angle. A ring outside the sensor's
         configured layers is clipped to the top layer.
         """
@@ -242,14 +244,22 @@ class SensorFrontend:
             ring = np.clip(ring, 0, self.sensor.layers - 1).astype(np.uint16)
         else:
             ring = self.rings(x, y, z)
+        with np.errstate(over='ignore', invalid='ignore'):
+            xyz = self.extrinsic.apply_columns(x, y, z)
+        # Finite float32 input near 3e38 overflows to Inf in the transform: drop those too.
+        finite = np.isfinite(xyz[:, 0]) & np.isfinite(xyz[:, 1]) & np.isfinite(xyz[:, 2])
+        overflowed = int(n - np.count_nonzero(finite))
+        if overflowed:
+            xyz, intensity, ring = xyz[finite], intensity[finite], ring[finite]
+            n -= overflowed
         points = Points(
-            xyz=self.extrinsic.apply_columns(x, y, z),
+            xyz=xyz,
             intensity=intensity,
             ring=ring,
             sensor=np.full(n, self.index, np.uint8),
             layers=np.full(n, self.sensor.layers, np.uint16),
         )
-        return SensorTransformResult(points, dropped)
+        return SensorTransformResult(points, dropped + overflowed)
 
 
 def fuse(clouds: Sequence[Points | None]) -> Points:

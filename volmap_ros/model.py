@@ -16,13 +16,15 @@ import torch
 from torch import nn
 import torch.nn.functional as F  # noqa: N812
 
+from volmap_ros.errors import VolmapError
+
 if TYPE_CHECKING:
     from volmap_ros.config import VolMapConfig
 
 CHECKPOINT_FORMAT = 'volmap_ros/checkpoint/1'
 
 
-class WeightsError(RuntimeError):
+class WeightsError(VolmapError, RuntimeError):
     """A weights file is missing, unreadable or does not fit the configuration."""
 
 
@@ -148,7 +150,9 @@ def load_checkpoint(path: str | os.PathLike) -> dict[str, Any]:
     try:
         checkpoint = torch.load(path, map_location='cpu', weights_only=True)
     except Exception as exc:  # noqa: BLE001 - torch raises many types for a corrupt file
-        raise WeightsError(f'weights file {path} is not a readable checkpoint: {exc}') from None
+        detail = ' '.join(str(exc).split())[:200] or type(exc).__name__
+        raise WeightsError(f'weights file {path} is not a readable checkpoint ('
+                           f'{type(exc).__name__}: {detail})') from None
     if not isinstance(checkpoint, dict) or checkpoint.get('format') != CHECKPOINT_FORMAT:
         raise WeightsError(f'weights file {path} is not a volmap_ros checkpoint '
                            f'(expected format {CHECKPOINT_FORMAT!r})')
@@ -165,6 +169,11 @@ def model_from_checkpoint(checkpoint: dict[str, Any], source: str = '<checkpoint
         model.load_state_dict(checkpoint['state_dict'])
     except (KeyError, RuntimeError, TypeError, ValueError) as exc:
         raise WeightsError(f'weights {source} do not match their model config: {exc}') from None
+    for name, tensor in model.state_dict().items():
+        if tensor.is_floating_point() and not bool(torch.isfinite(tensor).all()):
+            bad = int((~torch.isfinite(tensor)).sum())
+            raise WeightsError(f'weights {source}: {name} holds {bad} NaN/Inf values of '
+                               f'{tensor.numel()}; refusing them (a diverged training?)')
     return model.eval()
 
 
