@@ -1,5 +1,9 @@
 """``volmap train``: train VolMapNet on simulated drives, bags, KITTI or labelled bags.
 
+One process, or several under torchrun (DistributedDataParallel; rank 0 writes)::
+
+    torchrun --standalone --nproc_per_node 2 -m volmap_ros.cli train --data toy:1:24 ...
+
 Every default comes from :class:`volmap_ros.learning.training.TrainOptions` (and its
 :class:`volmap_ros.data.augment.Augmentation`); see :mod:`volmap_ros.learning.training`
 for the recipe.
@@ -12,10 +16,13 @@ import dataclasses
 import logging
 import os
 from pathlib import Path
+import signal
 
 from volmap_ros.cli.common import add_data_arguments, data_help, source_options
-from volmap_ros.config import load_preset
+from volmap_ros.config import load_preset, VolMapConfig
 from volmap_ros.data.augment import Augmentation
+from volmap_ros.learning.distributed import (DEVICES, DistContext, DistributedError, setup,
+                                             teardown)
 from volmap_ros.learning.training import (frames_for, train, TrainingError, TrainOptions,
                                           warn_held_out)
 
@@ -49,7 +56,16 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help='seed of init, shuffling, aug.')
     parser.add_argument('--loader-workers', type=int, default=DEFAULTS.loader_workers,
                         help='DataLoader processes for augmentation + encoding')
-    parser.add_argument('--resume', default=DEFAULTS.resume, help='continue from a last.pt')
+    parser.add_argument('--resume', default=DEFAULTS.resume,
+                        help='continue from a last.pt (mid-epoch ones too: same step, same RNG)')
+    parser.add_argument('--checkpoint-every', type=int, default=DEFAULTS.checkpoint_every,
+                        metavar='K', help='also write last.pt every K optimiser steps (0: at '
+                        'epoch ends only; SIGTERM/SIGINT always write one)')
+    parser.add_argument('--device', choices=DEVICES, default=DEFAULTS.device,
+                        help='cpu (gloo under torchrun) or cuda (nccl, one GPU per rank)')
+    parser.add_argument('--trace', default=DEFAULTS.trace, metavar='DIR',
+                        help="write each rank's frames and gradient checksums to DIR "
+                             '(debugging a sharding; the tests)')
     parser.add_argument('--init', default=DEFAULTS.init,
                         help='start from these weights (fine-tuning)')
     parser.add_argument('--max-minutes', type=float, default=DEFAULTS.max_minutes,
@@ -93,27 +109,55 @@ def options_from_args(args: argparse.Namespace) -> TrainOptions:
             intensity_scale=args.intensity_jitter, intensity_noise=args.intensity_noise,
             drop_sensor_p=args.drop_sensor_p, intensity_log_scale=args.intensity_log_jitter),
         output=args.output, resume=args.resume, init=args.init, max_minutes=args.max_minutes,
-        stop_after=args.stop_after)
+        stop_after=args.stop_after, device=args.device, checkpoint_every=args.checkpoint_every,
+        trace=args.trace)
 
 
 def run(args: argparse.Namespace) -> int:
+    """``volmap train``: join the process group (under torchrun), train, leave it."""
     config = load_preset(args.preset)
     options = options_from_args(args)
+    if options.checkpoint_every < 0:
+        raise TrainingError(f'--checkpoint-every must be >= 0, got {options.checkpoint_every}')
+    try:
+        context = setup(options.device)
+    except DistributedError as exc:
+        raise TrainingError(str(exc)) from None
+    try:
+        return _run(args, config, options, context)
+    finally:
+        teardown()
+
+
+def _run(args: argparse.Namespace, config: VolMapConfig, options: TrainOptions,
+         context: DistContext) -> int:
+    """Load the frames (through the shared cache) and train; rank 0 prints the result."""
+    if not context.is_main:
+        logging.getLogger().setLevel(logging.WARNING)
+        options = dataclasses.replace(options, progress=False)
     warn_held_out(args.data)
     source_kwargs = source_options(args)
     output = Path(args.output)
     cache = None if args.no_cache else output / 'train_frames.npz'
     val_cache = None if args.no_cache else output / 'val_frames.npz'
+    # Rank 0 validates: the other ranks need no validation frames.
     train_frames = frames_for(args.data, config, cache, source_kwargs, args.preset)
     val_frames = (frames_for(args.val, config, val_cache, source_kwargs, args.preset)
-                  if args.val else [])
+                  if args.val and context.is_main else [])
     sources = {'preset': args.preset, 'train': list(args.data), 'val': list(args.val),
                'frames_per_seed': args.frames_per_seed, 'density': args.density,
                'ego_body': not args.no_ego_body,
                'train_frames': len(train_frames),
                'val_frames': len(val_frames)}
-    result = train(config, train_frames, val_frames, options, sources)
-    print(f'done: {len(train_frames)} frames x {len(result.history)} epochs in '
-          f'{result.elapsed_s / 60:.1f} min; weights {result.export_path} '
-          f'({os.path.getsize(result.export_path) / 1e6:.1f} MB)')
+    result = train(config, train_frames, val_frames, options, sources, context)
+    if result.interrupted:
+        if context.is_main:
+            print(f'stopped by {result.interrupted}: state in {result.last_path}; continue '
+                  f'with --resume {result.last_path}')
+        signum = getattr(signal, result.interrupted, None)
+        return 128 + int(signum) if signum is not None else 1
+    if context.is_main:
+        print(f'done: {len(train_frames)} frames x {len(result.history)} epochs in '
+              f'{result.elapsed_s / 60:.1f} min; weights {result.export_path} '
+              f'({os.path.getsize(result.export_path) / 1e6:.1f} MB)')
     return 0

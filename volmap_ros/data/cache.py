@@ -1,10 +1,19 @@
-"""``cache:PATH``: frames saved earlier by :func:`save_frames` (one ``.npz``)."""
+"""``cache:PATH``: frames saved earlier by :func:`save_frames` (one ``.npz``).
+
+:func:`cached_frames` is the run's cache: several processes (the ranks of a torchrun job, or
+two runs sharing an output folder) may ask for the same cache at once; a lock file
+(``PATH.lock``, ``flock``) lets the first build it while the others wait, then read it. The
+``.npz`` and its key (``PATH`` with ``.json``) are written atomically (temporary file, then
+``os.replace``), key last, so a reader never sees a half-written cache as valid.
+"""
 
 from __future__ import annotations
 
+import contextlib
+import fcntl
 import os
 from pathlib import Path
-from typing import Iterator, Sequence
+from typing import Callable, Iterator, Sequence
 
 import numpy as np
 
@@ -28,6 +37,46 @@ def save_frames(path: str | os.PathLike, frames: Sequence[LabelledFrame]) -> Non
     tmp = path.with_name(path.name + '.tmp.npz')
     np.savez(tmp, **arrays)
     os.replace(tmp, path)
+
+
+@contextlib.contextmanager
+def file_lock(path: str | os.PathLike) -> Iterator[None]:
+    """Hold an exclusive ``flock`` on ``path`` (created if missing) for the ``with`` block."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with open(path, 'a+') as handle:
+        fcntl.flock(handle.fileno(), fcntl.LOCK_EX)
+        try:
+            yield
+        finally:
+            fcntl.flock(handle.fileno(), fcntl.LOCK_UN)
+
+
+def _write_text_atomic(path: Path, text: str) -> None:
+    tmp = path.with_name(path.name + '.tmp')
+    tmp.write_text(text)
+    os.replace(tmp, path)
+
+
+def cached_frames(path: str | os.PathLike, key: str,
+                  build: Callable[[], Sequence[LabelledFrame]]
+                  ) -> tuple[list[LabelledFrame], bool]:
+    """The frames cached at ``path`` under ``key``, built by ``build()`` (and saved) when the
+    cache is missing or holds another key; -> (frames, whether they came from the cache).
+
+    Safe with several processes at once: under the lock ``PATH.lock`` one builds, the others
+    wait and then read what it wrote.
+    """
+    path = Path(path)
+    key_path = path.with_suffix('.json')
+    with file_lock(path.with_name(path.name + '.lock')):
+        if path.exists() and key_path.exists() and key_path.read_text() == key:
+            return load_frames(path), True
+        frames = list(build())
+        key_path.unlink(missing_ok=True)
+        save_frames(path, frames)
+        _write_text_atomic(key_path, key)
+    return frames, False
 
 
 def load_frames(path: str | os.PathLike) -> list[LabelledFrame]:

@@ -1,0 +1,114 @@
+"""Training that outgrows one process: the sharded sampler, kill-and-resume, torchrun (gloo)."""
+
+import json
+import os
+from pathlib import Path
+import signal
+import subprocess
+import sys
+import time
+
+import pytest
+import torch
+
+from helpers import REPO
+from volmap_ros import cli
+from volmap_ros.learning.distributed import ShardedBatchSampler, steps_per_epoch
+from volmap_ros.model import load_checkpoint
+
+TINY = ['--data', 'toy:1:12', '--batch-size', '4', '--optimizer', 'adam', '--lr', '2e-3',
+        '--widths', '8,8,16,16', '--threads', '1', '--seed', '5']
+
+
+def _env() -> dict[str, str]:
+    env = dict(os.environ)
+    env['PYTHONPATH'] = os.pathsep.join(p for p in (str(REPO), env.get('PYTHONPATH')) if p)
+    env['OMP_NUM_THREADS'] = '1'
+    env['VOLMAP_PROGRESS'] = '0'
+    return env
+
+
+def test_sampler_shards_each_global_batch():
+    # One process: the order torch's shuffled DataLoader used (randperm of the epoch's seed).
+    single = ShardedBatchSampler(10, 4, seed=3, epoch=2)
+    order = torch.randperm(10, generator=torch.Generator().manual_seed(3 * 100_003 + 2))
+    assert sum(list(single), []) == order.tolist()[:8]  # two full batches: the rest dropped
+    assert len(single) == steps_per_epoch(10, 4) == 2
+    # Two ranks: disjoint halves of the same global batches.
+    ranks = [list(ShardedBatchSampler(10, 4, 3, 2, rank, 2)) for rank in (0, 1)]
+    for step, (a, b) in enumerate(zip(*ranks)):
+        assert len(a) == len(b) == 2 and not set(a) & set(b)
+        assert a + b == list(single)[step]
+    # A batch that does not divide: filled from the start of the epoch's order.
+    odd = ShardedBatchSampler(12, 5, 0, 0, 1, 2)
+    assert odd.part == 3 and odd.global_batch(0)[5] == odd.order[0]
+    assert 'does not divide' in odd.describe()
+    # Resuming at step 1 yields the rest of the epoch.
+    assert list(ShardedBatchSampler(10, 4, 3, 2, 1, 2, start_step=1)) == ranks[1][1:]
+
+
+def test_kill_and_resume_reaches_the_same_weights(tmp_path):
+    """SIGTERM a run mid-epoch, --resume it: the same weights, bit for bit, as a straight run."""
+    killed = tmp_path / 'killed'
+    command = [sys.executable, '-m', 'volmap_ros.cli', 'train', *TINY, '--epochs', '6',
+               '--checkpoint-every', '1', '--output', str(killed), '--quiet']
+    process = subprocess.Popen(command, cwd=REPO, env=_env(), stdout=subprocess.PIPE,
+                               stderr=subprocess.STDOUT, text=True)
+    try:
+        deadline = time.monotonic() + 60
+        while not (killed / 'last.pt').exists() and process.poll() is None:
+            assert time.monotonic() < deadline, 'no checkpoint after 60 s'
+            time.sleep(0.05)
+        process.send_signal(signal.SIGTERM)
+        output, _ = process.communicate(timeout=60)
+    finally:
+        if process.poll() is None:
+            process.kill()
+            process.wait()
+    assert process.returncode == 128 + signal.SIGTERM, output
+    assert 'stopped by SIGTERM' in output
+    state = load_checkpoint(killed / 'last.pt')['extra']
+    stopped_at = state['epoch'] * state['steps_per_epoch'] + state['step']
+    assert 0 < stopped_at < 6 * state['steps_per_epoch'], 'the signal came after the run'
+    assert set(state['rng']) >= {'torch', 'numpy', 'python'}
+    assert state['training']['version'] and state['training']['torch']
+
+    assert cli.main(['train', *TINY, '--epochs', '6', '--output', str(killed), '--quiet',
+                     '--resume', str(killed / 'last.pt')]) == 0
+    straight = tmp_path / 'straight'
+    assert cli.main(['train', *TINY, '--epochs', '6', '--output', str(straight),
+                     '--quiet']) == 0
+    a = load_checkpoint(killed / 'last.pt')
+    b = load_checkpoint(straight / 'last.pt')
+    assert a['extra']['epoch'] == 5
+    for name, tensor in b['state_dict'].items():
+        assert torch.equal(a['state_dict'][name], tensor), name
+    assert ([h['loss'] for h in a['extra']['history']]
+            == [h['loss'] for h in b['extra']['history']])
+
+
+@pytest.mark.slow
+def test_torchrun_two_ranks_on_cpu(tmp_path):
+    """torchrun --nproc_per_node 2 (gloo): disjoint frames, equal gradients, rank 0 writes."""
+    out, trace = tmp_path / 'ddp', tmp_path / 'trace'
+    command = [sys.executable, '-m', 'torch.distributed.run', '--standalone',
+               '--nproc_per_node', '2', '-m', 'volmap_ros.cli', 'train', *TINY, '--epochs', '2',
+               '--output', str(out), '--trace', str(trace)]
+    done = subprocess.run(command, cwd=REPO, env=_env(), capture_output=True, text=True,
+                          timeout=180)
+    log = done.stdout + done.stderr
+    assert done.returncode == 0, log[-4000:]
+    assert 'world size 2, rank 0: frames 0-1, rank 1: frames 2-3' in log
+    assert log.count('done:') == 1 and log.count('epoch 1; loss') == 1  # rank 0 alone logs
+    ranks = [json.loads((trace / f'rank{r}.json').read_text()) for r in (0, 1)]
+    epochs = [[s for s in r['steps'] if 'frames' in s] for r in ranks]
+    grads = [[s['grad'] for s in r['steps'] if 'grad' in s] for r in ranks]
+    for e0, e1 in zip(*epochs):
+        seen0, seen1 = sum(e0['frames'], []), sum(e1['frames'], [])
+        assert len(seen0) == len(seen1) == 6 and not set(seen0) & set(seen1)
+    assert len(grads[0]) == 2 * 3 and grads[0] == grads[1]  # all-reduced: the same on both
+    assert ranks[0]['weights'] == ranks[1]['weights']
+    checkpoint = torch.load(out / 'last.pt', map_location='cpu', weights_only=True)
+    assert checkpoint['extra']['training']['world_size'] == 2
+    assert checkpoint['extra']['epoch'] == 1
+    assert sorted(p.name for p in Path(out).glob('*.pt')) == ['best.pt', 'last.pt', 'model.pt']
