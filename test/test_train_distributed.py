@@ -112,3 +112,50 @@ def test_torchrun_two_ranks_on_cpu(tmp_path):
     assert checkpoint['extra']['training']['world_size'] == 2
     assert checkpoint['extra']['epoch'] == 1
     assert sorted(p.name for p in Path(out).glob('*.pt')) == ['best.pt', 'last.pt', 'model.pt']
+
+
+@pytest.fixture(scope='module')
+def two_drives(tmp_path_factory):
+    """Two short simulated cocoon drives, runs/a/drive and runs/b/drive."""
+    from volmap_ros.config import load_preset
+    from volmap_ros.sim import Simulator
+    from volmap_ros.sim.bag import write_sim_bag
+
+    config = load_preset('cocoon')
+    root = tmp_path_factory.mktemp('runs')
+    for name, seed in (('a', 1003), ('b', 1004)):
+        write_sim_bag(root / name / 'drive', config, list(Simulator(config, None, seed).frames(2)))
+    return root
+
+
+def test_bag_sources_from_a_glob_and_a_list_file(two_drives, tmp_path):
+    from volmap_ros.config import load_preset
+    from volmap_ros.data.frames import DataSourceError
+    from volmap_ros.data.sources import open_source
+
+    config = load_preset('cocoon')
+    by_glob = list(open_source(f'bag:{two_drives}/*/drive', config))
+    listing = tmp_path / 'drives.txt'
+    listing.write_text(f'# two drives\n{two_drives}/a/drive\n\n{two_drives}/b/drive\n')
+    by_list = list(open_source(f'bag:@{listing}', config))
+    assert len(by_glob) == len(by_list) == 4
+    assert [f.name for f in by_glob] == [f.name for f in by_list]
+    with pytest.raises(DataSourceError, match='matches nothing'):
+        open_source(f'bag:{two_drives}/*/nothing', config)
+    with pytest.raises(DataSourceError, match='cannot read the list file'):
+        open_source(f'bag:@{tmp_path / "missing.txt"}', config)
+
+
+def test_segment_many_bags_in_worker_processes(two_drives, tmp_path):
+    out = tmp_path / 'labelled'
+    command = [sys.executable, '-m', 'volmap_ros.cli', 'segment-bag', f'{two_drives}/*/drive',
+               str(out), '--workers', '2', '--threads', '1', '-p', 'model.backend:=eager',
+               '--quiet']
+    done = subprocess.run(command, cwd=REPO, env=_env(), capture_output=True, text=True,
+                          timeout=180)
+    assert done.returncode == 0, done.stderr[-3000:]
+    lines = done.stdout.splitlines()
+    assert sorted(line.split(':')[0] for line in lines[:2]) == [
+        f'wrote {out / "a" / "drive"}', f'wrote {out / "b" / "drive"}']
+    assert lines[2].startswith('total: 2 of 2 bags segmented, 4 cycles')
+    assert (out / 'a' / 'drive' / 'metadata.yaml').is_file()

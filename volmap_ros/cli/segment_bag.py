@@ -4,62 +4,168 @@ Example::
 
     volmap segment-bag bags/drive7 bags/drive7_labelled --weights runs/cocoon.pt
 
+Many bags: give several INs, a glob (quoted) or a list file ``@FILE`` (one bag or glob a line);
+OUT is then a folder and each bag goes to OUT/<its path below the inputs' common folder>, run in
+``--workers`` processes; one summary line per bag as it finishes and a total::
+
+    volmap segment-bag 'runs/*/drive' labelled/ --workers 4
+
 See :mod:`volmap_ros.offline` for what OUT holds and how cycles are formed.
 """
 
 from __future__ import annotations
 
 import argparse
+from concurrent.futures import as_completed, ProcessPoolExecutor
+from dataclasses import dataclass
+import glob
+import multiprocessing
+import os
 from pathlib import Path
 import sys
+import time
 
 from volmap_ros.config import apply_overrides, ConfigError, load_preset
+from volmap_ros.data.frames import DataSourceError
+from volmap_ros.data.sources import expand_paths
 from volmap_ros.model import WeightsError
 from volmap_ros.offline import segment_bag
 from volmap_ros.pipeline import VolMapPipeline
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument('input', metavar='IN', help='rosbag2 bag folder to segment')
-    parser.add_argument('output', metavar='OUT', help='new bag folder: IN + /volmap/labels')
+    parser.add_argument('inputs', metavar='IN', nargs='+',
+                        help='rosbag2 bag folder to segment; several, a quoted glob or @LIST '
+                             'for many')
+    parser.add_argument('output', metavar='OUT',
+                        help='new bag folder: IN + /volmap/labels (a folder of them for many)')
     parser.add_argument('--rig', default='cocoon',
                         help='preset (cocoon, kitti) or params file (default: cocoon)')
     parser.add_argument('--weights', help='checkpoint (default: model.weights, or shipped)')
-    parser.add_argument('--threads', type=int, help='torch threads (default: model.threads)')
+    parser.add_argument('--threads', type=int,
+                        help='torch threads per process (default: model.threads; with '
+                             '--workers N, cores / N)')
+    parser.add_argument('--workers', type=int, default=1,
+                        help='bags segmented at once, in processes (default %(default)s)')
     parser.add_argument('-p', '--param', action='append', default=[], metavar='NAME:=VALUE',
                         help="override a parameter, as the node's -p (e.g. sync.timeout:=0.1)")
     parser.add_argument('--overwrite', action='store_true', help='replace an existing OUT')
 
 
+@dataclass
+class BagJob:
+    """One bag to segment and what it yielded (a summary line, or an error)."""
+
+    source: str
+    target: str
+    line: str = ''
+    error: str = ''
+    cycles: int = 0
+    points: int = 0
+
+
+def _is_many(inputs: list[str]) -> bool:
+    return len(inputs) > 1 or any(i.startswith('@') or glob.has_magic(i) for i in inputs)
+
+
+def plan_jobs(inputs: list[str], output: str) -> list[BagJob]:
+    """The bags of ``inputs`` (paths, globs, @lists) and their outputs below ``output``."""
+    paths: list[Path] = []
+    for text in inputs:
+        for path in expand_paths(text, f'segment-bag IN {text!r}'):
+            if path.resolve() not in {p.resolve() for p in paths}:
+                paths.append(path)
+    absolute = [p.resolve() for p in paths]
+    common = Path(os.path.commonpath(absolute)) if len(absolute) > 1 else absolute[0].parent
+    return [BagJob(str(path), str(Path(output) / a.relative_to(common)))
+            for path, a in zip(paths, absolute)]
+
+
+def _segment_one(job: BagJob, rig: str, assignments: list[str], overwrite: bool,
+                 progress: bool, pipeline: VolMapPipeline | None = None) -> BagJob:
+    """Segment one bag (in this process or a worker); errors end up in ``job.error``."""
+    from volmap_ros.bagio import clear_output
+    try:
+        if pipeline is None:
+            pipeline = VolMapPipeline.from_config(apply_overrides(load_preset(rig),
+                                                                  assignments))
+        out = clear_output(job.target, overwrite)
+        if not Path(job.source).exists():
+            raise FileNotFoundError(f'{job.source}: no such bag')
+        report = segment_bag(job.source, out, pipeline, progress=progress)
+    except (ConfigError, WeightsError, FileExistsError, FileNotFoundError, OSError,
+            ValueError) as error:
+        job.error = str(error)
+        return job
+    skipped = (f' (not copied, message types unknown here: {report.skipped_topics})'
+               if report.skipped_topics else '')
+    job.line = f'wrote {out}: {report.summary()}{skipped}'
+    job.cycles, job.points = report.cycles, report.points
+    return job
+
+
 def run(args: argparse.Namespace) -> int:
+    """Segment one bag (IN OUT) or many (OUT a folder), printing a line per bag."""
     assignments = list(args.param)
     if args.weights:
         assignments.append(f'model.weights:={args.weights}')
-    if args.threads is not None:
-        assignments.append(f'model.threads:={args.threads}')
+    if args.workers < 1:
+        print(f'volmap segment-bag: --workers must be >= 1, got {args.workers}', file=sys.stderr)
+        return 2
+    threads = args.threads
+    if threads is None and args.workers > 1:
+        threads = max(1, (os.cpu_count() or 1) // args.workers)
+    if threads is not None:
+        assignments.append(f'model.threads:={threads}')
     try:
-        config = apply_overrides(load_preset(args.rig), assignments)
-        pipeline = VolMapPipeline.from_config(config)
+        pipeline = VolMapPipeline.from_config(apply_overrides(load_preset(args.rig),
+                                                              assignments))
     except (ConfigError, WeightsError) as error:
         print(f'volmap segment-bag: {error}', file=sys.stderr)
         return 2
-    from volmap_ros.bagio import clear_output
+    if not _is_many(args.inputs):
+        job = _segment_one(BagJob(args.inputs[0], args.output), args.rig, assignments,
+                           args.overwrite, not args.quiet, pipeline)
+        if job.error:
+            print(f'volmap segment-bag: {job.error}', file=sys.stderr)
+            return 2
+        print(job.line)
+        return 0
+    try:
+        jobs = plan_jobs(args.inputs, args.output)
+    except DataSourceError as error:
+        print(f'volmap segment-bag: {error}', file=sys.stderr)
+        return 2
+    return _run_many(jobs, args, assignments)
 
-    try:
-        out = clear_output(args.output, args.overwrite)
-    except FileExistsError as error:
-        print(f'volmap segment-bag: {error}', file=sys.stderr)
-        return 2
-    if not Path(args.input).exists():
-        print(f'volmap segment-bag: {args.input}: no such bag', file=sys.stderr)
-        return 2
-    try:
-        report = segment_bag(args.input, out, pipeline, progress=not args.quiet)
-    except ConfigError as error:
-        print(f'volmap segment-bag: {error}', file=sys.stderr)
-        return 2
-    if report.skipped_topics:
-        print(f'volmap segment-bag: not copied (message types unknown here): '
-              f'{report.skipped_topics}', file=sys.stderr)
-    print(f'wrote {out}: {report.summary()}')
-    return 0
+
+def _run_many(jobs: list[BagJob], args: argparse.Namespace, assignments: list[str]) -> int:
+    """Segment ``jobs`` in ``--workers`` processes (spawned), a fresh pipeline per bag."""
+    started = time.perf_counter()
+    done: list[BagJob] = []
+
+    def report(job: BagJob) -> None:
+        done.append(job)
+        if job.error:
+            print(f'volmap segment-bag: {job.source}: {job.error}', file=sys.stderr)
+        else:
+            print(job.line, flush=True)
+
+    if args.workers == 1 or len(jobs) == 1:
+        for job in jobs:
+            report(_segment_one(job, args.rig, assignments, args.overwrite, False))
+    else:
+        context = multiprocessing.get_context('spawn')  # no fork of a threaded torch
+        with ProcessPoolExecutor(min(args.workers, len(jobs)), mp_context=context) as pool:
+            futures = [pool.submit(_segment_one, job, args.rig, assignments, args.overwrite,
+                                   False) for job in jobs]
+            for future in as_completed(futures):
+                report(future.result())
+    failed = sum(1 for j in done if j.error)
+    wall = time.perf_counter() - started
+    cycles = sum(j.cycles for j in done)
+    print(f'total: {len(done) - failed} of {len(done)} bags segmented, {cycles} cycles, '
+          f'{sum(j.points for j in done)} points in {wall:.1f} s '
+          f'({cycles / wall if wall > 0 else 0:.1f} cycles/s, {args.workers} workers)'
+          + (f'; {failed} failed' if failed else ''))
+    return 1 if failed else 0

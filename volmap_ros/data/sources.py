@@ -7,6 +7,7 @@ Each kind lives in its own module of :mod:`volmap_ros.data`, imported only when 
 from __future__ import annotations
 
 from dataclasses import dataclass
+import glob
 import importlib
 import os
 from pathlib import Path
@@ -17,7 +18,8 @@ from volmap_ros.data.frames import DataSourceError, LabelledFrame, parse_ids
 
 SOURCE_KINDS = {
     'sim': 'SEEDS[:FRAMES]: drives simulated on the fly, FRAMES frames per seed',
-    'bag': 'PATH: simulated rosbag2 bags with ground truth (a bag, a folder, a comma list)',
+    'bag': 'PATH: simulated rosbag2 bags with ground truth (a bag, a folder, a glob, '
+           '@LIST file, a comma list of these)',
     'kitti': 'DIR[:IDS]: a KITTI object folder (velodyne, label_2, calib), labels from boxes',
     'semantickitti': 'SEQUENCE_DIR[:IDS]: SemanticKITTI scans with per-point labels',
     'squeezeseg': "PATH: SqueezeSeg's KITTI .npy frames (a file, a folder or a comma list)",
@@ -130,12 +132,50 @@ def _path_and_ids(rest: str) -> tuple[str, list[str] | None]:
     return path, [f'{i:06d}' for i in parse_ids(ids)]
 
 
+def expand_paths(rest: str, what: str) -> list[Path]:
+    """Comma-separated paths, globs (``runs/*/drive``, sorted) and list files (``@FILE``: one
+    path or glob a line, ``#`` comments, relative to the file's folder), in that order.
+
+    ``what`` names the argument in the DataSourceError of an empty glob or a missing list.
+    """
+    paths: list[Path] = []
+    for part in (p.strip() for p in rest.split(',')):
+        if not part:
+            continue
+        if part.startswith('@'):
+            listing = Path(part[1:])
+            try:
+                lines = listing.read_text().splitlines()
+            except OSError as exc:
+                raise DataSourceError(f'{what}: cannot read the list file {listing}: '
+                                      f'{exc.strerror or exc}') from None
+            for line in lines:
+                line = line.split('#', 1)[0].strip()
+                if line:
+                    entry = Path(line).expanduser()
+                    entry = entry if entry.is_absolute() else listing.parent / entry
+                    paths.extend(_glob(str(entry), f'{what} ({listing})'))
+        else:
+            paths.extend(_glob(part, what))
+    if not paths:
+        raise DataSourceError(f'{what}: names no path')
+    return paths
+
+
+def _glob(pattern: str, what: str) -> list[Path]:
+    if not glob.has_magic(pattern):
+        return [Path(pattern)]
+    found = sorted(Path(p) for p in glob.glob(pattern))
+    if not found:
+        raise DataSourceError(f'{what}: {pattern} matches nothing')
+    return found
+
+
 def _expand(rest: str, spec: str) -> list[Path]:
-    """Comma-separated paths; a folder of bags (folders with metadata.yaml or .mcap files)
+    """:func:`expand_paths`; a folder of bags (folders with metadata.yaml or .mcap files)
     expands to its bags."""
     paths: list[Path] = []
-    for part in rest.split(','):
-        path = Path(part)
+    for path in expand_paths(rest, f'data source {spec!r}'):
         if not path.exists():
             raise DataSourceError(f'data source {spec!r}: {path} does not exist')
         if path.is_dir() and not (path / 'metadata.yaml').exists():
