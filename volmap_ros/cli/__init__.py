@@ -21,6 +21,7 @@ SUBCOMMANDS = {
     'evaluate': ('volmap_ros.cli.evaluate', 'per-class IoU on raw points, confusion matrix'),
     'demo': ('volmap_ros.cli.demo', 'simulate, segment and score a short cocoon drive'),
     'bench': ('volmap_ros.cli.bench', 'measure the segmentation cycle stage by stage'),
+    'train-bench': ('volmap_ros.cli.train_bench', 'training samples/s for 1, 2, ... processes'),
 }
 
 
