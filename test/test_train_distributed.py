@@ -47,10 +47,49 @@ def test_sampler_shards_each_global_batch():
     assert list(ShardedBatchSampler(10, 4, 3, 2, 1, 2, start_step=1)) == ranks[1][1:]
 
 
+def test_frame_cache_is_built_once_by_concurrent_readers(tmp_path):
+    import threading
+
+    from volmap_ros.config import load_preset
+    from volmap_ros.data.cache import cached_frames
+    from volmap_ros.data.toy import toy_frames
+
+    frames = toy_frames(load_preset('cocoon'), 2, seed=4, ground_points=200)
+    builds = []
+
+    def build():
+        builds.append(1)
+        time.sleep(0.3)  # the other reader arrives while this one builds
+        return frames
+
+    path = tmp_path / 'cache' / 'train_frames.npz'
+    results = []
+    readers = [threading.Thread(target=lambda: results.append(cached_frames(path, 'k1', build)))
+               for _ in range(2)]
+    for reader in readers:
+        reader.start()
+    for reader in readers:
+        reader.join()
+    assert len(builds) == 1 and sorted(cached for _, cached in results) == [False, True]
+    assert [f.name for f in results[0][0]] == [f.name for f in results[1][0]]
+    assert not list(path.parent.glob('*.tmp*'))
+    assert cached_frames(path, 'k2', build)[1] is False and len(builds) == 2  # another key
+
+
+def test_cuda_without_a_gpu_is_refused(tmp_path):
+    from volmap_ros.learning.training import TrainingError
+
+    if torch.cuda.is_available():
+        pytest.skip('this machine has a GPU')
+    with pytest.raises(TrainingError, match='no CUDA device'):
+        cli.main(['train', *TINY, '--epochs', '1', '--device', 'cuda', '--quiet',
+                  '--output', str(tmp_path / 'cuda')])
+
+
 def test_kill_and_resume_reaches_the_same_weights(tmp_path):
     """SIGTERM a run mid-epoch, --resume it: the same weights, bit for bit, as a straight run."""
     killed = tmp_path / 'killed'
-    command = [sys.executable, '-m', 'volmap_ros.cli', 'train', *TINY, '--epochs', '6',
+    command = [sys.executable, '-m', 'volmap_ros.cli', 'train', *TINY, '--epochs', '4',
                '--checkpoint-every', '1', '--output', str(killed), '--quiet']
     process = subprocess.Popen(command, cwd=REPO, env=_env(), stdout=subprocess.PIPE,
                                stderr=subprocess.STDOUT, text=True)
@@ -69,18 +108,18 @@ def test_kill_and_resume_reaches_the_same_weights(tmp_path):
     assert 'stopped by SIGTERM' in output
     state = load_checkpoint(killed / 'last.pt')['extra']
     stopped_at = state['epoch'] * state['steps_per_epoch'] + state['step']
-    assert 0 < stopped_at < 6 * state['steps_per_epoch'], 'the signal came after the run'
+    assert 0 < stopped_at < 4 * state['steps_per_epoch'], 'the signal came after the run'
     assert set(state['rng']) >= {'torch', 'numpy', 'python'}
     assert state['training']['version'] and state['training']['torch']
 
-    assert cli.main(['train', *TINY, '--epochs', '6', '--output', str(killed), '--quiet',
+    assert cli.main(['train', *TINY, '--epochs', '4', '--output', str(killed), '--quiet',
                      '--resume', str(killed / 'last.pt')]) == 0
     straight = tmp_path / 'straight'
-    assert cli.main(['train', *TINY, '--epochs', '6', '--output', str(straight),
+    assert cli.main(['train', *TINY, '--epochs', '4', '--output', str(straight),
                      '--quiet']) == 0
     a = load_checkpoint(killed / 'last.pt')
     b = load_checkpoint(straight / 'last.pt')
-    assert a['extra']['epoch'] == 5
+    assert a['extra']['epoch'] == 3
     for name, tensor in b['state_dict'].items():
         assert torch.equal(a['state_dict'][name], tensor), name
     assert ([h['loss'] for h in a['extra']['history']]
@@ -146,16 +185,17 @@ def test_bag_sources_from_a_glob_and_a_list_file(two_drives, tmp_path):
         open_source(f'bag:@{tmp_path / "missing.txt"}', config)
 
 
-def test_segment_many_bags_in_worker_processes(two_drives, tmp_path):
+def test_segment_many_bags_in_worker_processes(two_drives, tmp_path, capsys):
     out = tmp_path / 'labelled'
-    command = [sys.executable, '-m', 'volmap_ros.cli', 'segment-bag', f'{two_drives}/*/drive',
-               str(out), '--workers', '2', '--threads', '1', '-p', 'model.backend:=eager',
-               '--quiet']
-    done = subprocess.run(command, cwd=REPO, env=_env(), capture_output=True, text=True,
-                          timeout=180)
-    assert done.returncode == 0, done.stderr[-3000:]
-    lines = done.stdout.splitlines()
+    code = cli.main(['segment-bag', f'{two_drives}/*/drive', str(out), '--workers', '2',
+                     '--threads', '1', '-p', 'model.backend:=eager', '--quiet'])
+    lines = capsys.readouterr().out.splitlines()
+    assert code == 0, lines
     assert sorted(line.split(':')[0] for line in lines[:2]) == [
         f'wrote {out / "a" / "drive"}', f'wrote {out / "b" / "drive"}']
     assert lines[2].startswith('total: 2 of 2 bags segmented, 4 cycles')
     assert (out / 'a' / 'drive' / 'metadata.yaml').is_file()
+    # Again without --overwrite: both bags fail, each named, and the status says so.
+    assert cli.main(['segment-bag', f'{two_drives}/*/drive', str(out), '--quiet']) == 1
+    captured = capsys.readouterr()
+    assert captured.err.count('exists (use --overwrite') == 2 and '2 failed' in captured.out

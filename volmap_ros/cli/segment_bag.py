@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import argparse
 from concurrent.futures import as_completed, ProcessPoolExecutor
+from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass
 import glob
 import multiprocessing
@@ -86,10 +87,10 @@ def _segment_one(job: BagJob, rig: str, assignments: list[str], overwrite: bool,
     """Segment one bag (in this process or a worker); errors end up in ``job.error``."""
     from volmap_ros.bagio import clear_output
     try:
+        out = clear_output(job.target, overwrite)
         if pipeline is None:
             pipeline = VolMapPipeline.from_config(apply_overrides(load_preset(rig),
                                                                   assignments))
-        out = clear_output(job.target, overwrite)
         if not Path(job.source).exists():
             raise FileNotFoundError(f'{job.source}: no such bag')
         report = segment_bag(job.source, out, pipeline, progress=progress)
@@ -155,12 +156,20 @@ def _run_many(jobs: list[BagJob], args: argparse.Namespace, assignments: list[st
         for job in jobs:
             report(_segment_one(job, args.rig, assignments, args.overwrite, False))
     else:
-        context = multiprocessing.get_context('spawn')  # no fork of a threaded torch
+        # forkserver: workers fork from a fresh process that imported this module once (no
+        # fork of this process's threaded torch, no import per worker as with spawn).
+        context = multiprocessing.get_context('forkserver')
+        context.set_forkserver_preload([__name__])
         with ProcessPoolExecutor(min(args.workers, len(jobs)), mp_context=context) as pool:
-            futures = [pool.submit(_segment_one, job, args.rig, assignments, args.overwrite,
-                                   False) for job in jobs]
+            futures = {pool.submit(_segment_one, job, args.rig, assignments, args.overwrite,
+                                   False): job for job in jobs}
             for future in as_completed(futures):
-                report(future.result())
+                try:
+                    report(future.result())
+                except BrokenProcessPool as error:
+                    job = futures[future]
+                    job.error = f'its worker process died ({error})'
+                    report(job)
     failed = sum(1 for j in done if j.error)
     wall = time.perf_counter() - started
     cycles = sum(j.cycles for j in done)
