@@ -76,14 +76,12 @@ def test_frame_cache_is_built_once_by_concurrent_readers(tmp_path):
     assert cached_frames(path, 'k2', build)[1] is False and len(builds) == 2  # another key
 
 
-def test_cuda_without_a_gpu_is_refused(tmp_path):
-    from volmap_ros.learning.training import TrainingError
-
+def test_cuda_without_a_gpu_is_refused(tmp_path, capsys):
     if torch.cuda.is_available():
         pytest.skip('this machine has a GPU')
-    with pytest.raises(TrainingError, match='no CUDA device'):
-        cli.main(['train', *TINY, '--epochs', '1', '--device', 'cuda', '--quiet',
-                  '--output', str(tmp_path / 'cuda')])
+    assert cli.main(['train', *TINY, '--epochs', '1', '--device', 'cuda', '--quiet',
+                     '--output', str(tmp_path / 'cuda')]) == 2
+    assert 'no CUDA device' in capsys.readouterr().err
 
 
 def test_kill_and_resume_reaches_the_same_weights(tmp_path):
@@ -138,7 +136,7 @@ def test_torchrun_two_ranks_on_cpu(tmp_path):
     log = done.stdout + done.stderr
     assert done.returncode == 0, log[-4000:]
     assert 'world size 2, rank 0: frames 0-1, rank 1: frames 2-3' in log
-    assert log.count('done:') == 1 and log.count('epoch 1; loss') == 1  # rank 0 alone logs
+    assert log.count('train: ') == 1 and log.count('epoch 1; loss') == 1  # rank 0 alone logs
     ranks = [json.loads((trace / f'rank{r}.json').read_text()) for r in (0, 1)]
     epochs = [[s for s in r['steps'] if 'frames' in s] for r in ranks]
     grads = [[s['grad'] for s in r['steps'] if 'grad' in s] for r in ranks]
