@@ -141,7 +141,7 @@ def _run(args: argparse.Namespace, config: VolMapConfig, options: TrainOptions,
     cache = None if args.no_cache else output / 'train_frames.npz'
     val_cache = None if args.no_cache else output / 'val_frames.npz'
     # Rank 0 validates: the other ranks need no validation frames.
-    train_frames = frames_for(args.data, config, cache, source_kwargs, args.preset)
+    train_frames = frames_for(args.data, config, cache, source_kwargs, args.preset, context)
     val_frames = (frames_for(args.val, config, val_cache, source_kwargs, args.preset)
                   if args.val and context.is_main else [])
     sources = {'preset': args.preset, 'train': list(args.data), 'val': list(args.val),

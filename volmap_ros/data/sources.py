@@ -24,7 +24,7 @@ SOURCE_KINDS = {
     'semantickitti': 'SEQUENCE_DIR[:IDS]: SemanticKITTI scans with per-point labels',
     'squeezeseg': "PATH: SqueezeSeg's KITTI .npy frames (a file, a folder or a comma list)",
     'labelled': 'PATH: bags with a labelled PointCloud2 in the vehicle frame',
-    'cache': 'PATH: frames saved earlier by save_frames (.npz)',
+    'cache': 'PATH: frames saved earlier by save_frames (.npz; a folder of shards)',
     'toy': 'SEED[:FRAMES]: box-world frames for smoke tests',
 }
 """Source kind -> what its ``ARGS`` are (the help text of ``--data``)."""
@@ -104,9 +104,10 @@ def open_source(spec: str, config: VolMapConfig, options: SourceOptions = Source
     if kind == 'labelled':
         return _kind_module(kind).LabelledCloudBag(config, paths, options.label_topic,
                                                    options.label_field)
-    if len(paths) != 1:
-        raise DataSourceError(f'data source {spec!r}: one cache file expected')
-    return _kind_module(kind).CachedFrames(paths[0])
+    if len(paths) == 1:
+        return _kind_module(kind).CachedFrames(paths[0])
+    # A folder of shards (a sharded training cache) or several files: their frames in order.
+    return [frame for path in paths for frame in _kind_module(kind).CachedFrames(path)]
 
 
 def _integer(text: str, spec: str) -> int:

@@ -22,6 +22,7 @@ model::
 from __future__ import annotations
 
 import copy
+import dataclasses
 from dataclasses import asdict, dataclass, field
 import json
 import logging
@@ -652,30 +653,86 @@ def _log_epoch(stats: dict[str, Any], class_names: Sequence[str], improved: bool
 
 # --------------------------------------------------------------------------- data
 
+SHARD_SEEDS = 50
+"""Seeds per cache shard of a ``sim:`` spec (a shard is a few minutes of simulation)."""
+
+
+def _ids_text(ids: Sequence[int]) -> str:
+    ids = list(ids)
+    if ids == list(range(ids[0], ids[-1] + 1)):
+        return f'{ids[0]}-{ids[-1]}' if len(ids) > 1 else str(ids[0])
+    return ','.join(str(i) for i in ids)
+
+
+def shard_specs(specs: Sequence[str], seeds_per_shard: int = SHARD_SEEDS) -> list[str]:
+    """The specs cut into cache shards: a ``sim:`` spec of more than ``seeds_per_shard`` seeds
+    into runs of that many (a seed's frames do not depend on the others), any other spec whole.
+    The shards' frames, in order, are the specs' frames."""
+    from volmap_ros.data.frames import parse_ids
+    shards: list[str] = []
+    for spec in specs:
+        if spec.startswith('sim:'):
+            seeds_text, sep, frames = spec[4:].partition(':')
+            seeds = parse_ids(seeds_text)
+            if len(seeds) > seeds_per_shard:
+                shards.extend(f'sim:{_ids_text(seeds[i:i + seeds_per_shard])}{sep}{frames}'
+                              for i in range(0, len(seeds), seeds_per_shard))
+                continue
+        shards.append(spec)
+    return shards
+
+
 def frames_for(specs: Sequence[str], config: VolMapConfig, cache: Path | None,
-               options: SourceOptions, preset: str) -> list[LabelledFrame]:
+               options: SourceOptions, preset: str, context: DistContext = DistContext(),
+               seeds_per_shard: int = SHARD_SEEDS) -> list[LabelledFrame]:
     """Load the frames of ``specs``, through a ``.npz`` cache keyed by the specs if given.
 
     With a cache, the ranks of a torchrun job (or runs sharing the folder) load the sources
-    once: the first to take the cache's lock builds it, the others wait and read it.
+    once: the first to take the cache's lock builds it, the others wait and read it. Specs
+    with more than ``seeds_per_shard`` simulated seeds are cached in shards instead
+    (``CACHE`` without ``.npz``, a folder of ``shard-NNNNN.npz``): rank r simulates shards r,
+    r + world, ... (its ``workers`` share of this machine's cores), then every rank reads all
+    shards, waiting on the lock of any still being built; shards that exist are kept, so an
+    interrupted simulation continues where it stopped.
     """
     settings = asdict(options)
     settings.pop('workers')
-    key = json.dumps({'specs': list(specs), 'preset': preset, **settings}, sort_keys=True)
+
+    def key_of(parts: Sequence[str]) -> str:
+        return json.dumps({'specs': list(parts), 'preset': preset, **settings}, sort_keys=True)
+
     started = time.perf_counter()
+    shards = shard_specs(specs, seeds_per_shard)
+    if cache is None or shards == list(specs):
+        def build() -> list[LabelledFrame]:
+            return load_sources(specs, config, options, progress=context.is_main)
 
-    def build() -> list[LabelledFrame]:
-        return load_sources(specs, config, options, progress=True)
-
-    if cache is None:
-        frames, cached = build(), False
-    else:
-        frames, cached = cached_frames(cache, key, build)
-    if cached:
-        LOG.info(f'{len(frames)} frames from the cache {cache}')
-    else:
-        LOG.info(f'{len(frames)} frames of {", ".join(specs)} in '
-                 f'{time.perf_counter() - started:.0f} s')
+        if cache is None:
+            frames, cached = build(), False
+        else:
+            frames, cached = cached_frames(cache, key_of(specs), build)
+        if cached:
+            LOG.info(f'{len(frames)} frames from the cache {cache}')
+        else:
+            LOG.info(f'{len(frames)} frames of {", ".join(specs)} in '
+                     f'{time.perf_counter() - started:.0f} s')
+        return frames
+    folder = cache.with_suffix('')
+    local = int(os.environ.get('LOCAL_WORLD_SIZE', '1') or 1)
+    mine = dataclasses.replace(options, workers=max(1, options.workers // max(local, 1)))
+    loaded: dict[int, list[LabelledFrame]] = {}
+    built = 0
+    order = [i for i in range(len(shards)) if i % context.world_size == context.rank]
+    order += [i for i in range(len(shards)) if i not in order]
+    for index in order:
+        shard = shards[index]
+        loaded[index], cached = cached_frames(
+            folder / f'shard-{index:05d}.npz', key_of([shard]),
+            lambda shard=shard: load_sources([shard], config, mine, progress=context.is_main))
+        built += not cached
+    frames = [frame for index in range(len(shards)) for frame in loaded[index]]
+    LOG.info(f'{len(frames)} frames of {", ".join(specs)} in {len(shards)} shards in {folder} '
+             f'({built} simulated here) in {time.perf_counter() - started:.0f} s')
     return frames
 
 
