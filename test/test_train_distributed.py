@@ -29,10 +29,13 @@ def _env() -> dict[str, str]:
 
 
 def test_sampler_shards_each_global_batch():
-    # One process: the order torch's shuffled DataLoader used (randperm of the epoch's seed).
+    # One process: the batches of the shuffled DataLoader training used before (same seed).
+    from torch.utils.data import DataLoader
+
     single = ShardedBatchSampler(10, 4, seed=3, epoch=2)
-    order = torch.randperm(10, generator=torch.Generator().manual_seed(3 * 100_003 + 2))
-    assert sum(list(single), []) == order.tolist()[:8]  # two full batches: the rest dropped
+    loader = DataLoader(list(range(10)), batch_size=4, shuffle=True, drop_last=True,
+                        generator=torch.Generator().manual_seed(3 * 100_003 + 2))
+    assert list(single) == [batch.tolist() for batch in loader]  # the short batch dropped
     assert len(single) == steps_per_epoch(10, 4) == 2
     # Two ranks: disjoint halves of the same global batches.
     ranks = [list(ShardedBatchSampler(10, 4, 3, 2, rank, 2)) for rank in (0, 1)]

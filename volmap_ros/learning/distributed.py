@@ -139,8 +139,8 @@ class ShardedBatchSampler(Sampler[list[int]]):
     """This rank's part of each global batch of one epoch, from step ``start_step`` on.
 
     The epoch's order is ``torch.randperm`` of the frames with a generator seeded from
-    ``seed`` and ``epoch`` only, so every rank computes the same order and a resumed run the
-    same batches.
+    ``seed`` and ``epoch`` only (the order of the shuffled one-process DataLoader used before),
+    so every rank computes the same order and a resumed run the same batches.
     """
 
     def __init__(self, frames: int, batch_size: int, seed: int, epoch: int,
@@ -158,6 +158,9 @@ class ShardedBatchSampler(Sampler[list[int]]):
                                    f'{self.steps} steps')
         self.start_step = start_step
         generator = torch.Generator().manual_seed(seed * 100_003 + epoch)
+        # The draw a shuffled DataLoader makes for its workers' base seed, then its sampler's
+        # permutation: the order one process had before this sampler, so seeds keep their order.
+        torch.empty((), dtype=torch.int64).random_(generator=generator)
         self.order = torch.randperm(frames, generator=generator).tolist()
 
     def global_batch(self, step: int) -> list[int]:
