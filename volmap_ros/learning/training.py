@@ -364,6 +364,7 @@ def training_summary(options: TrainOptions, sources: dict[str, Any], counts: np.
         'torch': origin['torch'],
         'version': origin['version'],
         'git_commit': origin['git_commit'],
+        'python': origin['python'],
         'world_size': origin['world_size'],
     }
 
@@ -608,6 +609,8 @@ def train(config: VolMapConfig, train_frames: Sequence[LabelledFrame],
                 LOG.info(f'stopping after epoch {epoch}: {stats["elapsed_s"] / 60:.1f} min > '
                          f'--max-minutes {options.max_minutes}')
                 break
+    if interrupted and history and history[-1]['epoch'] == options.epochs - 1:
+        interrupted = ''  # the signal came with the last step: the run is complete
     elapsed = elapsed_before + time.perf_counter() - started
     if trace is not None:
         _write_trace(Path(options.trace), context, trace, net)
