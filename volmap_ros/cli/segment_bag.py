@@ -66,6 +66,7 @@ class BagJob:
 
 
 def _is_many(inputs: list[str]) -> bool:
+    """Several INs, a glob or a list file: OUT is a folder."""
     return len(inputs) > 1 or any(i.startswith('@') or glob.has_magic(i) for i in inputs)
 
 
@@ -146,6 +147,7 @@ def _run_many(jobs: list[BagJob], args: argparse.Namespace, assignments: list[st
     done: list[BagJob] = []
 
     def report(job: BagJob) -> None:
+        """Print a finished bag's line (stdout) or error (stderr)."""
         done.append(job)
         if job.error:
             print(f'volmap segment-bag: {job.source}: {job.error}', file=sys.stderr)

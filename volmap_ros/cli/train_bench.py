@@ -48,6 +48,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def _command(procs: int, args: argparse.Namespace, output: Path) -> list[str]:
+    """``volmap train`` for ``procs`` processes: plain for one, under torchrun for more."""
     launcher = ([sys.executable, '-m', 'volmap_ros.cli'] if procs == 1 else
                 [sys.executable, '-m', 'torch.distributed.run', '--standalone',
                  '--nproc_per_node', str(procs), '-m', 'volmap_ros.cli'])

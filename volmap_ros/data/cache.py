@@ -53,6 +53,7 @@ def file_lock(path: str | os.PathLike) -> Iterator[None]:
 
 
 def _write_text_atomic(path: Path, text: str) -> None:
+    """Write ``text`` to a temporary file beside ``path``, then rename it over ``path``."""
     tmp = path.with_name(path.name + '.tmp')
     tmp.write_text(text)
     os.replace(tmp, path)

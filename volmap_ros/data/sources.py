@@ -164,6 +164,7 @@ def expand_paths(rest: str, what: str) -> list[Path]:
 
 
 def _glob(pattern: str, what: str) -> list[Path]:
+    """A pattern's matches, sorted (DataSourceError if none); a plain path as it is."""
     if not glob.has_magic(pattern):
         return [Path(pattern)]
     found = sorted(Path(p) for p in glob.glob(pattern))

@@ -182,11 +182,13 @@ class EpochProgress:
             self.confusion = ConfusionMatrix(self.num_classes)
 
     def to_dict(self) -> dict[str, Any]:
+        """Plain lists and numbers (loadable with ``weights_only=True``)."""
         return {'losses': list(self.losses), 'samples': self.samples, 'seconds': self.seconds,
                 'confusion': self.confusion.matrix.tolist()}
 
     @classmethod
     def from_dict(cls, num_classes: int, data: dict[str, Any]) -> 'EpochProgress':
+        """The inverse of :meth:`to_dict` (an empty dict: a fresh epoch)."""
         progress = cls(num_classes, [float(v) for v in data.get('losses', [])],
                        int(data.get('samples', 0)), float(data.get('seconds', 0.0)))
         if data.get('confusion'):
@@ -426,6 +428,7 @@ class StopRequest:
 
     @property
     def name(self) -> str:
+        """The signal's name (SIGTERM, SIGINT), '' before one came."""
         return signal.Signals(self.signal).name if self.signal is not None else ''
 
 
@@ -534,6 +537,7 @@ def train(config: VolMapConfig, train_frames: Sequence[LabelledFrame],
     trace: list[dict[str, Any]] | None = [] if options.trace else None
 
     def state(epoch: int, step: int, epoch_progress: EpochProgress | None) -> dict[str, Any]:
+        """Everything ``--resume`` needs after ``step`` steps of ``epoch``."""
         elapsed = elapsed_before + time.perf_counter() - started
         return {'epoch': epoch, 'step': step, 'steps_per_epoch': steps,
                 'optimizer': optimizer.state_dict(),
@@ -546,6 +550,7 @@ def train(config: VolMapConfig, train_frames: Sequence[LabelledFrame],
                                              elapsed, origin)}
 
     def save_last(extra: dict[str, Any]) -> None:
+        """``last.pt`` (rank 0 only; atomic)."""
         if context.is_main:
             save_checkpoint(last_path, net, class_names=config.class_names, rig=rig,
                             extra=extra)
@@ -557,6 +562,7 @@ def train(config: VolMapConfig, train_frames: Sequence[LabelledFrame],
             first = start_step if epoch == start_epoch else 0
 
             def after_step(done: int, running: EpochProgress, epoch: int = epoch) -> bool:
+                """Checkpoint every K steps or at a signal (all ranks agree); True: stop."""
                 stopping = context.any_rank(stop.signal is not None)
                 every = options.checkpoint_every
                 if done < steps and (stopping or (every and (epoch * steps + done) % every == 0)):
@@ -661,6 +667,7 @@ SHARD_SEEDS = 50
 
 
 def _ids_text(ids: Sequence[int]) -> str:
+    """Seeds as a spec writes them: ``A-B`` for a run, else a comma list."""
     ids = list(ids)
     if ids == list(range(ids[0], ids[-1] + 1)):
         return f'{ids[0]}-{ids[-1]}' if len(ids) > 1 else str(ids[0])
@@ -702,6 +709,7 @@ def frames_for(specs: Sequence[str], config: VolMapConfig, cache: Path | None,
     settings.pop('workers')
 
     def key_of(parts: Sequence[str]) -> str:
+        """The cache key of frames from ``parts``: specs, preset and source options."""
         return json.dumps({'specs': list(parts), 'preset': preset, **settings}, sort_keys=True)
 
     started = time.perf_counter()
