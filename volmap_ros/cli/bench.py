@@ -240,11 +240,11 @@ def precision_check(model: Any, config: Any, spec: str, backend: str) -> dict[st
     """Point IoU of fp32 (eager) and ``backend`` on the frames of ``spec``, and the gap."""
     import os
 
-    from volmap_ros.data.sources import open_source
+    from volmap_ros.data.sources import open_source, SourceOptions
     from volmap_ros.inference import make_engine
     from volmap_ros.learning.evaluation import evaluate_model
 
-    frames = list(open_source(spec, config, workers=os.cpu_count() or 1))
+    frames = list(open_source(spec, config, SourceOptions(workers=os.cpu_count() or 1)))
     make_engine(model, backend, config.grid.shape, strict=True)  # EngineUnavailable if not here
     scores = {}
     for name in ('eager', backend):

@@ -22,6 +22,7 @@ model::
 from __future__ import annotations
 
 import copy
+import dataclasses
 from dataclasses import asdict, dataclass, field
 import json
 import logging
@@ -182,11 +183,13 @@ class EpochProgress:
             self.confusion = ConfusionMatrix(self.num_classes)
 
     def to_dict(self) -> dict[str, Any]:
+        """Plain lists and numbers (loadable with ``weights_only=True``)."""
         return {'losses': list(self.losses), 'samples': self.samples, 'seconds': self.seconds,
                 'confusion': self.confusion.matrix.tolist()}
 
     @classmethod
     def from_dict(cls, num_classes: int, data: dict[str, Any]) -> 'EpochProgress':
+        """The inverse of :meth:`to_dict` (an empty dict: a fresh epoch)."""
         progress = cls(num_classes, [float(v) for v in data.get('losses', [])],
                        int(data.get('samples', 0)), float(data.get('seconds', 0.0)))
         if data.get('confusion'):
@@ -364,6 +367,7 @@ def training_summary(options: TrainOptions, sources: dict[str, Any], counts: np.
         'torch': origin['torch'],
         'version': origin['version'],
         'git_commit': origin['git_commit'],
+        'python': origin['python'],
         'world_size': origin['world_size'],
     }
 
@@ -425,6 +429,7 @@ class StopRequest:
 
     @property
     def name(self) -> str:
+        """The signal's name (SIGTERM, SIGINT), '' before one came."""
         return signal.Signals(self.signal).name if self.signal is not None else ''
 
 
@@ -533,6 +538,7 @@ def train(config: VolMapConfig, train_frames: Sequence[LabelledFrame],
     trace: list[dict[str, Any]] | None = [] if options.trace else None
 
     def state(epoch: int, step: int, epoch_progress: EpochProgress | None) -> dict[str, Any]:
+        """Everything ``--resume`` needs after ``step`` steps of ``epoch``."""
         elapsed = elapsed_before + time.perf_counter() - started
         return {'epoch': epoch, 'step': step, 'steps_per_epoch': steps,
                 'optimizer': optimizer.state_dict(),
@@ -545,6 +551,7 @@ def train(config: VolMapConfig, train_frames: Sequence[LabelledFrame],
                                              elapsed, origin)}
 
     def save_last(extra: dict[str, Any]) -> None:
+        """``last.pt`` (rank 0 only; atomic)."""
         if context.is_main:
             save_checkpoint(last_path, net, class_names=config.class_names, rig=rig,
                             extra=extra)
@@ -556,6 +563,7 @@ def train(config: VolMapConfig, train_frames: Sequence[LabelledFrame],
             first = start_step if epoch == start_epoch else 0
 
             def after_step(done: int, running: EpochProgress, epoch: int = epoch) -> bool:
+                """Checkpoint every K steps or at a signal (all ranks agree); True: stop."""
                 stopping = context.any_rank(stop.signal is not None)
                 every = options.checkpoint_every
                 if done < steps and (stopping or (every and (epoch * steps + done) % every == 0)):
@@ -608,6 +616,8 @@ def train(config: VolMapConfig, train_frames: Sequence[LabelledFrame],
                 LOG.info(f'stopping after epoch {epoch}: {stats["elapsed_s"] / 60:.1f} min > '
                          f'--max-minutes {options.max_minutes}')
                 break
+    if interrupted and history and history[-1]['epoch'] == options.epochs - 1:
+        interrupted = ''  # the signal came with the last step: the run is complete
     elapsed = elapsed_before + time.perf_counter() - started
     if trace is not None:
         _write_trace(Path(options.trace), context, trace, net)
@@ -653,30 +663,88 @@ def _log_epoch(stats: dict[str, Any], class_names: Sequence[str], improved: bool
 
 # --------------------------------------------------------------------------- data
 
+SHARD_SEEDS = 50
+"""Seeds per cache shard of a ``sim:`` spec (a shard is a few minutes of simulation)."""
+
+
+def _ids_text(ids: Sequence[int]) -> str:
+    """Seeds as a spec writes them: ``A-B`` for a run, else a comma list."""
+    ids = list(ids)
+    if ids == list(range(ids[0], ids[-1] + 1)):
+        return f'{ids[0]}-{ids[-1]}' if len(ids) > 1 else str(ids[0])
+    return ','.join(str(i) for i in ids)
+
+
+def shard_specs(specs: Sequence[str], seeds_per_shard: int = SHARD_SEEDS) -> list[str]:
+    """The specs cut into cache shards: a ``sim:`` spec of more than ``seeds_per_shard`` seeds
+    into runs of that many (a seed's frames do not depend on the others), any other spec whole.
+    The shards' frames, in order, are the specs' frames."""
+    from volmap_ros.data.frames import parse_ids
+    shards: list[str] = []
+    for spec in specs:
+        if spec.startswith('sim:'):
+            seeds_text, sep, frames = spec[4:].partition(':')
+            seeds = parse_ids(seeds_text)
+            if len(seeds) > seeds_per_shard:
+                shards.extend(f'sim:{_ids_text(seeds[i:i + seeds_per_shard])}{sep}{frames}'
+                              for i in range(0, len(seeds), seeds_per_shard))
+                continue
+        shards.append(spec)
+    return shards
+
+
 def frames_for(specs: Sequence[str], config: VolMapConfig, cache: Path | None,
-               options: SourceOptions, preset: str) -> list[LabelledFrame]:
+               options: SourceOptions, preset: str, context: DistContext = DistContext(),
+               seeds_per_shard: int = SHARD_SEEDS) -> list[LabelledFrame]:
     """Load the frames of ``specs``, through a ``.npz`` cache keyed by the specs if given.
 
     With a cache, the ranks of a torchrun job (or runs sharing the folder) load the sources
-    once: the first to take the cache's lock builds it, the others wait and read it.
+    once: the first to take the cache's lock builds it, the others wait and read it. Specs
+    with more than ``seeds_per_shard`` simulated seeds are cached in shards instead
+    (``CACHE`` without ``.npz``, a folder of ``shard-NNNNN.npz``): rank r simulates shards r,
+    r + world, ... (its ``workers`` share of this machine's cores), then every rank reads all
+    shards, waiting on the lock of any still being built; shards that exist are kept, so an
+    interrupted simulation continues where it stopped.
     """
     settings = asdict(options)
     settings.pop('workers')
-    key = json.dumps({'specs': list(specs), 'preset': preset, **settings}, sort_keys=True)
+
+    def key_of(parts: Sequence[str]) -> str:
+        """The cache key of frames from ``parts``: specs, preset and source options."""
+        return json.dumps({'specs': list(parts), 'preset': preset, **settings}, sort_keys=True)
+
     started = time.perf_counter()
+    shards = shard_specs(specs, seeds_per_shard)
+    if cache is None or shards == list(specs):
+        def build() -> list[LabelledFrame]:
+            return load_sources(specs, config, options, progress=context.is_main)
 
-    def build() -> list[LabelledFrame]:
-        return load_sources(specs, config, options, progress=True)
-
-    if cache is None:
-        frames, cached = build(), False
-    else:
-        frames, cached = cached_frames(cache, key, build)
-    if cached:
-        LOG.info(f'{len(frames)} frames from the cache {cache}')
-    else:
-        LOG.info(f'{len(frames)} frames of {", ".join(specs)} in '
-                 f'{time.perf_counter() - started:.0f} s')
+        if cache is None:
+            frames, cached = build(), False
+        else:
+            frames, cached = cached_frames(cache, key_of(specs), build)
+        if cached:
+            LOG.info(f'{len(frames)} frames from the cache {cache}')
+        else:
+            LOG.info(f'{len(frames)} frames of {", ".join(specs)} in '
+                     f'{time.perf_counter() - started:.0f} s')
+        return frames
+    folder = cache.with_suffix('')
+    local = int(os.environ.get('LOCAL_WORLD_SIZE', '1') or 1)
+    mine = dataclasses.replace(options, workers=max(1, options.workers // max(local, 1)))
+    loaded: dict[int, list[LabelledFrame]] = {}
+    built = 0
+    order = [i for i in range(len(shards)) if i % context.world_size == context.rank]
+    order += [i for i in range(len(shards)) if i not in order]
+    for index in order:
+        shard = shards[index]
+        loaded[index], cached = cached_frames(
+            folder / f'shard-{index:05d}.npz', key_of([shard]),
+            lambda shard=shard: load_sources([shard], config, mine, progress=context.is_main))
+        built += not cached
+    frames = [frame for index in range(len(shards)) for frame in loaded[index]]
+    LOG.info(f'{len(frames)} frames of {", ".join(specs)} in {len(shards)} shards in {folder} '
+             f'({built} simulated here) in {time.perf_counter() - started:.0f} s')
     return frames
 
 
