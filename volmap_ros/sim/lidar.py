@@ -31,12 +31,23 @@ class SensorModel:
     columns: int
     step: float                    # rad
 
+    offsets: np.ndarray | None = None   # (L,) emitter height over the origin (m), or None
+
     @classmethod
-    def from_config(cls, sensor: SensorConfig) -> 'SensorModel':
+    def from_config(cls, sensor: SensorConfig, model: LidarModel | None = None
+                    ) -> 'SensorModel':
+        """The sensor's scan; ``model``'s measured elevations and offsets replace the config's
+        for a sensor with as many layers."""
         columns = max(1, int(round(sensor.horizontal_fov_deg / sensor.horizontal_resolution_deg)))
+        angles = sensor.vertical_angles_deg
+        offsets = None
+        if model is not None and len(model.vertical_angles_deg) == sensor.layers:
+            angles = model.vertical_angles_deg
+            if model.vertical_offsets_m:
+                offsets = np.asarray(model.vertical_offsets_m, dtype=np.float64)
         return cls(sensor, Extrinsic.from_sensor(sensor).as_matrix(),
-                   np.deg2rad(np.asarray(sensor.vertical_angles_deg, dtype=np.float64)), columns,
-                   float(np.deg2rad(sensor.horizontal_resolution_deg)))
+                   np.deg2rad(np.asarray(angles, dtype=np.float64)), columns,
+                   float(np.deg2rad(sensor.horizontal_resolution_deg)), offsets)
 
     @property
     def rays(self) -> int:
@@ -66,7 +77,7 @@ class RigScanner:
     def __init__(self, config: VolMapConfig, model: LidarModel | None = None) -> None:
         self.config = config
         self.model = model or LidarModel()
-        self.sensors = [SensorModel.from_config(s) for s in config.sensors]
+        self.sensors = [SensorModel.from_config(s, self.model) for s in config.sensors]
 
     def scan(self, parts: Sequence[Parts], world_from_base: Sequence[np.ndarray],
              ground: Ground | None, rng: np.random.Generator) -> list[ScanResult]:
@@ -99,8 +110,14 @@ class RigScanner:
         world_dirs = np.concatenate([d @ pose[:3, :3].T for d, pose in zip(local_dirs, poses)])
         part_offsets = np.concatenate([[0], np.cumsum([len(p) for p in parts])])
         all_parts = Parts.concat(list(parts))
+        ray_offsets = None   # (N, 3) world offset of each ray's emitter from its sensor origin
+        if any(sensor.offsets is not None for sensor in sensors):
+            ray_offsets = np.concatenate([
+                np.zeros((g.size, 3)) if sensor.offsets is None
+                else np.tile(sensor.offsets, g.columns)[:, None] * pose[None, :3, 2]
+                for sensor, g, pose in zip(sensors, grids, poses)])
         hits = cast(all_parts, part_offsets, poses[:, :3, 3], poses[:, :3, :3], grids,
-                    world_dirs, ground, rng)
+                    world_dirs, ground, rng, ray_offsets)
 
         ray = np.flatnonzero(hits.part > -2)
         part = hits.part[ray]
@@ -120,6 +137,8 @@ class RigScanner:
         label, instance, refl = label[keep], instance[keep], refl[keep]
         sensor_of_ray = np.searchsorted(np.array([g.offset for g in grids]), ray, side='right') - 1
         origin = poses[sensor_of_ray, :3, 3]
+        if ray_offsets is not None:
+            origin = origin + ray_offsets[ray]
         direction = world_dirs[ray]
         point = origin + t[:, None] * direction
         normal = np.empty_like(point)
@@ -146,6 +165,11 @@ class RigScanner:
                      + m.intensity_offset_noise * rng.standard_normal(t.size))
         ok = ((signal >= m.detection_threshold) & (measured >= min_range)
               & (measured <= max_range) & (rng.random(t.size) >= dropout))
+        if not m.default_intensity:   # opt-in: per-material gains, weak returns read 0
+            gain = np.where(~on_part, m.ground_gain,
+                            np.where(label == 0, m.clutter_gain, m.object_gain))
+            intensity = intensity * gain
+            intensity[intensity < m.zero_below] = 0.0
 
         results = []
         bounds = np.searchsorted(sensor_of_ray, np.arange(count + 1), side='left')
@@ -156,6 +180,8 @@ class RigScanner:
             column, ring = np.divmod(local, grid.layers)
             points = np.zeros(rows.size, POINT_DTYPE)
             xyz = local_dirs[s][local] * measured[rows, None]
+            if sensor.offsets is not None:
+                xyz[:, 2] += sensor.offsets[ring]
             points['x'], points['y'], points['z'] = xyz[:, 0], xyz[:, 1], xyz[:, 2]
             points['intensity'] = np.clip(intensity[rows], 0.0, 1.0)
             points['ring'] = ring

@@ -375,7 +375,8 @@ class Hits:
 
 def cast(parts: Parts, part_sensor_offsets: np.ndarray, origins: np.ndarray,
          rotations: np.ndarray, grids: list[ScanGrid], directions: np.ndarray,
-         ground: Ground | None, rng: np.random.Generator) -> Hits:
+         ground: Ground | None, rng: np.random.Generator,
+         ray_offsets: np.ndarray | None = None) -> Hits:
     """First hits of every ray of every scan.
 
     Args:
@@ -387,17 +388,31 @@ def cast(parts: Parts, part_sensor_offsets: np.ndarray, origins: np.ndarray,
         directions: (N, 3) world unit direction of every ray.
         ground: the ground height field, or None for no ground.
         rng: draws the depth of returns inside porous parts.
+        ray_offsets: None, or (N, 3) world offset of each ray's emitter from its sensor's
+            origin (a real HDL-64E's lasers sit above it); the broad phase then grows every part
+            by the largest offset, so it still finds all candidates.
     """
     n_rays = directions.shape[0]
     ray_sensor = np.concatenate([np.full(g.size, s, np.int64) for s, g in enumerate(grids)])
     ray_origin = origins[ray_sensor]
+    grow = 0.0
+    if ray_offsets is not None:
+        ray_origin = ray_origin + ray_offsets
+        grow = float(np.linalg.norm(ray_offsets, axis=1).max(initial=0.0))
     t_lo = np.concatenate([np.full(g.size, g.min_range) for g in grids])
     t_hi = np.concatenate([np.full(g.size, g.max_range) for g in grids])
     radius = parts.bounding_radius()
+    broad_parts = parts
+    if grow > 0:
+        radius = radius + grow
+        broad_parts = Parts(parts.kind, parts.center, parts.half + grow, parts.yaw,
+                            parts.reflectivity, parts.porosity, parts.label, parts.instance,
+                            parts.owner)
     pair_part, pair_ray = [], []
     for s, grid in enumerate(grids):
         rows = slice(part_sensor_offsets[s], part_sensor_offsets[s + 1])
-        p, r = broad_phase(parts.select(rows), radius[rows], origins[s], rotations[s], grid)
+        p, r = broad_phase(broad_parts.select(rows), radius[rows], origins[s], rotations[s],
+                           grid)
         pair_part.append(p + part_sensor_offsets[s])
         pair_ray.append(r)
     pair_part = np.concatenate(pair_part)

@@ -64,6 +64,16 @@ class LidarModel:
     times ``1 + N(0, intensity_noise)`` plus ``N(0, intensity_offset_noise)``, clipped to [0, 1].
     A return weaker than ``detection_threshold`` (before noise) is lost. The sensor spins once
     per ``spin_period``: a column's ``time`` is its azimuth's share of the sweep.
+
+    Opt-in realism (the defaults leave the simulation as it always was, bit for bit):
+    ``ground_gain``, ``clutter_gain`` and ``object_gain`` scale the reported intensity of
+    returns from the ground, from background parts and from labelled objects (not the
+    detection); a reported intensity below ``zero_below`` reads 0 (the point is kept), as weak
+    far returns of a real HDL-64E do. ``vertical_angles_deg`` replaces the elevations of every
+    sensor with that many layers (measured lasers instead of the nominal table) and
+    ``vertical_offsets_m`` gives each of those layers' emitter height over the sensor origin
+    (a real HDL-64E's lasers sit 0.12 to 0.21 m above it: a point is offset + range * direction).
+    See :func:`kitti_hdl64e` for the values measured on real KITTI scans.
     """
 
     diffuse: float = 0.25
@@ -72,6 +82,18 @@ class LidarModel:
     intensity_noise: float = 0.06
     intensity_offset_noise: float = 0.004
     spin_period: float = 0.1
+    ground_gain: float = 1.0
+    clutter_gain: float = 1.0
+    object_gain: float = 1.0
+    zero_below: float = 0.0
+    vertical_angles_deg: tuple[float, ...] = ()
+    vertical_offsets_m: tuple[float, ...] = ()
+
+    @property
+    def default_intensity(self) -> bool:
+        """True when no intensity realism option is set (the original model)."""
+        return (self.ground_gain == 1.0 and self.clutter_gain == 1.0
+                and self.object_gain == 1.0 and self.zero_below == 0.0)
 
 
 @dataclass(frozen=True)
@@ -94,6 +116,9 @@ class SceneConfig:
         frame_period: seconds between frames (10 Hz).
         start_time_ns: stamp of frame 0.
         lidar: the sensor physics.
+        ego_hood: () or a box (x_min, x_max, y_min, y_max, z_min, z_max) in base_link that
+            occludes rays and gives no points, whatever ``ego_body`` says (KITTI's bonnet in
+            front of its roof LiDAR: :data:`KITTI_HOOD`).
     """
 
     density: float = 0.5
@@ -109,6 +134,7 @@ class SceneConfig:
     frame_period: float = 0.1
     start_time_ns: int = 1_700_000_000 * 10**9
     lidar: LidarModel = field(default_factory=LidarModel)
+    ego_hood: tuple[float, ...] = ()
 
     def validate(self) -> None:
         """Raise SceneConfigError naming the first knob out of range."""
@@ -138,6 +164,63 @@ class SceneConfig:
                lidar.intensity_offset_noise) < 0:
             raise SceneConfigError('lidar.detection_threshold and the intensity noises must be '
                                    '>= 0')
+        for name in ('ground_gain', 'clutter_gain', 'object_gain', 'zero_below'):
+            if getattr(lidar, name) < 0:
+                raise SceneConfigError(f'lidar.{name}: must be >= 0, got {getattr(lidar, name)}')
+        angles, offsets = lidar.vertical_angles_deg, lidar.vertical_offsets_m
+        if list(angles) != sorted(angles):
+            raise SceneConfigError('lidar.vertical_angles_deg: must be ascending (ring 0 lowest)')
+        if offsets and len(offsets) != len(angles):
+            raise SceneConfigError(f'lidar.vertical_offsets_m: needs one value per entry of '
+                                   f'lidar.vertical_angles_deg ({len(angles)}), got '
+                                   f'{len(offsets)}')
+        hood = self.ego_hood
+        if hood and (len(hood) != 6 or hood[0] >= hood[1] or hood[2] >= hood[3]
+                     or hood[4] >= hood[5]):
+            raise SceneConfigError(f'ego_hood: expected () or (x_min, x_max, y_min, y_max, '
+                                   f'z_min, z_max) with each min < max, got {hood}')
+
+
+KITTI_VERTICAL_ANGLES_DEG = (
+    -25.000, -24.507, -23.971, -23.323, -22.857, -22.438, -21.934, -21.317, -20.787, -20.222,
+    -19.735, -19.321, -18.797, -18.324, -17.730, -17.187, -16.553, -16.177, -15.656, -15.189,
+    -14.599, -14.048, -13.484, -13.040, -12.562, -12.115, -11.599, -10.957, -10.471, -10.063,
+    -9.573, -9.026, -8.711, -8.310, -8.058, -7.679, -7.287, -6.999, -6.676, -6.329, -5.959,
+    -5.611, -5.251, -4.914, -4.588, -4.216, -3.936, -3.540, -3.236, -2.874, -2.547, -2.208,
+    -1.833, -1.494, -1.201, -0.803, -0.452, -0.089, 0.180, 0.579, 0.871, 1.305, 1.574, 1.937)
+"""Elevations (deg) of the 64 lasers of KITTI's HDL-64E, ring 0 lowest, fitted to real scans
+(``volmap sim-vs-real``: z = offset + range * tan(elevation) per laser, the laser found from the
+scan order) over 20 KITTI tracking, object and SemanticKITTI scans."""
+
+KITTI_VERTICAL_OFFSETS_M = tuple(
+    [round(0.116 + 0.010 * k / 31, 3) for k in range(32)]
+    + [round(0.198 + 0.011 * k / 31, 3) for k in range(32)])
+"""Emitter height over the sensor origin (m) of each laser, fitted with the elevations: 0.116
+to 0.126 m for the lower block, 0.198 to 0.209 m for the upper one (the HDL-64E's vertical
+offset corrections)."""
+
+KITTI_HOOD = (0.3, 2.05, -0.75, 0.75, 0.3, 0.92)
+"""KITTI's bonnet seen from its LiDAR (base_link below the LiDAR): in the real scans the lasers
+below -21.5 degrees return nothing within about +-20 degrees of straight ahead."""
+
+
+def kitti_hdl64e() -> LidarModel:
+    """The sensor physics that brings the simulated HDL-64E close to KITTI's real one (see
+    docs/simulator.md, "Sim vs real"): measured laser elevations and offsets; intensity nearly
+    independent of incidence, falling with range, bright asphalt, darker cars, weak far returns
+    reading 0."""
+    return LidarModel(diffuse=0.75, falloff_range=28.0, ground_gain=2.9, clutter_gain=1.6,
+                      object_gain=0.9, zero_below=0.07,
+                      vertical_angles_deg=KITTI_VERTICAL_ANGLES_DEG,
+                      vertical_offsets_m=KITTI_VERTICAL_OFFSETS_M)
+
+
+def kitti_scene(**options) -> 'SceneConfig':
+    """SceneConfig for a KITTI-like simulation: :func:`kitti_hdl64e`, no ego body but the
+    bonnet (:data:`KITTI_HOOD`); ``options`` override any field."""
+    values = {'ego_body': False, 'ego_hood': KITTI_HOOD, 'lidar': kitti_hdl64e()}
+    values.update(options)
+    return SceneConfig(**values)
 
 
 # --------------------------------------------------------------------------- parts

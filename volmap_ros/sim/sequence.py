@@ -115,9 +115,16 @@ class Simulator:
             produced += 1
 
     def _ego_body(self, world_from_base: np.ndarray) -> Parts:
-        if not self.scene.ego_body:
-            return Parts.empty()
-        return ego_body_parts(self.ego_box, world_from_base)
+        body = (ego_body_parts(self.ego_box, world_from_base) if self.scene.ego_body
+                else Parts.empty())
+        if not self.scene.ego_hood:
+            return body
+        x0, x1, y0, y1, z0, z1 = self.scene.ego_hood
+        centre = world_from_base @ np.array([(x0 + x1) / 2, (y0 + y1) / 2, (z0 + z1) / 2, 1.0])
+        builder = PartBuilder()
+        builder.box(centre[:3], (x1 - x0, y1 - y0, z1 - z0), 0.0, SELF, 0,
+                    yaw=math.atan2(world_from_base[1, 0], world_from_base[0, 0]))
+        return Parts.concat([body, builder.build()])
 
     def step(self) -> SimFrame:
         """Simulate the next frame, then advance the world by one frame period."""
