@@ -18,6 +18,7 @@ SUBCOMMANDS = {
     'evaluate': ('volmap_ros.evaluate', 'per-class IoU on raw points, confusion matrix'),
     'demo': ('volmap_ros.demo', 'simulate, segment and score a short cocoon drive'),
     'bench': ('volmap_ros.bench', 'measure the segmentation cycle stage by stage'),
+    'sim-vs-real': ('volmap_ros.realism', 'hold real scans against simulated ones, same sensor'),
 }
 
 
