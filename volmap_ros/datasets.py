@@ -3,12 +3,17 @@
 Every source yields :class:`LabelledFrame` objects: the fused vehicle-frame points of one cycle
 with a ground-truth class per point. Sources:
 
-* ``sim:SEEDS[:FRAMES]``: scenes simulated on the fly, ``FRAMES`` frames per seed
-  (``sim:1000-1399:10`` is 400 drives of 10 frames; seeds are ranges or comma lists);
+* ``sim:SEEDS[:FRAMES[:PROFILE]]``: scenes simulated on the fly, ``FRAMES`` frames per seed
+  (``sim:1000-1399:10`` is 400 drives of 10 frames; seeds are ranges or comma lists); PROFILE
+  ``kitti`` simulates KITTI's real HDL-64E (:func:`volmap_ros.sim.scene.kitti_scene`: measured
+  lasers, bonnet, intensity) instead of the default scene;
 * ``bag:PATH``: simulated rosbag2 bags with ground truth, read by :mod:`volmap_ros.bagio`;
 * ``kitti:PATH[:IDS]``: a KITTI object folder (velodyne + label_2 + calib), labels from the
   3D boxes (see :mod:`volmap_ros.kitti`); ``IDS`` a comma list or ``A-B`` range of frames;
 * ``semantickitti:SEQUENCE_DIR[:IDS]``: SemanticKITTI scans with per-point labels;
+* ``kitti-rings:`` and ``semantickitti-rings:``: the same, with each point's true laser taken
+  from the scan order (:func:`volmap_ros.realism.rings_from_scan_order`) instead of the
+  encoder's ring from the elevation angle (wrong for most points nearer than 40 m);
 * ``squeezeseg:PATH``: SqueezeSeg's KITTI ``.npy`` frames (a file, a folder or a comma list);
 * ``labelled:PATH``: bags that carry a labelled PointCloud2 in the vehicle frame (fields x, y,
   z, intensity, a label field, and optionally ring and sensor; see :class:`LabelledCloudBag`);
@@ -164,10 +169,18 @@ def parse_ids(text: str) -> list[int]:
 def _simulate_seed(args: tuple[VolMapConfig, int, int, tuple[float, float] | None, bool]
                    ) -> list[LabelledFrame]:
     """All frames of one simulated drive (a worker function: picklable arguments)."""
-    config, seed, frames, density, ego_body = args
+    config, seed, frames, density, ego_body, profile = args
     from volmap_ros.sim import SceneConfig, Simulator
+    from volmap_ros.sim.scene import kitti_scene
     scene = None
-    if density is not None or not ego_body:
+    if profile == 'kitti':
+        value = SceneConfig().density
+        if density is not None:
+            low, high = density
+            value = low if high <= low else float(np.random.default_rng([seed, 77]).uniform(
+                low, high))
+        scene = kitti_scene(density=value)
+    elif density is not None or not ego_body:
         value = SceneConfig().density
         if density is not None:
             low, high = density
@@ -209,6 +222,22 @@ def frame_from_scans(config: VolMapConfig, frame, name: str = '') -> LabelledFra
     return frame_from_clouds(config, clouds, labels, name)
 
 
+def with_scan_order_rings(cloud: np.ndarray, layers: int) -> np.ndarray:
+    """A KITTI scan (N,) with x, y, z, intensity -> the same points with a ``ring`` field (the
+    laser from the scan order); unchanged when the order does not give every point a laser."""
+    from volmap_ros.realism import rings_from_scan_order
+    xyz = np.stack([cloud['x'], cloud['y'], cloud['z']], axis=1)
+    ring = rings_from_scan_order(xyz, layers)
+    if ring.size and ring.min() < 0:
+        return cloud
+    out = np.empty(cloud.shape[0], [(n, cloud.dtype[n]) for n in cloud.dtype.names]
+                   + [('ring', '<u2')])
+    for name in cloud.dtype.names:
+        out[name] = cloud[name]
+    out['ring'] = ring
+    return out
+
+
 class SimulatedFrames:
     """Frames simulated on the fly: ``frames_per_seed`` frames of one drive per seed.
 
@@ -221,9 +250,12 @@ class SimulatedFrames:
 
     def __init__(self, config: VolMapConfig, seeds: Sequence[int], frames_per_seed: int = 10,
                  density: tuple[float, float] | None = None, workers: int = 1,
-                 ego_body: bool = True) -> None:
+                 ego_body: bool = True, profile: str = '') -> None:
         if frames_per_seed < 1:
             raise DataSourceError(f'frames per seed must be >= 1, got {frames_per_seed}')
+        if profile not in ('', 'kitti'):
+            raise DataSourceError(f'simulation profile {profile!r}: expected kitti or nothing')
+        self.profile = profile
         self.config = config
         self.seeds = list(seeds)
         self.frames_per_seed = frames_per_seed
@@ -235,8 +267,8 @@ class SimulatedFrames:
         return len(self.seeds) * self.frames_per_seed
 
     def __iter__(self) -> Iterator[LabelledFrame]:
-        jobs = [(self.config, seed, self.frames_per_seed, self.density, self.ego_body)
-                for seed in self.seeds]
+        jobs = [(self.config, seed, self.frames_per_seed, self.density, self.ego_body,
+                 self.profile) for seed in self.seeds]
         if self.workers <= 1 or len(jobs) == 1:
             for job in jobs:
                 yield from _simulate_seed(job)
@@ -269,10 +301,11 @@ class KittiFrames:
     """A KITTI object folder through the rig's single sensor (the ``kitti`` preset)."""
 
     def __init__(self, config: VolMapConfig, root: str | os.PathLike,
-                 frame_ids: Sequence[str] | None = None) -> None:
+                 frame_ids: Sequence[str] | None = None, scan_order_rings: bool = False) -> None:
         from volmap_ros.kitti import KittiObjectDataset
         self.config = config
         self.dataset = KittiObjectDataset(root, config.class_names, frame_ids)
+        self.scan_order_rings = scan_order_rings
 
     def __len__(self) -> int:
         return len(self.dataset)
@@ -281,7 +314,9 @@ class KittiFrames:
         sensor = self.config.sensors[0].name
         for index in range(len(self.dataset)):
             frame = self.dataset[index]
-            yield frame_from_clouds(self.config, {sensor: frame.cloud}, {sensor: frame.labels},
+            cloud = (with_scan_order_rings(frame.cloud, self.config.sensors[0].layers)
+                     if self.scan_order_rings else frame.cloud)
+            yield frame_from_clouds(self.config, {sensor: cloud}, {sensor: frame.labels},
                                     f'kitti:{frame.frame_id}')
 
 
@@ -290,8 +325,9 @@ class SemanticKittiFrames:
     :data:`volmap_ros.kitti.SEMANTICKITTI_TO_CLASS`."""
 
     def __init__(self, config: VolMapConfig, root: str | os.PathLike,
-                 frame_ids: Sequence[str] | None = None) -> None:
+                 frame_ids: Sequence[str] | None = None, scan_order_rings: bool = False) -> None:
         self.config = config
+        self.scan_order_rings = scan_order_rings
         self.root = Path(root)
         if not (self.root / 'velodyne').is_dir() or not (self.root / 'labels').is_dir():
             raise DataSourceError(f'{self.root} is not a SemanticKITTI sequence folder '
@@ -310,6 +346,8 @@ class SemanticKittiFrames:
             cloud, labels = read_semantickitti(self.root / 'velodyne' / f'{stem}.bin',
                                                self.root / 'labels' / f'{stem}.label',
                                                self.config.class_names)
+            if self.scan_order_rings:
+                cloud = with_scan_order_rings(cloud, self.config.sensors[0].layers)
             yield frame_from_clouds(self.config, {sensor: cloud}, {sensor: labels},
                                     f'semantickitti:{stem}')
 
@@ -439,7 +477,8 @@ def open_source(spec: str, config: VolMapConfig, *, frames_per_seed: int = 10,
                 label_field: str = 'label') -> Iterable[LabelledFrame]:
     """A frame source from its spec (see the module docstring for the forms)."""
     kind, _, rest = spec.partition(':')
-    kinds = ('sim', 'bag', 'kitti', 'semantickitti', 'squeezeseg', 'labelled', 'cache', 'toy')
+    kinds = ('sim', 'bag', 'kitti', 'semantickitti', 'squeezeseg', 'labelled', 'cache', 'toy',
+             'kitti-rings', 'semantickitti-rings')
     if kind not in kinds:
         raise DataSourceError(f'data source {spec!r}: unknown kind {kind!r}; expected one of '
                               f'{", ".join(kinds)}')
@@ -448,20 +487,23 @@ def open_source(spec: str, config: VolMapConfig, *, frames_per_seed: int = 10,
                               'bag, kitti, semantickitti, labelled, cache, toy')
     if kind == 'sim':
         seeds, _, frames = rest.partition(':')
+        frames, _, profile = frames.partition(':')
         count = int(frames) if frames else frames_per_seed
         return SimulatedFrames(config, parse_ids(seeds), count, parse_density(density),
-                               workers, ego_body)
+                               workers, ego_body, profile)
     if kind == 'toy':
         seed, _, count = rest.partition(':')
         return toy_frames(config, int(count) if count else frames_per_seed, int(seed))
+    scan_order = kind.endswith('-rings')
+    kind = kind.removesuffix('-rings')
     if kind in ('kitti', 'semantickitti', 'squeezeseg') and len(config.sensors) != 1:
         raise DataSourceError(f'data source {spec!r}: KITTI scans need a one-LiDAR rig such as '
                               f'--preset kitti; this rig has {list(config.sensor_names)}')
     if kind in ('kitti', 'semantickitti'):
         path, ids = _path_and_ids(rest)
         if kind == 'kitti':
-            return KittiFrames(config, path, ids)
-        return SemanticKittiFrames(config, path, ids)
+            return KittiFrames(config, path, ids, scan_order)
+        return SemanticKittiFrames(config, path, ids, scan_order)
     paths = _expand(rest, spec)
     if kind == 'bag':
         return SimulatedBags(config, paths)
