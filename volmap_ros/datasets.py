@@ -223,13 +223,19 @@ def frame_from_scans(config: VolMapConfig, frame, name: str = '') -> LabelledFra
 
 
 def with_scan_order_rings(cloud: np.ndarray, layers: int) -> np.ndarray:
-    """A KITTI scan (N,) with x, y, z, intensity -> the same points with a ``ring`` field (the
-    laser from the scan order); unchanged when the order does not give every point a laser."""
-    from volmap_ros.realism import rings_from_scan_order
+    """A KITTI scan (N,) with x, y, z, intensity -> the same points with a ``ring`` field: the
+    laser from the scan order, or where the order does not give every point a laser (a
+    shuffled cloud), from KITTI's measured lasers and offsets for a 64-layer sensor; the cloud
+    unchanged otherwise (the encoder then derives rings from the nominal elevations)."""
+    from volmap_ros.realism import rings_from_elevation_and_offsets, rings_from_scan_order
+    from volmap_ros.sim.scene import KITTI_VERTICAL_ANGLES_DEG, KITTI_VERTICAL_OFFSETS_M
     xyz = np.stack([cloud['x'], cloud['y'], cloud['z']], axis=1)
     ring = rings_from_scan_order(xyz, layers)
     if ring.size and ring.min() < 0:
-        return cloud
+        if layers != len(KITTI_VERTICAL_ANGLES_DEG):
+            return cloud
+        ring = rings_from_elevation_and_offsets(xyz, KITTI_VERTICAL_ANGLES_DEG,
+                                                KITTI_VERTICAL_OFFSETS_M)
     out = np.empty(cloud.shape[0], [(n, cloud.dtype[n]) for n in cloud.dtype.names]
                    + [('ring', '<u2')])
     for name in cloud.dtype.names:

@@ -116,6 +116,39 @@ def rings_from_scan_order(xyz: np.ndarray, layers: int = 64) -> np.ndarray:
     return ring.astype(np.int64)
 
 
+def rings_from_elevation_and_offsets(xyz: np.ndarray, angles_deg: Sequence[float],
+                                     offsets_m: Sequence[float]) -> np.ndarray:
+    """Ring of each point (N, 3), sensor frame, for lasers at elevation ``angles_deg`` (L,)
+    emitting from ``offsets_m`` (L,) above the origin: the laser whose line
+    z = offset + range * tan(elevation) passes nearest at the point's range; -> (N,) int64.
+
+    The lines must be ordered at every range (true of the HDL-64E: a higher laser has a larger
+    elevation and an offset at least as large), so a bisection over the L lasers (log2 L
+    vectorised steps) finds the ring without an (N, L) table.
+    """
+    angles = np.asarray(angles_deg, np.float64)
+    offsets = np.asarray(offsets_m, np.float64)
+    if angles.shape != offsets.shape:
+        raise RealismError(f'offsets_m: needs {angles.size} values, got {offsets.size}')
+    n = xyz.shape[0]
+    if angles.size == 1 or n == 0:
+        return np.zeros(n, np.int64)
+    reach = np.hypot(xyz[:, 0], xyz[:, 1]).astype(np.float64)
+    z = xyz[:, 2].astype(np.float64)
+    mid_offset = (offsets[1:] + offsets[:-1]) / 2
+    mid_slope = (np.tan(np.deg2rad(angles[1:])) + np.tan(np.deg2rad(angles[:-1]))) / 2
+    low = np.zeros(n, np.int64)                    # ring >= low
+    high = np.full(n, angles.size - 1, np.int64)   # ring <= high
+    while True:
+        active = low < high
+        if not active.any():
+            return low
+        mid = (low + high) // 2
+        above = z > mid_offset[mid] + reach * mid_slope[mid]   # above boundary mid | mid + 1
+        low = np.where(active & above, mid + 1, low)
+        high = np.where(active & ~above, mid, high)
+
+
 def measured_elevations(scans: Sequence[Scan], layers: int, min_range: float = 20.0
                         ) -> np.ndarray:
     """Median elevation (deg) per true ring of the points beyond ``min_range`` m; (layers,),
@@ -294,6 +327,8 @@ class SideStats:
         self.true_channel_points = np.zeros(self.channels)
         self.ring_agree = np.zeros((2, k))     # [agreeing, all] per range bin (ring)
         self.channel_agree = np.zeros((2, k))
+        self.offset_ring_agree = np.zeros((2, k))   # ring from the measured lasers + offsets
+        self.offset_channel_agree = np.zeros((2, k))
         self.range_points = np.zeros(k)
         self.intensity_hist = np.zeros((k, INTENSITY_BINS.size - 1))
         self.intensity_sum = np.zeros(k)
@@ -337,6 +372,18 @@ class SideStats:
         self.ring_agree[1] += np.bincount(bin_[known], minlength=k)
         self.channel_agree[0] += np.bincount(bin_[known], (channel == true_channel)[known], k)
         self.channel_agree[1] += np.bincount(bin_[known], minlength=k)
+        if known.any():
+            from volmap_ros.sim.scene import KITTI_VERTICAL_ANGLES_DEG, KITTI_VERTICAL_OFFSETS_M
+            if len(KITTI_VERTICAL_ANGLES_DEG) == self.layers:
+                fitted = rings_from_elevation_and_offsets(xyz, KITTI_VERTICAL_ANGLES_DEG,
+                                                          KITTI_VERTICAL_OFFSETS_M)
+                fitted_channel = self.encoder.channel(fitted, layers)
+                self.offset_ring_agree[0] += np.bincount(bin_[known],
+                                                         (fitted == true_ring)[known], k)
+                self.offset_ring_agree[1] += np.bincount(bin_[known], minlength=k)
+                self.offset_channel_agree[0] += np.bincount(
+                    bin_[known], (fitted_channel == true_channel)[known], k)
+                self.offset_channel_agree[1] += np.bincount(bin_[known], minlength=k)
         self.range_points += np.bincount(bin_, minlength=k)
         intensity = scan.intensity[roi]
         ibin = np.clip(np.digitize(intensity, INTENSITY_BINS) - 1, 0, INTENSITY_BINS.size - 2)
@@ -395,6 +442,12 @@ class SideStats:
                           out=np.full(len(names), np.nan), where=self.ring_agree[1] > 0)
         agree_c = np.divide(self.channel_agree[0], self.channel_agree[1],
                             out=np.full(len(names), np.nan), where=self.channel_agree[1] > 0)
+        agree_o = np.divide(self.offset_ring_agree[0], self.offset_ring_agree[1],
+                            out=np.full(len(names), np.nan),
+                            where=self.offset_ring_agree[1] > 0)
+        agree_oc = np.divide(self.offset_channel_agree[0], self.offset_channel_agree[1],
+                             out=np.full(len(names), np.nan),
+                             where=self.offset_channel_agree[1] > 0)
         hist = self.intensity_hist / np.maximum(self.intensity_hist.sum(axis=1, keepdims=True),
                                                 1)
         elevations = measured_elevations(self.scans, self.layers) if self.scans else None
@@ -416,6 +469,8 @@ class SideStats:
             'points_per_channel_true_ring': (self.true_channel_points / f).tolist(),
             'ring_from_elevation_correct': dict(zip(names, agree.tolist())),
             'channel_from_elevation_correct': dict(zip(names, agree_c.tolist())),
+            'ring_from_measured_lasers_correct': dict(zip(names, agree_o.tolist())),
+            'channel_from_measured_lasers_correct': dict(zip(names, agree_oc.tolist())),
             'points_per_range_bin': dict(zip(names, (self.range_points / f).tolist())),
             'intensity_mean_by_range': dict(zip(names, (self.intensity_sum / np.maximum(
                 self.range_points, 1)).tolist())),
@@ -501,6 +556,11 @@ def format_report(real: dict[str, Any], sim: dict[str, Any], nominal: Sequence[f
         row(f'{name} ring', value, sim['ring_from_elevation_correct'].get(name), 3)
         row(f'{name} channel', real['channel_from_elevation_correct'][name],
             sim['channel_from_elevation_correct'].get(name), 3)
+    lines.append('ring from the measured lasers and offsets (sim.scene.KITTI_*) = true ring')
+    for name, value in real['ring_from_measured_lasers_correct'].items():
+        row(f'{name} ring', value, sim['ring_from_measured_lasers_correct'].get(name), 3)
+        row(f'{name} channel', real['channel_from_measured_lasers_correct'][name],
+            sim['channel_from_measured_lasers_correct'].get(name), 3)
     lines.append('per volume channel: points (as encoded) / points (true ring) / occupancy % '
                  '/ mean value')
     for c in range(len(real['points_per_channel_encoded'])):

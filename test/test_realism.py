@@ -1,0 +1,106 @@
+"""``volmap sim-vs-real``: ring recovery, the statistics on a real and a simulated scan, the
+opt-in KITTI sensor model."""
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from volmap_ros.config import load_preset
+from volmap_ros.realism import (collect, format_report, real_scans, RealismError,
+                                rings_from_elevation_and_offsets, rings_from_scan_order,
+                                sim_scans)
+from volmap_ros.sim.scene import (kitti_hdl64e, kitti_scene, KITTI_VERTICAL_ANGLES_DEG,
+                                  KITTI_VERTICAL_OFFSETS_M, LidarModel, SceneConfig,
+                                  SceneConfigError)
+
+REAL = Path(__file__).resolve().parents[1].parent / 'shared' / 'data' / 'real'
+TRACKING = REAL / 'kitti_tracking' / 'training'
+
+
+def synthetic_scan(layers=8, columns=90, crop=False):
+    """A KITTI-ordered scan: top laser first, azimuth rising from 0 with one wrap per laser."""
+    azimuth = np.linspace(0.0, 2 * np.pi, columns, endpoint=False) + 0.01
+    azimuth = (azimuth + np.pi) % (2 * np.pi) - np.pi
+    if crop:
+        azimuth = azimuth[np.abs(azimuth) < np.deg2rad(50)]
+    laser = np.repeat(np.arange(layers), azimuth.size)
+    az = np.tile(azimuth, layers)
+    ring = layers - 1 - laser
+    elevation = np.deg2rad(-20 + 3 * ring)
+    reach = 10.0
+    xyz = np.stack([reach * np.cos(az), reach * np.sin(az), reach * np.tan(elevation)], axis=1)
+    return xyz.astype(np.float32), ring
+
+
+@pytest.mark.parametrize('crop', [False, True])
+def test_rings_from_scan_order_synthetic(crop):
+    xyz, ring = synthetic_scan(crop=crop)
+    np.testing.assert_array_equal(rings_from_scan_order(xyz, layers=8), ring)
+
+
+def test_rings_from_scan_order_wrong_layer_count_marks_unknown():
+    xyz, _ = synthetic_scan(layers=8)
+    ring = rings_from_scan_order(xyz, layers=6)
+    assert (ring == -1).any()
+
+
+def test_rings_from_elevation_and_offsets_exact():
+    rng = np.random.default_rng(0)
+    angles = np.asarray(KITTI_VERTICAL_ANGLES_DEG)
+    offsets = np.asarray(KITTI_VERTICAL_OFFSETS_M)
+    ring = rng.integers(0, 64, 5000)
+    reach = rng.uniform(2.0, 80.0, 5000)
+    az = rng.uniform(-np.pi, np.pi, 5000)
+    z = offsets[ring] + reach * np.tan(np.deg2rad(angles[ring]))
+    xyz = np.stack([reach * np.cos(az), reach * np.sin(az), z], axis=1)
+    np.testing.assert_array_equal(rings_from_elevation_and_offsets(xyz, angles, offsets), ring)
+    with pytest.raises(RealismError, match='offsets_m'):
+        rings_from_elevation_and_offsets(xyz, angles, offsets[:3])
+
+
+def test_kitti_model_is_opt_in():
+    assert LidarModel().default_intensity
+    assert SceneConfig().ego_hood == ()
+    assert not kitti_hdl64e().default_intensity
+    scene = kitti_scene(density=0.3)
+    scene.validate()
+    assert scene.density == 0.3 and not scene.ego_body and scene.ego_hood
+    with pytest.raises(SceneConfigError, match='ego_hood'):
+        SceneConfig(ego_hood=(1.0, 0.0, 0.0, 1.0, 0.0, 1.0)).validate()
+    with pytest.raises(SceneConfigError, match='vertical_offsets_m'):
+        SceneConfig(lidar=LidarModel(vertical_angles_deg=(0.0, 1.0),
+                                     vertical_offsets_m=(0.1,))).validate()
+
+
+def test_bad_sources():
+    config = load_preset('kitti')
+    with pytest.raises(RealismError, match='unknown real kind'):
+        next(real_scans('nope:/tmp', config))
+    with pytest.raises(RealismError, match='sim:SEEDS'):
+        next(sim_scans('kitti:/tmp', config))
+
+
+def test_statistics_real_against_sim():
+    if not (TRACKING / 'velodyne' / '0000' / '000000.bin').exists():
+        pytest.skip(f'real KITTI tracking data not found at {TRACKING} (expected '
+                    '../shared/data/real beside the repository)')
+    config = load_preset('kitti')
+    real = collect(real_scans(f'tracking:{TRACKING}::0', config), config)
+    sim = collect(sim_scans('sim:3:1', config, kitti_scene()), config)
+    assert real['frames'] == 1 and sim['frames'] == 1
+    # The scan order gives all 64 lasers; the measured lasers and offsets find them again,
+    # the nominal elevations of the preset almost never do near the car.
+    assert sum(v > 0 for v in real['points_per_ring']) == 64
+    assert real['ring_from_measured_lasers_correct']['0-10 m'] > 0.99
+    assert real['ring_from_elevation_correct']['0-10 m'] < 0.1
+    assert sim['ring_from_elevation_correct']['0-10 m'] == 1.0   # the ring field is kept
+    assert 1.6 < real['sensor_height_m'] < 1.8
+    for side in (real, sim):
+        assert 0.2 < side['ground_share'] < 0.9
+        assert len(side['occupancy_per_channel']) == config.grid.channels
+        for histogram in side['intensity_histogram_by_range'].values():
+            assert sum(histogram) == pytest.approx(1.0) or sum(histogram) == 0
+    assert sum(v for k, v in real['points_per_class'].items() if k != 'background') > 0
+    text = format_report(real, sim, config.sensors[0].vertical_angles_deg)
+    assert 'ring 63' in text and 'intensity histogram' in text
