@@ -66,6 +66,11 @@ def test_kitti_model_is_opt_in():
     scene = kitti_scene(density=0.3)
     scene.validate()
     assert scene.density == 0.3 and not scene.ego_body and scene.ego_hood
+    assert SceneConfig().street_clutter == 0.0 < scene.street_clutter
+    with pytest.raises(SceneConfigError, match='street_clutter'):
+        SceneConfig(street_clutter=-1.0).validate()
+    with pytest.raises(SceneConfigError, match='layer_gains'):
+        SceneConfig(lidar=LidarModel(layer_gains=(-1.0,))).validate()
     with pytest.raises(SceneConfigError, match='ego_hood'):
         SceneConfig(ego_hood=(1.0, 0.0, 0.0, 1.0, 0.0, 1.0)).validate()
     with pytest.raises(SceneConfigError, match='vertical_offsets_m'):

@@ -334,6 +334,10 @@ class SideStats:
         self.intensity_sum = np.zeros(k)
         self.intensity_zero = np.zeros(k)
         self.ground_points = 0
+        self.structure_points = np.zeros(k)      # background above the ground, per range bin
+        self.structure_intensity = np.zeros(k)
+        self.ground_intensity = np.zeros(k)
+        self.ground_bin_points = np.zeros(k)
         self.heights: list[float] = []
         self.occupancy = np.zeros(self.channels)
         self.occupied_value = np.zeros(self.channels)
@@ -393,7 +397,13 @@ class SideStats:
         height = ground_height(scan.xyz)
         self.heights.append(height)
         reference = height if np.isfinite(height) else self.sensor.translation[2]
-        self.ground_points += int(np.count_nonzero(xyz[:, 2] + reference < GROUND_HEIGHT))
+        low = xyz[:, 2] + reference < GROUND_HEIGHT
+        self.ground_points += int(np.count_nonzero(low))
+        structure = ~low & (scan.labels[roi] == 0)
+        self.structure_points += np.bincount(bin_[structure], minlength=k)
+        self.structure_intensity += np.bincount(bin_[structure], intensity[structure], k)
+        self.ground_bin_points += np.bincount(bin_[low], minlength=k)
+        self.ground_intensity += np.bincount(bin_[low], intensity[low], k)
         # Volume occupancy per channel.
         encoded_cells = cell[roi]
         flat = channel * self.encoder.num_cells + encoded_cells
@@ -483,6 +493,11 @@ class SideStats:
             'points_per_class': {c: float(self.class_points[i] / f)
                                  for i, c in enumerate(class_names)},
             'ground_share': self.ground_points / max(self.points, 1),
+            'ground_intensity_by_range': dict(zip(names, (self.ground_intensity / np.maximum(
+                self.ground_bin_points, 1)).tolist())),
+            'structure_points_by_range': dict(zip(names, (self.structure_points / f).tolist())),
+            'structure_intensity_by_range': dict(zip(names, (
+                self.structure_intensity / np.maximum(self.structure_points, 1)).tolist())),
             'sensor_height_m': (float(np.nanmedian(heights))
                                 if np.isfinite(heights).any() else None),
             'elevation_by_ring_deg': (None if elevations is None else
@@ -540,6 +555,14 @@ def format_report(real: dict[str, Any], sim: dict[str, Any], nominal: Sequence[f
             sim['intensity_mean_by_range'][name], 3)
         row(f'{name} intensity <= 0.005', real['intensity_zero_share_by_range'][name],
             sim['intensity_zero_share_by_range'][name], 3)
+    lines.append('ground (< 0.25 m) intensity; background above it: points, intensity')
+    for name in real['structure_points_by_range']:
+        row(f'{name} ground intensity', real['ground_intensity_by_range'][name],
+            sim['ground_intensity_by_range'][name], 3)
+        row(f'{name} structure points', real['structure_points_by_range'][name],
+            sim['structure_points_by_range'][name], 0)
+        row(f'{name} structure intensity', real['structure_intensity_by_range'][name],
+            sim['structure_intensity_by_range'][name], 3)
     lines.append('intensity histogram by range (share per 0.1 bin, real | sim)')
     for name in real['intensity_histogram_by_range']:
         a = ' '.join(f'{v * 100:3.0f}' for v in real['intensity_histogram_by_range'][name])

@@ -168,6 +168,14 @@ class RigScanner:
         if not m.default_intensity:   # opt-in: per-material gains, weak returns read 0
             gain = np.where(~on_part, m.ground_gain,
                             np.where(label == 0, m.clutter_gain, m.object_gain))
+            if m.layer_gains:
+                layer_gain = np.ones(ray.size)
+                for s, grid in enumerate(grids):   # a loop over sensors, not rays
+                    if len(m.layer_gains) == grid.layers:
+                        mine = sensor_of_ray == s
+                        layer_gain[mine] = np.asarray(m.layer_gains)[
+                            (ray[mine] - grid.offset) % grid.layers]
+                gain = gain * layer_gain
             intensity = intensity * gain
             intensity[intensity < m.zero_below] = 0.0
 

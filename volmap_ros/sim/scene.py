@@ -68,9 +68,11 @@ class LidarModel:
     Opt-in realism (the defaults leave the simulation as it always was, bit for bit):
     ``ground_gain``, ``clutter_gain`` and ``object_gain`` scale the reported intensity of
     returns from the ground, from background parts and from labelled objects (not the
-    detection); a reported intensity below ``zero_below`` reads 0 (the point is kept), as weak
-    far returns of a real HDL-64E do. ``vertical_angles_deg`` replaces the elevations of every
-    sensor with that many layers (measured lasers instead of the nominal table) and
+    detection), ``layer_gains`` (one per layer, for sensors with that many layers) that of each
+    laser (the HDL-64E's lower block reads darker); a reported intensity below ``zero_below``
+    reads 0 (the point is kept), as weak far returns of a real HDL-64E do.
+    ``vertical_angles_deg`` replaces the elevations of every sensor with that many layers
+    (measured lasers instead of the nominal table) and
     ``vertical_offsets_m`` gives each of those layers' emitter height over the sensor origin
     (a real HDL-64E's lasers sit 0.12 to 0.21 m above it: a point is offset + range * direction).
     See :func:`kitti_hdl64e` for the values measured on real KITTI scans.
@@ -86,6 +88,7 @@ class LidarModel:
     clutter_gain: float = 1.0
     object_gain: float = 1.0
     zero_below: float = 0.0
+    layer_gains: tuple[float, ...] = ()
     vertical_angles_deg: tuple[float, ...] = ()
     vertical_offsets_m: tuple[float, ...] = ()
 
@@ -93,7 +96,7 @@ class LidarModel:
     def default_intensity(self) -> bool:
         """True when no intensity realism option is set (the original model)."""
         return (self.ground_gain == 1.0 and self.clutter_gain == 1.0
-                and self.object_gain == 1.0 and self.zero_below == 0.0)
+                and self.object_gain == 1.0 and self.zero_below == 0.0 and not self.layer_gains)
 
 
 @dataclass(frozen=True)
@@ -116,6 +119,10 @@ class SceneConfig:
         frame_period: seconds between frames (10 Hz).
         start_time_ns: stamp of frame 0.
         lidar: the sensor physics.
+        street_clutter: near-road structure: trunks, poles, posts and bushes on the sidewalks
+            near the curb, per 10 m of road side, and (if > 0) a hedge, low wall or fence
+            right behind the curb in 60 % of segments (0: none, the default scene); drawn from
+            their own random stream, so the rest of the scene is the same with or without.
         ego_hood: () or a box (x_min, x_max, y_min, y_max, z_min, z_max) in base_link that
             occludes rays and gives no points, whatever ``ego_body`` says (KITTI's bonnet in
             front of its roof LiDAR: :data:`KITTI_HOOD`).
@@ -135,6 +142,7 @@ class SceneConfig:
     start_time_ns: int = 1_700_000_000 * 10**9
     lidar: LidarModel = field(default_factory=LidarModel)
     ego_hood: tuple[float, ...] = ()
+    street_clutter: float = 0.0
 
     def validate(self) -> None:
         """Raise SceneConfigError naming the first knob out of range."""
@@ -167,6 +175,8 @@ class SceneConfig:
         for name in ('ground_gain', 'clutter_gain', 'object_gain', 'zero_below'):
             if getattr(lidar, name) < 0:
                 raise SceneConfigError(f'lidar.{name}: must be >= 0, got {getattr(lidar, name)}')
+        if lidar.layer_gains and min(lidar.layer_gains) < 0:
+            raise SceneConfigError(f'lidar.layer_gains: must be >= 0, got {lidar.layer_gains}')
         angles, offsets = lidar.vertical_angles_deg, lidar.vertical_offsets_m
         if list(angles) != sorted(angles):
             raise SceneConfigError('lidar.vertical_angles_deg: must be ascending (ring 0 lowest)')
@@ -174,6 +184,9 @@ class SceneConfig:
             raise SceneConfigError(f'lidar.vertical_offsets_m: needs one value per entry of '
                                    f'lidar.vertical_angles_deg ({len(angles)}), got '
                                    f'{len(offsets)}')
+        if not 0.0 <= self.street_clutter <= 10.0:
+            raise SceneConfigError(f'street_clutter: must be in [0, 10] per 10 m, got '
+                                   f'{self.street_clutter}')
         hood = self.ego_hood
         if hood and (len(hood) != 6 or hood[0] >= hood[1] or hood[2] >= hood[3]
                      or hood[4] >= hood[5]):
@@ -206,19 +219,23 @@ below -21.5 degrees return nothing within about +-20 degrees of straight ahead."
 
 def kitti_hdl64e() -> LidarModel:
     """The sensor physics that brings the simulated HDL-64E close to KITTI's real one (see
-    docs/simulator.md, "Sim vs real"): measured laser elevations and offsets; intensity nearly
-    independent of incidence, falling with range, bright asphalt, darker cars, weak far returns
-    reading 0."""
-    return LidarModel(diffuse=0.75, falloff_range=28.0, ground_gain=2.9, clutter_gain=1.6,
-                      object_gain=0.9, zero_below=0.07,
+    docs/simulator.md, "Sim vs real"): measured laser elevations and offsets; intensity on
+    KITTI's scale (asphalt about 0.25, walls and vegetation about 0.3, cars darker than the
+    road), falling with range, a darker lower block, a broad spread, weak returns reading 0."""
+    return LidarModel(diffuse=0.3, falloff_range=40.0, intensity_noise=0.3, ground_gain=4.8,
+                      clutter_gain=1.25, object_gain=1.2, zero_below=0.09,
+                      layer_gains=(0.76,) * 32 + (1.0,) * 32,
                       vertical_angles_deg=KITTI_VERTICAL_ANGLES_DEG,
                       vertical_offsets_m=KITTI_VERTICAL_OFFSETS_M)
 
 
 def kitti_scene(**options) -> 'SceneConfig':
     """SceneConfig for a KITTI-like simulation: :func:`kitti_hdl64e`, no ego body but the
-    bonnet (:data:`KITTI_HOOD`); ``options`` override any field."""
-    values = {'ego_body': False, 'ego_hood': KITTI_HOOD, 'lidar': kitti_hdl64e()}
+    bonnet (:data:`KITTI_HOOD`), trunks, poles and bushes near the curb (real KITTI streets
+    have ~20 times the simulated background structure within 10 m); ``options`` override any
+    field."""
+    values = {'ego_body': False, 'ego_hood': KITTI_HOOD, 'lidar': kitti_hdl64e(),
+              'street_clutter': 1.5}
     values.update(options)
     return SceneConfig(**values)
 
@@ -752,7 +769,55 @@ class StaticWorld:
                 self._parked(builder, objects, rng, side, x0)
             if self.scene.clutter:
                 (self._urban, self._suburban, self._rural)[kind](builder, rng, side, x0)
+        if self.scene.street_clutter > 0:
+            street_rng = np.random.default_rng([self.seed, 8, index + 2**20])
+            for side in self.layout.sides:
+                self._street_clutter(builder, street_rng, side, x0)
         return Segment(builder.build(), Objects.from_rows(objects))
+
+    def _street_clutter(self, b: PartBuilder, rng: np.random.Generator, side: RoadSide,
+                        x0: float) -> None:
+        """Opt-in near-road structure: in 60 % of segments a hedge, low wall or fence right
+        behind the curb, and trunks, poles, posts and bushes on the sidewalk."""
+        s = side.sign
+        if rng.random() < 0.6:
+            y = side.curb + s * float(rng.uniform(0.2, 1.0))
+            z = self._z(x0 + SEGMENT_LENGTH / 2, y)
+            h = float(rng.uniform(0.5, 1.8))
+            kind = rng.choice(3)
+            if kind == 0:   # hedge
+                b.box((x0 + SEGMENT_LENGTH / 2, y + s * 0.4, z + h / 2),
+                      (SEGMENT_LENGTH - 1.0, 0.8, h + 0.1), 0.45,
+                      porosity=float(rng.uniform(0.15, 0.4)))
+            elif kind == 1:   # low wall
+                b.box((x0 + SEGMENT_LENGTH / 2, y, z + h / 2 - 0.1),
+                      (SEGMENT_LENGTH - 0.5, 0.25, h + 0.2), float(rng.uniform(0.2, 0.5)))
+            else:   # fence, porous chain link
+                b.box((x0 + SEGMENT_LENGTH / 2, y, z + h / 2), (SEGMENT_LENGTH, 0.04, h), 0.3,
+                      porosity=0.07)
+        count = int(rng.poisson(self.scene.street_clutter * SEGMENT_LENGTH / 10))
+        for _ in range(count):
+            x = x0 + float(rng.uniform(0, SEGMENT_LENGTH))
+            y = side.curb + s * float(rng.uniform(0.3, min(2.5, side.sidewalk)))
+            z = self._z(x, y)
+            roll = rng.random()
+            if roll < 0.35:
+                self._tree(b, rng, x, y)
+            elif roll < 0.6:   # a pole: lamp, sign or utility pole without its top
+                b.cylinder(x, y, z - 0.1, z + float(rng.uniform(1.0, 4.5)),
+                           float(rng.uniform(0.05, 0.15)), float(rng.uniform(0.3, 0.6)))
+            elif roll < 0.85:   # a bush
+                r = float(rng.uniform(0.4, 1.2))
+                b.ellipsoid((x, y, z + 0.6 * r), (r, r * 0.9, r * 0.8), 0.45,
+                            yaw=float(rng.uniform(0, np.pi)),
+                            porosity=float(rng.uniform(0.2, 0.6)))
+            else:   # a bollard or a utility box
+                if rng.random() < 0.5:
+                    b.cylinder(x, y, z - 0.1, z + float(rng.uniform(0.8, 1.2)),
+                               float(rng.uniform(0.05, 0.1)), float(rng.uniform(0.3, 0.7)))
+                else:
+                    b.box((x, y, z + 0.6), (float(rng.uniform(0.4, 1.0)), 0.5, 1.2),
+                          float(rng.uniform(0.2, 0.5)))
 
     def _z(self, x: float, y: float) -> float:
         return float(self.ground.height(np.float64(x), np.float64(y)))
