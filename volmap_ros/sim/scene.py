@@ -123,6 +123,8 @@ class SceneConfig:
             near the curb, per 10 m of road side, and (if > 0) a hedge, low wall or fence
             right behind the curb in 60 % of segments (0: none, the default scene); drawn from
             their own random stream, so the rest of the scene is the same with or without.
+        sidewalk_scale: sidewalk widths (2.5 to 5 m) times this, so façades, fences and
+            gardens stand nearer the road (1: the default scene).
         ego_hood: () or a box (x_min, x_max, y_min, y_max, z_min, z_max) in base_link that
             occludes rays and gives no points, whatever ``ego_body`` says (KITTI's bonnet in
             front of its roof LiDAR: :data:`KITTI_HOOD`).
@@ -143,6 +145,7 @@ class SceneConfig:
     lidar: LidarModel = field(default_factory=LidarModel)
     ego_hood: tuple[float, ...] = ()
     street_clutter: float = 0.0
+    sidewalk_scale: float = 1.0
 
     def validate(self) -> None:
         """Raise SceneConfigError naming the first knob out of range."""
@@ -187,6 +190,9 @@ class SceneConfig:
         if not 0.0 <= self.street_clutter <= 10.0:
             raise SceneConfigError(f'street_clutter: must be in [0, 10] per 10 m, got '
                                    f'{self.street_clutter}')
+        if not 0.1 <= self.sidewalk_scale <= 2.0:
+            raise SceneConfigError(f'sidewalk_scale: must be in [0.1, 2], got '
+                                   f'{self.sidewalk_scale}')
         hood = self.ego_hood
         if hood and (len(hood) != 6 or hood[0] >= hood[1] or hood[2] >= hood[3]
                      or hood[4] >= hood[5]):
@@ -231,11 +237,11 @@ def kitti_hdl64e() -> LidarModel:
 
 def kitti_scene(**options) -> 'SceneConfig':
     """SceneConfig for a KITTI-like simulation: :func:`kitti_hdl64e`, no ego body but the
-    bonnet (:data:`KITTI_HOOD`), trunks, poles and bushes near the curb (real KITTI streets
-    have ~20 times the simulated background structure within 10 m); ``options`` override any
-    field."""
+    bonnet (:data:`KITTI_HOOD`), trunks, poles, bushes, hedges and walls near the curb and
+    half-width sidewalks (real KITTI streets have ~20 times the default scene's background
+    structure within 10 m); ``options`` override any field."""
     values = {'ego_body': False, 'ego_hood': KITTI_HOOD, 'lidar': kitti_hdl64e(),
-              'street_clutter': 1.5}
+              'street_clutter': 1.5, 'sidewalk_scale': 0.5}
     values.update(options)
     return SceneConfig(**values)
 
@@ -491,7 +497,9 @@ class RoadLayout:
     markings: tuple[tuple[float, bool], ...]   # (y, solid) of the painted lines
 
     @classmethod
-    def sample(cls, rng: np.random.Generator) -> 'RoadLayout':
+    def sample(cls, rng: np.random.Generator, sidewalk_scale: float = 1.0) -> 'RoadLayout':
+        """A random layout; sidewalks 2.5 to 5 m wide times ``sidewalk_scale`` (the same
+        draws whatever the scale)."""
         lane_width = float(rng.uniform(3.2, 3.6))
         sides = []
         markings: list[tuple[float, bool]] = [(-0.1, True), (0.1, True)]
@@ -510,7 +518,7 @@ class RoadLayout:
                 parking = sign * (edge + 1.1)
                 edge += 2.2
             sides.append(RoadSide(sign, lanes, bike, parking, sign * edge,
-                                  float(rng.uniform(2.5, 5.0))))
+                                  float(rng.uniform(2.5, 5.0)) * sidewalk_scale))
         return cls(lane_width, (sides[0], sides[1]), tuple(markings))
 
     @classmethod

@@ -94,7 +94,7 @@ class Simulator:
         reach = max(s.max_range + math.hypot(*s.translation[:2]) for s in config.sensors)
         self.half_window = reach + WINDOW_MARGIN
         layout_rng = np.random.default_rng([seed, 1])
-        self.layout = RoadLayout.sample(layout_rng)
+        self.layout = RoadLayout.sample(layout_rng, scene.sidewalk_scale)
         self.ground = (Ground.sample(layout_rng, self.layout) if scene.terrain
                        else Ground.flat(self.layout))
         ids = IdAllocator()
