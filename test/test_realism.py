@@ -1,6 +1,7 @@
 """``volmap sim-vs-real``: ring recovery, the statistics on a real and a simulated scan, the
 opt-in KITTI sensor model."""
 
+import json
 from pathlib import Path
 
 import numpy as np
@@ -109,3 +110,18 @@ def test_statistics_real_against_sim():
     assert sum(v for k, v in real['points_per_class'].items() if k != 'background') > 0
     text = format_report(real, sim, config.sensors[0].vertical_angles_deg)
     assert 'ring 63' in text and 'intensity histogram' in text
+
+
+def test_command_prints_and_writes_json(tmp_path, capsys):
+    if not (TRACKING / 'velodyne' / '0000' / '000000.bin').exists():
+        pytest.skip(f'real KITTI tracking data not found at {TRACKING} (expected '
+                    '../shared/data/real beside the repository)')
+    from volmap_ros.cli import main
+    out = tmp_path / 'gap.json'
+    assert main(['sim-vs-real', '--preset', 'kitti', '--real', f'tracking:{TRACKING}::10',
+                 '--sim', 'sim:4:1', '--realistic', '--json', str(out)]) == 0
+    assert 'points per frame in the ROI' in capsys.readouterr().out
+    data = json.loads(out.read_text())
+    assert data['real']['frames'] == 1 and data['sim']['frames'] == 1
+    assert main(['sim-vs-real', '--preset', 'cocoon', '--real', f'tracking:{TRACKING}',
+                 '--sim', 'sim:4:1']) == 2
