@@ -187,6 +187,39 @@ def rings_from_elevation(xyz_sensor: np.ndarray, vertical_angles_deg: Sequence[f
     return RingTable(vertical_angles_deg)(x, y, z)
 
 
+def rings_from_elevation_and_offsets(xyz: np.ndarray, angles_deg: Sequence[float],
+                                     offsets_m: Sequence[float]) -> np.ndarray:
+    """Ring of each point (N, 3), sensor frame, for lasers at elevation ``angles_deg`` (L,)
+    emitting from ``offsets_m`` (L,) above the origin: the laser whose line
+    z = offset + range * tan(elevation) passes nearest at the point's range; -> (N,) int64.
+
+    The lines must be ordered at every range (true of the HDL-64E: a higher laser has a larger
+    elevation and an offset at least as large), so a bisection over the L lasers (log2 L
+    vectorised steps) finds the ring without an (N, L) table.
+    """
+    angles = np.asarray(angles_deg, np.float64)
+    offsets = np.asarray(offsets_m, np.float64)
+    if angles.shape != offsets.shape:
+        raise ValueError(f'offsets_m: needs {angles.size} values, got {offsets.size}')
+    n = xyz.shape[0]
+    if angles.size == 1 or n == 0:
+        return np.zeros(n, np.int64)
+    reach = np.hypot(xyz[:, 0], xyz[:, 1]).astype(np.float64)
+    z = xyz[:, 2].astype(np.float64)
+    mid_offset = (offsets[1:] + offsets[:-1]) / 2
+    mid_slope = (np.tan(np.deg2rad(angles[1:])) + np.tan(np.deg2rad(angles[:-1]))) / 2
+    low = np.zeros(n, np.int64)                    # ring >= low
+    high = np.full(n, angles.size - 1, np.int64)   # ring <= high
+    while True:
+        active = low < high
+        if not active.any():
+            return low
+        mid = (low + high) // 2
+        above = z > mid_offset[mid] + reach * mid_slope[mid]   # above boundary mid | mid + 1
+        low = np.where(active & above, mid + 1, low)
+        high = np.where(active & ~above, mid, high)
+
+
 def _field_as(cloud: np.ndarray, name: str, dtype: type) -> np.ndarray:
     column = cloud[name]
     if column.ndim > 1:  # a field with count > 1: take its first element

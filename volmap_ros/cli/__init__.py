@@ -28,6 +28,8 @@ SUBCOMMANDS = {
     'bench': ('volmap_ros.cli.bench', 'measure the segmentation cycle stage by stage'),
     'check-bag': ('volmap_ros.cli.check_bag', 'message counts, time range and CRCs of a bag'),
     'soak': ('volmap_ros.cli.soak', 'the segmenter under a steady load over DDS, for minutes'),
+    'sim-vs-real': ('volmap_ros.cli.sim_vs_real',
+                    'hold real scans against simulated ones of the same sensor'),
     'train-bench': ('volmap_ros.cli.train_bench', 'training samples/s for 1, 2, ... processes'),
 }
 

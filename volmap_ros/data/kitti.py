@@ -296,6 +296,63 @@ def _class_index(kitti_type: str, class_names: Sequence[str]) -> int:
     return list(class_names).index(name)
 
 
+def rings_from_scan_order(xyz: np.ndarray, layers: int = 64) -> np.ndarray:
+    """True ring of each point of a KITTI/Velodyne scan from the point order; (N, 3) -> (N,).
+
+    KITTI stores a sweep laser by laser, top laser first; each laser's points run with rising
+    azimuth from 0 (straight ahead) round to the next 0, wrapping once at +-180 degrees (or, for
+    a forward crop, jumping back from the right edge to the left one). A new laser therefore
+    starts where the azimuth passes from negative to non-negative after a wrap. Points whose
+    count of such starts is out of [0, layers) (a scan that does not follow the pattern) get -1.
+    Ring 0 is the lowest laser (the sensor model's order), so the k-th laser from the top is
+    ring ``layers - 1 - k``.
+    """
+    n = xyz.shape[0]
+    if n == 0:
+        return np.zeros(0, np.int64)
+    azimuth = np.arctan2(xyz[:, 1], xyz[:, 0]).astype(np.float64)
+    # A wrap: +180 -> -180, or a crop's right edge -> its left one (not a stray point).
+    wrap = (azimuth[:-1] > 0.3) & (azimuth[1:] < -0.3)
+    after_wrap = np.concatenate([[0], np.cumsum(wrap)])
+    # A laser starts where the azimuth steps up across 0 (by < 1 rad) after a wrap.
+    start = np.zeros(n, bool)
+    start[1:] = ((azimuth[:-1] < 0) & (azimuth[1:] >= 0) & (np.diff(azimuth) < 1.0)
+                 & (after_wrap[1:] > 0))
+    # One start per wrap at most: keep the first non-negative crossing after each wrap.
+    start_index = np.flatnonzero(start)
+    if start_index.size:
+        wrap_of_start = after_wrap[start_index]
+        first = np.concatenate([[True], wrap_of_start[1:] != wrap_of_start[:-1]])
+        start[:] = False
+        start[start_index[first]] = True
+    laser = np.cumsum(start)
+    ring = layers - 1 - laser
+    ring[(ring < 0) | (ring >= layers)] = -1
+    return ring.astype(np.int64)
+
+
+def with_scan_order_rings(cloud: np.ndarray, layers: int) -> np.ndarray:
+    """A KITTI scan (N,) with x, y, z, intensity -> the same points with a ``ring`` field: the
+    laser from the scan order, or where the order does not give every point a laser (a
+    shuffled cloud), from KITTI's measured lasers and offsets for a 64-layer sensor; the cloud
+    unchanged otherwise (the encoder then derives rings from the nominal elevations)."""
+    from volmap_ros.fusion import rings_from_elevation_and_offsets
+    from volmap_ros.sim.scene import KITTI_VERTICAL_ANGLES_DEG, KITTI_VERTICAL_OFFSETS_M
+    xyz = np.stack([cloud['x'], cloud['y'], cloud['z']], axis=1)
+    ring = rings_from_scan_order(xyz, layers)
+    if ring.size and ring.min() < 0:
+        if layers != len(KITTI_VERTICAL_ANGLES_DEG):
+            return cloud
+        ring = rings_from_elevation_and_offsets(xyz, KITTI_VERTICAL_ANGLES_DEG,
+                                                KITTI_VERTICAL_OFFSETS_M)
+    out = np.empty(cloud.shape[0], [(n, cloud.dtype[n]) for n in cloud.dtype.names]
+                   + [('ring', '<u2')])
+    for name in cloud.dtype.names:
+        out[name] = cloud[name]
+    out['ring'] = ring
+    return out
+
+
 class KittiObjectDataset:
     """A KITTI object benchmark split folder (``training/``) with velodyne, label_2 and calib.
 
@@ -352,7 +409,6 @@ class KittiFrames:
 
     def __init__(self, config: VolMapConfig, root: str | os.PathLike,
                  frame_ids: Sequence[str] | None = None) -> None:
-        from volmap_ros.data.kitti import KittiObjectDataset
         self.config = config
         self.dataset = KittiObjectDataset(root, config.class_names, frame_ids)
 
@@ -363,5 +419,7 @@ class KittiFrames:
         sensor = self.config.sensors[0].name
         for index in range(len(self.dataset)):
             frame = self.dataset[index]
-            yield frame_from_clouds(self.config, {sensor: frame.cloud}, {sensor: frame.labels},
+            cloud = (with_scan_order_rings(frame.cloud, self.config.sensors[0].layers)
+                     if self.scan_order_rings else frame.cloud)
+            yield frame_from_clouds(self.config, {sensor: cloud}, {sensor: frame.labels},
                                     f'kitti:{frame.frame_id}')

@@ -10,7 +10,7 @@ import numpy as np
 
 from volmap_ros.config import DEFAULT_CLASS_NAMES, VolMapConfig
 from volmap_ros.data.frames import DataSourceError, frame_from_clouds, LabelledFrame
-from volmap_ros.data.kitti import KittiFormatError, read_velodyne
+from volmap_ros.data.kitti import KittiFormatError, read_velodyne, with_scan_order_rings
 from volmap_ros.volume import UNLABELLED
 
 SEMANTICKITTI_TO_CLASS: Mapping[int, str | None] = {
@@ -59,8 +59,9 @@ class SemanticKittiFrames:
     :data:`SEMANTICKITTI_TO_CLASS`."""
 
     def __init__(self, config: VolMapConfig, root: str | os.PathLike,
-                 frame_ids: Sequence[str] | None = None) -> None:
+                 frame_ids: Sequence[str] | None = None, scan_order_rings: bool = False) -> None:
         self.config = config
+        self.scan_order_rings = scan_order_rings
         self.root = Path(root)
         if not (self.root / 'velodyne').is_dir() or not (self.root / 'labels').is_dir():
             raise DataSourceError(f'{self.root} is not a SemanticKITTI sequence folder '
@@ -79,5 +80,7 @@ class SemanticKittiFrames:
             cloud, labels = read_semantickitti(self.root / 'velodyne' / f'{stem}.bin',
                                                self.root / 'labels' / f'{stem}.label',
                                                self.config.class_names)
+            if self.scan_order_rings:
+                cloud = with_scan_order_rings(cloud, self.config.sensors[0].layers)
             yield frame_from_clouds(self.config, {sensor: cloud}, {sensor: labels},
                                     f'semantickitti:{stem}')

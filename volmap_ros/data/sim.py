@@ -17,18 +17,28 @@ from volmap_ros.config import VolMapConfig
 from volmap_ros.data.frames import DataSourceError, frame_from_scans, LabelledFrame
 
 
-def _simulate_seed(args: tuple[VolMapConfig, int, int, tuple[float, float] | None, bool]
+PROFILES = ('', 'kitti')
+"""Simulation profiles of ``sim:SEEDS:FRAMES:PROFILE``: '' the default scene, ``kitti`` KITTI's
+real HDL-64E (:func:`volmap_ros.sim.scene.kitti_scene`: measured lasers and offsets, bonnet,
+intensity, street clutter)."""
+
+
+def _simulate_seed(args: tuple[VolMapConfig, int, int, tuple[float, float] | None, bool, str]
                    ) -> list[LabelledFrame]:
     """All frames of one simulated drive (a worker function: picklable arguments)."""
-    config, seed, frames, density, ego_body = args
+    config, seed, frames, density, ego_body, profile = args
     from volmap_ros.sim import SceneConfig, Simulator
+    from volmap_ros.sim.scene import kitti_scene
+
+    value = SceneConfig().density
+    if density is not None:
+        low, high = density
+        rng = np.random.default_rng([seed, 77])
+        value = low if high <= low else float(rng.uniform(low, high))
     scene = None
-    if density is not None or not ego_body:
-        value = SceneConfig().density
-        if density is not None:
-            low, high = density
-            rng = np.random.default_rng([seed, 77])
-            value = low if high <= low else float(rng.uniform(low, high))
+    if profile == 'kitti':
+        scene = kitti_scene(density=value)
+    elif density is not None or not ego_body:
         scene = SceneConfig(density=value, ego_body=ego_body)
     simulator = Simulator(simulation_rig(config), scene, seed=seed)
     return [frame_from_scans(config, frame, f'sim:{seed}/{number}')
@@ -65,9 +75,12 @@ class SimulatedFrames:
 
     def __init__(self, config: VolMapConfig, seeds: Sequence[int], frames_per_seed: int = 10,
                  density: tuple[float, float] | None = None, workers: int = 1,
-                 ego_body: bool = True) -> None:
+                 ego_body: bool = True, profile: str = '') -> None:
         if frames_per_seed < 1:
             raise DataSourceError(f'frames per seed must be >= 1, got {frames_per_seed}')
+        if profile not in PROFILES:
+            raise DataSourceError(f'simulation profile {profile!r}: expected kitti or nothing')
+        self.profile = profile
         self.config = config
         self.seeds = list(seeds)
         self.frames_per_seed = frames_per_seed
@@ -79,8 +92,8 @@ class SimulatedFrames:
         return len(self.seeds) * self.frames_per_seed
 
     def __iter__(self) -> Iterator[LabelledFrame]:
-        jobs = [(self.config, seed, self.frames_per_seed, self.density, self.ego_body)
-                for seed in self.seeds]
+        jobs = [(self.config, seed, self.frames_per_seed, self.density, self.ego_body,
+                 self.profile) for seed in self.seeds]
         if self.workers <= 1 or len(jobs) == 1:
             for job in jobs:
                 yield from _simulate_seed(job)

@@ -17,11 +17,14 @@ from volmap_ros.config import OutputConfig, VolMapConfig
 from volmap_ros.data.frames import DataSourceError, LabelledFrame, parse_ids
 
 SOURCE_KINDS = {
-    'sim': 'SEEDS[:FRAMES]: drives simulated on the fly, FRAMES frames per seed',
+    'sim': 'SEEDS[:FRAMES[:PROFILE]]: drives simulated on the fly, FRAMES frames per seed; '
+           'PROFILE kitti: the real HDL-64E model (sim.scene.kitti_scene)',
     'bag': 'PATH: simulated rosbag2 bags with ground truth (a bag, a folder, a glob, '
            '@LIST file, a comma list of these)',
     'kitti': 'DIR[:IDS]: a KITTI object folder (velodyne, label_2, calib), labels from boxes',
     'semantickitti': 'SEQUENCE_DIR[:IDS]: SemanticKITTI scans with per-point labels',
+    'kitti-rings': 'DIR[:IDS]: as kitti:, each point with its true laser from the scan order',
+    'semantickitti-rings': 'SEQUENCE_DIR[:IDS]: as semantickitti:, true lasers likewise',
     'squeezeseg': "PATH: SqueezeSeg's KITTI .npy frames (a file, a folder or a comma list)",
     'labelled': 'PATH: bags with a labelled PointCloud2 in the vehicle frame',
     'cache': 'PATH: frames saved earlier by save_frames (.npz; a folder of shards)',
@@ -84,20 +87,24 @@ def open_source(spec: str, config: VolMapConfig, options: SourceOptions = Source
     if kind == 'sim':
         from volmap_ros.data.sim import parse_density, SimulatedFrames
         seeds, _, frames = rest.partition(':')
+        frames, _, profile = frames.partition(':')
         return SimulatedFrames(config, parse_ids(seeds), _count(frames, options, spec),
                                parse_density(options.density), options.workers,
-                               options.ego_body)
+                               options.ego_body, profile)
     if kind == 'toy':
         from volmap_ros.data.toy import toy_frames
         seed, _, frames = rest.partition(':')
         return toy_frames(config, _count(frames, options, spec), _integer(seed, spec))
+    scan_order_rings = kind.endswith('-rings')
+    kind = kind.removesuffix('-rings')
     if kind in ('kitti', 'semantickitti', 'squeezeseg') and len(config.sensors) != 1:
         raise DataSourceError(f'data source {spec!r}: KITTI scans need a one-LiDAR rig such as '
                               f'--preset kitti; this rig has {list(config.sensor_names)}')
     if kind == 'kitti':
-        return _kind_module(kind).KittiFrames(config, *_path_and_ids(rest))
+        return _kind_module(kind).KittiFrames(config, *_path_and_ids(rest), scan_order_rings)
     if kind == 'semantickitti':
-        return _kind_module(kind).SemanticKittiFrames(config, *_path_and_ids(rest))
+        return _kind_module(kind).SemanticKittiFrames(config, *_path_and_ids(rest),
+                                                      scan_order_rings)
     paths = _expand(rest, spec)
     if kind == 'bag':
         return _kind_module(kind).SimulatedBags(config, paths, options.salvage)
