@@ -8,6 +8,8 @@ with a ground-truth class per point. Sources:
 * ``bag:PATH``: simulated rosbag2 bags with ground truth, read by :mod:`volmap_ros.bagio`;
 * ``kitti:PATH[:IDS]``: a KITTI object folder (velodyne + label_2 + calib), labels from the
   3D boxes (see :mod:`volmap_ros.kitti`); ``IDS`` a comma list or ``A-B`` range of frames;
+* ``kitti-tracking:DIR[:SEQ[:FRAMES]]``: KITTI tracking sequences, labels from the 3D boxes by
+  the same rules (see :mod:`volmap_ros.kitti_tracking`);
 * ``semantickitti:SEQUENCE_DIR[:IDS]``: SemanticKITTI scans with per-point labels;
 * ``squeezeseg:PATH``: SqueezeSeg's KITTI ``.npy`` frames (a file, a folder or a comma list);
 * ``labelled:PATH``: bags that carry a labelled PointCloud2 in the vehicle frame (fields x, y,
@@ -439,13 +441,14 @@ def open_source(spec: str, config: VolMapConfig, *, frames_per_seed: int = 10,
                 label_field: str = 'label') -> Iterable[LabelledFrame]:
     """A frame source from its spec (see the module docstring for the forms)."""
     kind, _, rest = spec.partition(':')
-    kinds = ('sim', 'bag', 'kitti', 'semantickitti', 'squeezeseg', 'labelled', 'cache', 'toy')
+    kinds = ('sim', 'bag', 'kitti', 'kitti-tracking', 'semantickitti', 'squeezeseg', 'labelled',
+             'cache', 'toy')
     if kind not in kinds:
         raise DataSourceError(f'data source {spec!r}: unknown kind {kind!r}; expected one of '
                               f'{", ".join(kinds)}')
     if not rest:
-        raise DataSourceError(f'data source {spec!r}: expected KIND:ARGS with KIND one of sim, '
-                              'bag, kitti, semantickitti, labelled, cache, toy')
+        raise DataSourceError(f'data source {spec!r}: expected KIND:ARGS with KIND one of '
+                              f'{", ".join(kinds)}')
     if kind == 'sim':
         seeds, _, frames = rest.partition(':')
         count = int(frames) if frames else frames_per_seed
@@ -454,9 +457,13 @@ def open_source(spec: str, config: VolMapConfig, *, frames_per_seed: int = 10,
     if kind == 'toy':
         seed, _, count = rest.partition(':')
         return toy_frames(config, int(count) if count else frames_per_seed, int(seed))
-    if kind in ('kitti', 'semantickitti', 'squeezeseg') and len(config.sensors) != 1:
+    if (kind in ('kitti', 'kitti-tracking', 'semantickitti', 'squeezeseg')
+            and len(config.sensors) != 1):
         raise DataSourceError(f'data source {spec!r}: KITTI scans need a one-LiDAR rig such as '
                               f'--preset kitti; this rig has {list(config.sensor_names)}')
+    if kind == 'kitti-tracking':
+        from volmap_ros.kitti_tracking import open_tracking_source
+        return open_tracking_source(config, rest)
     if kind in ('kitti', 'semantickitti'):
         path, ids = _path_and_ids(rest)
         if kind == 'kitti':
@@ -618,6 +625,11 @@ class Augmentation:
             no effect on a single-sensor rig).
         intensity_log_scale: a further frame-wide factor exp(U(-a, a)) (0: none), for
             sensors whose intensity scale is unknown (real data after simulated training).
+        scale: a frame-wide scale of the coordinates drawn in [1 - s, 1 + s] (0: none; about
+            the sensor's foot point, so the ground stays where it is).
+        point_dropout: each frame drops a share U(0, p) of its points at random (0: none).
+        ring_dropout: each frame drops a share U(0, r) of each sensor's rings (0: none), as a
+            sensor with fewer layers or a dead laser would.
     """
 
     rotate_deg: float = 10.0
@@ -626,6 +638,9 @@ class Augmentation:
     intensity_noise: float = 0.05
     drop_sensor_p: float = 0.25
     intensity_log_scale: float = 0.0
+    scale: float = 0.0
+    point_dropout: float = 0.0
+    ring_dropout: float = 0.0
 
     def __call__(self, frame: LabelledFrame, rng: np.random.Generator) -> LabelledFrame:
         points, labels = frame.points, frame.labels
@@ -635,7 +650,17 @@ class Augmentation:
             dropped = rng.choice(present, size=count, replace=False)
             keep = ~np.isin(points.sensor, dropped)
             points, labels = points.select(keep), labels[keep]
+        if self.ring_dropout > 0 and len(points):
+            share = rng.uniform(0, self.ring_dropout)
+            dropped_ring = rng.random((256, int(points.layers.max()) + 1)) < share
+            keep = ~dropped_ring[points.sensor, points.ring]
+            points, labels = points.select(keep), labels[keep]
+        if self.point_dropout > 0 and len(points):
+            keep = rng.random(len(points)) >= rng.uniform(0, self.point_dropout)
+            points, labels = points.select(keep), labels[keep]
         xyz = points.xyz.copy()
+        if self.scale > 0:
+            xyz *= np.float32(rng.uniform(1 - self.scale, 1 + self.scale))
         if self.rotate_deg > 0:
             angle = math.radians(rng.uniform(-self.rotate_deg, self.rotate_deg))
             cos, sin = math.cos(angle), math.sin(angle)

@@ -393,7 +393,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     add_data_arguments(parser)
     parser.add_argument('--data', action='append', metavar='SPEC', required=True,
                         help='training frames, repeatable: sim:SEEDS[:FRAMES], bag:PATH, '
-                             'kitti:DIR[:IDS], semantickitti:DIR[:IDS], squeezeseg:PATH, '
+                             'kitti:DIR[:IDS], kitti-tracking:DIR[:SEQ[:FRAMES]], '
+                             'semantickitti:DIR[:IDS], squeezeseg:PATH, '
                              'labelled:PATH (x, y, z, intensity, label[, ring, sensor] in the '
                              'vehicle frame), cache:FILE')
     parser.add_argument('--val', action='append', metavar='SPEC', default=[],
@@ -434,6 +435,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help='augmentation: probability of dropping 1..n-1 sensors')
     parser.add_argument('--intensity-log-jitter', type=float, default=0.0,
                         help='augmentation: a further intensity factor exp(U(-a, a)) (0: off)')
+    parser.add_argument('--scale-jitter', type=float, default=0.0,
+                        help='augmentation: coordinates scaled by U(1 - s, 1 + s) (0: off)')
+    parser.add_argument('--point-dropout', type=float, default=0.0,
+                        help='augmentation: drop a share U(0, p) of the points (0: off)')
+    parser.add_argument('--ring-dropout', type=float, default=0.0,
+                        help="augmentation: drop a share U(0, r) of each sensor's rings (0: off)")
     parser.add_argument('--no-progress', action='store_true', help='no progress bar')
 
 
@@ -451,7 +458,9 @@ def options_from_args(args: argparse.Namespace) -> TrainOptions:
         threads=args.threads,
         augmentation=Augmentation(args.rotate_deg, args.mirror_p, args.intensity_jitter,
                                   args.intensity_noise, args.drop_sensor_p,
-                                  args.intensity_log_jitter),
+                                  args.intensity_log_jitter, scale=args.scale_jitter,
+                                  point_dropout=args.point_dropout,
+                                  ring_dropout=args.ring_dropout),
         output=args.output, resume=args.resume, init=args.init, max_minutes=args.max_minutes,
         stop_after=args.stop_after, progress=not args.no_progress)
 
