@@ -205,9 +205,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     add_data_arguments(parser)
     parser.add_argument('--data', action='append', metavar='SPEC',
                         help='frames to evaluate, repeatable: sim:SEEDS[:FRAMES], bag:PATH, '
-                             'kitti:DIR[:IDS], semantickitti:DIR[:IDS], squeezeseg:PATH, '
+                             'kitti:DIR[:IDS], kitti-tracking:DIR[:SEQ[:FRAMES]], '
+                             'semantickitti:DIR[:IDS], squeezeseg:PATH, '
                              f'labelled:PATH, cache:FILE (default {DEFAULT_TEST_DATA}, held '
                              'out)')
+    parser.add_argument('--model', choices=('volmap', 'geometric'), default='volmap',
+                        help='volmap: the network (--weights); geometric: the no-learning '
+                             'floor of volmap_ros.geometric (ground, BEV clusters, box sizes)')
     parser.add_argument('--weights', default='',
                         help='checkpoint (default: the weights shipped for the preset)')
     parser.add_argument('--sensors', default='',
@@ -237,10 +241,14 @@ def run(args: argparse.Namespace) -> int:
 
     config = load_preset(args.preset)
     set_threads(args.threads)
-    weights = args.weights or config.model.weights or str(
-        shipped_weights_path(config.model.preset))
-    model, checkpoint = load_model(weights)
-    check_model_fits(model, checkpoint, config, weights)
+    geometric = getattr(args, 'model', 'volmap') == 'geometric'
+    if geometric:
+        weights = 'geometric'
+    else:
+        weights = args.weights or config.model.weights or str(
+            shipped_weights_path(config.model.preset))
+        model, checkpoint = load_model(weights)
+        check_model_fits(model, checkpoint, config, weights)
     subset = tuple(s.strip() for s in args.sensors.split(',') if s.strip())
     for name in subset:
         config.sensor(name)  # ConfigError naming the unknown sensor
@@ -251,8 +259,12 @@ def run(args: argparse.Namespace) -> int:
         if not table5:
             table5 = [(name,) for name in config.sensor_names] + [config.sensor_names]
         sets += [s for s in table5 if s not in sets]
-    pipelines = {names: VolMapPipeline.from_model(config.with_sensors(names), model)
-                 for names in sets}
+    if geometric:
+        from volmap_ros.geometric import GeometricPipeline
+        pipelines = {names: GeometricPipeline(config.with_sensors(names)) for names in sets}
+    else:
+        pipelines = {names: VolMapPipeline.from_model(config.with_sensors(names), model)
+                     for names in sets}
     specs = args.data or [DEFAULT_TEST_DATA]
     options = source_options(args)
 
