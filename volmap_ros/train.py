@@ -70,6 +70,7 @@ class TrainOptions:
     max_minutes: float = 0.0
     stop_after: int = 0
     progress: bool = True
+    select: str = 'objects'
 
     def to_dict(self) -> dict[str, Any]:
         data = asdict(self)
@@ -210,7 +211,11 @@ def validate(model: VolMapNet, frames: Sequence[LabelledFrame], config: VolMapCo
     evaluation = evaluate_model(model, config, frames, backend='eager')[config.sensor_names]
     model.train()
     result = evaluation.to_dict(config.class_names)
+    truth = evaluation.confusion.matrix.sum(axis=1)
+    present = [c for c in range(1, len(config.class_names)) if truth[c] > 0]
     return {'val_iou': result['iou'], 'val_miou_objects': result['miou_objects'],
+            'val_miou_present': (_plain(evaluation.confusion.miou(present)) if present
+                                 else None),
             'val_points': result['points']}
 
 
@@ -301,7 +306,7 @@ def train(config: VolMapConfig, train_frames: Sequence[LabelledFrame],
         if val_frames:
             stats.update(validate(model, val_frames, config))
         # Best: the validation IoU over object classes; ties (or no validation) by the loss.
-        metric = [stats.get('val_miou_objects') or 0.0, -stats['loss']]
+        metric = [stats.get(f'val_miou_{options.select}') or 0.0, -stats['loss']]
         elapsed = elapsed_before + time.perf_counter() - started
         stats['elapsed_s'] = elapsed
         history.append(stats)
@@ -441,6 +446,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help='augmentation: drop a share U(0, p) of the points (0: off)')
     parser.add_argument('--ring-dropout', type=float, default=0.0,
                         help="augmentation: drop a share U(0, r) of each sensor's rings (0: off)")
+    parser.add_argument('--select', choices=('objects', 'present'), default='objects',
+                        help='best epoch by the validation mean IoU over all object classes '
+                             '(objects: a class absent from the validation truth counts 0 once '
+                             'predicted) or over those present in its truth (present)')
     parser.add_argument('--no-progress', action='store_true', help='no progress bar')
 
 
@@ -462,7 +471,8 @@ def options_from_args(args: argparse.Namespace) -> TrainOptions:
                                   point_dropout=args.point_dropout,
                                   ring_dropout=args.ring_dropout),
         output=args.output, resume=args.resume, init=args.init, max_minutes=args.max_minutes,
-        stop_after=args.stop_after, progress=not args.no_progress)
+        stop_after=args.stop_after, progress=not args.no_progress,
+        select=getattr(args, 'select', 'objects'))
 
 
 def run(args: argparse.Namespace) -> int:
