@@ -102,3 +102,30 @@ def test_evaluate_cli_geometric(tmp_path):
     document = json.loads(out.read_text())
     assert document['weights'] == 'geometric' and document['frames'] == 2
     assert set(document['iou']) == set(DEFAULT_CLASS_NAMES)
+
+
+def test_ground_filter_relabels_road_points():
+    """A stand-in network that calls everything car: after the filter the road is
+    background and the box above it stays car."""
+    from volmap_ros.geometric import GroundFilteredPipeline
+    config = load_preset('kitti')
+    rng = np.random.default_rng(4)
+    road = np.column_stack([rng.uniform(5, 40, 3000), rng.uniform(-5, 5, 3000),
+                            rng.normal(0, 0.02, 3000)])
+    car = _box(rng, (20.0, 0.0), (4.0, 1.8, 1.5), 500)
+    xyz = np.concatenate([road, car]).astype(np.float32)
+    n = xyz.shape[0]
+    points = Points(xyz, np.zeros(n, np.float32), np.zeros(n, np.uint16),
+                    np.zeros(n, np.uint8), np.full(n, 64, np.uint16))
+
+    class AllCar(GeometricPipeline):
+        def segment(self, clouds):
+            result = super().segment(clouds)
+            result.labels = np.where(result.cell_index >= 0, CLASS['car'],
+                                     UNLABELLED).astype(np.uint8)
+            return result
+
+    result = GroundFilteredPipeline(AllCar(config)).segment({config.sensor_names[0]: points})
+    assert (result.labels[:3000] == 0).mean() > 0.99
+    assert (result.labels[3000:][car[:, 2] > 0.3] == CLASS['car']).all()
+    assert 'ground_filter' in result.timings_ms

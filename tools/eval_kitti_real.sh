@@ -3,7 +3,7 @@
 # real sources: the kitti-tracking validation block (sweeps 100-124 of drive 0000, used to choose
 # the model: not blind) and the three unseen drives (KITTI object 000000-000002, SemanticKITTI
 # 00/000000, SqueezeSeg 2011_09_26_0001 frames 10 and 40).
-# Usage: tools/eval_kitti_real.sh WEIGHTS|geometric OUTDIR  (run from the repository root).
+# Usage: tools/eval_kitti_real.sh WEIGHTS|geometric OUTDIR [EVALUATE OPTIONS] (from the repo root).
 set -euo pipefail
 weights=$1
 out=$2
@@ -11,6 +11,7 @@ real=${REAL:-../shared/data/real}
 python=${PYTHON:-python}
 mkdir -p "$out"
 if [ "$weights" = geometric ]; then model=(--model geometric); else model=(--weights "$weights"); fi
+model+=("${@:3}")  # further evaluate options, e.g. --ground-filter
 declare -A sources=(
   [tracking_val]=kitti-tracking:$real/kitti_tracking::100-124
   [kitti_object]=kitti:$real/kitti_object/training

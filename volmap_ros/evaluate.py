@@ -212,6 +212,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument('--model', choices=('volmap', 'geometric'), default='volmap',
                         help='volmap: the network (--weights); geometric: the no-learning '
                              'floor of volmap_ros.geometric (ground, BEV clusters, box sizes)')
+    parser.add_argument('--ground-filter', action='store_true',
+                        help='evaluation only, not the node: points within 0.25 m of the local '
+                             'ground (volmap_ros.geometric) become background after painting')
     parser.add_argument('--weights', default='',
                         help='checkpoint (default: the weights shipped for the preset)')
     parser.add_argument('--sensors', default='',
@@ -265,6 +268,9 @@ def run(args: argparse.Namespace) -> int:
     else:
         pipelines = {names: VolMapPipeline.from_model(config.with_sensors(names), model)
                      for names in sets}
+    if getattr(args, 'ground_filter', False) and not geometric:
+        from volmap_ros.geometric import GroundFilteredPipeline
+        pipelines = {names: GroundFilteredPipeline(p) for names, p in pipelines.items()}
     specs = args.data or [DEFAULT_TEST_DATA]
     options = source_options(args)
 
@@ -308,6 +314,7 @@ def run(args: argparse.Namespace) -> int:
     if args.json:
         document = main.to_dict(names)
         document['weights'] = str(weights)
+        document['ground_filter'] = bool(getattr(args, 'ground_filter', False))
         document['data'] = list(specs)
         if args.ablation:
             document['ablation'] = {'+'.join(k): v.to_dict(names) for k, v in results.items()}

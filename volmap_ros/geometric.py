@@ -107,6 +107,27 @@ def connected_components(occupied: np.ndarray) -> np.ndarray:
     return np.where(occupied, labels, -1)
 
 
+def height_above_ground(xyz: np.ndarray, cell_index: np.ndarray, rows: int, cols: int,
+                        cell_size: float, window_m: float) -> np.ndarray:
+    """Height of each point above its cell's ground: (N, 3), (N,) flat cells -> (N,) float64.
+
+    The ground of a cell is the lowest point among the cells within ``window_m`` around it;
+    points outside the ROI (cell -1) get NaN.
+    """
+    height = np.full(xyz.shape[0], np.nan)
+    inside = np.flatnonzero(cell_index >= 0)
+    if inside.size == 0:
+        return height
+    cell = cell_index[inside]
+    z = xyz[inside, 2].astype(np.float64)
+    lowest = np.full(rows * cols, np.inf)
+    np.minimum.at(lowest, cell, z)
+    radius = max(int(round(window_m / cell_size / 2)), 0)
+    ground = sliding_min(lowest.reshape(rows, cols), radius).reshape(-1)
+    height[inside] = z - ground[cell]
+    return height
+
+
 class GeometricSegmenter:
     """Ground removal + BEV connected components + size rules on a rig's grid.
 
@@ -138,12 +159,8 @@ class GeometricSegmenter:
         if inside.size == 0:
             return labels, cell_classes
         cell = cell_index[inside]
-        z = xyz[inside, 2].astype(np.float64)
-        lowest = np.full(num_cells, np.inf)
-        np.minimum.at(lowest, cell, z)
-        radius = max(int(round(p.ground_window_m / g.cell_size / 2)), 0)
-        ground = sliding_min(lowest.reshape(rows, cols), radius).reshape(-1)
-        height = z - ground[cell]
+        height = height_above_ground(xyz, cell_index, rows, cols, g.cell_size,
+                                     p.ground_window_m)[inside]
         obstacle = (height >= p.min_height_m) & (height <= p.max_height_m)
         counts = np.bincount(cell[obstacle], minlength=num_cells)
         occupied = (counts >= p.min_cell_points).reshape(rows, cols)
@@ -218,3 +235,32 @@ class GeometricPipeline:
         confidence = np.where(labels != UNLABELLED, 1.0, 0.0).astype(np.float32)
         return SegmentationResult(points, labels, confidence, cell_index, cell_classes,
                                   timings, missing)
+
+
+class GroundFilteredPipeline:
+    """A pipeline whose output points near the ground become background (evaluation only).
+
+    The network paints a whole 0.4 m cell with one class, so the road points in a car's cells
+    count as car; this wrapper gives every point lower than ``min_height_m`` above its cell's
+    ground (as :class:`GeometricSegmenter` estimates it) the background class. It is not part
+    of the node: ``volmap evaluate --ground-filter`` measures what it would change.
+    """
+
+    def __init__(self, pipeline, params: GeometricParams | None = None) -> None:
+        self.pipeline = pipeline
+        self.config = pipeline.config
+        self.params = params or GeometricParams()
+        self.encoder = VolumeEncoder(self.config.grid)
+
+    def segment(self, clouds: Mapping[str, Points | None]) -> SegmentationResult:
+        """As the wrapped pipeline's ``segment``, then near-ground points -> background."""
+        result = self.pipeline.segment(clouds)
+        start = time.perf_counter()
+        height = height_above_ground(result.points.xyz, result.cell_index, self.encoder.rows,
+                                     self.encoder.cols, self.config.grid.cell_size,
+                                     self.params.ground_window_m)
+        with np.errstate(invalid='ignore'):
+            low = height < self.params.min_height_m  # NaN (outside the ROI): False
+        result.labels = np.where(low, 0, result.labels).astype(np.uint8)
+        result.timings_ms['ground_filter'] = (time.perf_counter() - start) * 1000.0
+        return result
