@@ -35,6 +35,7 @@
       threads: 0            # 0: all cores
       backend: auto         # auto | eager | onnxruntime | openvino | openvino-bf16
       check_rig: true       # refuse weights trained on another grid
+      ground_filter: 0.0    # m above the local ground below which labels become background
     sync:
       tolerance: 0.04       # clouds whose stamps lie within this of a group's first are one cycle
       timeout: 0.06         # run with what came this long after a group's first cloud

@@ -28,6 +28,7 @@
       threads: 0
       backend: auto
       check_rig: true
+      ground_filter: 0.25   # m: labelled points this near the local ground become background
     sync:
       tolerance: 0.04
       timeout: 0.06

@@ -123,5 +123,7 @@ def test_presets_override_only_the_rig(preset):
     assert config.sync == cfg.SyncConfig()
     assert config.output == cfg.OutputConfig()
     assert config.qos == cfg.QosConfig()
-    assert dataclasses.replace(config.model, preset='cocoon') == cfg.ModelConfig()
+    # The preset's own: which shipped weights, and (kitti) the ground filter its card reports.
+    assert dataclasses.replace(config.model, preset='cocoon', ground_filter=0.0) == (
+        cfg.ModelConfig())
     assert config.class_names == cfg.DEFAULT_CLASS_NAMES

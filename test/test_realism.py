@@ -126,3 +126,19 @@ def test_command_prints_and_writes_json(tmp_path, capsys):
     assert data['real']['frames'] == 1 and data['sim']['frames'] == 1
     assert main(['sim-vs-real', '--preset', 'cocoon', '--real', f'tracking:{TRACKING}',
                  '--sim', 'sim:4:1']) == 2
+
+
+def test_ring_sources_carry_the_scan_order_lasers():
+    """kitti-rings: gives every point of a real scan its laser from the scan order."""
+    from volmap_ros.data.kitti import read_velodyne, rings_from_scan_order
+    from volmap_ros.data.sources import open_source
+
+    scans = REAL / 'kitti_object' / 'training'
+    if not (scans / 'velodyne').is_dir():
+        pytest.skip(f'real KITTI object frames not found at {scans}')
+    config = load_preset('kitti')
+    (frame,) = open_source(f'kitti-rings:{scans}:0', config)
+    cloud = read_velodyne(scans / 'velodyne' / '000000.bin')
+    ring = rings_from_scan_order(np.stack([cloud['x'], cloud['y'], cloud['z']], axis=1), 64)
+    assert ring.min() >= 0 and len(frame) == cloud.shape[0]
+    np.testing.assert_array_equal(frame.points.ring, ring.astype(np.uint16))

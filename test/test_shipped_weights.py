@@ -73,6 +73,6 @@ def test_kitti_weights_segment_a_real_kitti_frame():
     pipeline = VolMapPipeline.from_model(config, model, 'eager')
     evaluation = evaluate_frames({config.sensor_names: pipeline}, frames, config)
     evaluation = evaluation[config.sensor_names]
-    # Trained on simulation only: the real-data figures go to the model card, whatever they
-    # are; here the network must at least keep the real background as background.
+    # These frames are of drives that training never saw: the figures go to the model card,
+    # whatever they are; here the network must at least keep the real background background.
     assert evaluation.confusion.iou()[0] > 0.8, evaluation.confusion.table(config.class_names)

@@ -103,6 +103,9 @@ class ModelConfig:
     ``threads`` 0 means all cores. ``backend``: one of BACKENDS; ``auto`` picks the fastest
     available (see ``volmap bench``), ``eager`` always works. ``check_rig`` false runs weights
     trained on another grid (cell size, ROI, channels) instead of refusing them.
+    ``ground_filter`` > 0: a labelled point lower than this (metres) above its cell's local
+    ground (the lowest point within GROUND_WINDOW_M) becomes background. The network paints a
+    whole 0.4 m cell with one class, so without it the road under a car's edge is car.
     """
 
     preset: str = 'cocoon'
@@ -110,6 +113,7 @@ class ModelConfig:
     threads: int = 0
     backend: str = 'auto'
     check_rig: bool = True
+    ground_filter: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -328,6 +332,9 @@ def _validate(config: VolMapConfig) -> None:
     if config.model.backend not in BACKENDS:
         raise ConfigError(f'model.backend: must be one of {", ".join(BACKENDS)}, got '
                           f'{config.model.backend!r}')
+    if not 0.0 <= config.model.ground_filter <= 5.0:
+        raise ConfigError(f'model.ground_filter: must be in [0, 5] m (0 = off), got '
+                          f'{config.model.ground_filter}')
     if not 0 <= config.model.threads <= 1024:
         raise ConfigError(f'model.threads: must be in [0, 1024] (0 = all cores), got '
                           f'{config.model.threads}')
@@ -540,6 +547,8 @@ DESCRIPTIONS = {
     'model.weights': 'checkpoint path; empty: the weights shipped in the package',
     'model.threads': 'inference threads (PyTorch, ONNX Runtime, OpenVINO); 0: all cores',
     'model.backend': 'inference engine: auto | eager | onnxruntime | openvino | openvino-bf16',
+    'model.ground_filter': 'm; labelled points lower than this above the local ground become '
+                           'background (0: off)',
     'model.check_rig': 'refuse weights trained on another grid (false: run them anyway)',
     'sync.tolerance': "s; clouds within this of a group's first cloud are one cycle",
     'sync.timeout': 's on the node clock; run with the clouds that came this long after the first',

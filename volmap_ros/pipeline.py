@@ -16,7 +16,8 @@ from volmap_ros.fusion import fuse, Points, SensorFrontend, SensorTransformResul
 from volmap_ros.inference import InferenceEngine, make_engine, set_threads
 from volmap_ros.model import load_weights, VolMapNet
 from volmap_ros.pointcloud import read_points
-from volmap_ros.volume import labels_to_points, UNLABELLED, VolumeEncoder
+from volmap_ros.volume import (GROUND_WINDOW_M, height_above_ground, labels_to_points,
+                               UNLABELLED, VolumeEncoder)
 
 OUTPUT_DTYPE = np.dtype([
     ('x', '<f4'), ('y', '<f4'), ('z', '<f4'), ('intensity', '<f4'), ('label', 'u1'),
@@ -25,6 +26,7 @@ OUTPUT_DTYPE = np.dtype([
 """Fields of the labelled output cloud on /volmap/labels (label indexes class_names)."""
 
 STAGES = ('decode', 'fusion', 'volume', 'inference', 'backproject')
+"""Stages timed per cycle (``ground_filter`` too where ``model.ground_filter`` is on)."""
 
 
 @dataclass
@@ -113,8 +115,23 @@ class VolMapPipeline:
         labels = labels_to_points(cell_classes, encoded.cell_index, UNLABELLED)
         confidence = labels_to_points(cell_confidence.reshape(-1), encoded.cell_index, 0.0)
         timings['backproject'] = _ms(start)
+        if self.config.model.ground_filter > 0:
+            start = time.perf_counter()
+            self._filter_ground(points, encoded.cell_index, labels)
+            timings['ground_filter'] = _ms(start)
         return SegmentationResult(points, labels, confidence, encoded.cell_index, cell_classes,
                                   timings, missing)
+
+    def _filter_ground(self, points: Points, cell_index: np.ndarray, labels: np.ndarray
+                       ) -> None:
+        """Labels (N,) of points lower than ``model.ground_filter`` above their cell's local
+        ground -> background (0), in place; their confidence stays the cell's."""
+        grid = self.config.grid
+        height = height_above_ground(points.xyz, cell_index, self.encoder.rows,
+                                     self.encoder.cols, grid.cell_size, GROUND_WINDOW_M)
+        with np.errstate(invalid='ignore'):
+            low = height < self.config.model.ground_filter  # NaN (outside the ROI): False
+        labels[low] = 0
 
     def segment_arrays(self, clouds: Mapping[str, np.ndarray | None]) -> SegmentationResult:
         """Decoded sensor-frame structured clouds per sensor name -> labels."""

@@ -25,6 +25,9 @@ UNLABELLED = 255
 
 MIN_OCCUPIED_VALUE = 1.0 / 256.0
 
+GROUND_WINDOW_M = 3.2
+"""Side of the square around a cell whose lowest point is that cell's local ground."""
+
 
 @dataclass
 class EncodedVolume:
@@ -130,3 +133,37 @@ def labels_to_points(cell_values: np.ndarray, cell_index: np.ndarray, fill: floa
     table[:-1] = cell_values
     table[-1] = fill
     return table[cell_index]
+
+
+def sliding_min(grid: np.ndarray, radius: int) -> np.ndarray:
+    """Minimum over a (2r + 1) x (2r + 1) window of an (H, W) float array (inf padding)."""
+    out = grid
+    for axis in (0, 1):
+        padded = np.pad(out, [(radius, radius) if a == axis else (0, 0) for a in (0, 1)],
+                        constant_values=np.inf)
+        size = out.shape[axis]
+        windows = [np.take(padded, np.arange(k, k + size), axis=axis)
+                   for k in range(2 * radius + 1)]
+        out = np.minimum.reduce(windows)
+    return out
+
+
+def height_above_ground(xyz: np.ndarray, cell_index: np.ndarray, rows: int, cols: int,
+                        cell_size: float, window_m: float) -> np.ndarray:
+    """Height of each point above its cell's ground: (N, 3), (N,) flat cells -> (N,) float64.
+
+    The ground of a cell is the lowest point among the cells within ``window_m`` around it;
+    points outside the ROI (cell -1) get NaN.
+    """
+    height = np.full(xyz.shape[0], np.nan)
+    inside = np.flatnonzero(cell_index >= 0)
+    if inside.size == 0:
+        return height
+    cell = cell_index[inside]
+    z = xyz[inside, 2].astype(np.float64)
+    lowest = np.full(rows * cols, np.inf)
+    np.minimum.at(lowest, cell, z)
+    radius = max(int(round(window_m / cell_size / 2)), 0)
+    ground = sliding_min(lowest.reshape(rows, cols), radius).reshape(-1)
+    height[inside] = z - ground[cell]
+    return height

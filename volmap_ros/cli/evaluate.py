@@ -15,7 +15,7 @@ from typing import Any, Iterable
 
 from volmap_ros.cli.common import (add_data_arguments, ArgumentError, check_arguments,
                                    check_writable_file, data_help, DATA_RULES, source_options)
-from volmap_ros.config import load_preset
+from volmap_ros.config import apply_overrides, load_preset
 from volmap_ros.data import LabelledFrame, open_source
 from volmap_ros.learning.evaluation import (ablation_table, DEFAULT_TEST_DATA, evaluate_frames,
                                             Evaluation, latency_line, scored_truth,
@@ -29,6 +29,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument('--data', action='append', metavar='SPEC',
                         help=data_help(f'frames to evaluate (default {DEFAULT_TEST_DATA}, '
                                        'held out)'))
+    parser.add_argument('--model', choices=('volmap', 'geometric'), default='volmap',
+                        help='volmap: the network (--weights); geometric: the no-learning '
+                             'floor of volmap_ros.geometric (ground, BEV clusters, box sizes)')
+    parser.add_argument('--ground-filter', type=float, metavar='M',
+                        help="model.ground_filter for this run (default: the preset's; 0 off)")
     parser.add_argument('--weights', default='',
                         help='checkpoint (default: the weights shipped for the preset)')
     parser.add_argument('--sensors', default='',
@@ -69,8 +74,14 @@ def run(args: argparse.Namespace) -> int:
     check_writable_file('--json', args.json)
     check_writable_file('--bev', args.bev)
     config = load_preset(args.preset)
+    if args.ground_filter is not None:
+        config = apply_overrides(config, [f'model.ground_filter:={args.ground_filter}'])
     set_threads(args.threads)
-    model, _checkpoint, weights = load_weights(config, args.weights)
+    geometric = args.model == 'geometric'
+    if geometric:
+        model, weights = None, 'geometric'
+    else:
+        model, _checkpoint, weights = load_weights(config, args.weights)
     subset = tuple(s.strip() for s in args.sensors.split(',') if s.strip())
     for name in subset:
         config.sensor(name)  # ConfigError naming the unknown sensor
@@ -81,8 +92,12 @@ def run(args: argparse.Namespace) -> int:
         if not table5:
             table5 = [(name,) for name in config.sensor_names] + [config.sensor_names]
         sets += [s for s in table5 if s not in sets]
-    pipelines = {names: VolMapPipeline.from_model(config.with_sensors(names), model)
-                 for names in sets}
+    if geometric:
+        from volmap_ros.geometric import GeometricPipeline
+        pipelines = {names: GeometricPipeline(config.with_sensors(names)) for names in sets}
+    else:
+        pipelines = {names: VolMapPipeline.from_model(config.with_sensors(names), model)
+                     for names in sets}
     specs = args.data or [DEFAULT_TEST_DATA]
     options = dataclasses.replace(source_options(args), salvage=args.salvage)
     damage: list[str] = []
@@ -145,6 +160,7 @@ def run(args: argparse.Namespace) -> int:
         document = main.to_dict(names)
         document['weights'] = str(weights)
         document['data'] = list(specs)
+        document['ground_filter'] = config.model.ground_filter
         if args.ablation:
             document['ablation'] = {'+'.join(k): v.to_dict(names) for k, v in results.items()}
         if by_range is not None:

@@ -92,6 +92,16 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument('--intensity-log-jitter', type=float,
                         default=AUGMENTATION.intensity_log_scale,
                         help='augmentation: a further intensity factor exp(U(-a, a)) (0: off)')
+    parser.add_argument('--scale-jitter', type=float, default=AUGMENTATION.scale,
+                        help='augmentation: coordinates scaled by U(1 - s, 1 + s) (0: off)')
+    parser.add_argument('--point-dropout', type=float, default=AUGMENTATION.point_dropout,
+                        help='augmentation: drop a share U(0, p) of the points (0: off)')
+    parser.add_argument('--ring-dropout', type=float, default=AUGMENTATION.ring_dropout,
+                        help="augmentation: drop a share U(0, r) of each sensor's rings (0: off)")
+    parser.add_argument('--select', choices=('objects', 'present'), default=DEFAULTS.select,
+                        help='best epoch by the validation mean IoU over all object classes '
+                             '(objects: a class absent from the validation truth counts 0 once '
+                             'predicted) or over those present in its truth (present)')
 
 
 TRAIN_RULES = {
@@ -100,7 +110,8 @@ TRAIN_RULES = {
     'max_minutes': 'non_negative', 'stop_after': 'natural', 'rotate_deg': 'non_negative',
     'mirror_p': 'probability', 'intensity_jitter': 'fraction',
     'intensity_noise': 'non_negative', 'drop_sensor_p': 'probability',
-    'intensity_log_jitter': 'non_negative'}
+    'intensity_log_jitter': 'non_negative', 'scale_jitter': 'fraction',
+    'point_dropout': 'fraction', 'ring_dropout': 'fraction', 'checkpoint_every': 'natural'}
 """Option -> the check of :func:`volmap_ros.cli.common.check_arguments`."""
 
 
@@ -135,10 +146,12 @@ def options_from_args(args: argparse.Namespace) -> TrainOptions:
         augmentation=dataclasses.replace(
             AUGMENTATION, rotate_deg=args.rotate_deg, mirror_p=args.mirror_p,
             intensity_scale=args.intensity_jitter, intensity_noise=args.intensity_noise,
-            drop_sensor_p=args.drop_sensor_p, intensity_log_scale=args.intensity_log_jitter),
+            drop_sensor_p=args.drop_sensor_p, intensity_log_scale=args.intensity_log_jitter,
+            scale=args.scale_jitter, point_dropout=args.point_dropout,
+            ring_dropout=args.ring_dropout),
         output=args.output, resume=args.resume, init=args.init, max_minutes=args.max_minutes,
         stop_after=args.stop_after, device=args.device, checkpoint_every=args.checkpoint_every,
-        trace=args.trace)
+        trace=args.trace, select=args.select)
 
 
 def run(args: argparse.Namespace) -> int:

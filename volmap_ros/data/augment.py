@@ -24,6 +24,11 @@ class Augmentation:
             no effect on a single-sensor rig).
         intensity_log_scale: a further frame-wide factor exp(U(-a, a)) (0: none), for
             sensors whose intensity scale is unknown (real data after simulated training).
+        scale: a frame-wide scale of the coordinates drawn in [1 - s, 1 + s] (0: none; about
+            the sensor's foot point, so the ground stays where it is).
+        point_dropout: each frame drops a share U(0, p) of its points at random (0: none).
+        ring_dropout: each frame drops a share U(0, r) of each sensor's rings (0: none), as a
+            sensor with fewer layers or a dead laser would.
     """
 
     rotate_deg: float = 10.0
@@ -32,6 +37,9 @@ class Augmentation:
     intensity_noise: float = 0.05
     drop_sensor_p: float = 0.25
     intensity_log_scale: float = 0.0
+    scale: float = 0.0
+    point_dropout: float = 0.0
+    ring_dropout: float = 0.0
 
     def __call__(self, frame: LabelledFrame, rng: np.random.Generator) -> LabelledFrame:
         points, labels = frame.points, frame.labels
@@ -41,7 +49,17 @@ class Augmentation:
             dropped = rng.choice(present, size=count, replace=False)
             keep = ~np.isin(points.sensor, dropped)
             points, labels = points.select(keep), labels[keep]
+        if self.ring_dropout > 0 and len(points):
+            share = rng.uniform(0, self.ring_dropout)
+            dropped_ring = rng.random((256, int(points.layers.max()) + 1)) < share
+            keep = ~dropped_ring[points.sensor, points.ring]
+            points, labels = points.select(keep), labels[keep]
+        if self.point_dropout > 0 and len(points):
+            keep = rng.random(len(points)) >= rng.uniform(0, self.point_dropout)
+            points, labels = points.select(keep), labels[keep]
         xyz = points.xyz.copy()
+        if self.scale > 0:
+            xyz *= np.float32(rng.uniform(1 - self.scale, 1 + self.scale))
         if self.rotate_deg > 0:
             angle = math.radians(rng.uniform(-self.rotate_deg, self.rotate_deg))
             cos, sin = math.cos(angle), math.sin(angle)

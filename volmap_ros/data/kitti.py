@@ -408,9 +408,10 @@ class KittiFrames:
     """A KITTI object folder through the rig's single sensor (the ``kitti`` preset)."""
 
     def __init__(self, config: VolMapConfig, root: str | os.PathLike,
-                 frame_ids: Sequence[str] | None = None) -> None:
+                 frame_ids: Sequence[str] | None = None, scan_order_rings: bool = False) -> None:
         self.config = config
         self.dataset = KittiObjectDataset(root, config.class_names, frame_ids)
+        self.scan_order_rings = scan_order_rings
 
     def __len__(self) -> int:
         return len(self.dataset)

@@ -23,6 +23,8 @@ SOURCE_KINDS = {
            '@LIST file, a comma list of these)',
     'kitti': 'DIR[:IDS]: a KITTI object folder (velodyne, label_2, calib), labels from boxes',
     'semantickitti': 'SEQUENCE_DIR[:IDS]: SemanticKITTI scans with per-point labels',
+    'kitti-tracking': 'DIR[:SEQ[:FRAMES]]: KITTI tracking sequences (velodyne/SEQ, label_02, '
+                      'calib), labels from the boxes as kitti:',
     'kitti-rings': 'DIR[:IDS]: as kitti:, each point with its true laser from the scan order',
     'semantickitti-rings': 'SEQUENCE_DIR[:IDS]: as semantickitti:, true lasers likewise',
     'squeezeseg': "PATH: SqueezeSeg's KITTI .npy frames (a file, a folder or a comma list)",
@@ -97,9 +99,13 @@ def open_source(spec: str, config: VolMapConfig, options: SourceOptions = Source
         return toy_frames(config, _count(frames, options, spec), _integer(seed, spec))
     scan_order_rings = kind.endswith('-rings')
     kind = kind.removesuffix('-rings')
-    if kind in ('kitti', 'semantickitti', 'squeezeseg') and len(config.sensors) != 1:
+    if (kind in ('kitti', 'kitti-tracking', 'semantickitti', 'squeezeseg')
+            and len(config.sensors) != 1):
         raise DataSourceError(f'data source {spec!r}: KITTI scans need a one-LiDAR rig such as '
                               f'--preset kitti; this rig has {list(config.sensor_names)}')
+    if kind == 'kitti-tracking':
+        from volmap_ros.data.kitti_tracking import open_tracking_source
+        return open_tracking_source(config, rest)
     if kind == 'kitti':
         return _kind_module(kind).KittiFrames(config, *_path_and_ids(rest), scan_order_rings)
     if kind == 'semantickitti':

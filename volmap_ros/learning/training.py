@@ -94,6 +94,7 @@ class TrainOptions:
     device: str = 'cpu'
     checkpoint_every: int = 0
     trace: str = ''
+    select: str = 'objects'
 
     def to_dict(self) -> dict[str, Any]:
         data = asdict(self)
@@ -310,14 +311,24 @@ def train_one_epoch(model: torch.nn.Module, loader: DataLoader, optimizer: torch
 
 def validate(model: VolMapNet, frames: Sequence[LabelledFrame], config: VolMapConfig
              ) -> dict[str, Any]:
-    """Point-level IoU on the validation frames through the pipeline (eager engine, on CPU)."""
+    """Point-level IoU on the validation frames through the pipeline (eager engine, on CPU).
+
+    The network's own output is scored (``model.ground_filter`` off): the epoch is chosen on
+    what training changes, not on the fixed post-process.
+    """
+    config = dataclasses.replace(config, model=dataclasses.replace(config.model,
+                                                                   ground_filter=0.0))
     on_cpu = next(model.parameters()).device.type == 'cpu'
     net = model if on_cpu else copy.deepcopy(model).cpu()
     net.eval()
     evaluation = evaluate_model(net, config, frames, backend='eager')[config.sensor_names]
     model.train()
     result = evaluation.to_dict(config.class_names)
+    truth = evaluation.confusion.matrix.sum(axis=1)
+    present = [c for c in range(1, len(config.class_names)) if truth[c] > 0]
     return {'val_iou': result['iou'], 'val_miou_objects': result['miou_objects'],
+            'val_miou_present': (_plain(evaluation.confusion.miou(present)) if present
+                                 else None),
             'val_points': result['points']}
 
 
@@ -590,7 +601,7 @@ def train(config: VolMapConfig, train_frames: Sequence[LabelledFrame],
                 stats.update(validate(net, val_frames, config))
             context.barrier()
             # Best: the validation IoU over object classes; ties (or no validation) by the loss.
-            metric = [stats.get('val_miou_objects') or 0.0, -stats['loss']]
+            metric = [stats.get(f'val_miou_{options.select}') or 0.0, -stats['loss']]
             stats['elapsed_s'] = elapsed_before + time.perf_counter() - started
             history.append(stats)
             improved = metric > best_metric
