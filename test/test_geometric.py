@@ -1,11 +1,11 @@
 """The no-learning floor: connected components, a synthetic street, a real scan, the CLI."""
 
 import json
-from pathlib import Path
 
 import numpy as np
 import pytest
 
+from helpers import REAL_DATA
 from volmap_ros.config import DEFAULT_CLASS_NAMES, load_preset
 from volmap_ros.data.frames import split_by_sensor
 from volmap_ros.data.sources import open_source
@@ -15,7 +15,7 @@ from volmap_ros.learning.evaluation import scored_truth
 from volmap_ros.metrics import ConfusionMatrix
 from volmap_ros.volume import sliding_min, UNLABELLED
 
-REAL = Path(__file__).resolve().parents[1].parent / 'shared' / 'data' / 'real'
+REAL = REAL_DATA
 SEMANTICKITTI = REAL / 'semantickitti' / 'sequences' / '00'
 CLASS = {name: i for i, name in enumerate(DEFAULT_CLASS_NAMES)}
 

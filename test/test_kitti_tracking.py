@@ -1,10 +1,9 @@
 """The KITTI tracking source on the real drive (seq 0000): label rules, frame selection, counts."""
 
-from pathlib import Path
-
 import numpy as np
 import pytest
 
+from helpers import REAL_DATA
 from volmap_ros.config import DEFAULT_CLASS_NAMES, load_preset
 from volmap_ros.data.frames import DataSourceError
 from volmap_ros.data.kitti import KittiFormatError, label_points, points_in_boxes, read_calib
@@ -14,7 +13,7 @@ from volmap_ros.data.kitti_tracking import (KittiTrackingFrames, KittiTrackingSe
 from volmap_ros.data.sources import open_source
 from volmap_ros.volume import UNLABELLED
 
-REAL = Path(__file__).resolve().parents[1].parent / 'shared' / 'data' / 'real'
+REAL = REAL_DATA
 TRACKING = REAL / 'kitti_tracking'
 CLASS = {name: i for i, name in enumerate(DEFAULT_CLASS_NAMES)}
 

@@ -1,15 +1,14 @@
 """A real KITTI frame through the kitti preset: volume shape, ROI indexing, exact round trip."""
 
-from pathlib import Path
-
 import numpy as np
 import pytest
 
+from helpers import REAL_DATA
 from volmap_ros.config import load_preset
 from volmap_ros.fusion import SensorFrontend
 from volmap_ros.volume import labels_to_points, OUTSIDE_ROI, VolumeEncoder
 
-REAL = Path(__file__).resolve().parents[1].parent / 'shared' / 'data' / 'real'
+REAL = REAL_DATA
 VELODYNE = REAL / 'kitti_object' / 'training' / 'velodyne'
 
 

@@ -6,11 +6,10 @@ card's own test seeds (9000-9049). Targets (the paper's cocoon figures): car IoU
 IoU >= 65 %, on the raw points.
 """
 
-from pathlib import Path
-
 import numpy as np
 import pytest
 
+from helpers import REAL_DATA
 from volmap_ros.config import config_to_dict, load_preset
 from volmap_ros.data.sources import open_source, SourceOptions
 from volmap_ros.learning.evaluation import evaluate_frames
@@ -21,7 +20,7 @@ pytestmark = [pytest.mark.slow]
 
 HELD_OUT = 'sim:9100-9111:5'
 TRAINING_SEEDS = range(1000, 2000)
-REAL = Path(__file__).resolve().parents[1].parent / 'shared' / 'data' / 'real'
+REAL = REAL_DATA
 
 
 @pytest.mark.parametrize('preset', ['cocoon', 'kitti'])
@@ -76,3 +75,25 @@ def test_kitti_weights_segment_a_real_kitti_frame():
     # These frames are of drives that training never saw: the figures go to the model card,
     # whatever they are; here the network must at least keep the real background background.
     assert evaluation.confusion.iou()[0] > 0.8, evaluation.confusion.table(config.class_names)
+
+
+@pytest.mark.parametrize('spec', ['kitti:kitti_object/training',
+                                  'semantickitti:semantickitti/sequences/00',
+                                  'squeezeseg:squeezeseg'])
+def test_kitti_weights_are_above_the_geometric_floor_for_car(spec):
+    """The shipped KITTI configuration (kitti.pt with the preset's ground filter) labels cars
+    better than the no-learning floor on each real source of other drives (model card)."""
+    from volmap_ros.geometric import GeometricPipeline
+
+    kind, _, folder = spec.partition(':')
+    if not (REAL / folder).exists():
+        pytest.skip(f'real frames not found at {REAL / folder} (../shared/data/real)')
+    config = load_preset('kitti')
+    model, _ = load_model(shipped_weights_path('kitti'))
+    frames = list(open_source(f'{kind}:{REAL / folder}', config))
+    pipelines = {'volmap': VolMapPipeline.from_model(config, model, 'eager'),
+                 'geometric': GeometricPipeline(config)}
+    car = config.class_names.index('car')
+    iou = {name: evaluate_frames({config.sensor_names: p}, frames, config)[
+        config.sensor_names].confusion.iou()[car] for name, p in pipelines.items()}
+    assert iou['volmap'] > iou['geometric'], iou
