@@ -8,8 +8,7 @@ from volmap_ros.config import DEFAULT_CLASS_NAMES, load_preset
 from volmap_ros.data.frames import DataSourceError
 from volmap_ros.data.kitti import KittiFormatError, label_points, points_in_boxes, read_calib
 from volmap_ros.data.kitti_tracking import (KittiTrackingFrames, KittiTrackingSequence,
-                                            parse_tracking_spec, read_tracking_calib,
-                                            read_tracking_labels)
+                                            parse_tracking_spec, read_tracking_labels)
 from volmap_ros.data.sources import open_source
 from volmap_ros.volume import UNLABELLED
 
@@ -83,7 +82,7 @@ def test_dontcare_and_ignored_types_are_unlabelled(sequence):
 
 
 def test_calib_spellings(sequence, tmp_path):
-    ours = read_tracking_calib(TRACKING / 'training' / 'calib' / '0000.txt')
+    ours = read_calib(TRACKING / 'training' / 'calib' / '0000.txt')
     reference = read_calib(TRACKING / 'training' / 'calib' / '0000.txt')
     np.testing.assert_array_equal(ours.r0_rect, reference.r0_rect)
     # The official tracking spelling: R_rect, Tr_velo_cam, no colons.
@@ -91,12 +90,12 @@ def test_calib_spellings(sequence, tmp_path):
     text = text.replace('R0_rect:', 'R_rect').replace('Tr_velo_to_cam:', 'Tr_velo_cam')
     text = text.replace('P2:', 'P2')
     (tmp_path / 'calib.txt').write_text(text)
-    other = read_tracking_calib(tmp_path / 'calib.txt')
+    other = read_calib(tmp_path / 'calib.txt')
     np.testing.assert_array_equal(other.tr_velo_to_cam, reference.tr_velo_to_cam)
     np.testing.assert_array_equal(other.p2, reference.p2)
     (tmp_path / 'bad.txt').write_text('P2 1 2 3\n')
     with pytest.raises(KittiFormatError, match='P2 has 3 values'):
-        read_tracking_calib(tmp_path / 'bad.txt')
+        read_calib(tmp_path / 'bad.txt')
 
 
 def test_bad_label_files(tmp_path):

@@ -47,6 +47,17 @@ POINT_DTYPE = np.dtype([('x', '<f4'), ('y', '<f4'), ('z', '<f4'), ('intensity', 
 """Structured dtype of a KITTI scan as given to :class:`volmap_ros.fusion.SensorFrontend`."""
 
 
+CALIB_KEYS = {
+    'P2': ('P2',),
+    'R0_rect': ('R0_rect', 'R_rect'),
+    'Tr_velo_to_cam': ('Tr_velo_to_cam', 'Tr_velo_cam'),
+}
+"""Matrix -> the names it goes by in object (first) and tracking calibration files."""
+
+CALIB_SHAPES = {'P2': (3, 4), 'R0_rect': (3, 3), 'Tr_velo_to_cam': (3, 4)}
+"""The matrices read from a calibration file, and their shapes."""
+
+
 class KittiFormatError(VolmapError, ValueError):
     """A KITTI file is missing or malformed; the message names the file and the problem."""
 
@@ -147,30 +158,32 @@ def read_velodyne(path: str | os.PathLike) -> np.ndarray:
 
 
 def read_calib(path: str | os.PathLike) -> KittiCalib:
-    """A KITTI object ``calib/NNNNNN.txt`` -> :class:`KittiCalib`."""
+    """A KITTI object or tracking ``calib`` file -> :class:`KittiCalib`; either key spelling
+    (:data:`CALIB_KEYS`), with or without colons."""
     path = Path(path)
     try:
         text = path.read_text()
     except FileNotFoundError:
         raise KittiFormatError(f'calibration not found: {path}') from None
-    values: dict[str, np.ndarray] = {}
+    values: dict[str, list[str]] = {}
     for line in text.splitlines():
-        if ':' not in line:
-            continue
-        key, rest = line.split(':', 1)
+        fields = line.replace(':', ' ', 1).split()
+        if fields:
+            values[fields[0]] = fields[1:]
+    matrices: dict[str, np.ndarray] = {}
+    for name, spellings in CALIB_KEYS.items():
+        key = next((k for k in spellings if k in values), None)
+        if key is None:
+            raise KittiFormatError(f'{path}: no {" or ".join(spellings)}')
         try:
-            values[key.strip()] = np.array([float(v) for v in rest.split()], np.float64)
+            numbers = np.array([float(v) for v in values[key]], np.float64)
         except ValueError:
-            raise KittiFormatError(f'{path}: {key.strip()} has a non-numeric value') from None
-    shapes = {'P2': (3, 4), 'R0_rect': (3, 3), 'Tr_velo_to_cam': (3, 4)}
-    matrices = {}
-    for key, shape in shapes.items():
-        if key not in values:
-            raise KittiFormatError(f'{path}: no {key}')
-        if values[key].size != shape[0] * shape[1]:
-            raise KittiFormatError(f'{path}: {key} has {values[key].size} values, expected '
+            raise KittiFormatError(f'{path}: {key} has a non-numeric value') from None
+        shape = CALIB_SHAPES[name]
+        if numbers.size != shape[0] * shape[1]:
+            raise KittiFormatError(f'{path}: {key} has {numbers.size} values, expected '
                                    f'{shape[0] * shape[1]}')
-        matrices[key] = values[key].reshape(shape)
+        matrices[name] = numbers.reshape(shape)
     return KittiCalib(matrices['P2'], matrices['R0_rect'], matrices['Tr_velo_to_cam'])
 
 

@@ -37,17 +37,8 @@ import numpy as np
 from volmap_ros.config import DEFAULT_CLASS_NAMES, VolMapConfig
 from volmap_ros.data.frames import DataSourceError, frame_from_clouds, LabelledFrame, parse_ids
 from volmap_ros.data.kitti import (box_corners_rect, KITTI_IMAGE_SIZE, KITTI_TYPE_TO_CLASS,
-                                   KittiCalib, KittiFormatError, KittiFrame, KittiObjects,
-                                   label_points, read_velodyne)
-
-CALIB_KEYS = {
-    'P2': ('P2',),
-    'R0_rect': ('R0_rect', 'R_rect'),
-    'Tr_velo_to_cam': ('Tr_velo_to_cam', 'Tr_velo_cam'),
-}
-"""Matrix -> the names it goes by in object (first) and tracking calibration files."""
-
-_CALIB_SHAPES = {'P2': (3, 4), 'R0_rect': (3, 3), 'Tr_velo_to_cam': (3, 4)}
+                                   KittiFormatError, KittiFrame, KittiObjects, label_points,
+                                   read_calib, read_velodyne)
 
 
 @dataclass(frozen=True)
@@ -74,36 +65,6 @@ class TrackingLabels:
         return (KittiObjects(types=o.types[rows], bbox=o.bbox[rows],
                              dimensions=o.dimensions[rows], location=o.location[rows],
                              rotation_y=o.rotation_y[rows]), self.track_id[rows])
-
-
-def read_tracking_calib(path: str | os.PathLike) -> KittiCalib:
-    """A tracking (or object) ``calib`` file -> :class:`KittiCalib`; either key spelling, with
-    or without colons."""
-    path = Path(path)
-    try:
-        text = path.read_text()
-    except FileNotFoundError:
-        raise KittiFormatError(f'calibration not found: {path}') from None
-    values: dict[str, list[str]] = {}
-    for line in text.splitlines():
-        fields = line.replace(':', ' ', 1).split()
-        if fields:
-            values[fields[0]] = fields[1:]
-    matrices: dict[str, np.ndarray] = {}
-    for name, spellings in CALIB_KEYS.items():
-        key = next((k for k in spellings if k in values), None)
-        if key is None:
-            raise KittiFormatError(f'{path}: no {" or ".join(spellings)}')
-        try:
-            numbers = np.array([float(v) for v in values[key]], np.float64)
-        except ValueError:
-            raise KittiFormatError(f'{path}: {key} has a non-numeric value') from None
-        shape = _CALIB_SHAPES[name]
-        if numbers.size != shape[0] * shape[1]:
-            raise KittiFormatError(f'{path}: {key} has {numbers.size} values, expected '
-                                   f'{shape[0] * shape[1]}')
-        matrices[name] = numbers.reshape(shape)
-    return KittiCalib(matrices['P2'], matrices['R0_rect'], matrices['Tr_velo_to_cam'])
 
 
 def read_tracking_labels(path: str | os.PathLike) -> TrackingLabels:
@@ -174,7 +135,7 @@ class KittiTrackingSequence:
                                        f'({len(available)} scans, {_span(available)})')
             available = list(frames)
         self.frames = available
-        self.calib = read_tracking_calib(self.root / 'calib' / f'{sequence}.txt')
+        self.calib = read_calib(self.root / 'calib' / f'{sequence}.txt')
         self.labels = read_tracking_labels(self.root / 'label_02' / f'{sequence}.txt')
 
     def __len__(self) -> int:

@@ -35,6 +35,7 @@ import numpy as np
 
 from volmap_ros.config import SensorConfig, VolMapConfig
 from volmap_ros.data.kitti import rings_from_scan_order
+from volmap_ros.data.kitti_tracking import read_tracking_labels
 from volmap_ros.data.semantickitti import read_semantickitti
 from volmap_ros.fusion import Extrinsic, rings_from_elevation, rings_from_elevation_and_offsets
 from volmap_ros.volume import UNLABELLED, VolumeEncoder
@@ -124,20 +125,6 @@ def _path_ids(rest: str, spec: str) -> tuple[Path, list[str] | None]:
     return Path(rest), None
 
 
-def _tracking_objects(label_file: Path, frame: int):
-    """The KittiObjects of one frame of a tracking label file."""
-    from volmap_ros.data.kitti import KittiObjects
-    rows = []
-    for line in label_file.read_text().splitlines():
-        fields = line.split()
-        if len(fields) >= 17 and int(fields[0]) == frame:
-            rows.append(fields)
-    numbers = np.array([[float(v) for v in f[3:17]] for f in rows], np.float64).reshape(-1, 14)
-    return KittiObjects(types=np.array([f[2] for f in rows], dtype=object),
-                        bbox=numbers[:, 3:7], dimensions=numbers[:, 7:10],
-                        location=numbers[:, 10:13], rotation_y=numbers[:, 13])
-
-
 def _real_scan(cloud: np.ndarray, labels: np.ndarray, instances: np.ndarray, layers: int,
                name: str) -> Scan:
     xyz = np.stack([cloud['x'], cloud['y'], cloud['z']], axis=1).astype(np.float32)
@@ -184,10 +171,10 @@ def real_scans(spec: str, config: VolMapConfig) -> Iterator[Scan]:
         if stride < 1:
             raise RealismError(f'source {spec!r}: stride must be >= 1, got {stride}')
         calib = kitti.read_calib(root / 'calib' / f'{sequence}.txt')
-        label_file = root / 'label_02' / f'{sequence}.txt'
+        tracks = read_tracking_labels(root / 'label_02' / f'{sequence}.txt')
         for number in frames[::stride]:
             cloud = kitti.read_velodyne(folder / f'{number:06d}.bin')
-            objects = _tracking_objects(label_file, number)
+            objects, _track_ids = tracks.for_frame(number)
             labels, instances, _ = kitti.label_points(cloud, objects, calib, names)
             yield _real_scan(cloud, labels, instances, layers, f'tracking:{sequence}/{number}')
     else:
