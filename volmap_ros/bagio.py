@@ -401,16 +401,22 @@ def scan_mcap(path: str | os.PathLike, report: IntegrityReport | None = None,
                 report.counts.setdefault(topic_of[ident][0], 0)
             elif opcode == 0x05:   # message: channel, sequence, log time, publish time, data
                 channel, _sequence, log_time = struct.unpack_from('<HIQ', body, 0)
-                topic, msgtype = topic_of.get(channel, (f'<channel {channel}>', ''))
-                report.counts[topic] = report.counts.get(topic, 0) + 1
-                report.start_ns = log_time if report.start_ns is None else min(report.start_ns,
-                                                                               log_time)
-                report.end_ns = log_time if report.end_ns is None else max(report.end_ns,
-                                                                           log_time)
-                if on_message is not None:
-                    on_message(topic, msgtype, log_time, body[22:])
+                if channel in topic_of:
+                    message(channel, log_time, body[22:])
+                else:  # its channel record was in a damaged chunk: the summary may have it
+                    orphans.append((channel, log_time, body[22:] if on_message else b''))
         if position != len(raw):
             raise BagFormatError(f'{where}: records overrun the chunk')
+
+    def message(channel: int, log_time: int, data: bytes) -> None:
+        topic, msgtype = topic_of.get(channel, (f'<channel {channel}>', ''))
+        report.counts[topic] = report.counts.get(topic, 0) + 1
+        report.start_ns = log_time if report.start_ns is None else min(report.start_ns, log_time)
+        report.end_ns = log_time if report.end_ns is None else max(report.end_ns, log_time)
+        if on_message is not None:
+            on_message(topic, msgtype, log_time, data)
+
+    orphans: list[tuple[int, int, bytes]] = []
 
     try:
         stream = open(path, 'rb')
@@ -434,6 +440,7 @@ def scan_mcap(path: str | os.PathLike, report: IntegrityReport | None = None,
                                                f'{stored:08x}, computed {data_crc:08x})')
                     elif not stored:
                         report.crc = 'absent' if report.crc == 'ok' else report.crc
+                    _summary_channels(stream, offset + 9 + len(body), records, path)
                     break
                 data_crc = zlib.crc32(body, zlib.crc32(struct.pack('<BQ', opcode, len(body)),
                                                        data_crc))
@@ -459,11 +466,35 @@ def scan_mcap(path: str | os.PathLike, report: IntegrityReport | None = None,
                 report.problems.append(summary)
         except (BagFormatError, struct.error) as error:
             report.problems.append(str(error))
+    for channel, log_time, data in orphans:
+        message(channel, log_time, data)
     if report.problems:
         report.crc = 'bad'
     elif report.chunks and report.crc_chunks < report.chunks:
         report.crc = 'absent'
     return report
+
+
+def _summary_channels(stream: BinaryIO, offset: int, records: Any, path: Path) -> None:
+    """Feed the schema and channel records of the summary section (from ``offset``, after
+    DataEnd) to ``records``; stops quietly at the footer or at anything unreadable."""
+    stream.seek(offset)
+    try:
+        while True:
+            head = stream.read(9)
+            if len(head) < 9:
+                return
+            opcode, length = struct.unpack('<BQ', head)
+            if opcode == _OP_FOOTER or length > 1 << 24:
+                return
+            body = stream.read(length)
+            if opcode in (0x03, 0x04):
+                records(head + body, f'{path} summary at byte {offset}')
+            offset += 9 + length
+    except (BagFormatError, struct.error, UnicodeDecodeError):
+        return
+    finally:
+        stream.seek(offset)
 
 
 def _check_summary(stream: BinaryIO, path: Path) -> str:

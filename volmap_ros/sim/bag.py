@@ -297,6 +297,8 @@ def read_frames(bag_path: str | os.PathLike, config: VolMapConfig, ground_truth:
                 continue
             stamp, points = group.stamps_ns[sensor.name], group.clouds[sensor.name]
             gt = truth.pop((sensor.name, stamp), None)
+            if gt is None and salvage and ground_truth_topic(sensor.name) in gt_of:
+                continue  # its ground truth was lost with the damage: the cloud is unscorable
             labels = instances = None
             if gt is not None:
                 if gt.shape[0] != points.shape[0]:

@@ -1,0 +1,69 @@
+"""The segmenter refuses bad settings at start-up with one line and exit status 1, never a
+traceback: duplicate sensor names, invalid topic names, bad params files, a ``-p`` of the wrong
+type next to a params file that sets the same parameter, nonsense values, unusable weights."""
+
+from __future__ import annotations
+
+from pathlib import Path
+import subprocess
+import sys
+
+import pytest
+import torch
+
+from helpers import REPO
+from volmap_ros.config import config_to_dict, load_preset
+from volmap_ros.model import save_checkpoint, VolMapNet, VolMapNetConfig
+
+pytestmark = [pytest.mark.ros]
+
+
+def start(*ros_args: str, print_params: bool = True) -> tuple[int, list[str]]:
+    command = [sys.executable, '-m', 'volmap_ros.ros.segmenter',
+               *(['--print-params'] if print_params else []), '--ros-args', *ros_args]
+    done = subprocess.run(command, cwd=REPO, capture_output=True, text=True, timeout=120)
+    return done.returncode, (done.stdout + done.stderr).strip().splitlines()
+
+
+@pytest.fixture(scope='module')
+def files(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Path]:
+    folder = tmp_path_factory.mktemp('params')
+    texts = {'ok': '/**:\n  ros__parameters:\n    sync:\n      timeout: 0.06\n',
+             'malformed': 'a: [oops\n', 'plain': 'just: text\n'}
+    paths = {name: folder / f'{name}.yaml' for name in texts}
+    for name, text in texts.items():
+        paths[name].write_text(text)
+    paths['missing'] = folder / 'missing.yaml'
+    config = load_preset('cocoon')
+    model = VolMapNet(VolMapNetConfig(in_channels=4, num_classes=6, widths=(4, 8, 8, 8)))
+    with torch.no_grad():
+        next(model.parameters()).fill_(float('inf'))
+    paths['nan_weights'] = folder / 'inf.pt'
+    save_checkpoint(paths['nan_weights'], model, class_names=config.class_names,
+                    rig=config_to_dict(config))
+    return paths
+
+
+@pytest.mark.parametrize('case, match', [
+    (('-p', 'sensors.names:=[S1,S1]'), 'duplicate names'),
+    (('-p', 'sensors.S1.topic:=/lidar/1st/points'), 'not a valid ROS topic name'),
+    (('-p', 'output.log_period:=-5'), 'output.log_period'),
+    (('-p', 'output.slow_cycle_ms:=-1'), 'output.slow_cycle_ms'),
+    (('-p', 'sync.tolerance:=1e9'), 'sync.tolerance'),
+    (('--params-file', 'ok', '-p', 'sync.timeout:=abc'), 'sync.timeout'),
+    (('--params-file', 'malformed'), 'not valid YAML'),
+    (('--params-file', 'missing'), 'cannot be read'),
+    (('--params-file', 'plain'), 'not a ROS 2 parameters file'),
+])
+def test_bad_settings_fail_in_one_line(files, case, match):
+    args = [str(files[a]) if a in files else a for a in case]
+    status, lines = start(*args)
+    assert status == 1, lines
+    assert len(lines) == 1 and 'cannot start' in lines[0] and match in lines[0], lines
+
+
+def test_non_finite_weights_fail_in_one_line(files):
+    status, lines = start('-p', f'model.weights:={files["nan_weights"]}', print_params=False)
+    fatal = [line for line in lines if 'FATAL' in line]
+    assert status == 1 and len(fatal) == 1 and 'NaN/Inf' in fatal[0], lines
+    assert not any('Traceback' in line for line in lines)
