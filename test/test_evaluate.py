@@ -126,7 +126,7 @@ def test_evaluate_command_json_and_png(cocoon, tmp_path, capsys):
                      'S1,S5', '--json', str(out_json), '--threads', '1'])
     assert code == 0
     assert json.loads(out_json.read_text())['sensors'] == ['S1', 'S5']
-    from volmap_ros.config import ConfigError
-    with pytest.raises(ConfigError, match='S9'):
-        cli.main(['evaluate', '--weights', str(weights), '--data', 'toy:3:1', '--sensors',
-                  'S9'])
+    capsys.readouterr()
+    code = cli.main(['evaluate', '--weights', str(weights), '--data', 'toy:3:1', '--sensors',
+                     'S9'])
+    assert code == 2 and "volmap evaluate: no sensor named 'S9'" in capsys.readouterr().err

@@ -10,6 +10,7 @@ import numpy as np
 
 from volmap_ros.config import OutputConfig, VolMapConfig
 from volmap_ros.data.frames import DataSourceError, LabelledFrame, sort_by_sensor
+from volmap_ros.errors import VolmapError
 from volmap_ros.fusion import Extrinsic, Points, rings_from_elevation
 from volmap_ros.volume import UNLABELLED
 
@@ -39,15 +40,22 @@ class LabelledCloudBag:
         from volmap_ros.pointcloud import read_points
         typestore = get_typestore(Stores.ROS2_JAZZY)
         for path in self.paths:
-            with AnyReader([path], default_typestore=typestore) as reader:
-                connections = [c for c in reader.connections if c.topic == self.topic]
-                if not connections:
-                    topics = sorted({c.topic for c in reader.connections})
-                    raise DataSourceError(f'{path}: no topic {self.topic}; it has {topics}')
-                for number, (connection, _stamp, raw) in enumerate(
-                        reader.messages(connections=connections)):
-                    cloud = read_points(reader.deserialize(raw, connection.msgtype))
-                    yield self.frame(cloud, f'labelled:{path.name}/{number}')
+            try:
+                with AnyReader([path], default_typestore=typestore) as reader:
+                    connections = [c for c in reader.connections if c.topic == self.topic]
+                    if not connections:
+                        topics = sorted({c.topic for c in reader.connections})
+                        raise DataSourceError(f'{path}: no topic {self.topic}; it has {topics}')
+                    for number, (connection, _stamp, raw) in enumerate(
+                            reader.messages(connections=connections)):
+                        cloud = read_points(reader.deserialize(raw, connection.msgtype))
+                        yield self.frame(cloud, f'labelled:{path.name}/{number}')
+            except VolmapError:
+                raise
+            except Exception as error:  # noqa: BLE001 - rosbags raises many types for a bad bag
+                text = ' '.join(str(error).split())[:300] or type(error).__name__
+                raise DataSourceError(f'{path}: unreadable bag ({text}); volmap check-bag '
+                                      'says where') from None
 
     def frame(self, cloud: np.ndarray, name: str = '') -> LabelledFrame:
         """One decoded vehicle-frame cloud (N,) structured -> :class:`LabelledFrame`."""
