@@ -351,3 +351,18 @@ def test_stamp_gaps_count_lost_clouds():
     assert monitor.expected_hz('S1') == pytest.approx(10.0)
     assert monitor.add('S1', 0) == 0   # time went back (a bag loop): no loss counted
     assert monitor.add('S1', 600 * period) == 0 and monitor.outages['S1'] == 0
+
+
+def test_interrupted_write_leaves_the_old_bag_or_nothing(bag, tmp_path):
+    from volmap_ros.bagio import open_writer
+
+    old = copy_bag(bag, tmp_path / 'old')
+    before = mcap_of(old).read_bytes()
+    for path in (old, tmp_path / 'new'):
+        with pytest.raises(KeyboardInterrupt):
+            with open_writer(path, overwrite=True) as writer:
+                writer.add_topic('/x', 'std_msgs/msg/String')
+                raise KeyboardInterrupt   # Ctrl-C half way
+    assert mcap_of(old).read_bytes() == before
+    assert not (tmp_path / 'new').exists()
+    assert not [p for p in tmp_path.iterdir() if p.name.startswith(STAGING_PREFIX)]

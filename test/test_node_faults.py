@@ -360,3 +360,17 @@ def test_colored_copy_is_published_only_while_subscribed(harness: Harness) -> No
         if len(counts) >= 3 and counts[-1] == counts[-2] == counts[-3]:
             break
     assert counts[-1] == counts[-2] == counts[-3] > 0
+
+
+def test_lost_clouds_are_counted(harness: Harness) -> None:
+    """Clouds that never reach the node show as a gap in the stamps: counted per sensor."""
+    for _ in range(5):
+        harness.normal_cycle()
+    before = harness.normal_cycle()
+    for _ in range(3):
+        harness.next_stamp()   # three frames the rig 'sent' and DDS lost
+    after = harness.normal_cycle()
+    for name in CONFIG.sensor_names:
+        assert int(after[f'lost.{name}']) - int(before[f'lost.{name}']) == 3, after
+    assert int(after['lost_clouds']) - int(before['lost_clouds']) == 3 * len(CONFIG.sensors)
+    assert after['dds_lost'] == '0'   # reliable input here: the middleware lost nothing
