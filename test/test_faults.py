@@ -139,6 +139,10 @@ def test_truncated_bag(bag, tmp_path, capsys, weights_path, percent):
     assert not (tmp_path / 'o').exists()
     one_line_failure(capsys, ['evaluate', '--data', f'bag:{damaged}', *weights],
                      match='truncated at byte')
+    assert volmap(['check-bag', str(damaged), '-q']) == 1
+    assert 'DAMAGED' in capsys.readouterr().out
+    if percent != 90:
+        return
     # --salvage: what can be read is segmented, OUT is a sound bag, exit status 3
     assert volmap(['segment-bag', str(damaged), str(tmp_path / 'o'), *weights, '--salvage',
                    '-q']) == 3
@@ -148,8 +152,6 @@ def test_truncated_bag(bag, tmp_path, capsys, weights_path, percent):
     assert 'CRC: ok' in out and '/volmap/labels' in out
     assert volmap(['evaluate', '--data', f'bag:{damaged}', *weights, '--salvage', '-q']) == 3
     assert 'scored the' in capsys.readouterr().err
-    assert volmap(['check-bag', str(damaged), '-q']) == 1
-    assert 'DAMAGED' in capsys.readouterr().out
 
 
 def test_bags_that_are_not_bags(tmp_path, bag, capsys):

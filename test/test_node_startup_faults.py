@@ -5,24 +5,26 @@ type next to a params file that sets the same parameter, nonsense values, unusab
 from __future__ import annotations
 
 from pathlib import Path
-import subprocess
-import sys
 
 import pytest
 import torch
 
-from helpers import REPO
 from volmap_ros.config import config_to_dict, load_preset
 from volmap_ros.model import save_checkpoint, VolMapNet, VolMapNetConfig
 
 pytestmark = [pytest.mark.ros]
 
 
-def start(*ros_args: str, print_params: bool = True) -> tuple[int, list[str]]:
-    command = [sys.executable, '-m', 'volmap_ros.ros.segmenter',
-               *(['--print-params'] if print_params else []), '--ros-args', *ros_args]
-    done = subprocess.run(command, cwd=REPO, capture_output=True, text=True, timeout=120)
-    return done.returncode, (done.stdout + done.stderr).strip().splitlines()
+def start(capfd: pytest.CaptureFixture[str], *ros_args: str, print_params: bool = True
+          ) -> tuple[int, list[str]]:
+    """The segmenter in-process (as test_node_params does): (exit status, output lines)."""
+    from volmap_ros.ros.segmenter import main
+
+    capfd.readouterr()
+    code = main(['segmenter', *(['--print-params'] if print_params else []), '--ros-args',
+                 *ros_args])
+    out, err = capfd.readouterr()
+    return code, (out + err).strip().splitlines()
 
 
 @pytest.fixture(scope='module')
@@ -55,15 +57,16 @@ def files(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Path]:
     (('--params-file', 'missing'), 'cannot be read'),
     (('--params-file', 'plain'), 'not a ROS 2 parameters file'),
 ])
-def test_bad_settings_fail_in_one_line(files, case, match):
+def test_bad_settings_fail_in_one_line(files, capfd, case, match):
     args = [str(files[a]) if a in files else a for a in case]
-    status, lines = start(*args)
+    status, lines = start(capfd, *args)
     assert status == 1, lines
     assert len(lines) == 1 and 'cannot start' in lines[0] and match in lines[0], lines
 
 
-def test_non_finite_weights_fail_in_one_line(files):
-    status, lines = start('-p', f'model.weights:={files["nan_weights"]}', print_params=False)
+def test_non_finite_weights_fail_in_one_line(files, capfd):
+    status, lines = start(capfd, '-p', f'model.weights:={files["nan_weights"]}',
+                          print_params=False)
     fatal = [line for line in lines if 'FATAL' in line]
     assert status == 1 and len(fatal) == 1 and 'NaN/Inf' in fatal[0], lines
     assert not any('Traceback' in line for line in lines)
