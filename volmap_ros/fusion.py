@@ -136,7 +136,7 @@ def rings_from_elevation(xyz_sensor: np.ndarray, vertical_angles_deg: Sequence[f
     midpoints = np.deg2rad((angles[1:] + angles[:-1]) / 2)
     # Compare slopes z / r with tan(midpoints) rather than atan2(z, r) with the midpoints: the
     # same order (tan rises over (-90, 90) degrees), without an arctan per point, in float32.
-    with np.errstate(divide='ignore', invalid='ignore'):
+    with np.errstate(divide='ignore', invalid='ignore', over='ignore'):
         slope = z / np.hypot(x, y)
     slope[np.isnan(slope)] = 0.0  # a point at the origin: atan2(0, 0) = 0
     return np.searchsorted(np.tan(midpoints).astype(np.float32), slope).astype(np.uint16)
