@@ -8,6 +8,7 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import json
+import os
 from pathlib import Path
 import sys
 import time
@@ -126,8 +127,11 @@ def run(args: argparse.Namespace) -> int:
         document['data'] = list(specs)
         if args.ablation:
             document['ablation'] = {'+'.join(k): v.to_dict(names) for k, v in results.items()}
-        Path(args.json).parent.mkdir(parents=True, exist_ok=True)
-        Path(args.json).write_text(json.dumps(document, indent=2) + '\n')
+        target = Path(args.json)
+        target.parent.mkdir(parents=True, exist_ok=True)
+        partial = target.with_name(f'.{target.name}.partial')
+        partial.write_text(json.dumps(document, indent=2) + '\n')
+        os.replace(partial, target)  # a full disk leaves the old file, not half a document
         print(f'wrote {args.json}')
     if args.bev:
         if not bev_frame:
