@@ -22,7 +22,7 @@ from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 import numpy as np
 import rclpy
-from rclpy.event_handler import SubscriptionEventCallbacks
+from rclpy.event_handler import SubscriptionEventCallbacks, UnsupportedEventTypeError
 from rclpy.exceptions import NameValidationException, ParameterException
 from rclpy.executors import ExternalShutdownException
 from rclpy.logging import get_logger
@@ -252,13 +252,7 @@ class SegmenterNode(Node):
             input_qos = QoSProfile(depth=config.qos.depth,
                                    reliability=ReliabilityPolicy.RELIABLE,
                                    history=HistoryPolicy.KEEP_LAST)
-        self._cloud_subs = [
-            self.create_subscription(
-                PointCloud2, s.topic,
-                lambda msg, name=s.name, topic=s.topic: self._on_cloud(name, topic, msg),
-                input_qos, event_callbacks=SubscriptionEventCallbacks(
-                    message_lost=lambda info, name=s.name: self._on_message_lost(name, info)))
-            for s in config.sensors]
+        self._cloud_subs = [self._subscribe(s.name, s.topic, input_qos) for s in config.sensors]
         period = min(config.sync.timeout / 4.0, POLL_PERIOD_MAX)
         self._sync_timer = self.create_timer(period, self._on_sync_timer)
         self._heartbeat = self.create_timer(HEARTBEAT_PERIOD, self._on_heartbeat)
@@ -268,6 +262,22 @@ class SegmenterNode(Node):
                  f'{warmup_ms:.1f} ms')
         log.info(f'ready: subscribed to {len(self._cloud_subs)} topics, publishing '
                  f'{config.output.topic}')
+
+    def _subscribe(self, name: str, topic: str, qos: QoSProfile) -> Any:
+        """The sensor's subscription, with the message_lost event where the RMW has it (Fast
+        DDS does; elsewhere only the stamp gaps count lost clouds)."""
+        def on_cloud(msg: Any) -> None:
+            self._on_cloud(name, topic, msg)
+
+        events = SubscriptionEventCallbacks(
+            message_lost=lambda info: self._on_message_lost(name, info))
+        try:
+            return self.create_subscription(PointCloud2, topic, on_cloud, qos,
+                                            event_callbacks=events)
+        except UnsupportedEventTypeError:
+            self.get_logger().info(f'{topic}: this RMW reports no message_lost events; lost '
+                                   'clouds are counted from stamp gaps only')
+            return self.create_subscription(PointCloud2, topic, on_cloud, qos)
 
     def _warm_up(self) -> float:
         """Run the network on an empty volume (the first call of a torch model is slow)."""
