@@ -368,3 +368,13 @@ def test_interrupted_write_leaves_the_old_bag_or_nothing(bag, tmp_path):
     assert mcap_of(old).read_bytes() == before
     assert not (tmp_path / 'new').exists()
     assert not [p for p in tmp_path.iterdir() if p.name.startswith(STAGING_PREFIX)]
+
+
+@pytest.mark.parametrize('argv', [['train', '--data', 'toy:1:1', '--epochs', 'abc'],
+                                  ['evaluate', '--max-frames'], ['train'], ['nope']])
+def test_unparsable_options_are_one_line(argv, capsys):
+    with pytest.raises(SystemExit) as exit_info:
+        volmap(argv)
+    assert exit_info.value.code == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith('volmap') and '--help' in err[0], err

@@ -13,7 +13,7 @@ from __future__ import annotations
 import argparse
 import importlib
 import sys
-from typing import Sequence
+from typing import NoReturn, Sequence
 
 from volmap_ros.cli.common import add_logging_arguments, configure_logging
 from volmap_ros.errors import VolmapError
@@ -30,9 +30,17 @@ SUBCOMMANDS = {
 }
 
 
+class OneLineParser(argparse.ArgumentParser):
+    """argparse, but a bad option is one line ``volmap COMMAND: what`` (exit status 2), not the
+    usage block; ``--help`` still shows it."""
+
+    def error(self, message: str) -> NoReturn:
+        self.exit(2, f'{self.prog}: {message} (see {self.prog} --help)\n')
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
-    parser = argparse.ArgumentParser(prog='volmap', description=__doc__.splitlines()[0])
+    parser = OneLineParser(prog='volmap', description=__doc__.splitlines()[0])
     subparsers = parser.add_subparsers(dest='command', metavar='COMMAND')
     subparsers.required = True
     for name, (module_name, help_text) in SUBCOMMANDS.items():
