@@ -8,6 +8,7 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import json
+import os
 from pathlib import Path
 import sys
 import time
@@ -165,8 +166,11 @@ def run(args: argparse.Namespace) -> int:
             document['ablation'] = {'+'.join(k): v.to_dict(names) for k, v in results.items()}
         if by_range is not None:
             document['iou_by_range'] = by_range.to_dict()
-        Path(args.json).parent.mkdir(parents=True, exist_ok=True)
-        Path(args.json).write_text(json.dumps(document, indent=2) + '\n')
+        target = Path(args.json)
+        target.parent.mkdir(parents=True, exist_ok=True)
+        partial = target.with_name(f'.{target.name}.partial')
+        partial.write_text(json.dumps(document, indent=2) + '\n')
+        os.replace(partial, target)  # a full disk leaves the old file, not half a document
         print(f'wrote {args.json}')
     if args.bev:
         if not bev_frame:
