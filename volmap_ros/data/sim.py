@@ -7,7 +7,6 @@ from __future__ import annotations
 
 import dataclasses
 import multiprocessing
-import os
 from typing import Iterator, Sequence
 
 import numpy as np
@@ -98,7 +97,14 @@ class SimulatedFrames:
             for job in jobs:
                 yield from _simulate_seed(job)
             return
-        context = multiprocessing.get_context('fork' if os.name == 'posix' else 'spawn')
+        # Not fork: the calling process may run threads (torch, a DDS participant) whose locks a
+        # forked child inherits held. A forkserver forks from a fresh process that imported
+        # this module once.
+        if 'forkserver' in multiprocessing.get_all_start_methods():
+            context = multiprocessing.get_context('forkserver')
+            context.set_forkserver_preload([__name__])
+        else:
+            context = multiprocessing.get_context('spawn')
         with context.Pool(min(self.workers, len(jobs)), initializer=_single_thread) as pool:
             for frames in pool.imap(_simulate_seed, jobs):
                 yield from frames
