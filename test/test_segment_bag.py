@@ -3,14 +3,12 @@
 from __future__ import annotations
 
 from pathlib import Path
-import subprocess
-import sys
 from typing import Any, Callable
 
 import numpy as np
 import pytest
 
-from helpers import BAG_FRAMES, make_pipeline, REPO
+from helpers import BAG_FRAMES, make_pipeline
 from volmap_ros.bagio import bag_topics, iter_messages, open_writer
 from volmap_ros.config import load_preset
 from volmap_ros.offline import segment_bag
@@ -124,27 +122,25 @@ def test_nan_points_are_filtered_as_in_the_node(sim_bag: Path, weights_path: Pat
     assert report.problems == {'nonfinite_points': BAG_FRAMES}
 
 
-def test_command_line(sim_bag: Path, weights_path: Path, offline_run: Any, tmp_path: Path
-                      ) -> None:
+def test_command_line(sim_bag: Path, weights_path: Path, offline_run: Any, tmp_path: Path,
+                      capsys: pytest.CaptureFixture[str]) -> None:
+    from volmap_ros import cli
+
     out = tmp_path / 'cli_out'
-    command = [sys.executable, '-m', 'volmap_ros.cli', 'segment-bag', str(sim_bag), str(out),
-               '--weights', str(weights_path), '--threads', '1', '-p', 'model.backend:=eager',
-               '--quiet']
-    done = subprocess.run(command, cwd=REPO, capture_output=True, text=True, timeout=300)
-    assert done.returncode == 0, done.stderr
-    assert f'wrote {out}: {BAG_FRAMES} cycles ({BAG_FRAMES} complete' in done.stdout
+    command = ['segment-bag', str(sim_bag), str(out), '--weights', str(weights_path),
+               '--threads', '1', '-p', 'model.backend:=eager', '--quiet']
+    assert cli.main(command) == 0
+    assert f'wrote {out}: {BAG_FRAMES} cycles ({BAG_FRAMES} complete' in capsys.readouterr().out
     expected = labels_of(offline_run[0])
     for stamp, (log_time, points, _) in labels_of(out).items():
         np.testing.assert_array_equal(points, expected[stamp][1])
         assert log_time == expected[stamp][0]
-    again = subprocess.run(command, cwd=REPO, capture_output=True, text=True, timeout=300)
-    assert again.returncode == 2 and 'exists (use --overwrite' in again.stderr
-    bad = subprocess.run([*command[:6], '--weights', str(tmp_path / 'none.pt'), '--overwrite'],
-                         cwd=REPO, capture_output=True, text=True, timeout=300)
-    assert bad.returncode == 2 and 'weights file not found' in bad.stderr
-    typo = subprocess.run([*command, '--overwrite', '-p', 'sync.timout:=1'], cwd=REPO,
-                          capture_output=True, text=True, timeout=300)
-    assert typo.returncode == 2 and 'sync.timout: not a parameter' in typo.stderr
+    assert cli.main(command) == 2
+    assert 'exists (use --overwrite' in capsys.readouterr().err
+    assert cli.main([*command[:3], '--weights', str(tmp_path / 'none.pt'), '--overwrite']) == 2
+    assert 'weights file not found' in capsys.readouterr().err
+    assert cli.main([*command, '--overwrite', '-p', 'sync.timout:=1']) == 2
+    assert 'sync.timout: not a parameter' in capsys.readouterr().err
 
 
 def test_a_bag_without_rig_topics_is_refused(sim_bag: Path, weights_path: Path,

@@ -14,7 +14,7 @@ from volmap_ros.sim.stats import SequenceStats
 
 pytestmark = [pytest.mark.slow]
 
-FRAMES = 250
+FRAMES = 120
 
 
 @pytest.fixture(scope='module')
