@@ -136,15 +136,24 @@ def labels_to_points(cell_values: np.ndarray, cell_index: np.ndarray, fill: floa
 
 
 def sliding_min(grid: np.ndarray, radius: int) -> np.ndarray:
-    """Minimum over a (2r + 1) x (2r + 1) window of an (H, W) float array (inf padding)."""
+    """Minimum over a (2r + 1) x (2r + 1) window of an (H, W) float array (inf padding).
+
+    Separable: a running minimum of 2r + 1 shifted views along each axis (a loop over the
+    window's offsets, not over cells).
+    """
     out = grid
     for axis in (0, 1):
         padded = np.pad(out, [(radius, radius) if a == axis else (0, 0) for a in (0, 1)],
                         constant_values=np.inf)
         size = out.shape[axis]
-        windows = [np.take(padded, np.arange(k, k + size), axis=axis)
-                   for k in range(2 * radius + 1)]
-        out = np.minimum.reduce(windows)
+
+        def shifted(k: int) -> np.ndarray:
+            return padded[k:k + size] if axis == 0 else padded[:, k:k + size]
+
+        result = shifted(0).copy()
+        for k in range(1, 2 * radius + 1):
+            np.minimum(result, shifted(k), out=result)
+        out = result
     return out
 
 

@@ -80,8 +80,9 @@ def check_readable_file(option: str, path: str | None) -> None:
 def add_data_arguments(parser: argparse.ArgumentParser) -> None:
     """Options shared by train and evaluate for choosing the rig and reading frames; their
     defaults are :class:`volmap_ros.data.SourceOptions`'."""
-    parser.add_argument('--preset', default='cocoon',
-                        help='rig preset (cocoon, kitti) or a rig YAML (default cocoon)')
+    parser.add_argument('--preset', default=None,
+                        help='rig preset (cocoon, kitti) or a rig YAML (default: kitti when every '
+                             'data source is a KITTI scan source, else cocoon)')
     parser.add_argument('--frames-per-seed', type=int, default=DEFAULTS.frames_per_seed,
                         help='frames per simulated drive for sim:SEEDS sources '
                              '(default %(default)s)')
@@ -100,6 +101,21 @@ def add_data_arguments(parser: argparse.ArgumentParser) -> None:
                         help='processes for simulating or loading frames (0 = all cores)')
     parser.add_argument('--threads', type=int, default=0,
                         help='PyTorch threads (0 = all cores)')
+
+
+KITTI_KINDS = ('kitti', 'kitti-tracking', 'semantickitti', 'squeezeseg', 'kitti-rings',
+               'semantickitti-rings')
+"""Source kinds of real HDL-64E scans: they need the one-LiDAR kitti rig."""
+
+
+def resolve_preset(args: argparse.Namespace, specs: list[str]) -> str:
+    """``--preset``, else ``kitti`` when every spec is a KITTI scan source, else ``cocoon``;
+    stored back into ``args.preset``."""
+    if args.preset is None:
+        kitti = bool(specs) and all(s.partition(':')[0] in KITTI_KINDS for s in specs)
+        args.preset = 'kitti' if kitti else 'cocoon'
+        logging.getLogger(__name__).info(f'--preset {args.preset} (from the data sources)')
+    return args.preset
 
 
 def data_help(what: str) -> str:

@@ -15,7 +15,8 @@ import time
 from typing import Any, Iterable
 
 from volmap_ros.cli.common import (add_data_arguments, ArgumentError, check_arguments,
-                                   check_writable_file, data_help, DATA_RULES, source_options)
+                                   check_writable_file, data_help, DATA_RULES, resolve_preset,
+                                   source_options)
 from volmap_ros.config import apply_overrides, load_preset
 from volmap_ros.data import LabelledFrame, open_source
 from volmap_ros.learning.evaluation import (ablation_table, DEFAULT_TEST_DATA, evaluate_frames,
@@ -74,7 +75,8 @@ def run(args: argparse.Namespace) -> int:
     check_arguments(args, {**DATA_RULES, 'max_frames': 'natural', 'bev_frame': 'natural'})
     check_writable_file('--json', args.json)
     check_writable_file('--bev', args.bev)
-    config = load_preset(args.preset)
+    specs = args.data or [DEFAULT_TEST_DATA]
+    config = load_preset(resolve_preset(args, specs))
     if args.ground_filter is not None:
         config = apply_overrides(config, [f'model.ground_filter:={args.ground_filter}'])
     set_threads(args.threads)
@@ -99,7 +101,6 @@ def run(args: argparse.Namespace) -> int:
     else:
         pipelines = {names: VolMapPipeline.from_model(config.with_sensors(names), model)
                      for names in sets}
-    specs = args.data or [DEFAULT_TEST_DATA]
     options = dataclasses.replace(source_options(args), salvage=args.salvage)
     damage: list[str] = []
 

@@ -19,7 +19,8 @@ from pathlib import Path
 import signal
 
 from volmap_ros.cli.common import (add_data_arguments, ArgumentError, check_arguments,
-                                   check_readable_file, data_help, DATA_RULES, source_options)
+                                   check_readable_file, data_help, DATA_RULES, resolve_preset,
+                                   source_options)
 from volmap_ros.config import load_preset, VolMapConfig
 from volmap_ros.data.augment import Augmentation
 from volmap_ros.learning.distributed import (DEVICES, DistContext, DistributedError, setup,
@@ -157,7 +158,7 @@ def options_from_args(args: argparse.Namespace) -> TrainOptions:
 def run(args: argparse.Namespace) -> int:
     """``volmap train``: join the process group (under torchrun), train, leave it."""
     check_train_arguments(args)
-    config = load_preset(args.preset)
+    config = load_preset(resolve_preset(args, list(args.data) + list(args.val)))
     options = options_from_args(args)
     if options.checkpoint_every < 0:
         raise TrainingError(f'--checkpoint-every must be >= 0, got {options.checkpoint_every}')
