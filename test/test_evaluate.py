@@ -130,3 +130,17 @@ def test_evaluate_command_json_and_png(cocoon, tmp_path, capsys):
     assert cli.main(['evaluate', '--weights', str(weights), '--data', 'toy:3:1', '--sensors',
                      'S9']) == 2
     assert "volmap evaluate: no sensor named 'S9'" in capsys.readouterr().err
+
+
+def test_kitti_sources_imply_the_kitti_preset():
+    import argparse
+
+    from volmap_ros.cli.common import resolve_preset
+
+    def preset(specs, given=None):
+        return resolve_preset(argparse.Namespace(preset=given), specs)
+
+    assert preset(['kitti-tracking:x', 'semantickitti:y']) == 'kitti'
+    assert preset(['kitti:x', 'sim:1-2']) == 'cocoon'
+    assert preset(['sim:1-2']) == 'cocoon'
+    assert preset(['kitti:x'], given='cocoon') == 'cocoon'
