@@ -44,7 +44,8 @@ from volmap_ros.model import VolMapNetConfig
 PAPER_MS = {'cocoon': 19.8, 'kitti': 25.7}
 """The paper's inference times (its model alone, on its CPU)."""
 
-STAGES = ('decode', 'fusion', 'volume', 'inference', 'backproject', 'encode')
+STAGES = ('decode', 'fusion', 'volume', 'inference', 'backproject', 'ground_filter', 'encode')
+"""Timed per cycle; ``ground_filter`` is 0 where ``model.ground_filter`` is off (cocoon)."""
 CLOUD_DTYPE = np.dtype([
     ('x', '<f4'), ('y', '<f4'), ('z', '<f4'), ('intensity', '<f4'), ('ring', '<u2'),
     ('time', '<f4'),
@@ -323,7 +324,7 @@ def bench_preset(config: Any, engine: Any, frames: Sequence[dict[str, Any]], cyc
         if cycle < warmup:
             continue
         for stage in STAGES[:-1]:
-            samples[stage].append(result.timings_ms[stage])
+            samples[stage].append(result.timings_ms.get(stage, 0.0))
         samples['encode'].append((end - encode_start) * 1000.0)
         samples['total'].append((end - start) * 1000.0)
         points.append(message.width * message.height)
