@@ -23,6 +23,13 @@
   <arg name="s4_topic" default="/lidar/s4/points" description="cocoon S4 input"/>
   <arg name="s5_topic" default="/lidar/s5/points" description="cocoon S5 input"/>
   <arg name="velodyne_topic" default="/velodyne_points" description="kitti HDL-64E input"/>
+  <arg name="dds_profile"
+       default="$(find-pkg-share volmap_ros)/config/fastdds_large_clouds.xml"
+       description="Fast DDS profile of the processes this file starts (shared memory sized for
+                    large clouds, README: Large clouds over DDS); the drivers need it too"/>
+
+  <set_env name="FASTDDS_DEFAULT_PROFILES_FILE" value="$(var dds_profile)"/>
+  <set_env name="FASTRTPS_DEFAULT_PROFILES_FILE" value="$(var dds_profile)"/>
 
   <let name="params_file"
        value="$(eval '\'$(find-pkg-share volmap_ros)/config/$(var rig).yaml\'

@@ -32,7 +32,7 @@ RVIZ_FILE = 'volmap.rviz'
 EXTERNAL_EXECUTABLES = {('rviz2', 'rviz2')}
 """Executables of other packages the launch files may start (optional: ``rviz:=true``)."""
 SEGMENTER_ARGS = {'rig', 'use_sim_time', 'weights', 'namespace', 's1_topic', 's2_topic',
-                  's3_topic', 's4_topic', 's5_topic', 'velodyne_topic'}
+                  's3_topic', 's4_topic', 's5_topic', 'velodyne_topic', 'dds_profile'}
 ROS_PARAMETERS = {'use_sim_time'}
 """Parameters every rclpy node has besides its declared ones."""
 _SIMPLE = re.compile(r'\$\((var|find-pkg-share) ([A-Za-z0-9_\-]+)\)')
@@ -173,6 +173,12 @@ def test_segmenter_launch_names_real_parameters_topics_and_files(
     assert all(source == target for source, target in remapped.items())  # defaults: as is
     advertised = {cocoon.output.topic, cocoon.output.colored_topic, '/diagnostics'}
     assert not set(remapped) & advertised
+    profiles = {env.get('name'): Path(resolve(env.get('value'), values, installed_share))
+                for env in root.findall('set_env')}
+    expected_profile = installed_share / 'config' / 'fastdds_large_clouds.xml'
+    assert profiles == {'FASTDDS_DEFAULT_PROFILES_FILE': expected_profile,
+                        'FASTRTPS_DEFAULT_PROFILES_FILE': expected_profile}
+    assert expected_profile.is_file()
 
 
 def test_replay_launch_plays_into_the_segmenter(installed_share: Path) -> None:
