@@ -7,7 +7,6 @@ import os
 from pathlib import Path
 import shutil
 import subprocess
-import sys
 import time
 from typing import Any, Callable, Sequence
 
@@ -69,13 +68,16 @@ def weights_path(tmp_path_factory: pytest.TempPathFactory) -> Path:
 @pytest.fixture(scope='session')
 def sim_bag(tmp_path_factory: pytest.TempPathFactory) -> Path:
     """A simulated cocoon drive of BAG_FRAMES frames at 10 Hz, as an MCAP bag folder."""
+    from volmap_ros.config import load_preset
+    from volmap_ros.sim import SceneConfig, Simulator
+    from volmap_ros.sim.bag import write_sim_bag
+
     out = tmp_path_factory.mktemp('sim') / 'cocoon'
-    command = [sys.executable, '-m', 'volmap_ros.cli', 'simulate', '--rig', 'cocoon',
-               '--frames', str(BAG_FRAMES), '--seed', str(BAG_SEED), '--out', str(out)]
-    done = subprocess.run(command, cwd=REPO, capture_output=True, text=True, timeout=240)
-    if done.returncode != 0:
-        pytest.fail(f'simulate failed ({done.returncode}):\n{done.stdout[-3000:]}\n'
-                    f'{done.stderr[-3000:]}')
+    # What `volmap simulate --rig cocoon --frames BAG_FRAMES --seed BAG_SEED --out OUT` writes
+    # (its default scene), in-process: the command itself is tested in test_bagio.
+    config = load_preset('cocoon')
+    scene = SceneConfig(density=0.5, ego_speed=0.0, terrain=True, clutter=True)
+    write_sim_bag(out, config, Simulator(config, scene, seed=BAG_SEED).frames(BAG_FRAMES))
     return out
 
 

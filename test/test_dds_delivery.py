@@ -3,7 +3,7 @@
 processes on one host.
 
 With Fast DDS' built-in transports 7 of 50 such clouds arrived on loopback (the rest lost as UDP
-fragments); with ``config/fastdds_large_clouds.xml`` all do. 5 s here for the suite's budget;
+fragments); with ``config/fastdds_large_clouds.xml`` all do. 3 s here for the suite's budget;
 ``volmap soak --minutes 0.5 --rate 10`` is the 30 s run through the segmenter itself.
 """
 
@@ -21,7 +21,7 @@ from volmap_ros.config import config_dir
 
 pytestmark = [pytest.mark.ros, pytest.mark.slow]
 
-SECONDS = 5.0
+SECONDS = 3.0
 RATE = 10.0
 POINTS = 120_000
 

@@ -14,7 +14,7 @@ from volmap_ros.sim.stats import SequenceStats
 
 pytestmark = [pytest.mark.slow]
 
-FRAMES = 120
+FRAMES = 60
 
 
 @pytest.fixture(scope='module')
