@@ -187,26 +187,38 @@ def read_calib(path: str | os.PathLike) -> KittiCalib:
     return KittiCalib(matrices['P2'], matrices['R0_rect'], matrices['Tr_velo_to_cam'])
 
 
-def read_objects(path: str | os.PathLike) -> KittiObjects:
-    """A KITTI ``label_2/NNNNNN.txt`` -> :class:`KittiObjects` (15 columns per line)."""
+def read_label_rows(path: str | os.PathLike, leading: int = 0, layout: str = ''
+                    ) -> tuple[list[list[str]], KittiObjects]:
+    """The rows of a KITTI label file and their boxes: ``leading`` columns before the object
+    type (0 in ``label_2``, 2 in tracking's ``label_02``: frame, track id), then the 15 of
+    ``label_2``. -> (the rows' fields, :class:`KittiObjects`); ``layout`` names the columns in
+    the error of a short row."""
     path = Path(path)
     try:
         lines = [line.split() for line in path.read_text().splitlines() if line.strip()]
     except FileNotFoundError:
         raise KittiFormatError(f'labels not found: {path}') from None
+    columns = leading + 15
     for number, fields in enumerate(lines, start=1):
-        if len(fields) < 15:
-            raise KittiFormatError(f'{path}:{number}: expected 15 columns, got {len(fields)}')
-        if fields[0] not in KITTI_TYPE_TO_CLASS:
-            raise KittiFormatError(f'{path}:{number}: unknown object type {fields[0]!r}')
+        if len(fields) < columns:
+            raise KittiFormatError(f'{path}:{number}: expected {columns} columns{layout}, got '
+                                   f'{len(fields)}')
+        if fields[leading] not in KITTI_TYPE_TO_CLASS:
+            raise KittiFormatError(f'{path}:{number}: unknown object type {fields[leading]!r}')
     try:
-        numbers = np.array([[float(v) for v in fields[1:15]] for fields in lines],
+        numbers = np.array([[float(v) for v in fields[leading + 1:columns]] for fields in lines],
                            np.float64).reshape(-1, 14)
     except ValueError:
         raise KittiFormatError(f'{path}: a numeric column is not a number') from None
-    return KittiObjects(types=np.array([fields[0] for fields in lines], dtype=object),
-                        bbox=numbers[:, 3:7], dimensions=numbers[:, 7:10],
-                        location=numbers[:, 10:13], rotation_y=numbers[:, 13])
+    objects = KittiObjects(types=np.array([fields[leading] for fields in lines], dtype=object),
+                           bbox=numbers[:, 3:7], dimensions=numbers[:, 7:10],
+                           location=numbers[:, 10:13], rotation_y=numbers[:, 13])
+    return lines, objects
+
+
+def read_objects(path: str | os.PathLike) -> KittiObjects:
+    """A KITTI ``label_2/NNNNNN.txt`` -> :class:`KittiObjects` (15 columns per line)."""
+    return read_label_rows(path)[1]
 
 
 def box_corners_rect(objects: KittiObjects) -> np.ndarray:

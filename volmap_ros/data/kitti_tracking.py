@@ -36,9 +36,9 @@ import numpy as np
 
 from volmap_ros.config import DEFAULT_CLASS_NAMES, VolMapConfig
 from volmap_ros.data.frames import DataSourceError, frame_from_clouds, LabelledFrame, parse_ids
-from volmap_ros.data.kitti import (box_corners_rect, KITTI_IMAGE_SIZE, KITTI_TYPE_TO_CLASS,
-                                   KittiFormatError, KittiFrame, KittiObjects, label_points,
-                                   read_calib, read_velodyne)
+from volmap_ros.data.kitti import (box_corners_rect, KITTI_IMAGE_SIZE, KittiFormatError,
+                                   KittiFrame, KittiObjects, label_points, read_calib,
+                                   read_label_rows, read_velodyne)
 
 
 @dataclass(frozen=True)
@@ -70,30 +70,13 @@ class TrackingLabels:
 def read_tracking_labels(path: str | os.PathLike) -> TrackingLabels:
     """A ``label_02/SEQ.txt`` (17 columns per line) -> :class:`TrackingLabels`."""
     path = Path(path)
-    try:
-        lines = [line.split() for line in path.read_text().splitlines() if line.strip()]
-    except FileNotFoundError:
-        raise KittiFormatError(f'labels not found: {path}') from None
-    for number, fields in enumerate(lines, start=1):
-        if len(fields) < 17:
-            raise KittiFormatError(f'{path}:{number}: expected 17 columns (frame track_id type '
-                                   f'truncated ... ry), got {len(fields)}')
-        if fields[2] not in KITTI_TYPE_TO_CLASS:
-            raise KittiFormatError(f'{path}:{number}: unknown object type {fields[2]!r}')
+    lines, objects = read_label_rows(path, 2, ' (frame track_id type truncated ... ry)')
     try:
         ids = np.array([[int(f[0]), int(f[1])] for f in lines], np.int64).reshape(-1, 2)
     except ValueError:
         raise KittiFormatError(f'{path}: a frame or track id is not an integer') from None
-    try:
-        numbers = np.array([[float(v) for v in f[3:17]] for f in lines],
-                           np.float64).reshape(-1, 14)
-    except ValueError:
-        raise KittiFormatError(f'{path}: a numeric column is not a number') from None
     if (ids[:, 0] < 0).any():
         raise KittiFormatError(f'{path}: negative frame number {int(ids[:, 0].min())}')
-    objects = KittiObjects(types=np.array([f[2] for f in lines], dtype=object),
-                           bbox=numbers[:, 3:7], dimensions=numbers[:, 7:10],
-                           location=numbers[:, 10:13], rotation_y=numbers[:, 13])
     return TrackingLabels(ids[:, 0], ids[:, 1], objects)
 
 
