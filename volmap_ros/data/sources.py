@@ -107,9 +107,9 @@ def open_source(spec: str, config: VolMapConfig, options: SourceOptions = Source
         from volmap_ros.data.kitti_tracking import open_tracking_source
         return open_tracking_source(config, rest)
     if kind == 'kitti':
-        return _kind_module(kind).KittiFrames(config, *_path_and_ids(rest), scan_order_rings)
+        return _kind_module(kind).KittiFrames(config, *path_and_ids(rest), scan_order_rings)
     if kind == 'semantickitti':
-        return _kind_module(kind).SemanticKittiFrames(config, *_path_and_ids(rest),
+        return _kind_module(kind).SemanticKittiFrames(config, *path_and_ids(rest),
                                                       scan_order_rings)
     paths = _expand(rest, spec)
     if kind == 'bag':
@@ -141,7 +141,7 @@ def _count(text: str, options: SourceOptions, spec: str) -> int:
     return count
 
 
-def _path_and_ids(rest: str) -> tuple[str, list[str] | None]:
+def path_and_ids(rest: str) -> tuple[str, list[str] | None]:
     """``PATH[:IDS]`` -> path and zero-padded six-digit frame ids (None: all)."""
     path, sep, ids = rest.rpartition(':')
     if not sep or not ids or not all(c.isdigit() or c in ',-' for c in ids):

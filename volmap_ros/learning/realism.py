@@ -119,10 +119,14 @@ def _ids(text: str, spec: str) -> list[int]:
 
 
 def _path_ids(rest: str, spec: str) -> tuple[Path, list[str] | None]:
-    path, sep, ids = rest.rpartition(':')
-    if sep and ids and all(c.isdigit() or c in ',-' for c in ids):
-        return Path(path), [f'{i:06d}' for i in _ids(ids, spec)]
-    return Path(rest), None
+    """``PATH[:IDS]`` as the data sources read it (:func:`data.sources.path_and_ids`)."""
+    from volmap_ros.data.frames import DataSourceError
+    from volmap_ros.data.sources import path_and_ids
+    try:
+        path, ids = path_and_ids(rest)
+    except DataSourceError as exc:
+        raise RealismError(f'source {spec!r}: {exc}') from None
+    return Path(path), ids
 
 
 def _real_scan(cloud: np.ndarray, labels: np.ndarray, instances: np.ndarray, layers: int,
