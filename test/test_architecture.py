@@ -1,7 +1,8 @@
 """The tree tells the architecture: what each folder may import, and no folder-level cycle.
 
 Layers, lowest first (docs/architecture.md): the core modules at the top of ``volmap_ros/``
-(numpy and torch, no ROS), ``sim/`` (the simulator), ``data/`` (frame sources), ``learning/``
+(numpy and torch, no ROS), ``peers/`` (the peer networks) beside ``sim/`` (the simulator), then
+``data/`` (frame sources), ``learning/``
 (training and evaluation), then ``cli/`` (the ``volmap`` command) and ``ros/`` (the rclpy nodes).
 A module may import its own layer and the layers below it, never above; only ``ros/`` imports
 rclpy or ROS message packages.
@@ -15,7 +16,7 @@ from pathlib import Path
 from helpers import REPO
 
 PACKAGE = REPO / 'volmap_ros'
-LAYERS = {'core': 0, 'sim': 1, 'data': 2, 'learning': 3, 'cli': 4, 'ros': 4}
+LAYERS = {'core': 0, 'peers': 1, 'sim': 1, 'data': 2, 'learning': 3, 'cli': 4, 'ros': 4}
 ROS_ONLY = ('rclpy',)
 """What only the nodes import. Message classes (sensor_msgs, std_msgs: plain Python types) may
 be built anywhere, e.g. by the codec's ``rclpy_cloud``; spinning, parameters and QoS may not."""
@@ -85,7 +86,7 @@ def test_folders_import_only_their_own_layer_and_below() -> None:
 
 
 def test_every_folder_is_a_package_with_a_docstring() -> None:
-    for folder in ('data', 'sim', 'learning', 'cli', 'ros'):
+    for folder in ('data', 'peers', 'sim', 'learning', 'cli', 'ros'):
         init = PACKAGE / folder / '__init__.py'
         assert init.is_file(), init
         assert ast.get_docstring(ast.parse(init.read_text())), f'{init} has no docstring'

@@ -120,16 +120,32 @@ class VolMapNet(nn.Module):
         return flop / 1e9
 
 
-def save_checkpoint(path: str | os.PathLike, model: VolMapNet, *, class_names: tuple[str, ...],
+def network_section(model: nn.Module) -> dict[str, Any]:
+    """A checkpoint's ``model_config``: ``asdict(model.config)``, led by ``'kind'`` for a peer
+    network (its ``KIND``); a VolMapNet's has no ``'kind'`` (absent means ``'volmap'``)."""
+    kind = getattr(model, 'KIND', '')
+    section = asdict(model.config)
+    return {'kind': kind, **section} if kind else section
+
+
+def checkpoint_kind(checkpoint: dict[str, Any]) -> str:
+    """The network kind a checkpoint holds: its ``model_config['kind']``, else ``'volmap'``."""
+    section = checkpoint.get('model_config')
+    return str(section.get('kind', 'volmap')) if isinstance(section, dict) else 'volmap'
+
+
+def save_checkpoint(path: str | os.PathLike, model: nn.Module, *, class_names: tuple[str, ...],
                     rig: dict[str, Any], extra: dict[str, Any] | None = None) -> None:
     """Write weights with the network config, class names and the rig/grid they were trained on.
 
-    ``rig`` is :func:`volmap_ros.config.config_to_dict` of the training config; ``extra`` holds
-    training state (optimizer, epoch, metrics) for resuming and the model card.
+    ``model`` is a VolMapNet or a peer network (:mod:`volmap_ros.peers`; see
+    :func:`network_section`). ``rig`` is :func:`volmap_ros.config.config_to_dict` of the
+    training config; ``extra`` holds training state (optimizer, epoch, metrics) for resuming
+    and the model card.
     """
     checkpoint = {
         'format': CHECKPOINT_FORMAT,
-        'model_config': asdict(model.config),
+        'model_config': network_section(model),
         'class_names': list(class_names),
         'rig': rig,
         'state_dict': model.state_dict(),
@@ -160,7 +176,13 @@ def load_checkpoint(path: str | os.PathLike) -> dict[str, Any]:
 
 
 def model_from_checkpoint(checkpoint: dict[str, Any], source: str = '<checkpoint>') -> VolMapNet:
-    """Build the network a checkpoint describes and load its weights (eval mode)."""
+    """Build the VolMapNet a checkpoint describes and load its weights (eval mode); a peer's
+    checkpoint is WeightsError here (:func:`volmap_ros.peers.network_from_checkpoint` loads
+    any kind)."""
+    kind = checkpoint_kind(checkpoint)
+    if kind != 'volmap':
+        raise WeightsError(f'weights {source} hold a {kind!r} network, not VolMapNet (use '
+                           f'--model {kind})')
     try:
         config = checkpoint['model_config']
         model = VolMapNet(VolMapNetConfig(in_channels=int(config['in_channels']),
@@ -169,12 +191,17 @@ def model_from_checkpoint(checkpoint: dict[str, Any], source: str = '<checkpoint
         model.load_state_dict(checkpoint['state_dict'])
     except (KeyError, RuntimeError, TypeError, ValueError) as exc:
         raise WeightsError(f'weights {source} do not match their model config: {exc}') from None
+    check_finite(model, source)
+    return model.eval()
+
+
+def check_finite(model: nn.Module, source: str) -> None:
+    """WeightsError naming the first weight tensor with NaN or Inf values."""
     for name, tensor in model.state_dict().items():
         if tensor.is_floating_point() and not bool(torch.isfinite(tensor).all()):
             bad = int((~torch.isfinite(tensor)).sum())
             raise WeightsError(f'weights {source}: {name} holds {bad} NaN/Inf values of '
                                f'{tensor.numel()}; refusing them (a diverged training?)')
-    return model.eval()
 
 
 def load_model(path: str | os.PathLike) -> tuple[VolMapNet, dict[str, Any]]:
@@ -183,9 +210,11 @@ def load_model(path: str | os.PathLike) -> tuple[VolMapNet, dict[str, Any]]:
     return model_from_checkpoint(checkpoint, str(path)), checkpoint
 
 
-def shipped_weights_path(preset: str) -> Path:
-    """The weights installed inside the package for a preset (cocoon, kitti)."""
-    return Path(__file__).resolve().parent / 'weights' / f'{preset}.pt'
+def shipped_weights_path(preset: str, kind: str = 'volmap') -> Path:
+    """The weights installed inside the package for a preset (cocoon, kitti): ``<preset>.pt``
+    for VolMapNet, ``<kind>_<preset>.pt`` for a peer network."""
+    name = f'{preset}.pt' if kind == 'volmap' else f'{kind}_{preset}.pt'
+    return Path(__file__).resolve().parent / 'weights' / name
 
 
 RIG_CHECKED = ('x_min', 'x_max', 'y_min', 'y_max', 'cell_size', 'channels', 'azimuth_fov_deg',

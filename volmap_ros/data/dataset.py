@@ -8,7 +8,7 @@ cell for the IoU on raw points.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Callable, Iterable, Sequence
+from typing import Any, Callable, Iterable, Sequence
 
 import numpy as np
 import torch
@@ -17,6 +17,7 @@ from torch.utils.data import Dataset
 from volmap_ros.config import VolMapConfig
 from volmap_ros.data.augment import Augmentation
 from volmap_ros.data.frames import LabelledFrame
+from volmap_ros.peers.base import PeerNet
 from volmap_ros.volume import UNLABELLED, VolumeEncoder
 
 
@@ -109,3 +110,43 @@ class VolumeDataset(Dataset):
             frame = self.augmentation(frame, rng)
         sample = encode_frame(self.encoder, frame, self.num_classes)
         return torch.from_numpy(sample.volume), torch.from_numpy(sample.target)
+
+
+def position_class_counts(frames: Iterable[LabelledFrame], model: PeerNet) -> np.ndarray:
+    """Labelled output positions per class of a peer over a set of frames (deterministic
+    projection; for ENet weights); -> (K,) int64."""
+    k = model.num_classes
+    counts = np.zeros(k, np.int64)
+    for frame in frames:
+        target = model.position_targets(model.project(frame.points), frame.labels)
+        counts += np.bincount(target[target < k], minlength=k)[:k]
+    return counts
+
+
+class PeerDataset(VolumeDataset):
+    """In-memory frames -> (inputs, target (P,), extra {name: array}) tensors of a peer network,
+    augmented per epoch before the peer's projection (the same augmentation as
+    :class:`VolumeDataset`); the projection's own randomness (e.g. point sampling) is drawn
+    from ``seed``, the epoch and the index too."""
+
+    def __init__(self, frames: Sequence[LabelledFrame], config: VolMapConfig, model: PeerNet,
+                 augmentation: Augmentation | None = None, seed: int = 0,
+                 transform: Callable[[LabelledFrame], LabelledFrame] | None = None) -> None:
+        super().__init__(frames, config, augmentation, seed, transform)
+        self.model = model
+
+    def __getitem__(self, index: int) -> tuple[torch.Tensor, torch.Tensor,
+                                               dict[str, Any]]:
+        frame = self.frames[index]
+        if self.transform is not None:
+            frame = self.transform(frame)
+        if self.augmentation is not None:
+            rng = np.random.default_rng((self.seed, self.epoch, index))
+            frame = self.augmentation(frame, rng)
+        projected = self.model.project(frame.points,
+                                       np.random.default_rng((self.seed, self.epoch, index, 1)))
+        target = self.model.position_targets(projected, frame.labels)
+        extra = {name: torch.from_numpy(np.ascontiguousarray(value))
+                 for name, value in projected.extra.items()}
+        return (torch.from_numpy(np.ascontiguousarray(projected.inputs, np.float32)),
+                torch.from_numpy(target.astype(np.int64)), extra)

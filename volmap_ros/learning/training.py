@@ -43,7 +43,8 @@ from torch.utils.data import DataLoader
 from volmap_ros.config import config_to_dict, VolMapConfig
 from volmap_ros.data.augment import Augmentation
 from volmap_ros.data.cache import cached_frames
-from volmap_ros.data.dataset import class_cell_counts, VolumeDataset
+from volmap_ros.data.dataset import (class_cell_counts, PeerDataset, position_class_counts,
+                                     VolumeDataset)
 from volmap_ros.data.frames import LabelledFrame
 from volmap_ros.data.sources import load_sources, SourceOptions
 from volmap_ros.errors import VolmapError
@@ -51,7 +52,9 @@ from volmap_ros.learning.distributed import (DistContext, DistributedError, setu
                                              ShardedBatchSampler, steps_per_epoch)
 from volmap_ros.learning.evaluation import evaluate_model
 from volmap_ros.metrics import ConfusionMatrix, enet_class_weights, weighted_cross_entropy
-from volmap_ros.model import load_checkpoint, save_checkpoint, VolMapNet, VolMapNetConfig
+from volmap_ros.model import (checkpoint_kind, load_checkpoint, network_section, save_checkpoint,
+                              VolMapNet, VolMapNetConfig)
+from volmap_ros.peers import make_peer, MODEL_KINDS, PeerError, PeerNet, PEERS
 from volmap_ros.volume import UNLABELLED
 
 LOG = logging.getLogger(__name__)
@@ -70,7 +73,9 @@ class TrainOptions:
     ``batch_size`` is the global batch (split over the ranks under torchrun); ``device`` cpu or
     cuda; ``checkpoint_every`` K: a resumable ``last.pt`` every K optimiser steps (0: at the
     end of each epoch only); ``trace`` a folder for each rank's frames and gradient checksums
-    (tests, debugging).
+    (tests, debugging); ``model`` the network (volmap, or a peer of
+    :data:`volmap_ros.peers.PEERS`), ``peer`` overrides of the peer's preset config
+    (``widths`` is VolMapNet's).
     """
 
     epochs: int = 20
@@ -95,6 +100,8 @@ class TrainOptions:
     checkpoint_every: int = 0
     trace: str = ''
     select: str = 'objects'
+    model: str = 'volmap'
+    peer: dict[str, Any] = field(default_factory=dict)
 
     def to_dict(self) -> dict[str, Any]:
         data = asdict(self)
@@ -106,7 +113,7 @@ class TrainOptions:
 class TrainResult:
     """What a run produced: the model (best on validation, else last) and its history."""
 
-    model: VolMapNet
+    model: torch.nn.Module
     history: list[dict[str, Any]]
     best_path: Path | None
     last_path: Path
@@ -122,6 +129,32 @@ def make_model(config: VolMapConfig, widths: Sequence[int]) -> VolMapNet:
     net = VolMapNetConfig(in_channels=config.grid.channels, num_classes=len(config.class_names),
                           widths=tuple(int(w) for w in widths))
     return VolMapNet(net).to(memory_format=torch.channels_last)
+
+
+def make_network(config: VolMapConfig, options: TrainOptions) -> torch.nn.Module:
+    """A fresh network of ``options.model``: VolMapNet of ``options.widths``, or the peer's
+    preset config for the rig with ``options.peer`` replaced."""
+    if options.model == 'volmap':
+        return make_model(config, options.widths)
+    if options.model not in PEERS:
+        raise TrainingError(f'model must be one of {", ".join(MODEL_KINDS)}, got '
+                            f'{options.model!r}')
+    try:
+        return make_peer(options.model, config, **options.peer)
+    except PeerError as exc:
+        raise TrainingError(str(exc)) from None
+
+
+def network_weights_for(frames: Sequence[LabelledFrame], config: VolMapConfig,
+                        model: torch.nn.Module) -> tuple[np.ndarray, np.ndarray]:
+    """ENet weights of the training frames for this network: VolMapNet's labelled cells, a
+    peer's labelled output positions; -> counts (K,), weights (K,)."""
+    if not isinstance(model, PeerNet):
+        return class_weights_for(frames, config)
+    counts = position_class_counts(frames, model)
+    if counts.sum() == 0:
+        raise TrainingError(f'the training frames give {model.KIND} no labelled position')
+    return counts, enet_class_weights(counts)
 
 
 def make_optimizer(model: torch.nn.Module, options: TrainOptions) -> torch.optim.Optimizer:
@@ -262,11 +295,15 @@ def train_one_epoch(model: torch.nn.Module, loader: DataLoader, optimizer: torch
     truck = class_names.index('truck') if 'truck' in class_names else None
     stopped = False
     device = torch.device(context.device)
-    for step, (volume, target) in enumerate(iterator, start=start_step):
-        volume = volume.to(device, non_blocking=True).contiguous(
-            memory_format=torch.channels_last)
+    for step, batch in enumerate(iterator, start=start_step):
+        volume, target = batch[0], batch[1]
+        volume = volume.to(device, non_blocking=True)
+        if volume.dim() == 4:
+            volume = volume.contiguous(memory_format=torch.channels_last)
         target = target.to(device, non_blocking=True)
-        logits = model(volume)
+        extra = ({name: value.to(device, non_blocking=True) for name, value in batch[2].items()}
+                 if len(batch) > 2 else {})
+        logits = model(volume, **extra)
         loss, shown = _step_loss(logits, target, class_weights, context)
         optimizer.zero_grad(set_to_none=True)
         loss.backward()
@@ -309,7 +346,7 @@ def train_one_epoch(model: torch.nn.Module, loader: DataLoader, optimizer: torch
     }, stopped
 
 
-def validate(model: VolMapNet, frames: Sequence[LabelledFrame], config: VolMapConfig
+def validate(model: torch.nn.Module, frames: Sequence[LabelledFrame], config: VolMapConfig
              ) -> dict[str, Any]:
     """Point-level IoU on the validation frames through the pipeline (eager engine, on CPU).
 
@@ -475,7 +512,7 @@ def train(config: VolMapConfig, train_frames: Sequence[LabelledFrame],
     origin = provenance(context.world_size)
     progress = options.progress and context.is_main
 
-    model = make_model(config, options.widths)
+    model = make_network(config, options)
     history: list[dict[str, Any]] = []
     start_epoch, start_step = 0, 0
     epoch_state: EpochProgress | None = None
@@ -484,15 +521,25 @@ def train(config: VolMapConfig, train_frames: Sequence[LabelledFrame],
     resume = load_checkpoint(options.resume) if options.resume else None
     if options.init and resume is None:
         model.load_state_dict(load_checkpoint(options.init)['state_dict'])
-    counts, weights = class_weights_for(train_frames, config)
-    dataset = VolumeDataset(train_frames, config, options.augmentation, options.seed)
+    counts, weights = network_weights_for(train_frames, config, model)
+    if isinstance(model, PeerNet):
+        dataset = PeerDataset(train_frames, config, model, options.augmentation, options.seed)
+    else:
+        dataset = VolumeDataset(train_frames, config, options.augmentation, options.seed)
     steps = steps_per_epoch(len(dataset), options.batch_size)
     if resume is not None:
         extra = resume.get('extra', {})
         if 'optimizer' not in extra:
             raise TrainingError(f'{options.resume} holds no training state to resume '
                                 '(use --init to start from its weights)')
-        if tuple(resume['model_config']['widths']) != tuple(options.widths):
+        if checkpoint_kind(resume) != options.model:
+            raise TrainingError(f'{options.resume} holds a {checkpoint_kind(resume)!r} network,'
+                                f' not --model {options.model}')
+        if isinstance(model, PeerNet):
+            if resume['model_config'] != network_section(model):
+                raise TrainingError(f'{options.resume} has the {options.model} config '
+                                    f'{resume["model_config"]}, not {network_section(model)}')
+        elif tuple(resume['model_config']['widths']) != tuple(options.widths):
             raise TrainingError(f'{options.resume} has widths {resume["model_config"]["widths"]}'
                                 f', not {list(options.widths)}')
         saved_steps = int(extra.get('steps_per_epoch', steps))
@@ -518,7 +565,7 @@ def train(config: VolMapConfig, train_frames: Sequence[LabelledFrame],
     model.to(device)
     if context.distributed and context.device != 'cpu':
         model = torch.nn.SyncBatchNorm.convert_sync_batchnorm(model)
-    net: VolMapNet = model
+    net: torch.nn.Module = model
     optimizer = make_optimizer(model, options)
     scheduler = make_scheduler(optimizer, options, steps * options.epochs)
     if resume is not None:
@@ -638,8 +685,8 @@ def train(config: VolMapConfig, train_frames: Sequence[LabelledFrame],
                                                             history, elapsed, origin)})
     context.barrier()
     if context.is_main:
-        from volmap_ros.model import load_model
-        best_model, _ = load_model(export_path)
+        from volmap_ros.peers import load_network
+        best_model, _ = load_network(export_path)
     else:
         best_model = copy.deepcopy(net).cpu().eval()
     return TrainResult(best_model, history, best_path if best_path.exists() else None,

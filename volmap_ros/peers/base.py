@@ -1,0 +1,128 @@
+"""What every peer network (SqueezeSeg, PointNet++) gives the shared training, evaluation and
+benchmark code: its own projection of the fused points, a network, and the way back to points."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any, ClassVar
+
+import numpy as np
+import torch
+from torch import nn
+
+from volmap_ros.errors import VolmapError
+from volmap_ros.fusion import Points
+
+UNLABELLED = 255
+"""Label of a point no output position covers, and target of a position no label decides."""
+
+
+class PeerError(VolmapError, ValueError):
+    """A peer kind, config or checkpoint that cannot be used; the message names it."""
+
+
+@dataclass
+class Projected:
+    """One frame in a peer's input layout.
+
+    Attributes:
+        inputs: the network input of one frame, float32, no batch axis (e.g. (5, 64, 512)).
+        point_index: (N,) int64, for each fused point the flat output position whose class it
+            takes (-1: not covered, e.g. outside the field of view).
+        extra: per-frame arrays the network or the back-projection also needs (stacked along a
+            new batch axis by the training loader; keep equal shapes per model config).
+    """
+
+    inputs: np.ndarray
+    point_index: np.ndarray
+    extra: dict[str, np.ndarray] = field(default_factory=dict)
+
+
+def position_majority(point_index: np.ndarray, point_labels: np.ndarray, positions: int,
+                      num_classes: int) -> np.ndarray:
+    """The majority class of the labelled points of each output position (ties to the higher
+    id, as :func:`volmap_ros.data.dataset.occupied_cell_labels`).
+
+    Args:
+        point_index: (N,) int64 output position of each point, -1 not covered.
+        point_labels: (N,) uint8 class per point, >= num_classes (255) unlabelled.
+        positions: P, the number of output positions.
+        num_classes: K.
+
+    Returns:
+        (P,) int64 class per position, UNLABELLED where no labelled point falls.
+    """
+    keep = (point_index >= 0) & (point_labels < num_classes)
+    key = point_index[keep].astype(np.int64) * num_classes + point_labels[keep].astype(np.int64)
+    unique_keys, counts = np.unique(key, return_counts=True)
+    cells, classes = np.divmod(unique_keys, num_classes)
+    occupied, row = np.unique(cells, return_inverse=True)
+    votes = np.zeros((occupied.size, num_classes), np.int64)
+    votes[row, classes] = counts
+    target = np.full(positions, UNLABELLED, np.int64)
+    target[occupied] = num_classes - 1 - np.argmax(votes[:, ::-1], axis=1)
+    return target
+
+
+def gather_labels(point_index: np.ndarray, logits: np.ndarray
+                  ) -> tuple[np.ndarray, np.ndarray]:
+    """(N,) positions (-1 not covered) and (C, P) logits -> labels (N,) uint8 (255 where not
+    covered) and confidence (N,) float32 (softmax probability of the label, 0 there)."""
+    covered = point_index >= 0
+    labels = np.full(point_index.shape[0], UNLABELLED, np.uint8)
+    confidence = np.zeros(point_index.shape[0], np.float32)
+    if not covered.any():
+        return labels, confidence
+    scores = np.asarray(logits, np.float32)[:, point_index[covered]]  # (C, n)
+    best = np.argmax(scores, axis=0)
+    shifted = np.exp(scores - scores[best, np.arange(best.size)])
+    labels[covered] = best.astype(np.uint8)
+    confidence[covered] = np.reciprocal(shifted.sum(axis=0))
+    return labels, confidence
+
+
+class PeerNet(nn.Module):
+    """Base of the peers. Subclasses set KIND and CONFIG_CLASS and take one config dataclass.
+
+    The config must have ``num_classes`` and round-trip through ``dataclasses.asdict`` and
+    ``CONFIG_CLASS(**dict)`` (tuples may come back as lists: the loader turns lists into
+    tuples). :meth:`position_targets` and :meth:`backproject` have defaults (majority vote of
+    the points per position; each point takes its position's class) that a peer may override.
+    """
+
+    KIND: ClassVar[str] = ''
+    CONFIG_CLASS: ClassVar[type] = object
+
+    def __init__(self, config: Any) -> None:
+        super().__init__()
+        self.config = config
+
+    @property
+    def num_classes(self) -> int:
+        """K, the classes of the logits."""
+        return int(self.config.num_classes)
+
+    def project(self, points: Points, rng: np.random.Generator | None = None) -> Projected:
+        """Fused vehicle-frame points (N) -> this model's input; rng None = deterministic."""
+        raise NotImplementedError
+
+    def forward(self, inputs: torch.Tensor, **extra: torch.Tensor) -> torch.Tensor:
+        """(B, *Projected.inputs.shape) [+ extra, each (B, ...)] -> logits (B, C, P)."""
+        raise NotImplementedError
+
+    def num_positions(self, projected: Projected) -> int:
+        """P of this frame's logits (default: the product of the inputs' trailing axes after
+        the first, i.e. H * W of a (C, H, W) image; override for other layouts)."""
+        return int(np.prod(projected.inputs.shape[1:]))
+
+    def position_targets(self, projected: Projected, point_labels: np.ndarray) -> np.ndarray:
+        """(N,) uint8 point labels (255 unlabelled) -> (P,) int64 target per output position
+        (255 where no labelled point decides it)."""
+        return position_majority(projected.point_index, point_labels,
+                                 self.num_positions(projected), self.num_classes)
+
+    def backproject(self, projected: Projected, logits: np.ndarray
+                    ) -> tuple[np.ndarray, np.ndarray]:
+        """(C, P) logits of one frame -> labels (N,) uint8 (255 where not covered) and
+        confidence (N,) float32 (softmax probability of the label, 0 where not covered)."""
+        return gather_labels(projected.point_index, logits)
