@@ -26,6 +26,8 @@ SUBCOMMANDS = {
     'evaluate': ('volmap_ros.cli.evaluate', 'per-class IoU on raw points, confusion matrix'),
     'demo': ('volmap_ros.cli.demo', 'simulate, segment and score a short cocoon drive'),
     'bench': ('volmap_ros.cli.bench', 'measure the segmentation cycle stage by stage'),
+    'compare': ('volmap_ros.cli.compare',
+                'VolMap against its peers: IoU on raw points and full-cycle latency'),
     'check-bag': ('volmap_ros.cli.check_bag', 'message counts, time range and CRCs of a bag'),
     'soak': ('volmap_ros.cli.soak', 'the segmenter under a steady load over DDS, for minutes'),
     'sim-vs-real': ('volmap_ros.cli.sim_vs_real',

@@ -31,9 +31,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument('--data', action='append', metavar='SPEC',
                         help=data_help(f'frames to evaluate (default {DEFAULT_TEST_DATA}, '
                                        'held out)'))
-    parser.add_argument('--model', choices=('volmap', 'geometric'), default='volmap',
+    from volmap_ros.peers import PEERS
+
+    parser.add_argument('--model', choices=('volmap', 'geometric', *PEERS), default='volmap',
                         help='volmap: the network (--weights); geometric: the no-learning '
-                             'floor of volmap_ros.geometric (ground, BEV clusters, box sizes)')
+                             'floor of volmap_ros.geometric (ground, BEV clusters, box sizes); '
+                             'squeezeseg, pointnet2: the peers of the paper (--weights, default '
+                             'the shipped weights/<kind>_<preset>.pt)')
     parser.add_argument('--ground-filter', type=float, metavar='M',
                         help="model.ground_filter for this run (default: the preset's; 0 off)")
     parser.add_argument('--weights', default='',
@@ -70,7 +74,7 @@ def _limited(frames: Iterable[LabelledFrame], count: int) -> Iterable[LabelledFr
 
 def run(args: argparse.Namespace) -> int:
     from volmap_ros.inference import set_threads
-    from volmap_ros.model import load_weights
+    from volmap_ros.peers import load_network_weights
 
     check_arguments(args, {**DATA_RULES, 'max_frames': 'natural', 'bev_frame': 'natural'})
     check_writable_file('--json', args.json)
@@ -84,7 +88,7 @@ def run(args: argparse.Namespace) -> int:
     if geometric:
         model, weights = None, 'geometric'
     else:
-        model, _checkpoint, weights = load_weights(config, args.weights)
+        model, _checkpoint, weights = load_network_weights(config, args.model, args.weights)
     subset = tuple(s.strip() for s in args.sensors.split(',') if s.strip())
     for name in subset:
         config.sensor(name)  # ConfigError naming the unknown sensor
@@ -98,6 +102,11 @@ def run(args: argparse.Namespace) -> int:
     if geometric:
         from volmap_ros.geometric import GeometricPipeline
         pipelines = {names: GeometricPipeline(config.with_sensors(names)) for names in sets}
+    elif args.model != 'volmap':
+        from volmap_ros.peers.pipeline import PeerPipeline
+        backend = config.model.backend if config.model.backend in ('auto', 'openvino') else 'eager'
+        pipelines = {names: PeerPipeline(config.with_sensors(names), model, backend)
+                     for names in sets}
     else:
         pipelines = {names: VolMapPipeline.from_model(config.with_sensors(names), model)
                      for names in sets}

@@ -1,4 +1,5 @@
-"""``volmap train``: train VolMapNet on simulated drives, bags, KITTI or labelled bags.
+"""``volmap train``: train VolMapNet (or a peer: ``--model squeezeseg|pointnet2``) on simulated
+drives, bags, KITTI or labelled bags.
 
 One process, or several under torchrun (DistributedDataParallel; rank 0 writes)::
 
@@ -17,6 +18,7 @@ import logging
 import os
 from pathlib import Path
 import signal
+from typing import Any
 
 from volmap_ros.cli.common import (add_data_arguments, ArgumentError, check_arguments,
                                    check_readable_file, data_help, DATA_RULES, resolve_preset,
@@ -27,6 +29,7 @@ from volmap_ros.learning.distributed import (DEVICES, DistContext, DistributedEr
                                              teardown)
 from volmap_ros.learning.training import (frames_for, train, TrainingError, TrainOptions,
                                           warn_held_out)
+from volmap_ros.peers import PEERS
 from volmap_ros.progress import print_summary
 
 DEFAULTS = TrainOptions()
@@ -53,6 +56,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument('--weight-decay', type=float, default=DEFAULTS.weight_decay)
     parser.add_argument('--schedule', choices=('cosine', 'step', 'constant'),
                         default=DEFAULTS.schedule)
+    parser.add_argument('--model', choices=('volmap', *PEERS), default=DEFAULTS.model,
+                        help='the network: VolMapNet (default) or a peer of the paper (its '
+                             'own projection, volmap_ros.peers)')
+    parser.add_argument('--peer-option', action='append', default=[], metavar='KEY=VALUE',
+                        help="a field of the peer's config (e.g. crf=false, rows=32), over "
+                             'its preset default; repeat for several')
     parser.add_argument('--widths', default=','.join(map(str, DEFAULTS.widths)),
                         help='the four U-Net level widths (default %(default)s)')
     parser.add_argument('--seed', type=int, default=DEFAULTS.seed,
@@ -132,6 +141,24 @@ def check_train_arguments(args: argparse.Namespace) -> None:
                             'writable folder)')
 
 
+def peer_options(entries: list[str]) -> dict[str, Any]:
+    """``KEY=VALUE`` entries -> {key: value}, each value read as YAML (numbers, booleans,
+    lists); TrainingError names a malformed entry."""
+    import yaml
+
+    options: dict[str, Any] = {}
+    for entry in entries:
+        key, sep, text = entry.partition('=')
+        if not sep or not key.strip():
+            raise TrainingError(f'--peer-option {entry!r}: expected KEY=VALUE')
+        try:
+            options[key.strip()] = yaml.safe_load(text)
+        except yaml.YAMLError as exc:
+            raise TrainingError(f'--peer-option {entry!r}: the value is not YAML: '
+                                f'{" ".join(str(exc).split())}') from None
+    return options
+
+
 def options_from_args(args: argparse.Namespace) -> TrainOptions:
     try:
         widths = tuple(int(w) for w in args.widths.split(','))
@@ -152,7 +179,8 @@ def options_from_args(args: argparse.Namespace) -> TrainOptions:
             ring_dropout=args.ring_dropout),
         output=args.output, resume=args.resume, init=args.init, max_minutes=args.max_minutes,
         stop_after=args.stop_after, device=args.device, checkpoint_every=args.checkpoint_every,
-        trace=args.trace, select=args.select)
+        trace=args.trace, select=args.select, model=args.model,
+        peer=peer_options(args.peer_option))
 
 
 def run(args: argparse.Namespace) -> int:
@@ -160,6 +188,9 @@ def run(args: argparse.Namespace) -> int:
     check_train_arguments(args)
     config = load_preset(resolve_preset(args, list(args.data) + list(args.val)))
     options = options_from_args(args)
+    if options.peer and options.model == 'volmap':
+        raise TrainingError('--peer-option is for a peer network (--model squeezeseg or '
+                            'pointnet2); VolMapNet takes --widths')
     if options.checkpoint_every < 0:
         raise TrainingError(f'--checkpoint-every must be >= 0, got {options.checkpoint_every}')
     try:

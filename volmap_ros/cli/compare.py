@@ -1,0 +1,181 @@
+"""``volmap compare``: VolMap against its peers (and the geometric floor) in one table.
+
+Trains nothing: it takes checkpoints (``--checkpoint NAME=PATH``, the kind read from the file;
+default the shipped ``weights/<preset>.pt`` and ``weights/<kind>_<preset>.pt`` that exist),
+data sources (``--data``, the usual specs) and the engines to time, and prints (and writes with
+``--json`` / ``--markdown``) the per-class IoU on raw points per model and per source, the
+full-cycle latency per model and engine (interleaved, median, p95, ratio to VolMap on the same
+engine) and the paper's KITTI numbers as a block of their own. See
+:mod:`volmap_ros.learning.comparison`.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+from pathlib import Path
+import sys
+from typing import Any
+
+from volmap_ros.cli.common import (add_data_arguments, ArgumentError, check_arguments,
+                                   check_readable_file, check_writable_file, data_help,
+                                   DATA_RULES, resolve_preset, source_options)
+from volmap_ros.config import apply_overrides, load_preset, VolMapConfig
+from volmap_ros.learning.comparison import (comparison_document, Contender, format_markdown,
+                                            format_text, GEOMETRIC, score, time_contenders)
+from volmap_ros.learning.evaluation import DEFAULT_TEST_DATA
+from volmap_ros.progress import print_summary
+
+ENGINES = ('eager', 'openvino')
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    add_data_arguments(parser)
+    parser.add_argument('--checkpoint', action='append', default=[], metavar='[NAME=]PATH',
+                        help='a model to compare (any kind: volmap, squeezeseg, pointnet2; the '
+                             'row is NAME, default its kind); repeatable; default: the shipped '
+                             'weights of the preset that exist')
+    parser.add_argument('--data', action='append', metavar='SPEC',
+                        help=data_help(f'frames to score, one table per source (default '
+                                       f'{DEFAULT_TEST_DATA}, held out)'))
+    parser.add_argument('--max-frames', type=int, default=0,
+                        help='frames per source (0 = all)')
+    parser.add_argument('--no-geometric', action='store_true',
+                        help='leave out the geometric floor row')
+    parser.add_argument('--ground-filter', type=float, metavar='M',
+                        help="model.ground_filter for every model (default: the preset's)")
+    parser.add_argument('--engines', default=','.join(ENGINES),
+                        help='engines to time, comma separated (eager, openvino; default '
+                             '%(default)s); a model that cannot run on one says so')
+    parser.add_argument('--cycles', type=int, default=50,
+                        help='timed cycles per model and engine (default %(default)s)')
+    parser.add_argument('--warmup', type=int, default=5, help='untimed cycles first')
+    parser.add_argument('--timing-source', choices=('synthetic', 'sim', 'real'),
+                        default='synthetic',
+                        help="clouds of the latency cycles, as volmap bench's --source "
+                             '(default %(default)s: full-rate sensor messages)')
+    parser.add_argument('--timing-frames', type=int, default=5,
+                        help='distinct timing frames, used in turn (default %(default)s)')
+    parser.add_argument('--real-data', default=None,
+                        help='folder of the real scans of --timing-source real')
+    parser.add_argument('--seed', type=int, default=0)
+    parser.add_argument('--json', metavar='FILE', help='write the table as JSON')
+    parser.add_argument('--markdown', metavar='FILE', help='write the table as Markdown')
+
+
+def parse_engines(text: str) -> list[str]:
+    engines = [e.strip() for e in text.split(',') if e.strip()]
+    bad = [e for e in engines if e not in ENGINES]
+    if not engines or bad:
+        raise ArgumentError(f'--engines {text!r}: choose from {", ".join(ENGINES)}')
+    return list(dict.fromkeys(engines))
+
+
+def default_checkpoints(config: VolMapConfig) -> list[str]:
+    """``KIND=PATH`` of the shipped weights of the preset that exist (VolMapNet first)."""
+    from volmap_ros.model import shipped_weights_path
+    from volmap_ros.peers import MODEL_KINDS
+
+    found = []
+    for kind in MODEL_KINDS:
+        path = shipped_weights_path(config.model.preset, kind)
+        if path.is_file():
+            found.append(f'{kind}={path}')
+    return found
+
+
+def load_contenders(entries: list[str], config: VolMapConfig, geometric: bool
+                    ) -> list[Contender]:
+    """``[NAME=]PATH`` entries -> contenders, each checked to fit the rig; names unique."""
+    from volmap_ros.model import checkpoint_kind, load_checkpoint
+    from volmap_ros.peers import check_network_fits, network_from_checkpoint
+
+    contenders = []
+    for entry in entries:
+        name, sep, path = entry.partition('=')
+        if not sep:
+            name, path = '', entry
+        check_readable_file('--checkpoint', path)
+        checkpoint = load_checkpoint(path)
+        model = network_from_checkpoint(checkpoint, path)
+        check_network_fits(model, checkpoint, config, path)
+        kind = checkpoint_kind(checkpoint)
+        contenders.append(Contender(name or kind, kind, model, str(path)))
+    names = [c.name for c in contenders]
+    doubles = sorted({n for n in names if names.count(n) > 1})
+    if doubles:
+        raise ArgumentError(f'--checkpoint: the row name(s) {doubles} come twice; name them '
+                            '(NAME=PATH)')
+    if geometric:
+        contenders.append(Contender(GEOMETRIC, GEOMETRIC, None))
+    return contenders
+
+
+def _write(path: str, text: str) -> None:
+    target = Path(path)
+    target.parent.mkdir(parents=True, exist_ok=True)
+    partial = target.with_name(f'.{target.name}.partial')
+    partial.write_text(text)
+    os.replace(partial, target)
+    print(f'wrote {path}')
+
+
+def _log(text: str) -> None:
+    print(text, file=sys.stderr, flush=True)
+
+
+def run(args: argparse.Namespace) -> int:
+    import time
+
+    from volmap_ros.cli.bench import make_frames
+    from volmap_ros.data import open_source
+    from volmap_ros.inference import set_threads
+
+    check_arguments(args, {**DATA_RULES, 'max_frames': 'natural', 'cycles': 'count',
+                           'warmup': 'natural', 'timing_frames': 'count'})
+    check_writable_file('--json', args.json)
+    check_writable_file('--markdown', args.markdown)
+    engines = parse_engines(args.engines)
+    specs = args.data or [DEFAULT_TEST_DATA]
+    config = load_preset(resolve_preset(args, specs))
+    if args.ground_filter is not None:
+        config = apply_overrides(config, [f'model.ground_filter:={args.ground_filter}'])
+    threads = set_threads(args.threads)
+    entries = args.checkpoint or default_checkpoints(config)
+    contenders = load_contenders(entries, config, not args.no_geometric)
+    if not any(c.model is not None for c in contenders):
+        raise ArgumentError(f'no checkpoint to compare: none shipped for {args.preset}; pass '
+                            '--checkpoint')
+    started = time.perf_counter()
+    sources: dict[str, Any] = {}
+    options = source_options(args)
+    for spec in specs:
+        frames = []
+        for frame in open_source(spec, config, options):
+            if args.max_frames and len(frames) >= args.max_frames:
+                break
+            frames.append(frame)
+        if not frames:
+            raise ArgumentError(f'--data {spec}: no frames')
+        sources[spec] = frames
+    scores = score(contenders, sources, config, progress=_log)
+    inputs = make_frames(config, args.timing_source, args.timing_frames, args.seed,
+                         args.real_data)
+    latency = time_contenders(contenders, config, inputs, engines, args.cycles, args.warmup,
+                              progress=_log)
+    meta = {'data': list(specs), 'engines': engines, 'cycles': args.cycles,
+            'warmup': args.warmup, 'timing_source': args.timing_source,
+            'timing_frames': args.timing_frames, 'threads': threads,
+            'load_average': list(os.getloadavg()),
+            'command': 'volmap compare ' + ' '.join(sys.argv[2:])
+            if sys.argv[1:2] == ['compare'] else None}
+    document = comparison_document(config, contenders, scores, latency, meta)
+    print(format_text(document))
+    if args.json:
+        _write(args.json, json.dumps(document, indent=2) + '\n')
+    if args.markdown:
+        _write(args.markdown, format_markdown(document))
+    print_summary('compare', len(contenders), 'models', time.perf_counter() - started,
+                  f'{len(specs)} source(s), {len(engines)} engine(s), {args.cycles} cycles')
+    return 0

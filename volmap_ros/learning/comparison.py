@@ -1,0 +1,312 @@
+"""The paper's comparison (``volmap compare``): VolMap against its peers, one table of per-class
+IoU on raw points and of the full-cycle latency, from checkpoints (nothing is trained here).
+
+Accuracy: each model (and the geometric floor) segments the same frames of each data source
+through its own pipeline (:func:`volmap_ros.peers.pipeline.make_pipeline`, eager engine) and is
+scored on the same points, those in the rig grid's ROI, by
+:mod:`volmap_ros.learning.evaluation` (a point a peer does not cover counts as a miss).
+
+Latency: the full cycle of each model on this CPU, decode -> the model's own projection (the
+VolMap volume, the peer's range image or point sample) -> network -> labels on points, timed on
+the same sensor messages per engine. The models take turns within every cycle (round-robin,
+the first one rotating from cycle to cycle), so that a change in the machine's load hits them
+alike; each is timed the same number of cycles. Reported: median, p95 and the ratio of the
+median to VolMap's on the same engine.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+import math
+import time
+from typing import Any, Callable, Mapping, Sequence
+
+import numpy as np
+from torch import nn
+
+from volmap_ros.config import VolMapConfig
+from volmap_ros.data.frames import LabelledFrame, split_by_sensor
+from volmap_ros.errors import VolmapError
+from volmap_ros.fusion import Points, SensorFrontend
+from volmap_ros.inference import EngineUnavailable
+from volmap_ros.learning.evaluation import Evaluation, scored_truth
+from volmap_ros.metrics import ConfusionMatrix
+from volmap_ros.peers.pipeline import make_pipeline
+from volmap_ros.pipeline import SegmentationResult, VolMapPipeline
+
+PAPER_KITTI = {
+    'source': 'the paper, KITTI (its CPU; IoU %)',
+    'classes': ('car', 'van', 'truck', 'pedestrian', 'cyclist'),
+    'rows': (
+        ('VolMap', (79.7, 60.4, 67.8, 33.6, 53.3), '25.7 ms'),
+        ('SqueezeSeg-mod', (84.0, 52.0, 70.0, 26.0, 41.0), '45.5 ms'),
+        ('PointNet++', (64.3, 37.6, 52.3, 15.3, 23.0), 'about 500 ms'),
+    ),
+}
+"""The paper's KITTI table (issue #13), shown as its own labelled block, never mixed with ours."""
+
+GEOMETRIC = 'geometric'
+
+
+class ComparisonError(VolmapError, ValueError):
+    """A comparison that cannot run (no model, no frame, a bad engine); the message names it."""
+
+
+@dataclass
+class Contender:
+    """One row of the table.
+
+    Attributes:
+        name: the row's label (``--checkpoint NAME=PATH``; default the kind).
+        kind: volmap, a peer kind, or geometric.
+        model: the network in eval mode (None for geometric).
+        path: the checkpoint it came from ('' for geometric).
+    """
+
+    name: str
+    kind: str
+    model: nn.Module | None
+    path: str = ''
+
+
+def contender_pipeline(config: VolMapConfig, contender: Contender, engine: str = 'eager',
+                       strict: bool = True) -> Any:
+    """The pipeline of a contender on ``engine``; EngineUnavailable (``strict``) where the
+    model cannot run on it. The geometric floor has no engine."""
+    if contender.model is None:
+        return GeometricCycle(config)
+    return make_pipeline(config, contender.model, engine, strict)
+
+
+class GeometricCycle(VolMapPipeline):
+    """The geometric floor with the pipelines' decode (``segment_arrays``,
+    ``segment_messages``), for timing it on the same messages."""
+
+    def __init__(self, config: VolMapConfig) -> None:
+        from volmap_ros.geometric import GeometricPipeline
+
+        self.config = config
+        self.floor = GeometricPipeline(config)
+        self.frontends = {s.name: SensorFrontend(s, i) for i, s in enumerate(config.sensors)}
+
+    def segment(self, clouds: Mapping[str, Points | None]) -> SegmentationResult:
+        return self.floor.segment(clouds)
+
+
+def score(contenders: Sequence[Contender], sources: Mapping[str, Sequence[LabelledFrame]],
+          config: VolMapConfig, progress: Callable[[str], None] | None = None
+          ) -> dict[str, dict[str, Evaluation]]:
+    """{source: {contender name: Evaluation}}: every contender on the same frames, eager."""
+    pipelines = {c.name: contender_pipeline(config, c, 'eager', strict=False)
+                 for c in contenders}
+    results: dict[str, dict[str, Evaluation]] = {}
+    for source, frames in sources.items():
+        if progress:
+            progress(f'{source}: scoring {len(contenders)} models on {len(frames)} frames')
+        part = {name: Evaluation(ConfusionMatrix(len(config.class_names)), config.sensor_names)
+                for name in pipelines}
+        for frame in frames:
+            clouds = split_by_sensor(frame, config)
+            for name, pipeline in pipelines.items():
+                result = pipeline.segment(clouds)
+                part[name].add(scored_truth(frame, result), result)
+        results[source] = part
+    return results
+
+
+def time_interleaved(pipelines: Mapping[str, Any], inputs: Sequence[Mapping[str, Any]],
+                     cycles: int, warmup: int = 0, call: str = 'segment_messages'
+                     ) -> dict[str, dict[str, list[float]]]:
+    """Full cycles of every pipeline on the same inputs, round-robin within each cycle.
+
+    Args:
+        pipelines: key -> pipeline (e.g. ``volmap@openvino``).
+        inputs: per frame, sensor name -> what ``call`` takes (PointCloud2 messages for
+            ``segment_messages``, decoded clouds for ``segment_arrays``), used in turn.
+        cycles: measured cycles, each pipeline once per cycle.
+        warmup: unmeasured cycles first.
+        call: the pipeline method that runs one cycle.
+
+    Returns:
+        key -> {'total': (cycles,) wall ms of the call, stage: (cycles,) ms per stage}.
+    """
+    if cycles < 1 or warmup < 0 or not inputs:
+        raise ComparisonError(f'need cycles >= 1, warmup >= 0 and inputs; got {cycles}, '
+                              f'{warmup}, {len(inputs)} inputs')
+    names = list(pipelines)
+    samples: dict[str, dict[str, list[float]]] = {name: {'total': []} for name in names}
+    for cycle in range(warmup + cycles):
+        frame = inputs[cycle % len(inputs)]
+        shift = cycle % len(names)
+        for name in names[shift:] + names[:shift]:
+            run = getattr(pipelines[name], call)
+            start = time.perf_counter()
+            result = run(frame)
+            elapsed = (time.perf_counter() - start) * 1000.0
+            if cycle < warmup:
+                continue
+            samples[name]['total'].append(elapsed)
+            for stage, value in result.timings_ms.items():
+                samples[name].setdefault(stage, []).append(value)
+    return samples
+
+
+def latency_summary(samples: Sequence[float]) -> dict[str, float]:
+    values = np.asarray(samples, np.float64)
+    return {'median_ms': float(np.median(values)), 'p95_ms': float(np.percentile(values, 95)),
+            'cycles': int(values.size)}
+
+
+def time_contenders(contenders: Sequence[Contender], config: VolMapConfig,
+                    inputs: Sequence[Mapping[str, Any]], engines: Sequence[str], cycles: int,
+                    warmup: int, call: str = 'segment_messages',
+                    progress: Callable[[str], None] | None = None) -> list[dict[str, Any]]:
+    """One row per (contender, engine): the engine that ran, median, p95, ratio to VolMap on
+    the same engine, per-stage medians; a model that cannot run on an engine gets a row with
+    ``unavailable`` (the reason) instead of numbers."""
+    if not inputs:
+        raise ComparisonError('no timing inputs')
+    pipelines: dict[str, Any] = {}
+    rows: dict[str, dict[str, Any]] = {}
+    for engine in engines:
+        for contender in contenders:
+            if contender.model is None and engine != engines[0]:
+                continue  # the geometric floor has no engine: timed once
+            key = f'{contender.name}@{engine}' if contender.model is not None else contender.name
+            row = {'model': contender.name, 'kind': contender.kind,
+                   'engine': engine if contender.model is not None else 'numpy'}
+            try:
+                pipeline = contender_pipeline(config, contender, engine, strict=True)
+                getattr(pipeline, call)(inputs[0])  # a peer's engine builds on its first frame
+                pipelines[key] = pipeline
+            except EngineUnavailable as exc:
+                row['unavailable'] = str(exc)
+            rows[key] = row
+    if progress:
+        progress(f'timing {len(pipelines)} pipelines, {cycles} cycles each, interleaved')
+    samples = time_interleaved(pipelines, inputs, cycles, warmup, call)
+    for key, values in samples.items():
+        pipeline = pipelines[key]
+        engine = getattr(pipeline, 'engine', None)
+        if engine is not None:
+            rows[key]['engine'] = engine.name  # what ran (a peer's is built on the first frame)
+        rows[key].update(latency_summary(values['total']))
+        rows[key]['stages_ms'] = {stage: float(np.median(v)) for stage, v in values.items()
+                                  if stage != 'total'}
+    for row in rows.values():
+        base = next((r for r in rows.values() if r['kind'] == 'volmap'
+                     and r['engine'] == row['engine'] and 'median_ms' in r), None)
+        row['ratio_to_volmap'] = (row['median_ms'] / base['median_ms']
+                                  if base and 'median_ms' in row else None)
+    return list(rows.values())
+
+
+def _iou_percent(value: float | None) -> float | None:
+    return None if value is None or math.isnan(value) else round(100.0 * value, 1)
+
+
+def comparison_document(config: VolMapConfig, contenders: Sequence[Contender],
+                        scores: Mapping[str, Mapping[str, Evaluation]],
+                        latency: Sequence[Mapping[str, Any]],
+                        meta: Mapping[str, Any] | None = None) -> dict[str, Any]:
+    """The JSON-ready table: IoU % per class per model per source, latency rows, the paper's
+    block, and what produced them."""
+    names = list(config.class_names)
+    accuracy: dict[str, list[dict[str, Any]]] = {}
+    for source, part in scores.items():
+        rows = []
+        for contender in contenders:
+            evaluation = part[contender.name]
+            iou = evaluation.confusion.iou()
+            rows.append({
+                'model': contender.name, 'kind': contender.kind, 'checkpoint': contender.path,
+                'iou': {n: _iou_percent(v) for n, v in zip(names, iou)},
+                'miou_objects': _iou_percent(evaluation.confusion.miou(range(1, len(names)))),
+                'points': evaluation.confusion.points, 'frames': evaluation.frames})
+        accuracy[source] = rows
+    return {'preset': config.model.preset, 'class_names': names,
+            'ground_filter': config.model.ground_filter, 'accuracy': accuracy,
+            'latency': [dict(r) for r in latency],
+            'paper': {'source': PAPER_KITTI['source'], 'classes': list(PAPER_KITTI['classes']),
+                      'rows': [{'model': m, 'iou': dict(zip(PAPER_KITTI['classes'], v)),
+                                'runtime': t} for m, v, t in PAPER_KITTI['rows']]},
+            **dict(meta or {})}
+
+
+def _cell(value: float | None, fmt: str = '.1f') -> str:
+    return 'n/a' if value is None else format(value, fmt)
+
+
+def _latency_cells(row: Mapping[str, Any]) -> list[str]:
+    if 'median_ms' not in row:
+        return [row['model'], row['engine'], 'n/a', 'n/a', 'n/a',
+                f'unavailable: {row.get("unavailable", "")[:60]}']
+    ratio = row.get('ratio_to_volmap')
+    return [row['model'], row['engine'], f'{row["median_ms"]:.1f}', f'{row["p95_ms"]:.1f}',
+            'n/a' if ratio is None else f'{ratio:.2f}x', str(row['cycles'])]
+
+
+def format_markdown(document: Mapping[str, Any]) -> str:
+    """The table as Markdown: one IoU table per source, the latency table, the paper's."""
+    classes = document['class_names'][1:]
+    lines = []
+    for source, rows in document['accuracy'].items():
+        lines += [f'**IoU % on raw points, {source}** ({rows[0]["frames"] if rows else 0} '
+                  f'frames, {rows[0]["points"] if rows else 0} points in the ROI)', '',
+                  '| model | ' + ' | '.join(classes) + ' | mIoU objects |',
+                  '|---' * (len(classes) + 2) + '|']
+        for row in rows:
+            cells = [_cell(row['iou'][c]) for c in classes] + [_cell(row['miou_objects'])]
+            lines.append(f'| {row["model"]} | ' + ' | '.join(cells) + ' |')
+        lines.append('')
+    latency = document['latency']
+    if latency:
+        lines += ['**Full cycle on this CPU** (decode -> projection -> network -> labels on '
+                  'points; interleaved; ms)', '',
+                  '| model | engine | median | p95 | vs VolMap | cycles |', '|---' * 6 + '|']
+        lines += ['| ' + ' | '.join(_latency_cells(row)) + ' |' for row in latency]
+        lines.append('')
+    paper = document['paper']
+    lines += [f'**{paper["source"]}**', '',
+              '| model | ' + ' | '.join(paper['classes']) + ' | runtime |',
+              '|---' * (len(paper['classes']) + 2) + '|']
+    for row in paper['rows']:
+        lines.append(f'| {row["model"]} | '
+                     + ' | '.join(f'{row["iou"][c]:.1f}' for c in paper['classes'])
+                     + f' | {row["runtime"]} |')
+    return '\n'.join(lines) + '\n'
+
+
+def format_text(document: Mapping[str, Any]) -> str:
+    """The same tables as plain columns for a terminal."""
+    classes = document['class_names'][1:]
+    width = max([14] + [len(r['model']) + 2 for rows in document['accuracy'].values()
+                        for r in rows])
+    lines = []
+    for source, rows in document['accuracy'].items():
+        lines.append(f'IoU % on raw points, {source}:')
+        lines.append(f'{"model":<{width}}' + ''.join(f'{c[:10]:>11}' for c in classes)
+                     + f'{"mIoU obj":>10}')
+        for row in rows:
+            lines.append(f'{row["model"]:<{width}}'
+                         + ''.join(f'{_cell(row["iou"][c]):>11}' for c in classes)
+                         + f'{_cell(row["miou_objects"]):>10}')
+        lines.append('')
+    if document['latency']:
+        lines.append('full cycle (decode -> projection -> network -> labels; interleaved):')
+        lines.append(f'{"model":<{width}}{"engine":>10}{"median ms":>11}{"p95 ms":>9}'
+                     f'{"vs VolMap":>11}{"cycles":>8}')
+        for row in document['latency']:
+            cells = _latency_cells(row)
+            lines.append(f'{cells[0]:<{width}}{cells[1]:>10}{cells[2]:>11}{cells[3]:>9}'
+                         f'{cells[4]:>11}{cells[5][:40]:>8}')
+        lines.append('')
+    paper = document['paper']
+    lines.append(f'{paper["source"]}:')
+    lines.append(f'{"model":<{width}}' + ''.join(f'{c[:10]:>11}' for c in paper['classes'])
+                 + '    runtime')
+    for row in paper['rows']:
+        lines.append(f'{row["model"]:<{width}}'
+                     + ''.join(f'{row["iou"][c]:11.1f}' for c in paper['classes'])
+                     + f'    {row["runtime"]}')
+    return '\n'.join(lines)
