@@ -74,7 +74,8 @@ def test_checkpoint_round_trip_and_kind_dispatch(tmp_path, kitti, frames):
     inputs = torch.from_numpy(projected.inputs)[None]
     extra = {k: torch.from_numpy(v)[None] for k, v in projected.extra.items()}
     with torch.no_grad():
-        torch.testing.assert_close(loaded(inputs, **extra), model(inputs, **extra))
+        np.testing.assert_allclose(loaded(inputs, **extra).numpy(),
+                                   model(inputs, **extra).numpy(), rtol=1e-6)
     assert load_network_weights(kitti, 'tinybev', path)[0].config == model.config
     with pytest.raises(WeightsError, match="'tinybev' network, not 'volmap'"):
         load_network_weights(kitti, 'volmap', path)
@@ -129,3 +130,26 @@ def test_smoke_training_of_the_real_peers(tmp_path, kitti, frames, kind):
                                                   peer=TINY_OVERRIDES[kind]))
     assert type(result.model).KIND == kind
     assert np.isfinite(result.history[0]['loss'])
+
+
+def test_cli_train_evaluate_bench_with_model(tmp_path, kitti, capsys):
+    from volmap_ros import cli
+    from volmap_ros.cli.bench import run_peer_bench
+
+    run = tmp_path / 'cli'
+    assert cli.main(['train', '--preset', 'cocoon', '--model', 'tinybev', '--peer-option',
+                     'hidden=3', '--peer-option', 'extent_m=[30, 30]', '--data', 'toy:1:2',
+                     '--epochs', '1', '--batch-size', '2', '--threads', '1', '--no-cache',
+                     '--output', str(run)]) == 0
+    model, _ = load_network(run / 'model.pt')
+    assert model.config.hidden == 3 and model.config.extent_m == (30, 30)
+    assert cli.main(['evaluate', '--preset', 'cocoon', '--model', 'tinybev', '--weights',
+                     str(run / 'model.pt'), '--data', 'toy:5:1', '--threads', '1',
+                     '--json', str(tmp_path / 'eval.json')]) == 0
+    assert 'projection' in capsys.readouterr().out
+    assert cli.main(['train', '--preset', 'cocoon', '--peer-option', 'hidden=3', '--data',
+                     'toy:1:2', '--output', str(tmp_path / 'bad')]) == 2
+    results = run_peer_bench('tinybev', ['cocoon'], 2, 0, 1, 'eager',
+                             {'cocoon': str(run / 'model.pt')}, 'synthetic', 1, 0)
+    assert results['cocoon']['backend'] == 'eager' and results['cocoon']['total']['cycles'] == 2
+    assert set(results['cocoon']['stages']) >= {'decode', 'projection', 'inference'}

@@ -25,6 +25,7 @@ Timings are only as good as the machine is quiet: the load average is recorded w
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import hashlib
 import inspect
 import json
@@ -94,6 +95,18 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         choices=[b for b in BACKENDS if b.endswith('bf16')],
                         help='the reduced-precision backend of --iou-check')
     parser.add_argument('--json', metavar='FILE', help='write the results as JSON')
+    add_model_argument(parser)
+
+
+def add_model_argument(parser: argparse.ArgumentParser) -> None:
+    """``--model``: VolMapNet (the default, everything above) or a peer network."""
+    from volmap_ros.peers import PEERS
+
+    parser.add_argument('--model', choices=('volmap', *PEERS), default='volmap',
+                        help='volmap, or a peer of the paper (squeezeseg, pointnet2): its full '
+                             'cycle stage by stage (decode, fusion, projection, inference, '
+                             'backproject) on eager or openvino; --weights as for volmap '
+                             '(default weights/<kind>_<preset>.pt, else random init)')
 
 
 # --------------------------------------------------------------------------- inputs
@@ -496,11 +509,72 @@ def _log(text: str) -> None:
     print(text, file=sys.stderr, flush=True)
 
 
+def run_peer_bench(kind: str, presets: Sequence[str], cycles: int, warmup: int, threads: int,
+                   backend: str, weights: dict[str, str], source: str, frames: int, seed: int,
+                   real_data: str | os.PathLike | None = None, log: Any = None
+                   ) -> dict[str, Any]:
+    """``volmap bench --model KIND``: a peer's cycle per preset, stage by stage (JSON-ready)."""
+    import torch
+
+    from volmap_ros.config import load_preset
+    from volmap_ros.inference import set_threads
+    from volmap_ros.learning.comparison import latency_summary, time_interleaved
+    from volmap_ros.peers import load_network_weights, make_peer, resolve_network_weights
+    from volmap_ros.peers.pipeline import PEER_BACKENDS, PeerPipeline
+
+    if backend not in PEER_BACKENDS:
+        raise BenchError(f'--backend {backend}: a peer runs on {", ".join(PEER_BACKENDS)}')
+    count = set_threads(threads)
+    results: dict[str, Any] = {'model': kind, 'presets': list(presets), 'threads': count}
+    for preset in presets:
+        config = load_preset(preset)
+        path = resolve_network_weights(config, kind, weights.get(preset))
+        if weights.get(preset) or path.is_file():
+            model, _checkpoint, path = load_network_weights(config, kind, weights.get(preset))
+            description = {'source': 'checkpoint', 'path': str(path)}
+        else:
+            torch.manual_seed(seed)
+            model = make_peer(kind, config).eval()
+            description = {'source': 'random-init', 'path': None,
+                           'note': f'no {kind} checkpoint for {preset}'}
+        pipeline = PeerPipeline(config, model, backend)
+        used = 'synthetic' if source == 'real' and len(config.sensors) > 1 else source
+        inputs = make_frames(config, used, frames, seed, real_data)
+        pipeline.segment_messages(inputs[0])  # builds the engine on the projection's shapes
+        if log:
+            log(f'{preset}: {kind} on {pipeline.engine.name}; {cycles} cycles...')
+        samples = time_interleaved({kind: pipeline}, inputs, cycles, warmup)[kind]
+        results[preset] = {
+            'stages': {stage: latency_summary(v) for stage, v in samples.items()
+                       if stage != 'total'},
+            'total': latency_summary(samples['total']), 'backend': pipeline.engine.name,
+            'fallback': pipeline.engine.fallback, 'model': description,
+            'config': dataclasses.asdict(model.config), 'source': used, 'frames': len(inputs),
+            'cycles': cycles, 'warmup': warmup}
+    return results
+
+
+def format_peer_table(results: dict[str, Any]) -> str:
+    """One line per preset: the engine, each stage's median and the cycle's median and p95."""
+    lines = []
+    for preset in results['presets']:
+        row = results[preset]
+        stages = ', '.join(f'{name} {s["median_ms"]:.1f}' for name, s in row['stages'].items())
+        lines.append(f'{preset}: {results["model"]} on {row["backend"]} ({row["model"]["source"]}'
+                     f'); median ms: {stages}; cycle {row["total"]["median_ms"]:.1f} '
+                     f'(p95 {row["total"]["p95_ms"]:.1f})')
+        if row['fallback']:
+            lines.append(f'  (asked for another engine: {row["fallback"]})')
+    return '\n'.join(lines)
+
+
 def run(args: argparse.Namespace) -> int:
     from volmap_ros.config import ConfigError
     from volmap_ros.inference import EngineUnavailable
     from volmap_ros.model import WeightsError
 
+    if getattr(args, 'model', 'volmap') != 'volmap':
+        return _run_peer(args)
     try:
         presets, widths, weights = _options(args)
         results = run_bench(
@@ -519,3 +593,31 @@ def run(args: argparse.Namespace) -> int:
         path.write_text(json.dumps(results, indent=2) + '\n')
         print(f'wrote {path}')
     return 0
+
+
+def _run_peer(args: argparse.Namespace) -> int:
+    """``run`` for ``--model`` a peer (the VolMap-only options are not used)."""
+    from volmap_ros.config import ConfigError
+    from volmap_ros.inference import EngineUnavailable
+    from volmap_ros.model import WeightsError
+    from volmap_ros.peers import PeerError
+
+    try:
+        presets, _widths, weights = _options(args)
+        results = run_peer_bench(args.model, presets, args.cycles, args.warmup, args.threads,
+                                 args.backend, weights, args.source, args.frames, args.seed,
+                                 args.real_data, log=_log)
+    except (BenchError, ConfigError, EngineUnavailable, PeerError, WeightsError) as exc:
+        print(f'volmap bench: {exc}', file=sys.stderr)
+        return 2
+    print(format_peer_table(results))
+    _write_json(args, results)
+    return 0
+
+
+def _write_json(args: argparse.Namespace, results: dict[str, Any]) -> None:
+    if args.json:
+        path = Path(args.json)
+        path.parent.mkdir(parents=True, exist_ok=True)
+        path.write_text(json.dumps(results, indent=2) + '\n')
+        print(f'wrote {path}')
