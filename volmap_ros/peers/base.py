@@ -92,6 +92,9 @@ class PeerNet(nn.Module):
 
     KIND: ClassVar[str] = ''
     CONFIG_CLASS: ClassVar[type] = object
+    EXPORTS: ClassVar[bool] = True
+    """False: the network does not export to ONNX (OpenVINO then falls back to eager at once,
+    instead of after a failed export)."""
 
     def __init__(self, config: Any) -> None:
         super().__init__()

@@ -85,6 +85,9 @@ def export_peer_onnx(model: PeerNet, example: Projected) -> bytes:
     and the extra arrays by sorted name, output ``logits`` (1, C, P). EngineUnavailable if
     it does not export."""
     import importlib.util
+    if not model.EXPORTS:
+        raise EngineUnavailable(f'{model.KIND} does not export to ONNX ({type(model).__name__}'
+                                '.EXPORTS is False)')
     if importlib.util.find_spec('onnx') is None:
         raise EngineUnavailable('ONNX export needs the Python package onnx (pip install onnx)')
     names = tuple(sorted(example.extra))
