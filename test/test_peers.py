@@ -25,8 +25,14 @@ from volmap_ros.peers.pipeline import PeerPipeline
 
 REAL_PEERS = {'squeezeseg': 'volmap_ros/peers/squeezeseg.py',
               'pointnet2': 'volmap_ros/peers/pointnet2.py'}
-TINY_OVERRIDES = {'squeezeseg': {}, 'pointnet2': {}}
-"""Smoke sizes of the real peers (filled in when they are merged)."""
+TINY_OVERRIDES = {
+    'squeezeseg': {'cols': 32, 'squeeze_width': 2, 'crf_iterations': 1},
+    'pointnet2': {'num_points': 128, 'npoints': (32, 16, 8, 4), 'nsamples': (4, 4, 4, 4),
+                  'sa_mlps': ((8,), (8,), (8,), (8,)), 'fp_mlps': ((8,), (8,), (8,), (8,)),
+                  'head_width': 8},
+}
+"""Smoke sizes of the real peers (fields of their configs; tried on copies of h3's and h4's
+files: 1 training step each)."""
 
 
 @pytest.fixture(scope='module')
