@@ -159,3 +159,22 @@ def test_cli_train_evaluate_bench_with_model(tmp_path, kitti, capsys):
                              {'cocoon': str(run / 'model.pt')}, 'synthetic', 1, 0)
     assert results['cocoon']['backend'] == 'eager' and results['cocoon']['total']['cycles'] == 2
     assert set(results['cocoon']['stages']) >= {'decode', 'projection', 'inference'}
+
+
+def test_segment_bag_runs_a_peer_checkpoint(tmp_path, sim_bag):
+    from helpers import BAG_FRAMES
+    from volmap_ros import cli
+    from volmap_ros.bagio import iter_messages
+    from volmap_ros.pointcloud import read_points
+
+    cocoon = load_preset('cocoon')
+    register()
+    path = tmp_path / 'tinybev_cocoon.pt'
+    save_checkpoint(path, make_peer('tinybev', cocoon).eval(), class_names=cocoon.class_names,
+                    rig=config_to_dict(cocoon))
+    out = tmp_path / 'labelled'
+    assert cli.main(['segment-bag', str(sim_bag), str(out), '--weights', str(path),
+                     '--threads', '1']) == 0
+    labelled = [read_points(m.msg) for m in iter_messages(out, ['/volmap/labels'])]
+    assert len(labelled) == BAG_FRAMES
+    assert all((cloud['label'] < len(cocoon.class_names)).any() for cloud in labelled)

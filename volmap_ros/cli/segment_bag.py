@@ -31,6 +31,7 @@ from volmap_ros.config import apply_overrides, load_preset
 from volmap_ros.data.sources import expand_paths
 from volmap_ros.errors import VolmapError
 from volmap_ros.offline import segment_bag
+from volmap_ros.peers.pipeline import pipeline_from_config
 from volmap_ros.pipeline import VolMapPipeline
 from volmap_ros.progress import print_summary
 
@@ -98,8 +99,7 @@ def _segment_one(job: BagJob, rig: str, assignments: list[str], overwrite: bool,
     failure ends up in ``job.error`` (the other bags go on), else it propagates."""
     try:
         if pipeline is None:
-            pipeline = VolMapPipeline.from_config(apply_overrides(load_preset(rig),
-                                                                  assignments))
+            pipeline = pipeline_from_config(apply_overrides(load_preset(rig), assignments))
         report = segment_bag(job.source, job.target, pipeline, progress=progress,
                              overwrite=overwrite, salvage=salvage)
     except (VolmapError, OSError) as error:
@@ -133,8 +133,7 @@ def run(args: argparse.Namespace) -> int:
         # Errors (VolmapError) are printed by ``volmap`` as one line; nothing is written first.
         bag_files(args.inputs[0])
         check_output(args.output, args.overwrite, inputs=[args.inputs[0]])
-        pipeline = VolMapPipeline.from_config(apply_overrides(load_preset(args.rig),
-                                                              assignments))
+        pipeline = pipeline_from_config(apply_overrides(load_preset(args.rig), assignments))
         job = _segment_one(BagJob(args.inputs[0], args.output), args.rig, assignments,
                            args.overwrite, args.salvage, True, pipeline, catch=False)
         print(job.line)

@@ -248,3 +248,28 @@ def make_pipeline(config: VolMapConfig, model: nn.Module, backend: str = 'eager'
         return PeerPipeline(config, model, backend, strict)
     from volmap_ros.inference import make_engine
     return VolMapPipeline(config, make_engine(model, backend, config.grid.shape, strict=strict))
+
+
+def peer_backend(backend: str) -> str:
+    """``model.backend`` for a peer: auto, eager and openvino as they are; the others (ONNX
+    Runtime, bf16: VolMapNet's engines) -> auto."""
+    return backend if backend in PEER_BACKENDS else 'auto'
+
+
+def pipeline_from_config(config: VolMapConfig, weights: str | None = None) -> VolMapPipeline:
+    """:meth:`VolMapPipeline.from_config` for a checkpoint of any kind: the weights named by
+    ``weights`` / ``model.weights`` (empty: the shipped VolMapNet) are read once, and a peer's
+    checkpoint gives a :class:`PeerPipeline` on ``model.backend`` (what segment-bag and the
+    node run)."""
+    from volmap_ros.inference import set_threads
+    from volmap_ros.model import checkpoint_kind, load_checkpoint, resolve_weights
+    from volmap_ros.peers.registry import check_network_fits, network_from_checkpoint
+
+    path = resolve_weights(config, weights)
+    checkpoint = load_checkpoint(path)
+    model = network_from_checkpoint(checkpoint, str(path))
+    check_network_fits(model, checkpoint, config, str(path))
+    set_threads(config.model.threads)
+    if checkpoint_kind(checkpoint) == 'volmap':
+        return VolMapPipeline.from_model(config, model)
+    return PeerPipeline(config, model, peer_backend(config.model.backend))

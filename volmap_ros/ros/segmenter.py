@@ -36,6 +36,7 @@ import yaml
 from volmap_ros.config import config_to_dict, load_preset, ROS_PARAMETERS_KEY, VolMapConfig
 from volmap_ros.errors import MAX_TEXT, VolmapError
 from volmap_ros.model import resolve_weights
+from volmap_ros.peers.pipeline import pipeline_from_config
 from volmap_ros.pipeline import output_points, SegmentationResult, STAGES, VolMapPipeline
 from volmap_ros.pointcloud import rclpy_cloud
 from volmap_ros.progress import NodeRunStats
@@ -189,7 +190,7 @@ class SegmenterNode(Node):
         warn_unknown(log, unknown)
         self.config = config
         weights = str(resolve_weights(config))
-        factory = pipeline_factory or VolMapPipeline.from_config
+        factory = pipeline_factory or pipeline_from_config  # any kind of checkpoint
         self.pipeline = factory(config)
         warmup_ms = self._warm_up()
         self.grouper = CloudGrouper.from_config(config)
