@@ -61,7 +61,8 @@ def test_compare_writes_the_table_with_all_columns(tmp_path, checkpoints, capsys
                      f'volmap={checkpoints["volmap"]}', '--checkpoint',
                      f'tiny={checkpoints["tiny"]}', '--data', 'toy:1:2', '--data', 'toy:2:1',
                      '--engines', 'eager', '--cycles', '2', '--warmup', '0',
-                     '--timing-frames', '1', '--threads', '1', '--json', str(out_json),
+                     '--timing-frames', '1', '--threads', '1', '--pause-ms', '0',
+                     '--json', str(out_json),
                      '--markdown', str(out_md)])
     assert code == 0
     document = json.loads(out_json.read_text())

@@ -51,6 +51,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument('--cycles', type=int, default=50,
                         help='timed cycles per model and engine (default %(default)s)')
     parser.add_argument('--warmup', type=int, default=5, help='untimed cycles first')
+    parser.add_argument('--pause-ms', type=float, default=50.0,
+                        help='untimed pause before each timed call, so that the previous '
+                             "engine's threads stop spinning (default %(default)s)")
     parser.add_argument('--timing-source', choices=('synthetic', 'sim', 'real'),
                         default='synthetic',
                         help="clouds of the latency cycles, as volmap bench's --source "
@@ -133,7 +136,8 @@ def run(args: argparse.Namespace) -> int:
     from volmap_ros.inference import set_threads
 
     check_arguments(args, {**DATA_RULES, 'max_frames': 'natural', 'cycles': 'count',
-                           'warmup': 'natural', 'timing_frames': 'count'})
+                           'warmup': 'natural', 'timing_frames': 'count',
+                           'pause_ms': 'non_negative'})
     check_writable_file('--json', args.json)
     check_writable_file('--markdown', args.markdown)
     engines = parse_engines(args.engines)
@@ -163,9 +167,9 @@ def run(args: argparse.Namespace) -> int:
     inputs = make_frames(config, args.timing_source, args.timing_frames, args.seed,
                          args.real_data)
     latency = time_contenders(contenders, config, inputs, engines, args.cycles, args.warmup,
-                              progress=_log)
+                              pause_s=args.pause_ms / 1000.0, progress=_log)
     meta = {'data': list(specs), 'engines': engines, 'cycles': args.cycles,
-            'warmup': args.warmup, 'timing_source': args.timing_source,
+            'warmup': args.warmup, 'pause_ms': args.pause_ms, 'timing_source': args.timing_source,
             'timing_frames': args.timing_frames, 'threads': threads,
             'load_average': list(os.getloadavg()),
             'command': 'volmap compare ' + ' '.join(sys.argv[2:])

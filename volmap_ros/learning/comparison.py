@@ -115,8 +115,8 @@ def score(contenders: Sequence[Contender], sources: Mapping[str, Sequence[Labell
 
 
 def time_interleaved(pipelines: Mapping[str, Any], inputs: Sequence[Mapping[str, Any]],
-                     cycles: int, warmup: int = 0, call: str = 'segment_messages'
-                     ) -> dict[str, dict[str, list[float]]]:
+                     cycles: int, warmup: int = 0, call: str = 'segment_messages',
+                     pause_s: float = 0.0) -> dict[str, dict[str, list[float]]]:
     """Full cycles of every pipeline on the same inputs, round-robin within each cycle.
 
     Args:
@@ -126,6 +126,8 @@ def time_interleaved(pipelines: Mapping[str, Any], inputs: Sequence[Mapping[str,
         cycles: measured cycles, each pipeline once per cycle.
         warmup: unmeasured cycles first.
         call: the pipeline method that runs one cycle.
+        pause_s: an untimed pause before each call, so that the previous engine's thread pool
+            (OpenMP, OpenVINO's TBB) stops spinning before the next one runs.
 
     Returns:
         key -> {'total': (cycles,) wall ms of the call, stage: (cycles,) ms per stage}.
@@ -140,6 +142,8 @@ def time_interleaved(pipelines: Mapping[str, Any], inputs: Sequence[Mapping[str,
         shift = cycle % len(names)
         for name in names[shift:] + names[:shift]:
             run = getattr(pipelines[name], call)
+            if pause_s > 0:
+                time.sleep(pause_s)
             start = time.perf_counter()
             result = run(frame)
             elapsed = (time.perf_counter() - start) * 1000.0
@@ -159,7 +163,7 @@ def latency_summary(samples: Sequence[float]) -> dict[str, float]:
 
 def time_contenders(contenders: Sequence[Contender], config: VolMapConfig,
                     inputs: Sequence[Mapping[str, Any]], engines: Sequence[str], cycles: int,
-                    warmup: int, call: str = 'segment_messages',
+                    warmup: int, call: str = 'segment_messages', pause_s: float = 0.05,
                     progress: Callable[[str], None] | None = None) -> list[dict[str, Any]]:
     """One row per (contender, engine): the engine that ran, median, p95, ratio to VolMap on
     the same engine, per-stage medians; a model that cannot run on an engine gets a row with
@@ -184,7 +188,7 @@ def time_contenders(contenders: Sequence[Contender], config: VolMapConfig,
             rows[key] = row
     if progress:
         progress(f'timing {len(pipelines)} pipelines, {cycles} cycles each, interleaved')
-    samples = time_interleaved(pipelines, inputs, cycles, warmup, call)
+    samples = time_interleaved(pipelines, inputs, cycles, warmup, call, pause_s)
     for key, values in samples.items():
         pipeline = pipelines[key]
         engine = getattr(pipeline, 'engine', None)
@@ -239,8 +243,7 @@ def _cell(value: float | None, fmt: str = '.1f') -> str:
 
 def _latency_cells(row: Mapping[str, Any]) -> list[str]:
     if 'median_ms' not in row:
-        return [row['model'], row['engine'], 'n/a', 'n/a', 'n/a',
-                f'unavailable: {row.get("unavailable", "")[:60]}']
+        return [row['model'], row['engine'], 'n/a', 'n/a', 'n/a', 'unavailable']
     ratio = row.get('ratio_to_volmap')
     return [row['model'], row['engine'], f'{row["median_ms"]:.1f}', f'{row["p95_ms"]:.1f}',
             'n/a' if ratio is None else f'{ratio:.2f}x', str(row['cycles'])]
@@ -265,6 +268,9 @@ def format_markdown(document: Mapping[str, Any]) -> str:
                   'points; interleaved; ms)', '',
                   '| model | engine | median | p95 | vs VolMap | cycles |', '|---' * 6 + '|']
         lines += ['| ' + ' | '.join(_latency_cells(row)) + ' |' for row in latency]
+        lines.append('')
+        lines += [f'* {row["model"]} on {row["engine"]}: {row["unavailable"]}'
+                  for row in latency if 'unavailable' in row]
         lines.append('')
     paper = document['paper']
     lines += [f'**{paper["source"]}**', '',
@@ -299,7 +305,9 @@ def format_text(document: Mapping[str, Any]) -> str:
         for row in document['latency']:
             cells = _latency_cells(row)
             lines.append(f'{cells[0]:<{width}}{cells[1]:>10}{cells[2]:>11}{cells[3]:>9}'
-                         f'{cells[4]:>11}{cells[5][:40]:>8}')
+                         f'{cells[4]:>11}{cells[5]:>12}')
+        lines += [f'  {row["model"]} on {row["engine"]}: {row["unavailable"]}'
+                  for row in document['latency'] if 'unavailable' in row]
         lines.append('')
     paper = document['paper']
     lines.append(f'{paper["source"]}:')
