@@ -134,7 +134,8 @@ def test_smoke_training_of_the_real_peers(tmp_path, kitti, frames, kind):
         pytest.skip(f'{REAL_PEERS[kind]} is not in this checkout (its branch is not merged)')
     result = train(kitti, frames[:2], [], options(tmp_path, model=kind,
                                                   peer=TINY_OVERRIDES[kind]))
-    assert type(result.model).KIND == kind
+    assert type(result.model).KIND == kind  # loaded back from model.pt: the round trip
+    assert result.model.config == make_peer(kind, kitti, **TINY_OVERRIDES[kind]).config
     assert np.isfinite(result.history[0]['loss'])
 
 
@@ -151,6 +152,7 @@ def test_cli_train_evaluate_bench_with_model(tmp_path, kitti, capsys):
     assert model.config.hidden == 3 and model.config.extent_m == (30, 30)
     assert cli.main(['evaluate', '--preset', 'cocoon', '--model', 'tinybev', '--weights',
                      str(run / 'model.pt'), '--data', 'toy:5:1', '--threads', '1',
+                     '--backend', 'eager',
                      '--json', str(tmp_path / 'eval.json')]) == 0
     assert 'projection' in capsys.readouterr().out
     assert cli.main(['train', '--preset', 'cocoon', '--peer-option', 'hidden=3', '--data',
@@ -161,20 +163,22 @@ def test_cli_train_evaluate_bench_with_model(tmp_path, kitti, capsys):
     assert set(results['cocoon']['stages']) >= {'decode', 'projection', 'inference'}
 
 
-def test_segment_bag_runs_a_peer_checkpoint(tmp_path, sim_bag):
-    from helpers import BAG_FRAMES
-    from volmap_ros import cli
-    from volmap_ros.bagio import iter_messages
-    from volmap_ros.pointcloud import read_points
+def test_the_node_and_segment_bag_pipeline_follows_the_checkpoint_kind(tmp_path, frames):
+    import dataclasses
 
-    cocoon = load_preset('cocoon')
-    register()
-    path = tmp_path / 'tinybev_cocoon.pt'
-    save_checkpoint(path, make_peer('tinybev', cocoon).eval(), class_names=cocoon.class_names,
-                    rig=config_to_dict(cocoon))
-    out = tmp_path / 'labelled'
-    assert cli.main(['segment-bag', str(sim_bag), str(out), '--weights', str(path),
-                     '--threads', '1']) == 0
-    labelled = [read_points(m.msg) for m in iter_messages(out, ['/volmap/labels'])]
-    assert len(labelled) == BAG_FRAMES
-    assert all((cloud['label'] < len(cocoon.class_names)).any() for cloud in labelled)
+    from volmap_ros.peers.pipeline import pipeline_from_config
+    from volmap_ros.pipeline import VolMapPipeline
+
+    kitti = load_preset('kitti')
+    path = tmp_path / 'tinybev_kitti.pt'
+    save_checkpoint(path, make_peer('tinybev', kitti).eval(), class_names=kitti.class_names,
+                    rig=config_to_dict(kitti))
+    config = dataclasses.replace(kitti, model=dataclasses.replace(
+        kitti.model, weights=str(path), backend='eager', threads=1))
+    pipeline = pipeline_from_config(config)
+    assert isinstance(pipeline, PeerPipeline) and pipeline.engine.name == 'eager'
+    assert pipeline.segment({}).labels.shape == (0,)  # the node's warm-up
+    result = pipeline.segment(split_by_sensor(frames[0], kitti))
+    assert (result.labels < len(kitti.class_names)).any()
+    shipped = dataclasses.replace(config, model=dataclasses.replace(config.model, weights=''))
+    assert type(pipeline_from_config(shipped)) is VolMapPipeline

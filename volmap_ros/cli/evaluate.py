@@ -38,6 +38,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                              'floor of volmap_ros.geometric (ground, BEV clusters, box sizes); '
                              'squeezeseg, pointnet2: the peers of the paper (--weights, default '
                              'the shipped weights/<kind>_<preset>.pt)')
+    parser.add_argument('--backend', default=None,
+                        help="inference engine (default: the preset's model.backend); the "
+                             'IoU of the fp32 engines agrees')
     parser.add_argument('--ground-filter', type=float, metavar='M',
                         help="model.ground_filter for this run (default: the preset's; 0 off)")
     parser.add_argument('--weights', default='',
@@ -83,6 +86,8 @@ def run(args: argparse.Namespace) -> int:
     config = load_preset(resolve_preset(args, specs))
     if args.ground_filter is not None:
         config = apply_overrides(config, [f'model.ground_filter:={args.ground_filter}'])
+    if args.backend:
+        config = apply_overrides(config, [f'model.backend:={args.backend}'])
     set_threads(args.threads)
     geometric = args.model == 'geometric'
     if geometric:
@@ -104,8 +109,9 @@ def run(args: argparse.Namespace) -> int:
         pipelines = {names: GeometricPipeline(config.with_sensors(names)) for names in sets}
     elif args.model != 'volmap':
         from volmap_ros.peers.pipeline import PeerPipeline
-        backend = config.model.backend if config.model.backend in ('auto', 'openvino') else 'eager'
-        pipelines = {names: PeerPipeline(config.with_sensors(names), model, backend)
+        from volmap_ros.peers.pipeline import peer_backend
+        pipelines = {names: PeerPipeline(config.with_sensors(names), model,
+                                         peer_backend(config.model.backend))
                      for names in sets}
     else:
         pipelines = {names: VolMapPipeline.from_model(config.with_sensors(names), model)
