@@ -31,9 +31,16 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument('--data', action='append', metavar='SPEC',
                         help=data_help(f'frames to evaluate (default {DEFAULT_TEST_DATA}, '
                                        'held out)'))
-    parser.add_argument('--model', choices=('volmap', 'geometric'), default='volmap',
+    from volmap_ros.peers import PEERS
+
+    parser.add_argument('--model', choices=('volmap', 'geometric', *PEERS), default='volmap',
                         help='volmap: the network (--weights); geometric: the no-learning '
-                             'floor of volmap_ros.geometric (ground, BEV clusters, box sizes)')
+                             'floor of volmap_ros.geometric (ground, BEV clusters, box sizes); '
+                             'squeezeseg, pointnet2: the peers of the paper (--weights, default '
+                             'the shipped weights/<kind>_<preset>.pt)')
+    parser.add_argument('--backend', default=None,
+                        help="inference engine (default: the preset's model.backend); the "
+                             'IoU of the fp32 engines agrees')
     parser.add_argument('--ground-filter', type=float, metavar='M',
                         help="model.ground_filter for this run (default: the preset's; 0 off)")
     parser.add_argument('--weights', default='',
@@ -70,7 +77,7 @@ def _limited(frames: Iterable[LabelledFrame], count: int) -> Iterable[LabelledFr
 
 def run(args: argparse.Namespace) -> int:
     from volmap_ros.inference import set_threads
-    from volmap_ros.model import load_weights
+    from volmap_ros.peers import load_network_weights
 
     check_arguments(args, {**DATA_RULES, 'max_frames': 'natural', 'bev_frame': 'natural'})
     check_writable_file('--json', args.json)
@@ -79,12 +86,14 @@ def run(args: argparse.Namespace) -> int:
     config = load_preset(resolve_preset(args, specs))
     if args.ground_filter is not None:
         config = apply_overrides(config, [f'model.ground_filter:={args.ground_filter}'])
+    if args.backend:
+        config = apply_overrides(config, [f'model.backend:={args.backend}'])
     set_threads(args.threads)
     geometric = args.model == 'geometric'
     if geometric:
         model, weights = None, 'geometric'
     else:
-        model, _checkpoint, weights = load_weights(config, args.weights)
+        model, _checkpoint, weights = load_network_weights(config, args.model, args.weights)
     subset = tuple(s.strip() for s in args.sensors.split(',') if s.strip())
     for name in subset:
         config.sensor(name)  # ConfigError naming the unknown sensor
@@ -98,6 +107,12 @@ def run(args: argparse.Namespace) -> int:
     if geometric:
         from volmap_ros.geometric import GeometricPipeline
         pipelines = {names: GeometricPipeline(config.with_sensors(names)) for names in sets}
+    elif args.model != 'volmap':
+        from volmap_ros.peers.pipeline import PeerPipeline
+        from volmap_ros.peers.pipeline import peer_backend
+        pipelines = {names: PeerPipeline(config.with_sensors(names), model,
+                                         peer_backend(config.model.backend))
+                     for names in sets}
     else:
         pipelines = {names: VolMapPipeline.from_model(config.with_sensors(names), model)
                      for names in sets}
