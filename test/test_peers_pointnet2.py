@@ -1,0 +1,173 @@
+"""The PointNet++ peer: projection and back-projection on a real KITTI scan for any point count,
+FPS, ball query, the exact nearest-sampled-point search, forward shapes, config round trip."""
+
+from __future__ import annotations
+
+from dataclasses import asdict, replace
+import json
+
+import numpy as np
+import pytest
+import torch
+
+from helpers import REAL_DATA, require_real
+from volmap_ros.config import load_preset
+from volmap_ros.peers.pointnet2 import (ball_query, farthest_point_sample, nearest_index,
+                                        PointNet2, PointNet2Config, PointNet2ConfigError)
+from volmap_ros.volume import UNLABELLED
+
+KITTI = REAL_DATA / 'kitti_object' / 'training'
+P = 256
+TINY = {'num_points': P, 'npoints': (64, 16, 8, 2), 'nsamples': (8, 8, 8, 8),
+        'sa_mlps': ((8, 8), (8, 16), (16, 16), (16, 24)),
+        'fp_mlps': ((16,), (16,), (16,), (16, 8)), 'head_width': 8}
+"""A tiny network over P sampled points: the layout of the real one, small widths."""
+
+
+@pytest.fixture(scope='module')
+def frame():
+    from volmap_ros.data.sources import open_source
+
+    require_real(KITTI / 'velodyne' / '000001.bin', 'the real KITTI object scan 000001')
+    return next(iter(open_source(f'kitti:{KITTI}:000001', load_preset('kitti'))))
+
+
+@pytest.fixture(scope='module')
+def net() -> PointNet2:
+    torch.manual_seed(0)
+    return PointNet2(PointNet2Config.for_rig(load_preset('kitti'), **TINY)).eval()
+
+
+def squared_distances(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """(n, 3), (m, 3) -> (n, m) float64 (the reference for the tests)."""
+    a, b = a.astype(np.float64), b.astype(np.float64)
+    return np.square(a).sum(1)[:, None] + np.square(b).sum(1)[None] - 2.0 * a @ b.T
+
+
+@pytest.mark.parametrize('count', [0, 1, 40, P - 1, 3000, 'all'])
+@pytest.mark.parametrize('seed', [None, 5])
+def test_points_take_their_nearest_sampled_points_class(frame, net, count, seed):
+    points, truth = frame.points, frame.labels
+    if count != 'all':
+        pick = np.random.default_rng(count).permutation(len(points))
+        # Mostly points the ROI covers, some it does not.
+        covered = net.covered(points)
+        pick = np.concatenate([pick[covered[pick]][:count - count // 4],
+                               pick[~covered[pick]][:count // 4]])
+        points, truth = points.select(pick), truth[pick]
+    rng = None if seed is None else np.random.default_rng(seed)
+    projected = net.project(points, rng)
+    covered = net.covered(points)
+    source = projected.extra['source']
+    assert projected.inputs.shape == (4, P) and projected.inputs.dtype == np.float32
+    assert projected.point_index.shape == (len(points),) and source.shape == (P,)
+    inside = np.flatnonzero(covered)
+    if inside.size == 0:
+        assert (source == -1).all() and (projected.point_index == -1).all()
+    else:
+        assert covered[source].all()
+        # All of the ROI when it has fewer than P points, else P distinct points.
+        assert np.unique(source).size == min(inside.size, P)
+        np.testing.assert_array_equal(projected.inputs[:3].T, points.xyz[source])
+    # Per-position classes that are checkable: a function of the sampled point.
+    position_class = (source * 7 + 3) % 6
+    logits = np.full((6, P), -5.0, np.float32)
+    logits[position_class, np.arange(P)] = 5.0
+    labels, confidence = net.backproject(projected, logits)
+    assert labels.dtype == np.uint8 and confidence.dtype == np.float32
+    assert (labels[~covered] == UNLABELLED).all() and (confidence[~covered] == 0).all()
+    if inside.size:
+        d2 = squared_distances(points.xyz[inside], projected.inputs[:3].T)
+        nearest = d2 <= d2.min(1, keepdims=True) + 1e-9
+        takes = (position_class[None, :] == labels[inside, None]) & nearest
+        assert takes.any(1).all(), 'a point missed its nearest sampled point class'
+        np.testing.assert_allclose(confidence[inside], np.exp(5) / (np.exp(5) + 5 * np.exp(-5)),
+                                   rtol=1e-5)
+        # Targets: each sampled point's own label, its repeats ignored.
+        targets = net.position_targets(projected, truth)
+        assert targets.dtype == np.int64 and targets.shape == (P,)
+        _, first = np.unique(source, return_index=True)
+        np.testing.assert_array_equal(targets[first], truth[source[first]])
+        assert (np.delete(targets, first) == UNLABELLED).all()
+
+
+def test_deterministic_without_rng_random_with(frame, net):
+    points = frame.points.select(np.arange(0, len(frame.points), 20))
+    a, b = net.project(points), net.project(points)
+    np.testing.assert_array_equal(a.inputs, b.inputs)
+    np.testing.assert_array_equal(a.point_index, b.point_index)
+    c = net.project(points, np.random.default_rng(1))
+    assert not np.array_equal(a.extra['source'], c.extra['source'])
+
+
+def test_forward_shapes_and_gradients_on_a_batch_of_two(frame, net):
+    points = frame.points.select(np.arange(0, len(frame.points), 20))
+    batch = np.stack([net.project(points).inputs,
+                      net.project(points, np.random.default_rng(2)).inputs])
+    net.train()
+    try:
+        logits = net(torch.from_numpy(batch))
+        assert logits.shape == (2, 6, P)
+        logits.logsumexp(1).mean().backward()
+        assert all(p.grad is not None for p in net.parameters())
+    finally:
+        net.zero_grad(set_to_none=True)
+        net.eval()
+
+
+def test_fps_gives_distinct_points_and_picks_a_spread_set_first(frame):
+    xyz = torch.from_numpy(frame.points.xyz[::50].copy())[None]
+    chosen = farthest_point_sample(xyz.expand(2, -1, -1).contiguous(), 300)
+    assert chosen.shape == (2, 300) and all(row.unique().numel() == 300 for row in chosen)
+    rng = np.random.default_rng(0)
+    spread = np.stack(np.meshgrid(*[np.arange(5)] * 3), -1).reshape(-1, 3) * 10.0   # 125
+    # Repeats of the spread points (farthest only as long as their original is, and then the
+    # lower index wins) and points around the first one (near the start: never farthest).
+    near = np.concatenate([spread[rng.integers(0, 125, 300)],
+                           spread[0] + rng.uniform(-1, 1, (100, 3))])
+    near = near[rng.permutation(400)]
+    cloud = torch.from_numpy(np.concatenate([spread, near]).astype(np.float32))[None]
+    assert set(farthest_point_sample(cloud, 125)[0].tolist()) == set(range(125))
+
+
+def test_ball_query_respects_the_radius_and_takes_the_first_in_index_order(frame, net):
+    xyz = frame.points.xyz[net.covered(frame.points)][::4]
+    xyz = torch.from_numpy(xyz - xyz.mean(0))[None]
+    centres = xyz[:, farthest_point_sample(xyz, 64)[0]]
+    radius, k = 1.5, 16
+    group = ball_query(radius, k, xyz, centres)[0].numpy()
+    d2 = squared_distances(centres[0].numpy(), xyz[0].numpy())
+    assert (np.take_along_axis(d2, group, 1) <= radius ** 2 + 1e-3).all()
+    for row, found in zip(d2, group):
+        clearly_inside = np.flatnonzero(row <= radius ** 2 - 1e-3)
+        assert np.unique(found).size >= min(k, clearly_inside.size)
+        if np.flatnonzero(row <= radius ** 2 + 1e-3).size <= k:
+            assert set(clearly_inside) <= set(found)
+
+
+def test_nearest_index_is_exact_with_far_points_and_ties():
+    rng = np.random.default_rng(3)
+    reference = np.concatenate([rng.uniform(-20, 20, (300, 3)), [[500.0, 0, 0]]])
+    reference = np.concatenate([reference, reference[:10]])       # ties: lowest index wins
+    query = np.concatenate([rng.uniform(-25, 25, (2000, 3)), reference[:20],
+                            [[400.0, 1, 1], [-300.0, 0, 0]]])
+    index = nearest_index(query, reference)
+    d2 = np.square(query[:, None] - reference[None]).sum(-1)
+    np.testing.assert_array_equal(index, d2.argmin(1))  # exact ties: the first
+    assert (nearest_index(query[:0], reference) == -1).all()
+    assert (nearest_index(query[:5], reference[:0]) == -1).all()
+
+
+def test_config_round_trips_and_names_bad_fields():
+    config = PointNet2Config.for_rig(load_preset('cocoon'))
+    assert config.num_points == 8192 and config.num_classes == 6 and config.x_min == -30.0
+    assert PointNet2Config(**asdict(config)) == config
+    assert PointNet2Config(**json.loads(json.dumps(asdict(config)))) == config
+    kitti = PointNet2Config.for_rig(load_preset('kitti'))
+    assert kitti.num_points == 16384 and kitti.azimuth_fov_deg == 90.0
+    with pytest.raises(PointNet2ConfigError, match='npoints'):
+        replace(kitti, npoints=(1024, 2048, 64, 16))
+    with pytest.raises(PointNet2ConfigError, match='radii'):
+        replace(kitti, radii=(1.0, 2.0))
+    with pytest.raises(PointNet2ConfigError, match='unknown'):
+        PointNet2Config.for_rig(load_preset('kitti'), widths=(1,))
