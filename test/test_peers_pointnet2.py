@@ -58,7 +58,7 @@ def test_points_take_their_nearest_sampled_points_class(frame, net, count, seed)
     rng = None if seed is None else np.random.default_rng(seed)
     projected = net.project(points, rng)
     covered = net.covered(points)
-    source = projected.extra['source']
+    source = projected.source
     assert projected.inputs.shape == (4, P) and projected.inputs.dtype == np.float32
     assert projected.point_index.shape == (len(points),) and source.shape == (P,)
     inside = np.flatnonzero(covered)
@@ -97,7 +97,7 @@ def test_deterministic_without_rng_random_with(frame, net):
     np.testing.assert_array_equal(a.inputs, b.inputs)
     np.testing.assert_array_equal(a.point_index, b.point_index)
     c = net.project(points, np.random.default_rng(1))
-    assert not np.array_equal(a.extra['source'], c.extra['source'])
+    assert not np.array_equal(a.source, c.source)
 
 
 def test_forward_shapes_and_gradients_on_a_batch_of_two(frame, net):

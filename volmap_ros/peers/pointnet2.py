@@ -19,7 +19,7 @@ nearest neighbour, :func:`nearest_index`); points outside the ROI are not covere
 
 from __future__ import annotations
 
-from dataclasses import dataclass, fields
+from dataclasses import dataclass, field, fields
 import itertools
 from typing import ClassVar, Sequence
 
@@ -300,6 +300,19 @@ class FeaturePropagation(nn.Module):
         return self.mlp(interpolated.transpose(1, 2)).transpose(1, 2)
 
 
+@dataclass
+class SampledPoints(Projected):
+    """:class:`Projected` with the sampled points' origin (``extra`` stays empty: the network
+    needs nothing else, and an unused ONNX input would break the export).
+
+    Attributes:
+        source: (P,) int64 index of the fused point at each position (-1 when the ROI is
+            empty); positions past the ROI's point count repeat earlier points.
+    """
+
+    source: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))
+
+
 class PointNet2(PeerNet):
     """PointNet++ SSG segmentation: (B, C, P) sampled points -> (B, K, P) logits."""
 
@@ -331,8 +344,7 @@ class PointNet2(PeerNet):
     # ----------------------------------------------------------------------- network
 
     def forward(self, inputs: torch.Tensor, **extra: torch.Tensor) -> torch.Tensor:
-        """(B, C, P) float (x, y, z[, intensity]) -> (B, K, P) logits; ``extra`` (the
-        projection's ``source``) is not used by the network."""
+        """(B, C, P) float (x, y, z[, intensity]) -> (B, K, P) logits (no ``extra``)."""
         features = inputs.transpose(1, 2)                                   # (B, P, C)
         # Geometry on centred coordinates (float32 distances stay exact to ~1e-4 m^2); the
         # features keep the vehicle-frame coordinates, as the reference keeps its own.
@@ -354,10 +366,11 @@ class PointNet2(PeerNet):
         """(N,) bool: inside the rig's grid ROI (finite, in the rectangle and the azimuth)."""
         return self._roi.cell_index(points.xyz) >= 0
 
-    def project(self, points: Points, rng: np.random.Generator | None = None) -> Projected:
+    def project(self, points: Points, rng: np.random.Generator | None = None
+                ) -> SampledPoints:
         """Points (N) -> inputs (C, P) float32, point_index (N,) int64 (nearest sampled
-        position, -1 outside the ROI), extra ``source`` (P,) int64 (the fused point at each
-        position, -1 when the ROI is empty)."""
+        position, -1 outside the ROI), source (P,) int64 (the fused point at each position,
+        -1 when the ROI is empty)."""
         count = self.config.num_points
         inside = np.flatnonzero(self.covered(points))
         source = sample_positions(inside.size, count, rng)
@@ -378,19 +391,20 @@ class PointNet2(PeerNet):
             rest = inside[position[inside] < 0]
             point_index[unique_source] = first
             point_index[rest] = nearest_index(points.xyz[rest], sampled)
-        return Projected(inputs, point_index, {'source': source})
+        return SampledPoints(inputs, point_index, {}, source)
 
-    def position_targets(self, projected: Projected, point_labels: np.ndarray) -> np.ndarray:
+    def position_targets(self, projected: SampledPoints, point_labels: np.ndarray
+                         ) -> np.ndarray:
         """(N,) uint8 -> (P,) int64: each position the label of its own sampled point; a
         repeated point (fewer than P in the ROI) counts once, its repeats are 255."""
-        source = projected.extra['source']
+        source = projected.source
         target = np.full(source.shape[0], UNLABELLED, np.int64)
         _, first = np.unique(source, return_index=True)
         first = first[source[first] >= 0]
         target[first] = point_labels[source[first]]
         return target
 
-    def backproject(self, projected: Projected, logits: np.ndarray
+    def backproject(self, projected: SampledPoints, logits: np.ndarray
                     ) -> tuple[np.ndarray, np.ndarray]:
         """(K, P) logits -> labels (N,) uint8 and confidence (N,) float32: each covered point
         takes its nearest sampled point's class and softmax probability (255 and 0 outside)."""
