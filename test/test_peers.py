@@ -25,7 +25,10 @@ from volmap_ros.peers.pipeline import PeerPipeline
 
 REAL_PEERS = {'squeezeseg': 'volmap_ros/peers/squeezeseg.py',
               'pointnet2': 'volmap_ros/peers/pointnet2.py'}
-TINY_OVERRIDES = {'squeezeseg': {}, 'pointnet2': {}}
+TINY_OVERRIDES = {'squeezeseg': {}, 'pointnet2': {
+    'num_points': 256, 'npoints': (64, 16, 8, 2), 'nsamples': (8, 8, 8, 8),
+    'sa_mlps': ((8, 8), (8, 16), (16, 16), (16, 24)), 'fp_mlps': ((16,), (16,), (16,), (16, 8)),
+    'head_width': 8}}
 """Smoke sizes of the real peers (filled in when they are merged)."""
 
 
