@@ -198,26 +198,33 @@ def index_points(points: torch.Tensor, index: torch.Tensor) -> torch.Tensor:
 def farthest_point_sample(xyz: torch.Tensor, npoint: int) -> torch.Tensor:
     """Farthest point sampling, batched: (B, N, 3) -> (B, npoint) int64 indices.
 
-    Starts at index 0 of each cloud (deterministic; the input order is already random at
-    training time), then repeatedly takes the point farthest from those taken. The loop runs
-    over the npoint iterations (inherent to FPS), each a few tensor ops over all B x N points.
+    Starts at index 0 of each cloud (the input order is random: see :func:`sample_positions`),
+    then repeatedly takes the point farthest from those taken. The loop runs over the npoint
+    iterations (inherent to FPS), each a dozen tensor ops over all B x N points, one coordinate
+    at a time: a (B, N) operand stays below PyTorch's parallel grain size, so the ops run on the
+    calling thread (with a (B, N, 3) operand each op would fork and join the intra-op threads,
+    which costs 25 times as much on a loaded 2-core machine: 3.4 s instead of 0.12 s for
+    16384 -> 1024 points).
     """
     batch_size, count, _ = xyz.shape
     if npoint > count:
         raise ValueError(f'farthest_point_sample: npoint={npoint} > {count} points')
+    x, y, z = (xyz[..., axis].contiguous() for axis in range(3))
     chosen = torch.zeros(batch_size, npoint, dtype=torch.int64, device=xyz.device)
     nearest = torch.full((batch_size, count), float('inf'), dtype=xyz.dtype, device=xyz.device)
-    farthest = torch.zeros(batch_size, dtype=torch.int64, device=xyz.device)
-    batch = torch.arange(batch_size, device=xyz.device)
-    scratch = torch.empty_like(xyz)
+    farthest = torch.zeros(batch_size, 1, dtype=torch.int64, device=xyz.device)
     distance = torch.empty_like(nearest)
+    scratch = torch.empty_like(nearest)
     for i in range(npoint):
-        chosen[:, i] = farthest
-        torch.sub(xyz, xyz[batch, farthest].unsqueeze(1), out=scratch)
-        scratch.square_()
-        torch.sum(scratch, -1, out=distance)
+        chosen[:, i:i + 1] = farthest
+        torch.sub(x, x.gather(1, farthest), out=distance)
+        distance.square_()
+        torch.sub(y, y.gather(1, farthest), out=scratch)
+        distance.addcmul_(scratch, scratch)
+        torch.sub(z, z.gather(1, farthest), out=scratch)
+        distance.addcmul_(scratch, scratch)
         torch.minimum(nearest, distance, out=nearest)
-        farthest = nearest.argmax(-1)
+        farthest = nearest.argmax(-1, keepdim=True)
     return chosen
 
 
