@@ -61,6 +61,10 @@ class PointNet2ConfigError(VolmapError, ValueError):
     """A PointNet++ configuration value is invalid; the message names the field."""
 
 
+class PointNet2ExportError(VolmapError, RuntimeError):
+    """PointNet++ cannot be exported to ONNX (it runs on eager PyTorch)."""
+
+
 @dataclass(frozen=True)
 class PointNet2Config:
     """Shape of the PointNet++ SSG network and of its input sampling.
@@ -352,6 +356,12 @@ class PointNet2(PeerNet):
 
     def forward(self, inputs: torch.Tensor, **extra: torch.Tensor) -> torch.Tensor:
         """(B, C, P) float (x, y, z[, intensity]) -> (B, K, P) logits (no ``extra``)."""
+        if torch.onnx.is_in_onnx_export():
+            # Traced, FPS would unroll into npoint copies of its loop body (1360 iterations
+            # here) and the in-place ops do not translate: fail at once, so the engine falls
+            # back to eager without minutes of tracing.
+            raise PointNet2ExportError('pointnet2 runs on eager PyTorch only (farthest point '
+                                       'sampling is a loop that does not export to ONNX)')
         features = inputs.transpose(1, 2)                                   # (B, P, C)
         # Geometry on centred coordinates (float32 distances stay exact to ~1e-4 m^2); the
         # features keep the vehicle-frame coordinates, as the reference keeps its own.
