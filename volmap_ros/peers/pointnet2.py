@@ -380,8 +380,9 @@ class PointNet2(PeerNet):
     # ----------------------------------------------------------------------- points
 
     def covered(self, points: Points) -> np.ndarray:
-        """(N,) bool: inside the rig's grid ROI (finite, in the rectangle and the azimuth)."""
-        return self._roi.cell_index(points.xyz) >= 0
+        """(N,) bool: inside the rig's grid ROI (in the rectangle and the azimuth) and finite
+        (a NaN height has no nearest point)."""
+        return (self._roi.cell_index(points.xyz) >= 0) & np.isfinite(points.xyz[:, 2])
 
     def project(self, points: Points, rng: np.random.Generator | None = None
                 ) -> SampledPoints:
@@ -536,7 +537,7 @@ def _grid_nearest(q: np.ndarray, r: np.ndarray, cell: float) -> tuple[np.ndarray
     return best_index, best_d2
 
 
-def _brute_nearest(q: np.ndarray, r: np.ndarray, block: int = 1024) -> np.ndarray:
+def _brute_nearest(q: np.ndarray, r: np.ndarray, block: int = 256) -> np.ndarray:
     """Nearest reference by all distances, in blocks of queries: (Q,) int64."""
     out = np.empty(q.shape[0], np.int64)
     r_norm = np.square(r).sum(1)
