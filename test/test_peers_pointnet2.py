@@ -39,9 +39,11 @@ def net() -> PointNet2:
 
 
 def squared_distances(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """(n, 3), (m, 3) -> (n, m) float64 (the reference for the tests)."""
-    a, b = a.astype(np.float64), b.astype(np.float64)
-    return np.square(a).sum(1)[:, None] + np.square(b).sum(1)[None] - 2.0 * a @ b.T
+    """(n, 3), (m, 3) -> (n, m) float64 (the reference for the tests: from the differences,
+    not the |a|^2 - 2ab + |b|^2 expansion)."""
+    return torch.cdist(torch.from_numpy(a.astype(np.float64)),
+                       torch.from_numpy(b.astype(np.float64)),
+                       compute_mode='donot_use_mm_for_euclid_dist').square_().numpy()
 
 
 @pytest.mark.parametrize('count', [0, 1, 40, P - 1, 3000, 'all'])
@@ -104,6 +106,8 @@ def test_forward_shapes_and_gradients_on_a_batch_of_two(frame, net):
     points = frame.points.select(np.arange(0, len(frame.points), 20))
     batch = np.stack([net.project(points).inputs,
                       net.project(points, np.random.default_rng(2)).inputs])
+    threads = torch.get_num_threads()
+    torch.set_num_threads(1)  # tiny ops: the intra-op pool's start costs more (~1 s, loaded)
     net.train()
     try:
         logits = net(torch.from_numpy(batch))
@@ -113,6 +117,7 @@ def test_forward_shapes_and_gradients_on_a_batch_of_two(frame, net):
     finally:
         net.zero_grad(set_to_none=True)
         net.eval()
+        torch.set_num_threads(threads)
 
 
 def test_fps_gives_distinct_points_and_picks_a_spread_set_first(frame):
@@ -171,3 +176,11 @@ def test_config_round_trips_and_names_bad_fields():
         replace(kitti, radii=(1.0, 2.0))
     with pytest.raises(PointNet2ConfigError, match='unknown'):
         PointNet2Config.for_rig(load_preset('kitti'), widths=(1,))
+
+
+def test_onnx_export_is_refused_at_once(net, monkeypatch):
+    from volmap_ros.peers.pointnet2 import PointNet2ExportError
+
+    monkeypatch.setattr(torch.onnx, 'is_in_onnx_export', lambda: True)
+    with pytest.raises(PointNet2ExportError, match='eager'):
+        net(torch.zeros(1, 4, P))
