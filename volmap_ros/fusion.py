@@ -6,6 +6,7 @@ Free of ROS: it works on numpy structured arrays as decoded by :mod:`volmap_ros.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 from typing import Sequence
 
 import numpy as np
@@ -58,27 +59,59 @@ class Extrinsic:
         xyz = xyz.astype(np.float32, copy=False)
         return self.apply_columns(xyz[:, 0], xyz[:, 1], xyz[:, 2])
 
-    def apply_columns(self, x: np.ndarray, y: np.ndarray, z: np.ndarray) -> np.ndarray:
-        """Sensor-frame coordinates, three (N,) float32 arrays -> vehicle-frame points (N, 3)
-        float32, Fortran-ordered (each coordinate contiguous, as the volume encoder and the
-        output cloud read them).
+    def apply_columns(self, x: np.ndarray, y: np.ndarray, z: np.ndarray,
+                      out: np.ndarray | None = None) -> np.ndarray:
+        """Sensor-frame coordinates, three (N,) float32 arrays (strided views are fine) ->
+        vehicle-frame points (N, 3) float32, Fortran-ordered (each coordinate contiguous, as the
+        volume encoder and the output cloud read them); ``out`` (3, N) float32 is filled if given.
 
-        Nine scaled adds per point rather than ``xyz @ R.T``: numpy hands that (N, 3) x (3, 3)
+        Scaled adds per point rather than ``xyz @ R.T``: numpy hands that (N, 3) x (3, 3)
         product to its multithreaded BLAS, which is slow for an inner dimension of 3, collapses
         (~40x) when other processes load the cores, and leaves BLAS threads spinning that take a
-        core from the inference engine (KITTI inference 8.3 ms instead of 4.4 ms).
+        core from the inference engine (KITTI inference 8.3 ms instead of 4.4 ms). Each output
+        axis is ``((x * r0 + y * r1) + z * r2) + t`` in float32, with the terms whose rotation
+        entry is 0 left out and a factor 1 not multiplied: the same floats for every finite
+        point (a left-out ``y * 0`` is a signed zero, which ``+ t`` (t normalised to +0.0 when
+        0) makes irrelevant; a non-finite input still makes some axis non-finite, as every
+        column of a rotation has a non-zero entry). An identity rotation is three adds.
         """
-        rotation = self.rotation.astype(np.float32)
-        translation = self.translation.astype(np.float32)
-        out = np.empty((3, x.shape[0]), np.float32)
-        scratch = np.empty(x.shape[0], np.float32)
-        for axis in range(3):  # the three output axes, not the points
-            row, value = rotation[axis], out[axis]
-            np.multiply(x, row[0], out=value)
-            value += np.multiply(y, row[1], out=scratch)
-            value += np.multiply(z, row[2], out=scratch)
-            value += translation[axis]
+        out = np.empty((3, x.shape[0]), np.float32) if out is None else out
+        columns = (x, y, z)
+        for axis, terms in enumerate(self.terms):
+            value = out[axis]
+            (first, factor), rest = terms[0], terms[1:]
+            if factor == 1.0 and not rest:
+                np.add(columns[first], self.translation32[axis], out=value)
+                continue
+            if factor == 1.0:
+                np.copyto(value, columns[first])
+            else:
+                np.multiply(columns[first], factor, out=value)
+            for column, factor in rest:
+                value += columns[column] if factor == 1.0 else columns[column] * factor
+            value += self.translation32[axis]
         return out.T
+
+    @cached_property
+    def terms(self) -> list[list[tuple[int, np.float32]]]:
+        """Per output axis, the (input column, float32 factor) of its non-zero rotation
+        entries."""
+        rotation = self.rotation.astype(np.float32)
+        return [[(j, rotation[i, j]) for j in range(3) if rotation[i, j] != 0] for i in range(3)]
+
+    @cached_property
+    def translation32(self) -> np.ndarray:
+        """(3,) float32 translation, -0.0 made +0.0."""
+        return self.translation.astype(np.float32) + np.float32(0.0)
+
+    def passthrough(self) -> tuple[int | None, int | None, int | None]:
+        """Per input column, an output axis that is that column bit for bit (rotation row a
+        unit vector, translation 0; a -0.0 may come out +0.0), else None."""
+        found: list[int | None] = [None, None, None]
+        for axis, terms in enumerate(self.terms):
+            if len(terms) == 1 and terms[0][1] == 1.0 and self.translation32[axis] == 0:
+                found[terms[0][0]] = axis
+        return found[0], found[1], found[2]
 
     def inverse_apply(self, xyz: np.ndarray) -> np.ndarray:
         """Vehicle-frame points (N, 3) -> sensor-frame points (N, 3) float32."""
@@ -128,55 +161,86 @@ class Points:
 class RingTable:
     """Ring from elevation for one sensor: the nearest configured vertical angle, by a lookup.
 
-    The layer boundaries are the midpoints between neighbouring vertical angles. Instead of an
-    angle (or a binary search) per point, each point's signed squared slope
-    ``z * |z| / (x^2 + y^2)`` (monotonic in the elevation, no square root, no arctangent) is
-    quantised into BINS bins whose ring is precomputed. The few bins that contain a boundary are
-    resolved exactly by a binary search over the points that fall in them, so the result is the
-    same as comparing each point's slope with the boundaries: one multiply-add, one gather and a
-    handful of exceptions per point (about 4 x faster than ``searchsorted`` on 120k points).
+    The layer boundaries are the midpoints between neighbouring vertical angles. Each point's
+    signed squared slope ``key = z * |z| / (x^2 + y^2)`` (float32; monotonic in the elevation, no
+    square root, no arctangent) is compared with the boundaries, as ``searchsorted(boundaries,
+    key)`` would, by a table lookup: the top 20 bits of the key's float32 bit pattern (sign,
+    exponent, 11 mantissa bits) index a table of 2**20 rings. A bin whose float32 values all lie
+    between the same two boundaries holds that ring; the few bins that contain a boundary hold
+    :data:`EXACT` and their points are resolved by a binary search. Infinities and NaN (a point at
+    the origin: elevation 0) are bins like any other, so there is no clip and no NaN test: one
+    shift, one gather and a handful of exceptions per point, bit for bit the binary search.
+    The table is built on the first call and shared by every sensor with the same angles.
     """
 
-    BINS = 1 << 14
+    SHIFT = 12
+    EXACT = np.uint16(0xFFFF)
+    _tables: dict[tuple[float, ...], np.ndarray] = {}
 
     def __init__(self, vertical_angles_deg: Sequence[float]) -> None:
         angles = np.asarray(vertical_angles_deg, dtype=np.float64)
         self.layers = int(angles.size)
+        self._key = tuple(float(a) for a in angles)
         if self.layers < 2:
             return
         tangent = np.tan(np.deg2rad((angles[1:] + angles[:-1]) / 2))
         self.boundaries = (tangent * np.abs(tangent)).astype(np.float32)  # (L - 1,) ascending
-        low, high = float(self.boundaries[0]), float(self.boundaries[-1])
-        margin = 0.05 * (high - low) + 1e-6
-        self.origin = np.float32(low - margin)
-        self.scale = np.float32((self.BINS - 1) / (high - low + 2 * margin))
-        # Bin b holds the keys k with floor((k - origin) * scale) = b, clipped to [0, BINS - 1].
-        edges = (np.arange(self.BINS + 1, dtype=np.float64) / float(self.scale)
-                 + float(self.origin)).astype(np.float32)
-        first = np.searchsorted(self.boundaries, edges[:-1]).astype(np.uint16)
-        last = np.searchsorted(self.boundaries, edges[1:]).astype(np.uint16)
-        first[0], last[-1] = 0, self.layers - 1  # the clipped end bins hold everything beyond
-        self.ring_of_bin = first
-        self.exact_bins = first != last
+
+    @property
+    def table(self) -> np.ndarray:
+        """(2**(32 - SHIFT),) uint16: the ring of each bin of key bits, EXACT where it varies."""
+        table = self._tables.get(self._key)
+        if table is None:
+            table = self._tables[self._key] = self._build_table()
+        return table
+
+    def _build_table(self) -> np.ndarray:
+        low_bits = (1 << self.SHIFT) - 1
+        start = np.arange(1 << (32 - self.SHIFT), dtype=np.uint32) << np.uint32(self.SHIFT)
+        first, last = start.view(np.float32), (start | np.uint32(low_bits)).view(np.float32)
+        # Positive keys grow with their bits, negative ones shrink; NaN counts as 0 (above).
+        lowest = np.nan_to_num(np.where(start >> 31, last, first), nan=0.0, posinf=np.inf,
+                               neginf=-np.inf)
+        highest = np.nan_to_num(np.where(start >> 31, first, last), nan=0.0, posinf=np.inf,
+                                neginf=-np.inf)
+        ring_low = np.searchsorted(self.boundaries, lowest)
+        ring_high = np.searchsorted(self.boundaries, highest)
+        table = ring_low.astype(np.uint16)
+        # (The +inf and -inf bins also hold NaNs, which count as 0: exact unless the rings of
+        # 0 and of the infinity agree.)
+        table[ring_low != ring_high] = self.EXACT
+        return table
 
     def __call__(self, x: np.ndarray, y: np.ndarray, z: np.ndarray) -> np.ndarray:
-        """Sensor-frame coordinates, three (N,) float32 arrays -> (N,) uint16 ring."""
+        """Sensor-frame coordinates, three (N,) float32 arrays (strided views are fine) ->
+        (N,) uint16 ring."""
         if self.layers < 2:
             return np.zeros(x.shape[0], np.uint16)
-        with np.errstate(over='ignore', divide='ignore', invalid='ignore'):
+        with np.errstate(over='ignore', divide='ignore', invalid='ignore', under='ignore'):
+            key = np.multiply(x, x, dtype=np.float32)
+            scratch = np.multiply(y, y, dtype=np.float32)
+            key += scratch
+            np.abs(z, out=scratch, dtype=np.float32)
+            scratch *= z
+            np.divide(scratch, key, out=key)
+        bits = key.view(np.uint32)
+        bits >>= np.uint32(self.SHIFT)
+        ring = self.table.take(bits)
+        exact = np.flatnonzero(ring == self.EXACT)
+        if exact.size:
+            ring[exact] = self.exact(x[exact], y[exact], z[exact])
+        return ring
+
+    def exact(self, x: np.ndarray, y: np.ndarray, z: np.ndarray) -> np.ndarray:
+        """The reference: (N,) float32 x, y, z -> (N,) uint16 ``searchsorted(boundaries, key)``
+        with the key computed as in :meth:`__call__`, NaN as 0."""
+        with np.errstate(over='ignore', divide='ignore', invalid='ignore', under='ignore'):
+            x, y, z = (np.asarray(a, np.float32) for a in (x, y, z))
             key = x * x
             key += y * y
-            np.divide(z * np.abs(z), key, out=key)
-        key[np.isnan(key)] = 0.0  # a point at the origin: elevation 0
-        position = key - self.origin
-        position *= self.scale
-        np.clip(position, 0, self.BINS - 1, out=position)
-        bins = position.astype(np.int32)
-        ring = self.ring_of_bin[bins]
-        exact = np.flatnonzero(self.exact_bins[bins])
-        if exact.size:
-            ring[exact] = np.searchsorted(self.boundaries, key[exact])
-        return ring
+            key = (z * np.abs(z)) / key
+        key[np.isnan(key)] = 0.0
+        return np.searchsorted(self.boundaries, key).astype(np.uint16)
 
 
 def rings_from_elevation(xyz_sensor: np.ndarray, vertical_angles_deg: Sequence[float]
@@ -220,11 +284,13 @@ def rings_from_elevation_and_offsets(xyz: np.ndarray, angles_deg: Sequence[float
         high = np.where(active & ~above, mid, high)
 
 
-def _field_as(cloud: np.ndarray, name: str, dtype: type) -> np.ndarray:
+def _field_as(cloud: np.ndarray, name: str, dtype: type | None) -> np.ndarray:
+    """The (N,) field ``name`` (its first element where count > 1) as ``dtype`` (None: as it
+    is); a strided view of the cloud where no conversion is needed."""
     column = cloud[name]
     if column.ndim > 1:  # a field with count > 1: take its first element
         column = column[:, 0]
-    return column.astype(dtype, copy=False)
+    return column if dtype is None else column.astype(dtype, copy=False)
 
 
 @dataclass
@@ -243,6 +309,7 @@ class SensorFrontend:
         self.index = index
         self.extrinsic = Extrinsic.from_sensor(sensor)
         self.rings = RingTable(sensor.vertical_angles_deg)
+        self._passthrough = self.extrinsic.passthrough()
 
     def to_vehicle(self, cloud: np.ndarray) -> SensorTransformResult:
         """Structured array with x, y, z (and optionally intensity, ring) -> vehicle frame.
@@ -251,6 +318,12 @@ class SensorFrontend:
         near its maximum can overflow), are dropped and counted. A missing intensity is
         zero; a missing ring is derived from the elevation angle. A ring outside the sensor's
         configured layers is clipped to the top layer.
+
+        The coordinates are read from the cloud's fields (strided views of the message) by the
+        transform itself; a column is copied to contiguous memory first only where it is read
+        more than once. The finiteness test is one sum over the transformed points in the usual
+        case that all are finite (a non-finite input makes an output axis non-finite, so one
+        test covers both); the per-point test runs only when that sum is not finite.
         """
         names = cloud.dtype.names or ()
         missing = [axis for axis in ('x', 'y', 'z') if axis not in names]
@@ -258,41 +331,57 @@ class SensorFrontend:
             raise PointFieldError(f'cloud has no {"/".join(missing)} field; fields: '
                                   f'{list(names)}')
         cloud = cloud.reshape(-1)
-        # Contiguous copies of the coordinates (the fields are strided views of the message);
-        # per column, as np.isfinite(xyz).all(axis=1) reduces over a length-3 axis, ~6x slower.
-        x, y, z = (np.ascontiguousarray(_field_as(cloud, axis, np.float32)) for axis in 'xyz')
-        finite = np.isfinite(x) & np.isfinite(y) & np.isfinite(z)
-        dropped = int(finite.size - np.count_nonzero(finite))
-        if dropped:
-            cloud = cloud[finite]
-            x, y, z = x[finite], y[finite], z[finite]
-        n = x.shape[0]
+        n = cloud.shape[0]
+        columns = [_field_as(cloud, axis, np.float32) for axis in 'xyz']
+        derive = 'ring' not in names and self.rings.layers >= 2
+        reads = [sum(1 for terms in self.extrinsic.terms for j, _ in terms if j == c)
+                 for c in range(3)]
+        passthrough = self._passthrough if derive else (None, None, None)
+        if derive:  # the ring reads x and y once, z twice, unless an output axis is them
+            for column, extra in enumerate((1, 1, 2)):
+                reads[column] += extra if passthrough[column] is None else 0
+        columns = [np.ascontiguousarray(c) if r > 1 else c for c, r in zip(columns, reads)]
+        with np.errstate(over='ignore', invalid='ignore'):
+            out = np.empty((3, n), np.float32)
+            self.extrinsic.apply_columns(*columns, out=out)
+            finite_sum = np.isfinite(out.sum())
         if 'intensity' in names:
-            intensity = _field_as(cloud, 'intensity', np.float32)
-            intensity = np.nan_to_num(intensity, nan=0.0, posinf=0.0, neginf=0.0)
+            intensity = np.array(_field_as(cloud, 'intensity', np.float32), np.float32)
+            with np.errstate(over='ignore', invalid='ignore'):
+                if not np.isfinite(intensity.sum()):
+                    intensity[~np.isfinite(intensity)] = 0.0
         else:
             intensity = np.zeros(n, np.float32)
         if 'ring' in names:
-            ring = _field_as(cloud, 'ring', np.int64)
-            ring = np.clip(ring, 0, self.sensor.layers - 1).astype(np.uint16)
+            ring = _field_as(cloud, 'ring', None)
+            if ring.dtype == np.uint16:
+                ring = np.minimum(ring, np.uint16(max(self.sensor.layers - 1, 0)))
+            else:
+                ring = np.clip(ring.astype(np.int64), 0, self.sensor.layers - 1)
+                ring = ring.astype(np.uint16)
+        elif derive:
+            source = [columns[c] if passthrough[c] is None else out[passthrough[c]]
+                      for c in range(3)]
+            ring = self.rings(*source)
         else:
-            ring = self.rings(x, y, z)
-        with np.errstate(over='ignore', invalid='ignore'):
-            xyz = self.extrinsic.apply_columns(x, y, z)
-        # Finite float32 input near 3e38 overflows to Inf in the transform: drop those too.
-        finite = np.isfinite(xyz[:, 0]) & np.isfinite(xyz[:, 1]) & np.isfinite(xyz[:, 2])
-        overflowed = int(n - np.count_nonzero(finite))
-        if overflowed:
-            xyz, intensity, ring = xyz[finite], intensity[finite], ring[finite]
-            n -= overflowed
+            ring = np.zeros(n, np.uint16)
+        dropped = 0
+        if not finite_sum:
+            finite = np.isfinite(out).all(axis=0)
+            dropped = int(n - np.count_nonzero(finite))
+            if dropped:
+                keep = np.flatnonzero(finite)
+                out = np.ascontiguousarray(out[:, keep])
+                intensity, ring = intensity[keep], ring[keep]
+                n -= dropped
         points = Points(
-            xyz=xyz,
+            xyz=out.T,
             intensity=intensity,
             ring=ring,
             sensor=np.full(n, self.index, np.uint8),
             layers=np.full(n, self.sensor.layers, np.uint16),
         )
-        return SensorTransformResult(points, dropped + overflowed)
+        return SensorTransformResult(points, dropped)
 
 
 def fuse(clouds: Sequence[Points | None]) -> Points:

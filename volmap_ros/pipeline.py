@@ -15,9 +15,9 @@ from volmap_ros.config import VolMapConfig
 from volmap_ros.fusion import fuse, Points, SensorFrontend, SensorTransformResult
 from volmap_ros.inference import InferenceEngine, make_engine, set_threads
 from volmap_ros.model import load_weights, VolMapNet
-from volmap_ros.pointcloud import read_points
-from volmap_ros.volume import (GROUND_WINDOW_M, height_above_ground, labels_to_points,
-                               UNLABELLED, VolumeEncoder)
+from volmap_ros.pointcloud import cloud_buffer, read_points
+from volmap_ros.volume import (GROUND_WINDOW_M, low_points, roi_to_points, UNLABELLED,
+                               VolumeEncoder)
 
 OUTPUT_DTYPE = np.dtype([
     ('x', '<f4'), ('y', '<f4'), ('z', '<f4'), ('intensity', '<f4'), ('label', 'u1'),
@@ -112,26 +112,34 @@ class VolMapPipeline:
 
         start = time.perf_counter()
         cell_classes = cell_classes.reshape(-1)
-        labels = labels_to_points(cell_classes, encoded.cell_index, UNLABELLED)
-        confidence = labels_to_points(cell_confidence.reshape(-1), encoded.cell_index, 0.0)
+        n = len(points)
+        labels = roi_to_points(cell_classes, encoded.roi_index, encoded.roi_cell, n,
+                               UNLABELLED)
+        confidence = roi_to_points(cell_confidence.reshape(-1), encoded.roi_index,
+                                   encoded.roi_cell, n, 0.0)
         timings['backproject'] = _ms(start)
         if self.config.model.ground_filter > 0:
             start = time.perf_counter()
-            self._filter_ground(points, encoded.cell_index, labels)
+            self._filter_ground(points, encoded.cell_index, labels,
+                                (encoded.roi_index, encoded.roi_cell))
             timings['ground_filter'] = _ms(start)
         return SegmentationResult(points, labels, confidence, encoded.cell_index, cell_classes,
                                   timings, missing)
 
-    def _filter_ground(self, points: Points, cell_index: np.ndarray, labels: np.ndarray
-                       ) -> None:
+    def _filter_ground(self, points: Points, cell_index: np.ndarray, labels: np.ndarray,
+                       roi: tuple[np.ndarray, np.ndarray] | None = None) -> None:
         """Labels (N,) of points lower than ``model.ground_filter`` above their cell's local
-        ground -> background (0), in place; their confidence stays the cell's."""
+        ground -> background (0), in place; their confidence stays the cell's. ``roi``: the
+        encoder's (roi_index, roi_cell), else derived from ``cell_index``."""
         grid = self.config.grid
-        height = height_above_ground(points.xyz, cell_index, self.encoder.rows,
-                                     self.encoder.cols, grid.cell_size, GROUND_WINDOW_M)
-        with np.errstate(invalid='ignore'):
-            low = height < self.config.model.ground_filter  # NaN (outside the ROI): False
-        labels[low] = 0
+        if roi is None:
+            index = np.flatnonzero(cell_index >= 0)
+            roi = (index, cell_index[index])
+        index, cell = roi
+        low = low_points(points.xyz[:, 2].take(index), cell, self.encoder.rows,
+                         self.encoder.cols, grid.cell_size, GROUND_WINDOW_M,
+                         self.config.model.ground_filter)
+        labels[index[low]] = 0
 
     def segment_arrays(self, clouds: Mapping[str, np.ndarray | None]) -> SegmentationResult:
         """Decoded sensor-frame structured clouds per sensor name -> labels."""
@@ -154,16 +162,29 @@ class VolMapPipeline:
         return result
 
 
+OUTPUT_CHUNK = 16384
+"""Points written per block by :func:`output_points`: 384 KiB of output, which stays in the
+core's cache while each of the eight fields is written into it."""
+
+
 def output_points(result: SegmentationResult) -> np.ndarray:
-    """The labelled cloud as a structured array of OUTPUT_DTYPE, shape (N,)."""
+    """The labelled cloud as a structured array of OUTPUT_DTYPE, shape (N,).
+
+    Its memory is an ``array.array('B')`` (:func:`~volmap_ros.pointcloud.cloud_buffer`), so
+    ``rclpy_cloud`` publishes it without a copy. The fields are written block by block
+    (OUTPUT_CHUNK points), so that the 24-byte records are fetched into the cache once rather
+    than once per field; a sensor index of 0 everywhere is the buffer's zero fill.
+    """
     points = result.points
-    out = np.empty(len(points), OUTPUT_DTYPE)
-    out['x'] = points.xyz[:, 0]
-    out['y'] = points.xyz[:, 1]
-    out['z'] = points.xyz[:, 2]
-    out['intensity'] = points.intensity
-    out['label'] = result.labels
-    out['confidence'] = result.confidence
-    out['sensor'] = points.sensor
-    out['ring'] = points.ring
+    n = len(points)
+    out = cloud_buffer(n, OUTPUT_DTYPE)
+    columns = [('x', points.xyz[:, 0]), ('y', points.xyz[:, 1]), ('z', points.xyz[:, 2]),
+               ('intensity', points.intensity), ('label', result.labels),
+               ('confidence', result.confidence), ('ring', points.ring)]
+    if points.sensor.any():
+        columns.append(('sensor', points.sensor))
+    for start in range(0, n, OUTPUT_CHUNK):  # blocks of points, not points
+        block = out[start:start + OUTPUT_CHUNK]
+        for name, column in columns:
+            block[name] = column[start:start + OUTPUT_CHUNK]
     return out

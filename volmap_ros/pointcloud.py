@@ -127,6 +127,31 @@ def _field_dtype(fields: Any, point_step: int, byteorder: str) -> np.dtype:
         raise CloudFormatError(f'fields do not form a valid layout: {error}') from None
 
 
+_DTYPE_CACHE: dict[tuple[Any, ...], np.dtype] = {}
+_DTYPE_CACHE_SIZE = 64
+
+
+def _cached_field_dtype(fields: Any, point_step: int, byteorder: str) -> np.dtype:
+    """:func:`_field_dtype`, remembered for layouts of plain ``str``/``int`` attributes (what
+    rclpy and rosbags give): a cloud of a known layout costs a tuple and a dict lookup."""
+    try:
+        key = (point_step, byteorder) + tuple(
+            (f.name, f.offset, f.datatype, f.count) for f in fields)
+        plain = all(type(name) is str and type(offset) is int and type(datatype) is int
+                    and type(count) is int for name, offset, datatype, count in key[2:])
+    except (AttributeError, TypeError):
+        plain = False
+    if not plain:
+        return _field_dtype(fields, point_step, byteorder)
+    dtype = _DTYPE_CACHE.get(key)
+    if dtype is None:
+        dtype = _field_dtype(fields, point_step, byteorder)
+        if len(_DTYPE_CACHE) >= _DTYPE_CACHE_SIZE:
+            _DTYPE_CACHE.clear()
+        _DTYPE_CACHE[key] = dtype
+    return dtype
+
+
 def _byte_view(data: Any) -> np.ndarray:
     """The message's ``data`` as a (L,) uint8 array, a view where the buffer allows."""
     if isinstance(data, np.ndarray):
@@ -207,7 +232,7 @@ def _read_points(msg: Any, require_xyz: bool = True) -> np.ndarray:
     if point_step == 0:
         raise CloudFormatError('point_step is 0')
     bigendian = bool(values['is_bigendian'])
-    dtype = _field_dtype(values['fields'], point_step, '>' if bigendian else '<')
+    dtype = _cached_field_dtype(values['fields'], point_step, '>' if bigendian else '<')
     if require_xyz:
         missing = [axis for axis in ('x', 'y', 'z') if axis not in dtype.names]
         if missing:
@@ -245,6 +270,32 @@ def _field_spec(name: str, field_dtype: np.dtype, offset: int) -> FieldSpec:
     return FieldSpec(name, offset, datatype, count)
 
 
+def _packed_layout(dtype: np.dtype) -> tuple[list[FieldSpec], np.dtype, int]:
+    """(PointFields, packed little-endian dtype, point_step) of a structured dtype."""
+    cached = _LAYOUT_CACHE.get(dtype)
+    if cached is not None:
+        return cached
+    specs: list[FieldSpec] = []
+    formats: list[np.dtype] = []
+    offset = 0
+    for name in dtype.names:
+        field_dtype = dtype.fields[name][0]
+        spec = _field_spec(name, field_dtype, offset)
+        base = np.dtype(DATATYPE_CODES[spec.datatype]).newbyteorder('<')
+        formats.append(base if spec.count == 1 else np.dtype((base, (spec.count,))))
+        specs.append(spec)
+        offset += base.itemsize * spec.count
+    packed = np.dtype({'names': list(dtype.names), 'formats': formats,
+                       'offsets': [spec.offset for spec in specs], 'itemsize': offset})
+    if len(_LAYOUT_CACHE) >= _DTYPE_CACHE_SIZE:
+        _LAYOUT_CACHE.clear()
+    _LAYOUT_CACHE[dtype] = (specs, packed, offset)
+    return specs, packed, offset
+
+
+_LAYOUT_CACHE: dict[np.dtype, tuple[list[FieldSpec], np.dtype, int]] = {}
+
+
 def encode_points(points: np.ndarray) -> CloudLayout:
     """A (N,) structured array -> its little-endian, tightly packed PointCloud2 layout.
 
@@ -258,20 +309,32 @@ def encode_points(points: np.ndarray) -> CloudLayout:
         raise CloudFormatError(f'points must be 1-D, got shape {points.shape}')
     if not points.dtype.names:
         raise CloudFormatError('points have no fields')
-    specs: list[FieldSpec] = []
-    formats: list[np.dtype] = []
-    offset = 0
-    for name in points.dtype.names:
-        field_dtype = points.dtype.fields[name][0]
-        spec = _field_spec(name, field_dtype, offset)
-        base = np.dtype(DATATYPE_CODES[spec.datatype]).newbyteorder('<')
-        formats.append(base if spec.count == 1 else np.dtype((base, (spec.count,))))
-        specs.append(spec)
-        offset += base.itemsize * spec.count
-    packed = np.dtype({'names': list(points.dtype.names), 'formats': formats,
-                       'offsets': [spec.offset for spec in specs], 'itemsize': offset})
+    specs, packed, point_step = _packed_layout(points.dtype)
     encoded = np.ascontiguousarray(points.astype(packed, copy=False))
-    return CloudLayout(specs, offset, encoded.view(np.uint8).reshape(-1))
+    return CloudLayout(list(specs), point_step, encoded.view(np.uint8).reshape(-1))
+
+
+def cloud_buffer(count: int, dtype: np.dtype) -> np.ndarray:
+    """A (count,) array of ``dtype``, zero-filled, whose memory is an ``array.array('B')``.
+
+    Such an array, filled and passed to :func:`make_cloud_msg` (``rclpy_cloud``) with a packed
+    little-endian dtype, becomes the message's ``data`` as it is: the output cloud is written
+    once, in place, and never copied (rclpy's message keeps an ``array.array('B')``).
+    """
+    data = array.array('B', b'\0') * (count * dtype.itemsize)
+    return np.frombuffer(data, dtype) if count else np.zeros(0, dtype)
+
+
+def _owning_bytes(points: np.ndarray, layout: CloudLayout) -> array.array | None:
+    """The ``array.array('B')`` that ``points`` is the whole of (see :func:`cloud_buffer`), if
+    its layout is the packed one; else None."""
+    data = points.base
+    data = data.obj if isinstance(data, memoryview) else data  # np.frombuffer's base
+    if (isinstance(data, array.array) and data.typecode == 'B'
+            and len(data) == layout.data.size and layout.data.size
+            and data.buffer_info()[0] == layout.data.__array_interface__['data'][0]):
+        return data
+    return None
 
 
 def _is_dense(points: np.ndarray) -> bool:
@@ -292,7 +355,8 @@ def make_cloud_msg(points: np.ndarray, header: Any, cloud_cls: type, field_cls: 
     such as the segmenter with its filtered points, saves that check). A rosbags message (a
     dataclass) gets ``data`` as a (N * point_step,) uint8 array, possibly sharing memory with
     ``points``; any other class is built from keywords and then given ``data`` as an
-    ``array.array('B')`` (one copy, none more under rclpy's field checks).
+    ``array.array('B')``: one copy (none more under rclpy's field checks), or none where
+    ``points`` came from :func:`cloud_buffer` (then the message shares its memory).
     """
     layout = encode_points(points)
     height = _as_uint(height, 'height')
@@ -313,8 +377,10 @@ def make_cloud_msg(points: np.ndarray, header: Any, cloud_cls: type, field_cls: 
         # once more; with them on it keeps the array as it is.
         kwargs['check_fields'] = True
     msg = cloud_cls(**kwargs)
-    data = array.array('B')
-    data.frombytes(layout.data)
+    data = _owning_bytes(points, layout)
+    if data is None:
+        data = array.array('B')
+        data.frombytes(layout.data)
     msg.data = data
     return msg
 

@@ -37,15 +37,27 @@ class EncodedVolume:
         volume: (C, H, W) float32, values in [0, 1]; 0 = no point in that cell and channel.
         cell_index: (N,) int64 flat cell index ``r * W + c`` of each point, OUTSIDE_ROI if none.
         occupied: (H * W,) bool, True where at least one point fell.
+        roi_index: (M,) intp, ascending, the points inside the ROI (``cell_index >= 0``).
+        roi_cell: (M,) int64, their cells (``cell_index[roi_index]``).
     """
 
     volume: np.ndarray
     cell_index: np.ndarray
     occupied: np.ndarray
+    roi_index: np.ndarray | None = None
+    roi_cell: np.ndarray | None = None
 
 
 class VolumeEncoder:
-    """Encodes fused points into the VolMap volume; reuses its output buffer between frames."""
+    """Encodes fused points into the VolMap volume; reuses its output buffer between frames.
+
+    Every per-point step is a vectorised pass over all N points only where it must be (the
+    rectangle test); the rest runs on the M points inside the ROI, addressed by their indices
+    (no boolean masks over N, no integer division: the channel comes from a table per layer
+    count). The max per cell and channel is one ``np.maximum.at`` over the M points, which
+    NumPy >= 1.25 runs as a sort-free indexed loop (faster here than a sort, a bincount of
+    quantised values or repeated assignment; see README, Performance: point stages).
+    """
 
     def __init__(self, grid: GridConfig) -> None:
         self.grid = grid
@@ -53,32 +65,66 @@ class VolumeEncoder:
         self.num_cells = self.rows * self.cols
         self._half_fov = np.deg2rad(grid.azimuth_fov_deg) / 2.0
         self._buffer = np.zeros(grid.shape, np.float32)
+        self._channel_tables: dict[int, np.ndarray] = {}
 
-    def cell_index(self, xyz: np.ndarray) -> np.ndarray:
-        """Flat cell index per point; (N, 3) float -> (N,) int64, OUTSIDE_ROI outside."""
+    def roi(self, xyz: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(N, 3) float -> ((M,) intp ascending indices of the points in the ROI, (M,) int64
+        their flat cells ``row * W + col``), with ``row = floor((x - x_min) / cell_size)`` (and
+        the same for the columns from y) in the points' own precision."""
         g = self.grid
         x = xyz[:, 0]
         y = xyz[:, 1]
         with np.errstate(invalid='ignore'):
-            rows = np.floor((x - g.x_min) / g.cell_size)
-            cols = np.floor((y - g.y_min) / g.cell_size)
-            inside = (rows >= 0) & (rows < self.rows) & (cols >= 0) & (cols < self.cols)
+            rows = x - g.x_min
+            rows /= g.cell_size
+            cols = y - g.y_min
+            cols /= g.cell_size
+            # floor(v) in [0, n) is v in [0, n): no floor over all points (and NaN is outside).
+            inside = rows >= 0
+            inside &= rows < self.rows
+            inside &= cols >= 0
+            inside &= cols < self.cols
         index = np.flatnonzero(inside)
         if g.azimuth_fov_deg < 360.0:  # the azimuth only of the points inside the rectangle
             index = index[np.abs(np.arctan2(y[index], x[index])) <= self._half_fov]
+        # Non-negative: truncation is the floor.
+        cell = rows[index].astype(np.int64)
+        cell *= self.cols
+        cell += cols[index].astype(np.int64)
+        return index, cell
+
+    def cell_index(self, xyz: np.ndarray) -> np.ndarray:
+        """Flat cell index per point; (N, 3) float -> (N,) int64, OUTSIDE_ROI outside."""
+        index, cell = self.roi(xyz)
         flat = np.full(xyz.shape[0], OUTSIDE_ROI, np.int64)
-        flat[index] = rows[index].astype(np.int64) * self.cols + cols[index].astype(np.int64)
+        flat[index] = cell
         return flat
 
     def channel(self, ring: np.ndarray, layers: np.ndarray) -> np.ndarray:
         """Channel of each point: ring * C // layers; (N,), (N,) -> (N,) int64 in [0, C)."""
+        ring = np.asarray(ring)
+        layers = np.asarray(layers)
+        if (ring.size and ring.dtype.kind == 'u' and ring.dtype.itemsize <= 2
+                and layers.dtype.kind in 'iu' and layers.min() == layers.max()):
+            return self._channel_table(int(layers.flat[0])).take(ring)
         channel = ring.astype(np.int64) * self.channels // np.maximum(layers.astype(np.int64), 1)
         return np.minimum(channel, self.channels - 1)
 
+    def _channel_table(self, layers: int) -> np.ndarray:
+        """(65536,) int64: the channel of every uint16 ring of a sensor with ``layers``."""
+        table = self._channel_tables.get(layers)
+        if table is None:
+            ring = np.arange(1 << 16, dtype=np.int64)
+            table = np.minimum(ring * self.channels // max(layers, 1), self.channels - 1)
+            self._channel_tables[layers] = table
+        return table
+
     def normalised_intensity(self, intensity: np.ndarray) -> np.ndarray:
-        """(N,) -> (N,) float32 in [MIN_OCCUPIED_VALUE, 1]."""
+        """(N,) -> (N,) float32 in [MIN_OCCUPIED_VALUE, 1] (NaN -> MIN_OCCUPIED_VALUE)."""
         scaled = intensity.astype(np.float32) * np.float32(1.0 / self.grid.intensity_max)
-        return np.clip(np.nan_to_num(scaled, nan=0.0), MIN_OCCUPIED_VALUE, 1.0)
+        # fmax/fmin take the number where the other operand is NaN: nan_to_num + clip in two.
+        np.fmax(scaled, np.float32(MIN_OCCUPIED_VALUE), out=scaled)
+        return np.fmin(scaled, np.float32(1.0), out=scaled)
 
     def encode(self, points: Points, out: np.ndarray | None = None) -> EncodedVolume:
         """Points (N) -> volume (C, H, W), per-point cell index (N,), occupancy (H * W,).
@@ -88,15 +134,17 @@ class VolumeEncoder:
         """
         volume = self._buffer if out is None else out
         volume.fill(0.0)
-        cell = self.cell_index(points.xyz)
-        inside = cell >= 0
-        cell_in = cell[inside]
-        channel = self.channel(points.ring[inside], points.layers[inside])
-        value = self.normalised_intensity(points.intensity[inside])
-        np.maximum.at(volume.reshape(-1), channel * self.num_cells + cell_in, value)
+        index, cell = self.roi(points.xyz)
+        flat = np.full(len(points), OUTSIDE_ROI, np.int64)
+        flat[index] = cell
+        target = self.channel(points.ring.take(index), points.layers.take(index))
+        target *= self.num_cells
+        target += cell
+        value = self.normalised_intensity(points.intensity.take(index))
+        np.maximum.at(volume.reshape(-1), target, value)
         occupied = np.zeros(self.num_cells, bool)
-        occupied[cell_in] = True
-        return EncodedVolume(volume, cell, occupied)
+        occupied[cell] = True
+        return EncodedVolume(volume, flat, occupied, index, cell)
 
 
 def cell_labels(cell_index: np.ndarray, point_labels: np.ndarray, num_cells: int,
@@ -133,6 +181,16 @@ def labels_to_points(cell_values: np.ndarray, cell_index: np.ndarray, fill: floa
     table[:-1] = cell_values
     table[-1] = fill
     return table[cell_index]
+
+
+def roi_to_points(cell_values: np.ndarray, roi_index: np.ndarray, roi_cell: np.ndarray,
+                  count: int, fill: float | int) -> np.ndarray:
+    """Back-projection over the ROI only: (H * W,) cell values, (M,) point indices and their
+    (M,) cells -> (N = count,) values, ``fill`` outside; the same as :func:`labels_to_points`
+    with the cell index of :meth:`VolumeEncoder.encode`, in a gather and a scatter of M."""
+    out = np.full(count, fill, cell_values.dtype)
+    out[roi_index] = cell_values.take(roi_cell)
+    return out
 
 
 def sliding_min(grid: np.ndarray, radius: int) -> np.ndarray:
@@ -176,3 +234,22 @@ def height_above_ground(xyz: np.ndarray, cell_index: np.ndarray, rows: int, cols
     ground = sliding_min(lowest.reshape(rows, cols), radius).reshape(-1)
     height[inside] = z - ground[cell]
     return height
+
+
+def low_points(z: np.ndarray, roi_cell: np.ndarray, rows: int, cols: int, cell_size: float,
+               window_m: float, threshold: float) -> np.ndarray:
+    """Which ROI points lie less than ``threshold`` above their cell's local ground: (M,) z,
+    (M,) flat cells -> (M,) bool; the same as ``height_above_ground(...) < threshold`` on them.
+
+    The lowest point per cell is taken in the points' float32 (a minimum is exact in any
+    precision), the difference in float64 as :func:`height_above_ground` takes it.
+    """
+    if z.size == 0:
+        return np.zeros(0, bool)
+    lowest = np.full(rows * cols, np.inf, z.dtype)
+    np.minimum.at(lowest, roi_cell, z)
+    radius = max(int(round(window_m / cell_size / 2)), 0)
+    ground = sliding_min(lowest.reshape(rows, cols), radius).reshape(-1).astype(np.float64)
+    height = z.astype(np.float64)
+    height -= ground.take(roi_cell)
+    return height < threshold
