@@ -135,3 +135,91 @@ def test_ring_table_matches_the_boundary_comparison() -> None:
         assert wrong.size <= 2, wrong.size
         assert np.all(np.abs(ring[wrong].astype(int) - expected[wrong]) == 1)
     assert not RingTable([0.0])(*xyz.T.copy()).any()
+
+
+def _specials(rng: np.random.Generator, n: int) -> np.ndarray:
+    """(n, 3) float32 sensor-frame points: random, zeros of both signs, infinities, NaN."""
+    xyz = rng.normal(0.0, 10.0, (n, 3)).astype(np.float32)
+    xyz[:8] = [[0, 0, 0], [-0.0, 0, -0.0], [0, -0.0, 5], [np.inf, 0, 1], [0, 0, np.inf],
+               [0, 0, -np.inf], [np.nan, 1, 1], [3.0e38, 3.0e38, 1]]
+    return xyz
+
+
+def test_ring_table_is_the_binary_search_bit_for_bit() -> None:
+    """Every float32 key bin that holds a layer boundary is resolved exactly: the lookup is
+    searchsorted(boundaries, key) for every point, specials included (NaN key: elevation 0)."""
+    from volmap_ros.fusion import RingTable
+
+    rng = np.random.default_rng(5)
+    for preset in ('kitti', 'cocoon'):
+        table = RingTable(load_preset(preset).sensors[0].vertical_angles_deg)
+        xyz = _specials(rng, 20_000)
+        # Points whose key is a boundary or its float32 neighbours.
+        key = np.repeat(table.boundaries, 3)
+        key = np.nextafter(key, np.tile([-np.inf, 0.0, np.inf], table.boundaries.size)
+                           ).astype(np.float32)
+        xyz[8:8 + key.size] = np.stack([np.ones_like(key), np.zeros_like(key),
+                                        np.copysign(np.sqrt(np.abs(key)), key)], axis=1)
+        x, y, z = (np.ascontiguousarray(xyz[:, i]) for i in range(3))
+        with np.errstate(all='ignore'):
+            ring = table(x, y, z)
+            np.testing.assert_array_equal(ring, table.exact(x, y, z))
+        assert ring.dtype == np.uint16
+
+
+def _reference_to_vehicle(frontend: SensorFrontend, cloud: np.ndarray) -> tuple:
+    """The transform written plainly: contiguous float32 columns, NaN/Inf dropped, all nine
+    products and the translation, ring by binary search, intensity NaN/Inf -> 0."""
+    x, y, z = (np.ascontiguousarray(cloud[a], np.float32) for a in 'xyz')
+    keep = np.isfinite(x) & np.isfinite(y) & np.isfinite(z)
+    x, y, z, cloud = x[keep], y[keep], z[keep], cloud[keep]
+    rotation = frontend.extrinsic.rotation.astype(np.float32)
+    translation = frontend.extrinsic.translation.astype(np.float32)
+    with np.errstate(all='ignore'):
+        xyz = np.stack([x * r[0] + y * r[1] + z * r[2] + t
+                        for r, t in zip(rotation, translation)], axis=1)
+    names = cloud.dtype.names
+    if 'ring' in names:
+        ring = np.clip(cloud['ring'].astype(np.int64), 0, frontend.sensor.layers - 1)
+    else:
+        ring = frontend.rings.exact(x, y, z)
+    intensity = (np.nan_to_num(cloud['intensity'].astype(np.float32), nan=0.0, posinf=0.0,
+                               neginf=0.0) if 'intensity' in names else np.zeros(len(x)))
+    good = np.isfinite(xyz).all(axis=1)
+    return xyz[good], ring[good].astype(np.uint16), intensity[good].astype(np.float32)
+
+
+@pytest.mark.parametrize('rpy,translation', [((0, 0, 0), (0, 0, 1.73)), ((0, 0, 0), (0, 0, 0)),
+                                             ((0, 0, 90), (1, 2, 0.5)),
+                                             ((1.5, -2.0, 47.0), (3.6, 0.8, 0.5))])
+def test_to_vehicle_matches_the_plain_reference(rpy, translation) -> None:
+    """Fields read as strided views, identity terms left out, one finiteness test: the same
+    points, bit for bit, as the plain transform, with and without a ring field, for float32
+    fields at odd offsets with padding and for float64 fields."""
+    rng = np.random.default_rng(7)
+    frontend = SensorFrontend(sensor(vertical_angles_deg=tuple(np.linspace(-25, 3, 64)),
+                                     translation=translation, rotation_rpy_deg=rpy), 2)
+    xyz = _specials(rng, 3000)
+    intensity = rng.random(3000).astype(np.float32)
+    intensity[[10, 11]] = [np.nan, np.inf]
+    padded = np.dtype({'names': ['intensity', 'z', 'x', 'y', 'ring'],
+                       'formats': ['<f4', '<f4', '<f4', '<f4', '<u2'],
+                       'offsets': [20, 2, 6, 10, 14], 'itemsize': 26})
+    for dtype, with_ring in ((padded, True), (padded, False), (np.dtype([
+            ('x', '<f8'), ('y', '<f8'), ('z', '<f8'), ('intensity', '<f4')]), False)):
+        cloud = np.zeros(len(xyz), dtype)
+        cloud['x'], cloud['y'], cloud['z'] = xyz.T
+        cloud['intensity'] = intensity
+        if with_ring:
+            cloud['ring'] = rng.integers(0, 70, len(xyz))
+        else:
+            cloud = cloud[[n for n in cloud.dtype.names if n != 'ring']]
+        with np.errstate(all='ignore'):
+            result = frontend.to_vehicle(cloud)
+            expected = _reference_to_vehicle(frontend, cloud)
+        points = result.points
+        assert result.dropped_nonfinite == len(xyz) - len(points)
+        np.testing.assert_array_equal(points.xyz, expected[0])
+        np.testing.assert_array_equal(points.ring, expected[1])
+        np.testing.assert_array_equal(points.intensity, expected[2])
+        assert points.sensor.tolist() == [2] * len(points)

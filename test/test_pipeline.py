@@ -101,3 +101,29 @@ def test_unknown_sensor_name():
     pipeline = VolMapPipeline.from_model(CONFIG, small_model(), backend='eager')
     with pytest.raises(KeyError, match='S9'):
         pipeline.transform('S9', sensor_cloud(np.random.default_rng(0), 3))
+
+
+@pytest.mark.parametrize('sensor_index', [0, 3])
+def test_output_points_in_blocks_are_the_fields_written_plainly(sensor_index):
+    """output_points writes OUTPUT_CHUNK points at a time into an array.array (and leaves a
+    sensor index of 0 to the zero fill): the same bytes as assigning each field at once."""
+    from volmap_ros.fusion import Points
+    from volmap_ros.pipeline import OUTPUT_CHUNK, SegmentationResult
+
+    rng = np.random.default_rng(sensor_index)
+    n = OUTPUT_CHUNK + 123
+    points = Points(np.asfortranarray(rng.normal(size=(n, 3)).astype(np.float32)),
+                    rng.random(n).astype(np.float32), rng.integers(0, 64, n).astype(np.uint16),
+                    np.full(n, sensor_index, np.uint8), np.full(n, 64, np.uint16))
+    labels = rng.integers(0, 256, n).astype(np.uint8)
+    confidence = rng.random(n).astype(np.float32)
+    result = SegmentationResult(points, labels, confidence, np.zeros(n, np.int64),
+                                np.zeros(4, np.uint8))
+    expected = np.zeros(n, OUTPUT_DTYPE)
+    for name, column in (('x', points.xyz[:, 0]), ('y', points.xyz[:, 1]),
+                         ('z', points.xyz[:, 2]), ('intensity', points.intensity),
+                         ('label', labels), ('confidence', confidence),
+                         ('sensor', points.sensor), ('ring', points.ring)):
+        expected[name] = column
+    out = output_points(result)
+    assert out.dtype == OUTPUT_DTYPE and out.tobytes() == expected.tobytes()

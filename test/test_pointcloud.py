@@ -419,3 +419,47 @@ def test_rosbags_message_decodes_as_rclpy_message(typestore: Any):
     raw = bytes(typestore.serialize_cdr(msg, msg.__msgtype__))
     np.testing.assert_array_equal(read_points(serialization.deserialize_message(raw, PointCloud2)),
                                   points)
+
+
+def test_cached_layouts_keep_byte_order_field_order_and_checks_apart():
+    """The decoded dtype is remembered per layout: the same fields in another order, with
+    padding, or big endian each decode to their own values; non-int attributes still go
+    through the checks (and their errors)."""
+    data = xyz_bytes(3, '4xf', [(1.5 * i,) for i in range(3)])
+    for _ in range(2):  # the second time from the cache
+        points = read_points(fake_cloud(XYZ + [('intensity', 16, 7, 1)], 20, data, 3))
+        assert_xyz(points, 3)
+        np.testing.assert_array_equal(points['intensity'], [0.0, 1.5, 3.0])
+        swapped = read_points(fake_cloud([('y', 0, 7, 1), ('x', 4, 7, 1), ('z', 8, 7, 1)], 20,
+                                         data, 3))
+        np.testing.assert_array_equal(swapped['x'], [0, 2, 4])
+        big = xyz_bytes(3, '4xf', [(1.5 * i,) for i in range(3)], endian='>')
+        points = read_points(fake_cloud(XYZ + [('intensity', 16, 7, 1)], 20, big, 3,
+                                        is_bigendian=True))
+        assert_xyz(points, 3)
+        np.testing.assert_array_equal(points['intensity'], [0.0, 1.5, 3.0])
+    numpy_ints = [(n, np.int64(o), np.uint8(d), 1) for n, o, d, _ in XYZ]
+    assert_xyz(read_points(fake_cloud(numpy_ints, 12, xyz_bytes(2), 2)), 2)
+    with pytest.raises(CloudFormatError, match='offset must be an integer'):
+        read_points(fake_cloud([('x', 0.0, 7, 1), ('y', 4, 7, 1), ('z', 8, 7, 1)], 12,
+                               xyz_bytes(2), 2))
+
+
+def test_cloud_buffer_becomes_the_message_data_without_a_copy():
+    """A cloud_buffer array is an array.array('B') underneath: rclpy_cloud hands that array to
+    the message as it is; a plain array (or a slice of a buffer) is copied, bytes alike."""
+    pytest.importorskip('sensor_msgs.msg')
+    from std_msgs.msg import Header
+
+    from volmap_ros.pointcloud import cloud_buffer
+
+    points = cloud_buffer(50, LIDAR_DTYPE)
+    points[:] = lidar_points(50)
+    msg = rclpy_cloud(points, Header(frame_id='f'), is_dense=True)
+    assert msg.data is points.base.obj and isinstance(msg.data, array.array)
+    assert bytes(msg.data) == lidar_points(50).tobytes()
+    for other in (lidar_points(50), points[10:]):
+        copied = rclpy_cloud(other, Header(frame_id='f'), is_dense=True)
+        assert bytes(copied.data) == other.tobytes()
+        assert not np.shares_memory(np.frombuffer(copied.data, np.uint8), points.view(np.uint8))
+    assert cloud_buffer(0, LIDAR_DTYPE).shape == (0,)

@@ -92,3 +92,81 @@ def test_cell_labels_majority_and_round_trip_to_points():
     assert per_cell[9] == UNLABELLED and per_cell[0] == UNLABELLED
     back = labels_to_points(per_cell, cell, UNLABELLED)
     assert back.tolist() == [1, 1, 1, 2, 2, UNLABELLED, UNLABELLED]
+
+
+def _reference_encode(grid, p):
+    """The encoder written plainly: floor per point, arctan2 for the azimuth, an integer
+    division per point for the channel, nan_to_num + clip, np.maximum.at."""
+    x, y = p.xyz[:, 0], p.xyz[:, 1]
+    c, h, w = grid.shape
+    with np.errstate(invalid='ignore'):
+        rows = np.floor((x - grid.x_min) / grid.cell_size)
+        cols = np.floor((y - grid.y_min) / grid.cell_size)
+        inside = (rows >= 0) & (rows < h) & (cols >= 0) & (cols < w)
+        if grid.azimuth_fov_deg < 360.0:
+            inside &= np.abs(np.arctan2(y, x)) <= np.deg2rad(grid.azimuth_fov_deg) / 2.0
+    cell = np.where(inside, np.nan_to_num(rows) * w + np.nan_to_num(cols), -1).astype(np.int64)
+    channel = np.minimum(p.ring.astype(np.int64) * c // np.maximum(p.layers.astype(np.int64),
+                                                                   1), c - 1)
+    value = np.clip(np.nan_to_num(p.intensity.astype(np.float32)
+                                  * np.float32(1.0 / grid.intensity_max), nan=0.0),
+                    MIN_OCCUPIED_VALUE, 1.0)
+    volume = np.zeros(grid.shape, np.float32)
+    np.maximum.at(volume.reshape(-1), (channel * h * w + cell)[inside], value[inside])
+    return volume, cell
+
+
+@pytest.mark.parametrize('fov', [90.0, 10.0, 200.0, 360.0])
+def test_encode_matches_the_plain_reference(fov):
+    """ROI by indices, the azimuth by two comparisons (arctan2 only near the edge), channels
+    from a table, fmax/fmin, ROI-only back-projection and ground test: the same as the plain
+    formulas, bit for bit, on random points crowded at the azimuth limit."""
+    from volmap_ros.volume import height_above_ground, low_points, roi_to_points
+
+    rng = np.random.default_rng(11)
+    grid = GridConfig(x_min=-8.0, x_max=64.0, y_min=-22.4, y_max=22.4, channels=10,
+                      azimuth_fov_deg=fov, intensity_max=255.0 if fov == 10.0 else 1.0)
+    n = 6000
+    xyz = rng.uniform([-8, -23, -2], [65, 23, 2], (n, 3)).astype(np.float32)
+    half = np.deg2rad(fov) / 2 * (1 + rng.normal(0, 1e-6, n // 3)) * rng.choice([-1, 1], n // 3)
+    reach = rng.uniform(0.1, 60, n // 3)
+    xyz[:n // 3, 0], xyz[:n // 3, 1] = reach * np.cos(half), reach * np.sin(half)
+    xyz[-4:] = [[0, 0, 0], [-0.0, 0, 0], [np.nan, 1, 0], [1, np.inf, 0]]
+    intensity = (rng.random(n) * 300).astype(np.float32)
+    intensity[:3] = [np.nan, np.inf, -np.inf]
+    for layers in (np.full(n, 64, np.uint16), rng.choice([4, 64], n).astype(np.uint16)):
+        ring = (rng.integers(0, 64, n) % layers).astype(np.uint16)
+        p = Points(xyz, intensity, ring, np.zeros(n, np.uint8), layers)
+        encoder = VolumeEncoder(grid)
+        encoded = encoder.encode(p)
+        volume, cell = _reference_encode(grid, p)
+        np.testing.assert_array_equal(encoded.cell_index, cell)
+        np.testing.assert_array_equal(encoded.volume, volume)
+        np.testing.assert_array_equal(encoded.roi_index, np.flatnonzero(cell >= 0))
+        np.testing.assert_array_equal(encoded.roi_cell, cell[cell >= 0])
+        np.testing.assert_array_equal(encoded.occupied,
+                                      np.isin(np.arange(encoder.num_cells), cell))
+    values = rng.integers(0, 6, encoder.num_cells).astype(np.uint8)
+    np.testing.assert_array_equal(
+        roi_to_points(values, encoded.roi_index, encoded.roi_cell, n, UNLABELLED),
+        labels_to_points(values, encoded.cell_index, UNLABELLED))
+    height = height_above_ground(xyz, encoded.cell_index, encoder.rows, encoder.cols,
+                                 grid.cell_size, 3.2)
+    low = low_points(xyz[encoded.roi_index, 2], encoded.roi_cell, encoder.rows, encoder.cols,
+                     grid.cell_size, 3.2, 0.25)
+    np.testing.assert_array_equal(low, height[encoded.roi_index] < 0.25)
+
+
+def test_sliding_min_by_doubling_is_the_direct_minimum():
+    from volmap_ros.volume import sliding_min
+
+    rng = np.random.default_rng(4)
+    grid = rng.random((9, 13)).astype(np.float32)
+    grid[rng.random(grid.shape) < 0.3] = np.inf
+    padded = np.pad(grid, 6, constant_values=np.inf)
+    for radius in range(6):
+        direct = np.full_like(grid, np.inf)
+        for dr in range(-radius, radius + 1):
+            for dc in range(-radius, radius + 1):
+                direct = np.minimum(direct, padded[6 + dr:6 + dr + 9, 6 + dc:6 + dc + 13])
+        np.testing.assert_array_equal(sliding_min(grid, radius), direct)

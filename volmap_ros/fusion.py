@@ -60,7 +60,7 @@ class Extrinsic:
         return self.apply_columns(xyz[:, 0], xyz[:, 1], xyz[:, 2])
 
     def apply_columns(self, x: np.ndarray, y: np.ndarray, z: np.ndarray,
-                      out: np.ndarray | None = None) -> np.ndarray:
+                      out: np.ndarray | None = None, late: tuple[int, ...] = ()) -> np.ndarray:
         """Sensor-frame coordinates, three (N,) float32 arrays (strided views are fine) ->
         vehicle-frame points (N, 3) float32, Fortran-ordered (each coordinate contiguous, as the
         volume encoder and the output cloud read them); ``out`` (3, N) float32 is filled if given.
@@ -68,7 +68,8 @@ class Extrinsic:
         Scaled adds per point rather than ``xyz @ R.T``: numpy hands that (N, 3) x (3, 3)
         product to its multithreaded BLAS, which is slow for an inner dimension of 3, collapses
         (~40x) when other processes load the cores, and leaves BLAS threads spinning that take a
-        core from the inference engine (KITTI inference 8.3 ms instead of 4.4 ms). Each output
+        core from the inference engine (KITTI inference 8.3 ms instead of 4.4 ms). ``late``: axes
+        of :meth:`unit_rows` left without their translation (the caller adds it). Each output
         axis is ``((x * r0 + y * r1) + z * r2) + t`` in float32, with the terms whose rotation
         entry is 0 left out and a factor 1 not multiplied: the same floats for every finite
         point (a left-out ``y * 0`` is a signed zero, which ``+ t`` (t normalised to +0.0 when
@@ -81,7 +82,10 @@ class Extrinsic:
             value = out[axis]
             (first, factor), rest = terms[0], terms[1:]
             if factor == 1.0 and not rest:
-                np.add(columns[first], self.translation32[axis], out=value)
+                if axis in late:
+                    np.copyto(value, columns[first])
+                else:
+                    np.add(columns[first], self.translation32[axis], out=value)
                 continue
             if factor == 1.0:
                 np.copyto(value, columns[first])
@@ -104,14 +108,22 @@ class Extrinsic:
         """(3,) float32 translation, -0.0 made +0.0."""
         return self.translation.astype(np.float32) + np.float32(0.0)
 
-    def passthrough(self) -> tuple[int | None, int | None, int | None]:
+    def unit_rows(self) -> tuple[int, ...]:
+        """The output axes whose rotation row is a unit vector and whose translation is not 0."""
+        return tuple(axis for axis, terms in enumerate(self.terms)
+                     if len(terms) == 1 and terms[0][1] == 1.0
+                     and self.translation32[axis] != 0)
+
+    def passthrough(self, late: tuple[int, ...] = ()) -> tuple[int | None, ...]:
         """Per input column, an output axis that is that column bit for bit (rotation row a
-        unit vector, translation 0; a -0.0 may come out +0.0), else None."""
+        unit vector, and translation 0 (a -0.0 may come out +0.0) or in ``late``: not added
+        yet), else None."""
         found: list[int | None] = [None, None, None]
         for axis, terms in enumerate(self.terms):
-            if len(terms) == 1 and terms[0][1] == 1.0 and self.translation32[axis] == 0:
+            if (len(terms) == 1 and terms[0][1] == 1.0
+                    and (self.translation32[axis] == 0 or axis in late)):
                 found[terms[0][0]] = axis
-        return found[0], found[1], found[2]
+        return tuple(found)
 
     def inverse_apply(self, xyz: np.ndarray) -> np.ndarray:
         """Vehicle-frame points (N, 3) -> sensor-frame points (N, 3) float32."""
@@ -223,8 +235,9 @@ class RingTable:
             np.abs(z, out=scratch, dtype=np.float32)
             scratch *= z
             np.divide(scratch, key, out=key)
-        bits = key.view(np.uint32)
-        bits >>= np.uint32(self.SHIFT)
+        # The bin as an intp index (take converts any other index type in a pass of its own).
+        bits = np.right_shift(key.view(np.uint32), np.uint32(self.SHIFT),
+                              out=np.empty(key.shape, np.intp))
         ring = self.table.take(bits)
         exact = np.flatnonzero(ring == self.EXACT)
         if exact.size:
@@ -241,6 +254,12 @@ class RingTable:
             key = (z * np.abs(z)) / key
         key[np.isnan(key)] = 0.0
         return np.searchsorted(self.boundaries, key).astype(np.uint16)
+
+
+def _all_finite(values: np.ndarray) -> bool:
+    """Whether a non-empty float array holds no NaN or Inf: its maximum and minimum are finite
+    (two SIMD reductions, no (N,) mask; NaN propagates through both)."""
+    return bool(np.isfinite(values.max()) and np.isfinite(values.min()))
 
 
 def rings_from_elevation(xyz_sensor: np.ndarray, vertical_angles_deg: Sequence[float]
@@ -309,7 +328,10 @@ class SensorFrontend:
         self.index = index
         self.extrinsic = Extrinsic.from_sensor(sensor)
         self.rings = RingTable(sensor.vertical_angles_deg)
-        self._passthrough = self.extrinsic.passthrough()
+        # Rows that are a sensor column plus a translation: while the ring (of the sensor's
+        # coordinates) is taken, they are that column, and get the translation after it.
+        self._late_translation = self.extrinsic.unit_rows()
+        self._passthrough = self.extrinsic.passthrough(self._late_translation)
 
     def to_vehicle(self, cloud: np.ndarray) -> SensorTransformResult:
         """Structured array with x, y, z (and optionally intensity, ring) -> vehicle frame.
@@ -341,15 +363,14 @@ class SensorFrontend:
             for column, extra in enumerate((1, 1, 2)):
                 reads[column] += extra if passthrough[column] is None else 0
         columns = [np.ascontiguousarray(c) if r > 1 else c for c, r in zip(columns, reads)]
+        out = np.empty((3, n), np.float32)
+        late = self._late_translation if derive else ()
         with np.errstate(over='ignore', invalid='ignore'):
-            out = np.empty((3, n), np.float32)
-            self.extrinsic.apply_columns(*columns, out=out)
-            finite_sum = np.isfinite(out.sum())
+            self.extrinsic.apply_columns(*columns, out=out, late=late)
         if 'intensity' in names:
             intensity = np.array(_field_as(cloud, 'intensity', np.float32), np.float32)
-            with np.errstate(over='ignore', invalid='ignore'):
-                if not np.isfinite(intensity.sum()):
-                    intensity[~np.isfinite(intensity)] = 0.0
+            if n and not _all_finite(intensity):
+                intensity[~np.isfinite(intensity)] = 0.0
         else:
             intensity = np.zeros(n, np.float32)
         if 'ring' in names:
@@ -363,10 +384,12 @@ class SensorFrontend:
             source = [columns[c] if passthrough[c] is None else out[passthrough[c]]
                       for c in range(3)]
             ring = self.rings(*source)
+            for axis in late:  # the rows that were the sensor's columns until now
+                out[axis] += self.extrinsic.translation32[axis]
         else:
             ring = np.zeros(n, np.uint16)
         dropped = 0
-        if not finite_sum:
+        if n and not _all_finite(out):
             finite = np.isfinite(out).all(axis=0)
             dropped = int(n - np.count_nonzero(finite))
             if dropped:

@@ -65,7 +65,7 @@ class VolumeEncoder:
         self.num_cells = self.rows * self.cols
         self._half_fov = np.deg2rad(grid.azimuth_fov_deg) / 2.0
         self._buffer = np.zeros(grid.shape, np.float32)
-        self._channel_tables: dict[int, np.ndarray] = {}
+        self._channel_tables: dict[tuple[int, int], np.ndarray] = {}
 
     def roi(self, xyz: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(N, 3) float -> ((M,) intp ascending indices of the points in the ROI, (M,) int64
@@ -84,14 +84,40 @@ class VolumeEncoder:
             inside &= rows < self.rows
             inside &= cols >= 0
             inside &= cols < self.cols
-        index = np.flatnonzero(inside)
-        if g.azimuth_fov_deg < 360.0:  # the azimuth only of the points inside the rectangle
-            index = index[np.abs(np.arctan2(y[index], x[index])) <= self._half_fov]
+        if g.azimuth_fov_deg < 180.0:
+            index = self._in_fov(x, y, inside)
+        else:
+            index = np.flatnonzero(inside)
+            if g.azimuth_fov_deg < 360.0:  # the azimuth of the points inside the rectangle
+                index = index[np.abs(np.arctan2(y[index], x[index])) <= self._half_fov]
         # Non-negative: truncation is the floor.
         cell = rows[index].astype(np.int64)
         cell *= self.cols
         cell += cols[index].astype(np.int64)
         return index, cell
+
+    def _in_fov(self, x: np.ndarray, y: np.ndarray, inside: np.ndarray) -> np.ndarray:
+        """Indices of the points with ``inside`` and ``|arctan2(y, x)| <= half_fov`` (< 90
+        degrees), as arctan2 decides it, without an arctangent per point.
+
+        |y| <= x tan(h) is the same test away from the boundary: points clearly inside
+        (|y| < x tan(h) (1 - 1e-5)) or outside (|y| > x tan(h) (1 + 1e-5)) are decided by two
+        comparisons; the few in that band (and x = 0) get the arctangent.
+        """
+        scalar = x.dtype.type if x.dtype.kind == 'f' else np.float64
+        tangent = np.tan(self._half_fov)
+        with np.errstate(invalid='ignore', over='ignore'):
+            side = np.abs(y)
+            bound = x * scalar(tangent * (1.0 + 1e-5))
+            inside &= side <= bound
+            bound = x * scalar(tangent * (1.0 - 1e-5))
+            unsure = side >= bound
+        unsure &= inside
+        band = np.flatnonzero(unsure)
+        if band.size:
+            outside = np.abs(np.arctan2(y[band], x[band])) > self._half_fov
+            inside[band[outside]] = False
+        return np.flatnonzero(inside)
 
     def cell_index(self, xyz: np.ndarray) -> np.ndarray:
         """Flat cell index per point; (N, 3) float -> (N,) int64, OUTSIDE_ROI outside."""
@@ -110,18 +136,23 @@ class VolumeEncoder:
         channel = ring.astype(np.int64) * self.channels // np.maximum(layers.astype(np.int64), 1)
         return np.minimum(channel, self.channels - 1)
 
-    def _channel_table(self, layers: int) -> np.ndarray:
-        """(65536,) int64: the channel of every uint16 ring of a sensor with ``layers``."""
-        table = self._channel_tables.get(layers)
+    def _channel_table(self, layers: int, scale: int = 1) -> np.ndarray:
+        """(65536,) int64: the channel (times ``scale``) of every uint16 ring of a sensor with
+        ``layers``."""
+        table = self._channel_tables.get((layers, scale))
         if table is None:
             ring = np.arange(1 << 16, dtype=np.int64)
             table = np.minimum(ring * self.channels // max(layers, 1), self.channels - 1)
-            self._channel_tables[layers] = table
+            table *= scale
+            self._channel_tables[(layers, scale)] = table
         return table
 
     def normalised_intensity(self, intensity: np.ndarray) -> np.ndarray:
         """(N,) -> (N,) float32 in [MIN_OCCUPIED_VALUE, 1] (NaN -> MIN_OCCUPIED_VALUE)."""
-        scaled = intensity.astype(np.float32) * np.float32(1.0 / self.grid.intensity_max)
+        scale = np.float32(1.0 / self.grid.intensity_max)
+        # A factor of 1 changes no float (NaN and -0.0 included): then only the copy.
+        scaled = (intensity.astype(np.float32) if scale == 1.0
+                  else intensity.astype(np.float32) * scale)
         # fmax/fmin take the number where the other operand is NaN: nan_to_num + clip in two.
         np.fmax(scaled, np.float32(MIN_OCCUPIED_VALUE), out=scaled)
         return np.fmin(scaled, np.float32(1.0), out=scaled)
@@ -137,8 +168,14 @@ class VolumeEncoder:
         index, cell = self.roi(points.xyz)
         flat = np.full(len(points), OUTSIDE_ROI, np.int64)
         flat[index] = cell
-        target = self.channel(points.ring.take(index), points.layers.take(index))
-        target *= self.num_cells
+        layers = points.layers
+        if (len(points) and points.ring.dtype == np.uint16 and layers.dtype.kind in 'iu'
+                and layers.min() == layers.max()):  # one layer count: one table, no division
+            target = self._channel_table(int(layers[0]), self.num_cells).take(
+                points.ring.take(index))
+        else:
+            target = self.channel(points.ring.take(index), layers.take(index))
+            target *= self.num_cells
         target += cell
         value = self.normalised_intensity(points.intensity.take(index))
         np.maximum.at(volume.reshape(-1), target, value)
@@ -196,22 +233,26 @@ def roi_to_points(cell_values: np.ndarray, roi_index: np.ndarray, roi_cell: np.n
 def sliding_min(grid: np.ndarray, radius: int) -> np.ndarray:
     """Minimum over a (2r + 1) x (2r + 1) window of an (H, W) float array (inf padding).
 
-    Separable: a running minimum of 2r + 1 shifted views along each axis (a loop over the
-    window's offsets, not over cells).
+    Separable, and along each axis by doubling: the minimum over 2k cells is that of two
+    overlapping k-cell minima, so a window of w cells takes log2(w) + 1 array minima (4 for
+    w = 9), not w - 1. A minimum is exact, so the result is the same as the direct one.
     """
     out = grid
+    window = 2 * radius + 1
     for axis in (0, 1):
+        size = out.shape[axis]
         padded = np.pad(out, [(radius, radius) if a == axis else (0, 0) for a in (0, 1)],
                         constant_values=np.inf)
-        size = out.shape[axis]
 
-        def shifted(k: int) -> np.ndarray:
-            return padded[k:k + size] if axis == 0 else padded[:, k:k + size]
+        def part(array: np.ndarray, start: int, length: int) -> np.ndarray:
+            return array[start:start + length] if axis == 0 else array[:, start:start + length]
 
-        result = shifted(0).copy()
-        for k in range(1, 2 * radius + 1):
-            np.minimum(result, shifted(k), out=result)
-        out = result
+        width = 1  # ``padded`` holds the minima over ``width`` cells from each position
+        while 2 * width <= window:
+            length = padded.shape[axis] - width
+            padded = np.minimum(part(padded, 0, length), part(padded, width, length))
+            width *= 2
+        out = np.minimum(part(padded, 0, size), part(padded, window - width, size))
     return out
 
 
