@@ -16,8 +16,8 @@ from volmap_ros.fusion import fuse, Points, SensorFrontend, SensorTransformResul
 from volmap_ros.inference import InferenceEngine, make_engine, set_threads
 from volmap_ros.model import load_weights, VolMapNet
 from volmap_ros.pointcloud import cloud_buffer, read_points
-from volmap_ros.volume import (GROUND_WINDOW_M, low_points, roi_to_points, UNLABELLED,
-                               VolumeEncoder)
+from volmap_ros.volume import (GROUND_WINDOW_M, labels_to_points, low_points, roi_to_points,
+                               UNLABELLED, VolumeEncoder)
 
 OUTPUT_DTYPE = np.dtype([
     ('x', '<f4'), ('y', '<f4'), ('z', '<f4'), ('intensity', '<f4'), ('label', 'u1'),
@@ -113,10 +113,14 @@ class VolMapPipeline:
         start = time.perf_counter()
         cell_classes = cell_classes.reshape(-1)
         n = len(points)
-        labels = roi_to_points(cell_classes, encoded.roi_index, encoded.roi_cell, n,
-                               UNLABELLED)
-        confidence = roi_to_points(cell_confidence.reshape(-1), encoded.roi_index,
-                                   encoded.roi_cell, n, 0.0)
+        if 3 * encoded.roi_index.size < n:  # most points outside (KITTI): over the ROI only
+            labels = roi_to_points(cell_classes, encoded.roi_index, encoded.roi_cell, n,
+                                   UNLABELLED)
+            confidence = roi_to_points(cell_confidence.reshape(-1), encoded.roi_index,
+                                       encoded.roi_cell, n, 0.0)
+        else:  # one gather over all points
+            labels = labels_to_points(cell_classes, encoded.cell_index, UNLABELLED)
+            confidence = labels_to_points(cell_confidence.reshape(-1), encoded.cell_index, 0.0)
         timings['backproject'] = _ms(start)
         if self.config.model.ground_filter > 0:
             start = time.perf_counter()
