@@ -458,6 +458,9 @@ def test_cloud_buffer_becomes_the_message_data_without_a_copy():
     msg = rclpy_cloud(points, Header(frame_id='f'), is_dense=True)
     assert msg.data is points.base.obj and isinstance(msg.data, array.array)
     assert bytes(msg.data) == lidar_points(50).tobytes()
+    serialization = pytest.importorskip('rclpy.serialization')
+    again = serialization.deserialize_message(serialization.serialize_message(msg), type(msg))
+    np.testing.assert_array_equal(read_points(again), lidar_points(50))
     for other in (lidar_points(50), points[10:]):
         copied = rclpy_cloud(other, Header(frame_id='f'), is_dense=True)
         assert bytes(copied.data) == other.tobytes()

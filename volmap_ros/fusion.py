@@ -235,9 +235,9 @@ class RingTable:
             np.abs(z, out=scratch, dtype=np.float32)
             scratch *= z
             np.divide(scratch, key, out=key)
-        # The bin as an intp index (take converts any other index type in a pass of its own).
+        # The bin as an int64 index (take converts any other index type in a pass of its own).
         bits = np.right_shift(key.view(np.uint32), np.uint32(self.SHIFT),
-                              out=np.empty(key.shape, np.intp))
+                              out=np.empty(key.shape, np.int64))
         ring = self.table.take(bits)
         exact = np.flatnonzero(ring == self.EXACT)
         if exact.size:
@@ -332,6 +332,13 @@ class SensorFrontend:
         # coordinates) is taken, they are that column, and get the translation after it.
         self._late_translation = self.extrinsic.unit_rows()
         self._passthrough = self.extrinsic.passthrough(self._late_translation)
+        # How often each input column is read, without and with the ring from elevation (x
+        # and y once, z twice, unless an output row is them): read more than once -> copied.
+        reads = [sum(1 for terms in self.extrinsic.terms for j, _ in terms if j == c)
+                 for c in range(3)]
+        self._reads = {False: reads, True: [
+            r + (extra if self._passthrough[c] is None else 0)
+            for c, (r, extra) in enumerate(zip(reads, (1, 1, 2)))]}
 
     def to_vehicle(self, cloud: np.ndarray) -> SensorTransformResult:
         """Structured array with x, y, z (and optionally intensity, ring) -> vehicle frame.
@@ -356,13 +363,9 @@ class SensorFrontend:
         n = cloud.shape[0]
         columns = [_field_as(cloud, axis, np.float32) for axis in 'xyz']
         derive = 'ring' not in names and self.rings.layers >= 2
-        reads = [sum(1 for terms in self.extrinsic.terms for j, _ in terms if j == c)
-                 for c in range(3)]
         passthrough = self._passthrough if derive else (None, None, None)
-        if derive:  # the ring reads x and y once, z twice, unless an output axis is them
-            for column, extra in enumerate((1, 1, 2)):
-                reads[column] += extra if passthrough[column] is None else 0
-        columns = [np.ascontiguousarray(c) if r > 1 else c for c, r in zip(columns, reads)]
+        columns = [np.ascontiguousarray(c) if r > 1 else c
+                   for c, r in zip(columns, self._reads[derive])]
         out = np.empty((3, n), np.float32)
         late = self._late_translation if derive else ()
         with np.errstate(over='ignore', invalid='ignore'):
