@@ -135,6 +135,7 @@ def _cached_field_dtype(fields: Any, point_step: int, byteorder: str) -> np.dtyp
     """:func:`_field_dtype`, remembered for layouts of plain ``str``/``int`` attributes (what
     rclpy and rosbags give): a cloud of a known layout costs a tuple and a dict lookup."""
     try:
+        fields = list(fields)  # once: it may be a one-shot iterable
         key = (point_step, byteorder) + tuple(
             (f.name, f.offset, f.datatype, f.count) for f in fields)
         plain = all(type(name) is str and type(offset) is int and type(datatype) is int
