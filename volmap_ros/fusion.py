@@ -228,11 +228,12 @@ class RingTable:
         (N,) uint16 ring."""
         if self.layers < 2:
             return np.zeros(x.shape[0], np.uint16)
+        x, y, z = (a if a.dtype == np.float32 else a.astype(np.float32) for a in (x, y, z))
         with np.errstate(over='ignore', divide='ignore', invalid='ignore', under='ignore'):
-            key = np.multiply(x, x, dtype=np.float32)
-            scratch = np.multiply(y, y, dtype=np.float32)
+            key = np.multiply(x, x)
+            scratch = np.multiply(y, y)
             key += scratch
-            np.abs(z, out=scratch, dtype=np.float32)
+            np.abs(z, out=scratch)
             scratch *= z
             np.divide(scratch, key, out=key)
         # The bin as an int64 index (take converts any other index type in a pass of its own).
@@ -350,9 +351,9 @@ class SensorFrontend:
 
         The coordinates are read from the cloud's fields (strided views of the message) by the
         transform itself; a column is copied to contiguous memory first only where it is read
-        more than once. The finiteness test is one sum over the transformed points in the usual
-        case that all are finite (a non-finite input makes an output axis non-finite, so one
-        test covers both); the per-point test runs only when that sum is not finite.
+        more than once. The finiteness test is the maximum and minimum of the transformed
+        points (a non-finite input makes an output axis non-finite, so one test covers both);
+        the per-point test runs only when they are not finite.
         """
         names = cloud.dtype.names or ()
         missing = [axis for axis in ('x', 'y', 'z') if axis not in names]
