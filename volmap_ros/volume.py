@@ -55,8 +55,9 @@ class VolumeEncoder:
     rectangle test); the rest runs on the M points inside the ROI, addressed by their indices
     (no boolean masks over N, no integer division: the channel comes from a table per layer
     count). The max per cell and channel is one ``np.maximum.at`` over the M points, which
-    NumPy >= 1.25 runs as a sort-free indexed loop (faster here than a sort, a bincount of
-    quantised values or repeated assignment; see README, Performance: point stages).
+    NumPy >= 1.25 runs as a sort-free indexed loop (faster here than a sort or than repeated
+    assignment; a bincount of quantised values would change the volume; see README,
+    Performance: point stages).
     """
 
     def __init__(self, grid: GridConfig) -> None:
