@@ -48,6 +48,8 @@
     qos:
       profile: sensor_data  # sensor_data (best effort) | reliable
       depth: 5
+    pipeline:
+      kernels: auto         # point stages: numba if installed, else numpy (the same bytes)
     sensors:
       names: [S1, S2, S3, S4, S5]
       S1:

@@ -41,6 +41,8 @@
     qos:
       profile: sensor_data
       depth: 5
+    pipeline:
+      kernels: auto   # point stages: numba if installed, else numpy (the same bytes)
     sensors:
       names: [velodyne]
       velodyne:

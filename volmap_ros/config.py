@@ -143,6 +143,22 @@ class QosConfig:
     depth: int = 5
 
 
+KERNELS = ('auto', 'numba', 'numpy')
+"""Values of ``pipeline.kernels``."""
+
+
+@dataclass(frozen=True)
+class PipelineConfig:
+    """How the point stages run (decode, volume, back-projection, ground filter, output).
+
+    ``kernels``: ``numba`` runs them as compiled kernels (volmap_ros/kernels.py; the same bytes
+    as numpy), ``numpy`` as vectorised numpy (the reference), ``auto`` numba when it imports,
+    else numpy. ``numba`` when numba does not import falls back to numpy with a warning.
+    """
+
+    kernels: str = 'auto'
+
+
 @dataclass(frozen=True)
 class VolMapConfig:
     """Everything the pipeline and the segmenter node need."""
@@ -155,6 +171,7 @@ class VolMapConfig:
     sync: SyncConfig = field(default_factory=SyncConfig)
     output: OutputConfig = field(default_factory=OutputConfig)
     qos: QosConfig = field(default_factory=QosConfig)
+    pipeline: PipelineConfig = field(default_factory=PipelineConfig)
 
     @property
     def sensor_names(self) -> tuple[str, ...]:
@@ -358,6 +375,9 @@ def _validate(config: VolMapConfig) -> None:
                           f'{config.qos.profile!r}')
     if not 1 <= config.qos.depth <= 1000:
         raise ConfigError(f'qos.depth: must be in [1, 1000], got {config.qos.depth}')
+    if config.pipeline.kernels not in KERNELS:
+        raise ConfigError(f'pipeline.kernels: must be one of {" | ".join(KERNELS)}, got '
+                          f'{config.pipeline.kernels!r}')
     topics = [sensor.topic for sensor in config.sensors]
     if len(set(topics)) != len(topics):
         raise ConfigError(f'sensors: two sensors share a topic in {topics}')
@@ -389,7 +409,7 @@ def config_from_dict(data: Mapping[str, Any]) -> VolMapConfig:
         sensors.append(_build(SensorConfig, sensors_section[name], f'sensors.{name}.',
                               extra={'name': name}))
     sections = {'grid': GridConfig, 'model': ModelConfig, 'sync': SyncConfig,
-                'output': OutputConfig, 'qos': QosConfig}
+                'output': OutputConfig, 'qos': QosConfig, 'pipeline': PipelineConfig}
     kwargs: dict[str, Any] = {'sensors': tuple(sensors)}
     for key, value in data.items():
         if key == 'sensors':
@@ -493,6 +513,7 @@ def config_to_dict(config: VolMapConfig) -> dict[str, Any]:
         'sync': section(config.sync),
         'output': section(config.output),
         'qos': section(config.qos),
+        'pipeline': section(config.pipeline),
         'sensors': sensors,
     }
 
@@ -559,6 +580,7 @@ DESCRIPTIONS = {
     'output.log_period': 's between throttled status logs',
     'qos.profile': 'input QoS: sensor_data (best effort) | reliable',
     'qos.depth': 'input history depth',
+    'pipeline.kernels': 'point stages: auto (numba if installed) | numba | numpy',
     'sensors.names': "the rig's sensors, in order (the output sensor field indexes it)",
     'topic': 'PointCloud2 input topic',
     'frame_id': 'expected header.frame_id; clouds of another frame are dropped',

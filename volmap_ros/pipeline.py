@@ -14,10 +14,11 @@ import numpy as np
 from volmap_ros.config import VolMapConfig
 from volmap_ros.fusion import fuse, Points, SensorFrontend, SensorTransformResult
 from volmap_ros.inference import InferenceEngine, make_engine, set_threads
+from volmap_ros.kernels import KernelChoice, select as select_kernels
 from volmap_ros.model import load_weights, VolMapNet
 from volmap_ros.pointcloud import cloud_buffer, read_points
-from volmap_ros.volume import (GROUND_WINDOW_M, labels_to_points, low_points, roi_to_points,
-                               UNLABELLED, VolumeEncoder)
+from volmap_ros.volume import (GROUND_WINDOW_M, labels_to_points, local_ground, low_points,
+                               roi_to_points, UNLABELLED, VolumeEncoder)
 
 OUTPUT_DTYPE = np.dtype([
     ('x', '<f4'), ('y', '<f4'), ('z', '<f4'), ('intensity', '<f4'), ('label', 'u1'),
@@ -42,6 +43,7 @@ class SegmentationResult:
         timings_ms: milliseconds per stage (keys of STAGES present for what ran).
         missing_sensors: names of the rig's sensors that had no cloud this cycle.
         dropped_nonfinite: points dropped for a NaN or Inf coordinate.
+        kernels: the compiled kernels that made it (None: numpy), for :func:`output_points`.
     """
 
     points: Points
@@ -52,6 +54,7 @@ class SegmentationResult:
     timings_ms: dict[str, float] = field(default_factory=dict)
     missing_sensors: tuple[str, ...] = ()
     dropped_nonfinite: int = 0
+    kernels: Any = field(default=None, repr=False, compare=False)
 
 
 def _ms(start: float) -> float:
@@ -91,7 +94,18 @@ class VolMapPipeline:
         except KeyError:
             raise KeyError(f'no sensor {sensor_name!r} in the rig '
                            f'{list(self.frontends)}') from None
-        return frontend.to_vehicle(cloud)
+        kernels = self.kernel_choice.kernels
+        result = kernels.to_vehicle(frontend, cloud) if kernels is not None else None
+        return frontend.to_vehicle(cloud) if result is None else result
+
+    @property
+    def kernel_choice(self) -> KernelChoice:
+        """What ``pipeline.kernels`` resolved to (numba imported on the first access)."""
+        choice = self.__dict__.get('_kernel_choice')
+        if choice is None:
+            choice = self.__dict__['_kernel_choice'] = select_kernels(
+                self.config.pipeline.kernels)
+        return choice
 
     def segment(self, clouds: Mapping[str, Points | None]) -> SegmentationResult:
         """Vehicle-frame points per sensor name (None or absent: missing) -> labels."""
@@ -103,13 +117,24 @@ class VolMapPipeline:
         timings['fusion'] = _ms(start)
 
         start = time.perf_counter()
-        encoded = self.encoder.encode(points)
+        kernels = self.kernel_choice.kernels
+        ground = self.config.model.ground_filter > 0
+        compiled = (None if kernels is None
+                    else kernels.encode(self.encoder, points, want_lowest=ground))
+        encoded = self.encoder.encode(points) if compiled is None else compiled[0]
         timings['volume'] = _ms(start)
 
         start = time.perf_counter()
         cell_classes, cell_confidence = self.engine(encoded.volume)
         timings['inference'] = _ms(start)
 
+        if compiled is not None:
+            done = self._backproject_compiled(kernels, points, encoded, compiled[1],
+                                              cell_classes, cell_confidence, timings)
+            if done is not None:
+                return SegmentationResult(points, *done, encoded.cell_index,
+                                          cell_classes.reshape(-1), timings, missing,
+                                          kernels=kernels)
         start = time.perf_counter()
         cell_classes = cell_classes.reshape(-1)
         n = len(points)
@@ -128,7 +153,29 @@ class VolMapPipeline:
                                 (encoded.roi_index, encoded.roi_cell))
             timings['ground_filter'] = _ms(start)
         return SegmentationResult(points, labels, confidence, encoded.cell_index, cell_classes,
-                                  timings, missing)
+                                  timings, missing, kernels=kernels)
+
+    def _backproject_compiled(self, kernels: Any, points: Points, encoded: Any,
+                              lowest: np.ndarray | None, cell_classes: np.ndarray,
+                              cell_confidence: np.ndarray, timings: dict[str, float]
+                              ) -> tuple[np.ndarray, np.ndarray] | None:
+        """Back-projection and ground filter in one compiled pass: (labels, confidence), or
+        None where the kernel does not cover the engine's output dtypes."""
+        ground = None
+        start = time.perf_counter()
+        if lowest is not None:
+            grid = self.config.grid
+            ground = local_ground(lowest, self.encoder.rows, self.encoder.cols, grid.cell_size,
+                                  GROUND_WINDOW_M)
+        ground_ms = _ms(start)
+        start = time.perf_counter()
+        done = kernels.backproject(encoded, cell_classes.reshape(-1),
+                                   cell_confidence.reshape(-1), points.xyz[:, 2], ground,
+                                   self.config.model.ground_filter)
+        timings['backproject'] = _ms(start)
+        if lowest is not None:
+            timings['ground_filter'] = ground_ms
+        return done
 
     def _filter_ground(self, points: Points, cell_index: np.ndarray, labels: np.ndarray,
                        roi: tuple[np.ndarray, np.ndarray] | None = None) -> None:
@@ -182,6 +229,9 @@ def output_points(result: SegmentationResult) -> np.ndarray:
     points = result.points
     n = len(points)
     out = cloud_buffer(n, OUTPUT_DTYPE)
+    if result.kernels is not None and result.kernels.output_points(
+            points, result.labels, result.confidence, out):
+        return out
     columns = [('x', points.xyz[:, 0]), ('y', points.xyz[:, 1]), ('z', points.xyz[:, 2]),
                ('intensity', points.intensity), ('label', result.labels),
                ('confidence', result.confidence), ('ring', points.ring)]

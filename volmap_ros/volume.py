@@ -278,6 +278,14 @@ def height_above_ground(xyz: np.ndarray, cell_index: np.ndarray, rows: int, cols
     return height
 
 
+def local_ground(lowest: np.ndarray, rows: int, cols: int, cell_size: float, window_m: float
+                 ) -> np.ndarray:
+    """The lowest z per cell (H * W,) (inf where empty) -> (H * W,) float64 local ground: the
+    minimum over the cells within ``window_m`` around each (:func:`sliding_min`)."""
+    radius = max(int(round(window_m / cell_size / 2)), 0)
+    return sliding_min(lowest.reshape(rows, cols), radius).reshape(-1).astype(np.float64)
+
+
 def low_points(z: np.ndarray, roi_cell: np.ndarray, rows: int, cols: int, cell_size: float,
                window_m: float, threshold: float) -> np.ndarray:
     """Which ROI points lie less than ``threshold`` above their cell's local ground: (M,) z,
@@ -290,8 +298,7 @@ def low_points(z: np.ndarray, roi_cell: np.ndarray, rows: int, cols: int, cell_s
         return np.zeros(0, bool)
     lowest = np.full(rows * cols, np.inf, z.dtype)
     np.minimum.at(lowest, roi_cell, z)
-    radius = max(int(round(window_m / cell_size / 2)), 0)
-    ground = sliding_min(lowest.reshape(rows, cols), radius).reshape(-1).astype(np.float64)
+    ground = local_ground(lowest, rows, cols, cell_size, window_m)
     height = z.astype(np.float64)
     height -= ground.take(roi_cell)
     return height < threshold

@@ -1,0 +1,477 @@
+"""The point stages as compiled kernels (numba): one pass each, the numpy stages' bytes.
+
+Optional: ``pipeline.kernels`` (auto | numba | numpy) chooses; numpy (``fusion``, ``volume``,
+``pipeline.output_points``) is the reference and the fallback. Nothing here imports numba at
+import time: :func:`load` does, on first use, and compiles the kernels for fixed signatures
+(every 1-D array argument of layout ``A``, so strided field views and contiguous arrays take
+the same machine code) or loads them from numba's on-disk cache (``cache=True``:
+``__pycache__`` beside this file, or numba's user-wide cache when that is not writable;
+``NUMBA_CACHE_DIR`` overrides both).
+
+Kernels, each one loop over the points (no fastmath, so no contraction or reassociation:
+the float32 operations of the numpy stage in the same order):
+
+* ``frontend``: the extrinsic (``Extrinsic.apply_columns``' terms), the intensity with its
+  non-finite values zeroed, and the ring: from the ring field (clipped) or from the elevation
+  by :class:`~volmap_ros.fusion.RingTable`'s table; the points whose bin holds a layer
+  boundary and the non-finite points are only counted, and resolved by the numpy code.
+* ``volume``: the ROI rectangle, the azimuth test by two comparisons (the points in its
+  1e-5 band are listed and decided by numpy's arctan2 afterwards), the cell index, the
+  channel, the max per cell and channel, the occupancy and (for the ground filter) the lowest
+  z per cell.
+* ``backproject``: label and confidence of every point from its cell, and the ground filter
+  (height over the cell's local ground, in float64).
+* ``output``: the 24-byte records of ``pipeline.OUTPUT_DTYPE`` as six uint32 words.
+
+A call whose inputs the kernels do not cover (other dtypes, unaligned fields, an azimuth
+field of view in [180, 360) degrees) returns None and the caller runs the numpy stage.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+import logging
+import time
+from typing import Any, Callable
+
+import numpy as np
+
+from volmap_ros.errors import VolmapError
+from volmap_ros.fusion import _field_as, Points, SensorFrontend
+from volmap_ros.fusion import SensorTransformResult
+from volmap_ros.volume import EncodedVolume, MIN_OCCUPIED_VALUE, OUTSIDE_ROI, UNLABELLED
+from volmap_ros.volume import VolumeEncoder
+
+MODES = ('auto', 'numba', 'numpy')
+"""Values of ``pipeline.kernels``."""
+
+BAND = -2
+"""Cell index the volume kernel gives a point in the azimuth band (decided afterwards)."""
+
+
+class KernelsError(VolmapError, ValueError):
+    """An unknown ``pipeline.kernels`` value."""
+
+
+# --------------------------------------------------------------------------- kernels
+# Plain Python, compiled by :func:`load` (numba.njit of these functions). Scalars are passed
+# with the numpy dtype the numpy stage computes in (float32 constants for float32 points).
+
+def _frontend(x, y, z, intensity, has_intensity, ring_in, ring_mode, ring_max, term_col,
+              term_factor, term_n, translation, identity, table, shift, xyz, intensity_out,
+              ring_out, scratch):  # pragma: no cover - compiled
+    """Sensor-frame (N,) x, y, z, intensity, ring -> (3, N) vehicle xyz, (N,) intensity and
+    ring; returns (points whose ring bin is EXACT, points with a non-finite coordinate)."""
+    n = x.shape[0]
+    bits = scratch.view(np.uint32)
+    exact = 0
+    nonfinite = 0
+    for i in range(n):
+        xi, yi, zi = x[i], y[i], z[i]
+        if identity:
+            a0 = xi + translation[0]
+            a1 = yi + translation[1]
+            a2 = zi + translation[2]
+        else:
+            a0 = a1 = a2 = np.float32(0.0)
+            for axis in range(3):
+                value = np.float32(0.0)
+                for k in range(term_n[axis]):
+                    column = term_col[axis, k]
+                    v = xi if column == 0 else (yi if column == 1 else zi)
+                    factor = term_factor[axis, k]
+                    if factor != np.float32(1.0):
+                        v = v * factor
+                    value = v if k == 0 else value + v
+                value = value + translation[axis]
+                if axis == 0:
+                    a0 = value
+                elif axis == 1:
+                    a1 = value
+                else:
+                    a2 = value
+        xyz[0, i] = a0
+        xyz[1, i] = a1
+        xyz[2, i] = a2
+        if not (np.isfinite(a0) and np.isfinite(a1) and np.isfinite(a2)):
+            nonfinite += 1
+        if has_intensity:
+            v = intensity[i]
+            intensity_out[i] = v if np.isfinite(v) else np.float32(0.0)
+        else:
+            intensity_out[i] = np.float32(0.0)
+        if ring_mode == 1:  # from the elevation: RingTable.__call__
+            scratch[0] = (np.abs(zi) * zi) / (xi * xi + yi * yi)
+            ring = table[bits[0] >> shift]
+            ring_out[i] = ring
+            if ring == np.uint16(0xFFFF):
+                exact += 1
+        elif ring_mode == 2:  # a uint16 ring field, clipped to the top layer
+            ring = ring_in[i]
+            ring_out[i] = ring if ring < ring_max else ring_max
+        else:
+            ring_out[i] = np.uint16(0)
+    return exact, nonfinite
+
+
+def _volume(x, y, z, ring, layers, intensity, x_min, y_min, size, rows, cols, channels,
+            limited, tan_high, tan_low, scale, scaled, volume, flat, occupied, lowest,
+            want_lowest, band):  # pragma: no cover - compiled
+    """VolumeEncoder.encode over (N,) points: fills ``volume`` (C * H * W,), ``flat`` (N,),
+    ``occupied`` and ``lowest`` (H * W,), lists the azimuth band in ``band``; returns (points
+    in the ROI, points in the band)."""
+    n = x.shape[0]
+    cells = rows * cols
+    inside = 0
+    unsure = 0
+    row_limit = np.float32(rows)
+    col_limit = np.float32(cols)
+    for i in range(n):
+        r = (x[i] - x_min) / size
+        c = (y[i] - y_min) / size
+        if not (r >= 0 and r < row_limit and c >= 0 and c < col_limit):
+            flat[i] = -1
+            continue
+        if limited:
+            side = np.abs(y[i])
+            if not side <= x[i] * tan_high:
+                flat[i] = -1
+                continue
+            if side >= x[i] * tan_low:
+                flat[i] = -2
+                band[unsure] = i
+                unsure += 1
+                continue
+        cell = np.int64(r) * cols + np.int64(c)
+        flat[i] = cell
+        inside += 1
+        occupied[cell] = True
+        count = np.int64(layers[i])
+        channel = np.int64(ring[i]) * channels // (count if count > 1 else 1)
+        if channel > channels - 1:
+            channel = channels - 1
+        v = intensity[i] * scale if scaled else intensity[i]
+        v = v if v >= np.float32(MIN_OCCUPIED_VALUE) else np.float32(MIN_OCCUPIED_VALUE)
+        v = v if v <= np.float32(1.0) else np.float32(1.0)
+        k = channel * cells + cell
+        if volume[k] < v:
+            volume[k] = v
+        if want_lowest:
+            h = z[i]
+            if h < lowest[cell] or h != h:  # np.minimum: a NaN comes in and stays
+                lowest[cell] = h
+    return inside, unsure
+
+
+def _compact(flat, index, cell):  # pragma: no cover - compiled
+    """(N,) cell index -> the ascending (M,) indices of the points with a cell, and their
+    cells; returns M."""
+    m = 0
+    for i in range(flat.shape[0]):
+        if flat[i] >= 0:
+            index[m] = i
+            cell[m] = flat[i]
+            m += 1
+    return m
+
+
+def _backproject(flat, classes, confidence, want_ground, ground, threshold, z, labels,
+                 confidence_out):  # pragma: no cover - compiled
+    """(N,) cell index -> (N,) labels (UNLABELLED outside) and confidence (0 outside); with
+    ``want_ground``, label 0 where ``float64(z) - ground[cell] < threshold``."""
+    for i in range(flat.shape[0]):
+        cell = flat[i]
+        if cell < 0:
+            labels[i] = np.uint8(UNLABELLED)
+            confidence_out[i] = np.float32(0.0)
+            continue
+        label = classes[cell]
+        if want_ground and np.float64(z[i]) - ground[cell] < threshold:
+            label = np.uint8(0)
+        labels[i] = label
+        confidence_out[i] = confidence[cell]
+
+
+def _output(x, y, z, intensity, labels, confidence, sensor, ring, words
+            ):  # pragma: no cover - compiled
+    """The packed 24-byte OUTPUT_DTYPE records (little-endian) as (6 N,) uint32 words; the
+    float32 columns come as their uint32 bit patterns (views)."""
+    for i in range(x.shape[0]):
+        b = 6 * i
+        words[b] = x[i]
+        words[b + 1] = y[i]
+        words[b + 2] = z[i]
+        words[b + 3] = intensity[i]
+        bits = confidence[i]
+        words[b + 4] = np.uint32(labels[i]) | (bits << np.uint32(8))
+        words[b + 5] = ((bits >> np.uint32(24)) | (np.uint32(sensor[i]) << np.uint32(8))
+                        | (np.uint32(ring[i]) << np.uint32(16)))
+
+
+_SIGNATURES = {
+    '_frontend': 'UniTuple(int64, 2)(float32[:], float32[:], float32[:], float32[:], boolean, '
+                 'uint16[:], int64, uint16, int64[:, :], float32[:, :], int64[:], float32[:], '
+                 'boolean, uint16[:], uint32, float32[:, :], float32[:], uint16[:], '
+                 'float32[:])',
+    '_volume': 'UniTuple(int64, 2)(float32[:], float32[:], float32[:], uint16[:], uint16[:], '
+               'float32[:], float32, float32, float32, int64, int64, int64, boolean, float32, '
+               'float32, float32, boolean, float32[:], int64[:], boolean[:], float32[:], '
+               'boolean, int64[:])',
+    '_compact': 'int64(int64[:], int64[:], int64[:])',
+    '_backproject': 'void(int64[:], uint8[:], float32[:], boolean, float64[:], float64, '
+                    'float32[:], uint8[:], float32[:])',
+    '_output': 'void(uint32[:], uint32[:], uint32[:], uint32[:], uint8[:], uint32[:], '
+               'uint8[:], uint16[:], uint32[:])',
+}
+
+
+# --------------------------------------------------------------------------- wrappers
+
+def _f32(array: np.ndarray) -> bool:
+    return array.dtype == np.float32 and array.flags.aligned
+
+
+class Kernels:
+    """The compiled kernels and the wrappers that run a stage with them (or return None)."""
+
+    def __init__(self, compiled: dict[str, Callable[..., Any]], load_s: float) -> None:
+        self._k = compiled
+        self.load_s = load_s
+        """Seconds :func:`load` took (numba import and compile or cache load)."""
+
+    # ----------------------------------------------------------- frontend
+
+    def to_vehicle(self, frontend: SensorFrontend, cloud: np.ndarray
+                   ) -> SensorTransformResult | None:
+        """:meth:`SensorFrontend.to_vehicle` in one pass; None where not covered."""
+        names = cloud.dtype.names or ()
+        if not all(axis in names for axis in 'xyz'):
+            return None  # the numpy stage raises the error
+        cloud = cloud.reshape(-1)
+        n = cloud.shape[0]
+        x, y, z = (_field_as(cloud, axis, np.float32) for axis in 'xyz')
+        has_intensity = 'intensity' in names
+        intensity = _field_as(cloud, 'intensity', np.float32) if has_intensity else x
+        if not all(_f32(a) for a in (x, y, z, intensity)):
+            return None
+        ring_in = _EMPTY_U16
+        top = max(frontend.sensor.layers - 1, 0)
+        if 'ring' in names:
+            ring_in = _field_as(cloud, 'ring', None)
+            if ring_in.dtype != np.uint16 or not ring_in.flags.aligned:
+                return None
+            mode = 2
+        else:
+            mode = 1 if frontend.rings.layers >= 2 else 0
+        table = frontend.rings.table if mode == 1 else _EMPTY_U16
+        col, factor, count, identity = _terms(frontend)
+        out = np.empty((3, n), np.float32)
+        intensity_out = np.empty(n, np.float32)
+        ring = np.empty(n, np.uint16)
+        exact, nonfinite = self._k['_frontend'](
+            x, y, z, intensity, has_intensity, ring_in, mode, np.uint16(top), col, factor, count,
+            frontend.extrinsic.translation32, identity, table, np.uint32(frontend.rings.SHIFT),
+            out, intensity_out, ring, np.empty(1, np.float32))
+        if exact:
+            index = np.flatnonzero(ring == frontend.rings.EXACT)
+            ring[index] = frontend.rings.exact(x[index], y[index], z[index])
+        dropped = 0
+        if nonfinite:
+            finite = np.isfinite(out).all(axis=0)
+            dropped = int(n - np.count_nonzero(finite))
+            keep = np.flatnonzero(finite)
+            out = np.ascontiguousarray(out[:, keep])
+            intensity_out, ring = intensity_out[keep], ring[keep]
+            n -= dropped
+        points = Points(xyz=out.T, intensity=intensity_out, ring=ring,
+                        sensor=np.full(n, frontend.index, np.uint8),
+                        layers=np.full(n, frontend.sensor.layers, np.uint16))
+        return SensorTransformResult(points, dropped)
+
+    # ----------------------------------------------------------- volume
+
+    def encode(self, encoder: VolumeEncoder, points: Points, want_lowest: bool = False
+               ) -> tuple[EncodedVolume, np.ndarray | None] | None:
+        """:meth:`VolumeEncoder.encode` (into its buffer) in one pass, and with
+        ``want_lowest`` the (H * W,) float32 lowest z per cell (inf where empty) that
+        :func:`~volmap_ros.volume.low_points` takes; None where not covered."""
+        g = encoder.grid
+        xyz = points.xyz
+        fov = g.azimuth_fov_deg
+        if not (_f32(xyz) and _f32(points.intensity) and points.ring.dtype == np.uint16
+                and points.layers.dtype == np.uint16 and (fov < 180.0 or fov >= 360.0)):
+            return None
+        n = len(points)
+        volume = encoder._buffer
+        volume.fill(0.0)
+        flat = np.empty(n, np.int64)
+        occupied = np.zeros(encoder.num_cells, bool)
+        lowest = np.full(encoder.num_cells if want_lowest else 0, np.inf, np.float32)
+        band = np.empty(n, np.int64)
+        tangent = np.tan(encoder._half_fov)
+        scale = np.float32(1.0 / g.intensity_max)
+        x, y, z = xyz[:, 0], xyz[:, 1], xyz[:, 2]
+        _inside, unsure = self._k['_volume'](
+            x, y, z, points.ring, points.layers, points.intensity, np.float32(g.x_min),
+            np.float32(g.y_min), np.float32(g.cell_size), encoder.rows, encoder.cols,
+            encoder.channels, fov < 180.0, np.float32(tangent * (1.0 + 1e-5)),
+            np.float32(tangent * (1.0 - 1e-5)), scale, scale != 1.0, volume.reshape(-1), flat,
+            occupied, lowest, want_lowest, band)
+        if unsure:  # numpy's decision, then the points it keeps, as the numpy stage adds them
+            band = band[:unsure]
+            keep = ~(np.abs(np.arctan2(y[band], x[band])) > encoder._half_fov)
+            flat[band[~keep]] = OUTSIDE_ROI
+            kept = band[keep]
+            if kept.size:  # the cells as VolumeEncoder.roi computes them
+                rows = (x[kept] - g.x_min) / g.cell_size
+                cols = (y[kept] - g.y_min) / g.cell_size
+                cell = rows.astype(np.int64) * encoder.cols + cols.astype(np.int64)
+                self._add(encoder, points.select(kept), cell, volume, occupied, lowest,
+                          want_lowest)
+                flat[kept] = cell
+        index = np.empty(n, np.int64)
+        cell = np.empty(n, np.int64)
+        m = self._k['_compact'](flat, index, cell)
+        encoded = EncodedVolume(volume, flat, occupied, index[:m], cell[:m])
+        return encoded, (lowest if want_lowest else None)
+
+    @staticmethod
+    def _add(encoder: VolumeEncoder, points: Points, cell: np.ndarray, volume: np.ndarray,
+             occupied: np.ndarray, lowest: np.ndarray, want_lowest: bool) -> None:
+        """The numpy stage's contribution of a few points (all in the ROI, cells ``cell``)."""
+        target = encoder.channel(points.ring, points.layers) * encoder.num_cells + cell
+        np.maximum.at(volume.reshape(-1), target,
+                      encoder.normalised_intensity(points.intensity))
+        occupied[cell] = True
+        if want_lowest:
+            np.minimum.at(lowest, cell, points.xyz[:, 2])
+
+    # ----------------------------------------------------------- back-projection
+
+    def backproject(self, encoded: EncodedVolume, cell_classes: np.ndarray,
+                    cell_confidence: np.ndarray, z: np.ndarray, ground: np.ndarray | None,
+                    threshold: float) -> tuple[np.ndarray, np.ndarray] | None:
+        """(N,) labels and confidence from the (H * W,) cell classes and confidences, with
+        the ground filter where ``ground`` ((H * W,) float64 local ground) is given; None
+        where not covered."""
+        if not (cell_classes.dtype == np.uint8 and cell_confidence.dtype == np.float32
+                and _f32(z)):
+            return None
+        n = encoded.cell_index.shape[0]
+        labels = np.empty(n, np.uint8)
+        confidence = np.empty(n, np.float32)
+        self._k['_backproject'](encoded.cell_index, cell_classes, cell_confidence,
+                                ground is not None,
+                                _EMPTY_F64 if ground is None else ground, float(threshold), z,
+                                labels, confidence)
+        return labels, confidence
+
+    # ----------------------------------------------------------- output
+
+    def output_points(self, points: Points, labels: np.ndarray, confidence: np.ndarray,
+                      out: np.ndarray) -> bool:
+        """Writes the OUTPUT_DTYPE records into ``out`` (N,) (a zero-filled
+        ``cloud_buffer``); False (nothing written) where not covered."""
+        xyz = points.xyz
+        columns = (xyz[:, 0], xyz[:, 1], xyz[:, 2], points.intensity, confidence)
+        if not (all(_f32(c) for c in columns) and labels.dtype == np.uint8
+                and points.sensor.dtype == np.uint8 and points.ring.dtype == np.uint16
+                and out.dtype.itemsize == 24 and out.flags.c_contiguous):
+            return False
+        if out.size:
+            bits = [c.view(np.uint32) for c in columns]  # the same itemsize: any strides
+            self._k['_output'](*bits[:4], labels, bits[4], points.sensor, points.ring,
+                               out.view(np.uint32))
+        return True
+
+
+_EMPTY_U16 = np.zeros(1, np.uint16)
+_EMPTY_F64 = np.zeros(1, np.float64)
+
+
+def _terms(frontend: SensorFrontend) -> tuple[np.ndarray, np.ndarray, np.ndarray, bool]:
+    """The extrinsic's per-axis (column, float32 factor) terms as (3, 3) arrays, their counts,
+    and whether the rotation is the identity; cached on the frontend."""
+    cached = frontend.__dict__.get('_kernel_terms')
+    if cached is None:
+        terms = frontend.extrinsic.terms
+        col = np.zeros((3, 3), np.int64)
+        factor = np.ones((3, 3), np.float32)
+        count = np.array([len(t) for t in terms], np.int64)
+        for axis, axis_terms in enumerate(terms):
+            for k, (column, value) in enumerate(axis_terms):
+                col[axis, k], factor[axis, k] = column, value
+        identity = all(len(t) == 1 and t[0] == (axis, 1.0) for axis, t in enumerate(terms))
+        cached = frontend.__dict__['_kernel_terms'] = (col, factor, count, identity)
+    return cached
+
+
+# --------------------------------------------------------------------------- loading
+
+@dataclass(frozen=True)
+class KernelChoice:
+    """What ``pipeline.kernels`` resolved to.
+
+    Attributes:
+        kernels: the loaded kernels, None for the numpy stages.
+        name: ``numba`` or ``numpy``.
+        message: one line for the log: what runs and why.
+        level: ``logging.INFO`` or ``logging.WARNING`` (numba asked for, not importable).
+    """
+
+    kernels: Kernels | None
+    name: str
+    message: str
+    level: int
+
+
+_LOADED: dict[str, Kernels | Exception] = {}
+
+
+def _compile() -> dict[str, Callable[..., Any]]:
+    import numba  # noqa: F401 - lazily, here only (0.2-1 s)
+    from numba import njit
+    compiled = {}
+    for name, signature in _SIGNATURES.items():
+        compiled[name] = njit(signature, cache=True, nogil=True, error_model='numpy')(
+            globals()[name])
+    return compiled
+
+
+def load() -> Kernels:
+    """The compiled kernels (numba imported, compiled or loaded from the cache on the first
+    call of the process); raises ImportError when numba is not importable."""
+    found = _LOADED.get('kernels')
+    if isinstance(found, Kernels):
+        return found
+    if isinstance(found, Exception):
+        raise ImportError(str(found)) from found
+    start = time.perf_counter()
+    try:
+        compiled = _compile()
+    except ImportError as exc:
+        _LOADED['kernels'] = exc
+        raise
+    kernels = _LOADED['kernels'] = Kernels(compiled, time.perf_counter() - start)
+    return kernels
+
+
+def select(mode: str) -> KernelChoice:
+    """``pipeline.kernels`` -> the kernels to run: ``auto`` numba if it imports (else numpy,
+    an info line), ``numba`` (a warning line when it does not import), ``numpy``."""
+    if mode not in MODES:
+        raise KernelsError(f'pipeline.kernels: must be one of {" | ".join(MODES)}, got '
+                           f'{mode!r}')
+    if mode == 'numpy':
+        return KernelChoice(None, 'numpy', 'point stages: numpy (pipeline.kernels: numpy)',
+                            logging.INFO)
+    try:
+        kernels = load()
+    except ImportError as exc:
+        level = logging.WARNING if mode == 'numba' else logging.INFO
+        return KernelChoice(None, 'numpy', f'point stages: numpy (pipeline.kernels: {mode}; '
+                            f'numba does not import: {exc})', level)
+    import numba
+    return KernelChoice(kernels, 'numba', f'point stages: numba {numba.__version__} kernels '
+                        f'(pipeline.kernels: {mode}; loaded in {kernels.load_s:.2f} s)',
+                        logging.INFO)
