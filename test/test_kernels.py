@@ -7,10 +7,10 @@ import dataclasses
 import logging
 import sys
 
-from helpers import REAL_DATA
 import numpy as np
 import pytest
 
+from helpers import REAL_DATA
 from volmap_ros import kernels
 from volmap_ros.config import config_from_dict, config_to_dict, ConfigError, load_preset
 from volmap_ros.pipeline import output_points, VolMapPipeline

@@ -9,7 +9,8 @@ The network is replaced by fixed random cell classes. Per stage: the median and 
 the least, over the single-thread copy bandwidth measured in the same run (2 MiB buffers, the
 size of the stages' working set; the 64 MiB figure is printed too).
 
-    python tools/bench_points.py [--repeats 300] [--baseline CHECKOUT] [--json FILE]
+    python tools/bench_points.py [--repeats 300] [--baseline CHECKOUT] [--kernels numba,numpy]
+                                 [--json FILE]
 
 ``--clock cpu`` times with the thread's CPU clock (``time.thread_time``, also patched into the
 pipeline module for its stage timings): on a machine that other processes load, it leaves out
@@ -19,6 +20,8 @@ a worktree of main; copied to a temporary folder as the package ``volmap_baselin
 ``config/``) and runs its cycles alternately with this tree's, on the same messages, so that
 both see the same machine load; it prints both and their ratio, and checks that the outputs
 (labels, confidence, cell index, ring, the volume, the output message's bytes) are identical.
+``--kernels numba,numpy`` runs this tree's pipeline with both ``pipeline.kernels`` settings
+alternately in the same way (one setting: that one only).
 
 Inputs: the first real KITTI HDL-64E scan under ``--real-data`` (x, y, z, intensity; no ring
 field, so the rings come from the elevation), a synthetic full-rate KITTI scan (with a ring
@@ -28,6 +31,7 @@ field) and the synthetic cocoon frame (five clouds), as rclpy PointCloud2 messag
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import importlib
 import json
 import os
@@ -117,7 +121,8 @@ def load_tree(checkout: str | None) -> tuple[str, str]:
 class Tree:
     """One package's pipeline on one preset, and one timed cycle of it."""
 
-    def __init__(self, package: str, preset: str, clock: str = 'wall') -> None:
+    def __init__(self, package: str, preset: str, clock: str = 'wall',
+                 kernels: str | None = None) -> None:
         def module(name: str) -> Any:
             return importlib.import_module(f'{package}.{name}')
 
@@ -129,6 +134,11 @@ class Tree:
         self.rclpy_cloud = module('pointcloud').rclpy_cloud
         self.output_points = module('pipeline').output_points
         config = module('config').load_preset(preset)
+        if kernels is not None:  # pipeline.kernels (a tree without that key: its only stages)
+            if not hasattr(config, 'pipeline'):
+                raise SystemExit(f'bench_points: {package} has no pipeline.kernels')
+            config = dataclasses.replace(config, pipeline=dataclasses.replace(
+                config.pipeline, kernels=kernels))
         self.config = config
         self.pipeline = module('pipeline').VolMapPipeline(config,
                                                           FixedEngine(config.grid.shape))
@@ -155,7 +165,11 @@ class Tree:
         return timings, result, message
 
     def outputs(self, result: Any, message: Any) -> dict[str, np.ndarray]:
-        volume = self.pipeline.encoder.encode(result.points).volume.copy()
+        kernels = getattr(result, 'kernels', None)  # the volume as the cycle encoded it
+        encoded = None if kernels is None else kernels.encode(self.pipeline.encoder,
+                                                              result.points)
+        volume = (self.pipeline.encoder.encode(result.points) if encoded is None
+                  else encoded[0]).volume.copy()
         return {'labels': result.labels, 'confidence': result.confidence,
                 'cell_index': result.cell_index, 'ring': result.points.ring,
                 'xyz': np.asarray(result.points.xyz), 'volume': volume,
@@ -209,8 +223,14 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
     status = 0
     for preset in args.presets.split(','):
         config = load_preset(preset)
-        pipelines = {name: Tree(package, preset, args.clock)
-                     for name, (package, _) in trees.items()}
+        modes = args.kernels.split(',') if args.kernels else [None]
+        pipelines = {}  # the first column is the reference of the ratios and the outputs
+        for name, (package, _) in trees.items():
+            for mode in (modes if name == 'this' else [None]):
+                key = name if mode is None or len(modes) == 1 else f'{name}:{mode}'
+                pipelines[key] = Tree(package, preset, args.clock, mode)
+        names = list(pipelines)
+        first = names[0]
         for label, clouds in make_inputs(config, preset, real):
             messages = {s.name: rclpy_cloud(clouds[s.name],
                                             Header(stamp=Time(sec=1), frame_id=s.frame_id))
@@ -225,7 +245,7 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
                     if repeat >= args.warmup:
                         for stage, value in timings.items():
                             samples[name][stage].append(value)
-            n = len(last['this'][0].points)
+            n = len(last[first][0].points)
             has_ring = 'ring' in next(iter(clouds.values())).dtype.names
             floor = floor_bytes(n, config.grid.shape, has_ring, config.model.ground_filter > 0)
             floor_ms = {s: b / (bandwidth * 1e9) * 1e3 for s, b in floor.items()}
@@ -234,30 +254,30 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
                      'stages': {name: {s: summary(v) for s, v in tree_samples.items()}
                                 for name, tree_samples in samples.items()}}
             print(f'\n{label}: {n} points in {len(clouds)} clouds, '
-                  f'{int(np.count_nonzero(last["this"][0].cell_index >= 0))} in the ROI; '
-                  f'median (p95) ms over {args.repeats} cycles')
-            head = f'  {"stage":<14}{"this":>16}'
-            if 'baseline' in pipelines:
-                head += f'{"baseline":>16}{"ratio":>8}'
+                  f'{int(np.count_nonzero(last[first][0].cell_index >= 0))} in the ROI; '
+                  f'median (p95) ms over {args.repeats} cycles; ratio: column / {first}')
+            head = f'  {"stage":<14}' + f'{first:>16}'
+            for name in names[1:]:
+                head += f'{name:>16}{"ratio":>8}'
             print(head + f'{"floor":>8}')
             for stage in STAGES + ('total',):
-                this = entry['stages']['this'][stage]
+                this = entry['stages'][first][stage]
                 line = f'  {stage:<14}{this["median_ms"]:8.3f} ({this["p95_ms"]:5.2f})'
-                if 'baseline' in pipelines:
-                    base = entry['stages']['baseline'][stage]
+                for name in names[1:]:
+                    base = entry['stages'][name][stage]
                     ratio = base['median_ms'] / this['median_ms'] if this['median_ms'] else 0
                     line += (f'{base["median_ms"]:8.3f} ({base["p95_ms"]:5.2f})'
                              f'{ratio:7.2f}x')
                 print(line + f'{floor_ms[stage]:8.3f}')
-            if 'baseline' in pipelines:
-                mine = pipelines['this'].outputs(*last['this'])
-                theirs = pipelines['baseline'].outputs(*last['baseline'])
+            mine = pipelines[first].outputs(*last[first])
+            for name in names[1:]:
+                theirs = pipelines[name].outputs(*last[name])
                 differ = {key: int(np.count_nonzero(mine[key] != theirs[key]))
                           if mine[key].shape == theirs[key].shape else -1 for key in OUTPUTS}
-                entry['differ_from_baseline'] = differ
+                entry['differ_from_baseline' if name == 'baseline' else f'differ_{name}'] = differ
                 bad = {k: v for k, v in differ.items() if v}
                 status |= bool(bad)
-                print(f'  outputs vs baseline: {"identical" if not bad else bad} '
+                print(f'  outputs of {name} vs {first}: {"identical" if not bad else bad} '
                       f'({", ".join(OUTPUTS)})')
             results['inputs'][label] = entry
     if args.json:
@@ -279,6 +299,9 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument('--clock', choices=('wall', 'cpu'), default='wall',
                         help='wall: perf_counter; cpu: the CPU time of the thread (leaves out the '
                              'time other processes hold the core, on a loaded machine)')
+    parser.add_argument('--kernels', metavar='MODES',
+                        help='pipeline.kernels of this tree: numba, numpy, or numba,numpy (both, '
+                             'alternately, each a column; outputs compared with the first)')
     parser.add_argument('--json', help='write the results as JSON')
     return run(parser.parse_args(argv))['status']
 

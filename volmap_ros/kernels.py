@@ -36,13 +36,14 @@ from typing import Any, Callable
 
 import numpy as np
 
+from volmap_ros.config import KERNELS
 from volmap_ros.errors import VolmapError
 from volmap_ros.fusion import _field_as, Points, SensorFrontend
 from volmap_ros.fusion import SensorTransformResult
 from volmap_ros.volume import EncodedVolume, MIN_OCCUPIED_VALUE, OUTSIDE_ROI, UNLABELLED
 from volmap_ros.volume import VolumeEncoder
 
-MODES = ('auto', 'numba', 'numpy')
+MODES = KERNELS
 """Values of ``pipeline.kernels``."""
 
 BAND = -2
@@ -58,20 +59,22 @@ class KernelsError(VolmapError, ValueError):
 # with the numpy dtype the numpy stage computes in (float32 constants for float32 points).
 
 def _frontend(x, y, z, intensity, has_intensity, ring_in, ring_mode, ring_max, term_col,
-              term_factor, term_n, translation, identity, table, shift, xyz, intensity_out,
-              ring_out, scratch):  # pragma: no cover - compiled
-    """Sensor-frame (N,) x, y, z, intensity, ring -> (3, N) vehicle xyz, (N,) intensity and
-    ring; returns (points whose ring bin is EXACT, points with a non-finite coordinate)."""
+              term_factor, term_n, translation, identity, table, shift, out_x, out_y, out_z,
+              intensity_out, ring_out, exact_index, scratch):  # pragma: no cover - compiled
+    """Sensor-frame (N,) x, y, z, intensity, ring -> vehicle-frame (N,) x, y, z, intensity and
+    ring; lists the points whose ring bin is EXACT in ``exact_index``; returns (their count,
+    the points with a non-finite coordinate)."""
     n = x.shape[0]
     bits = scratch.view(np.uint32)
     exact = 0
     nonfinite = 0
+    t0, t1, t2 = translation[0], translation[1], translation[2]
     for i in range(n):
         xi, yi, zi = x[i], y[i], z[i]
         if identity:
-            a0 = xi + translation[0]
-            a1 = yi + translation[1]
-            a2 = zi + translation[2]
+            a0 = xi + t0
+            a1 = yi + t1
+            a2 = zi + t2
         else:
             a0 = a1 = a2 = np.float32(0.0)
             for axis in range(3):
@@ -90,9 +93,9 @@ def _frontend(x, y, z, intensity, has_intensity, ring_in, ring_mode, ring_max, t
                     a1 = value
                 else:
                     a2 = value
-        xyz[0, i] = a0
-        xyz[1, i] = a1
-        xyz[2, i] = a2
+        out_x[i] = a0
+        out_y[i] = a1
+        out_z[i] = a2
         if not (np.isfinite(a0) and np.isfinite(a1) and np.isfinite(a2)):
             nonfinite += 1
         if has_intensity:
@@ -105,6 +108,7 @@ def _frontend(x, y, z, intensity, has_intensity, ring_in, ring_mode, ring_max, t
             ring = table[bits[0] >> shift]
             ring_out[i] = ring
             if ring == np.uint16(0xFFFF):
+                exact_index[exact] = i
                 exact += 1
         elif ring_mode == 2:  # a uint16 ring field, clipped to the top layer
             ring = ring_in[i]
@@ -114,53 +118,66 @@ def _frontend(x, y, z, intensity, has_intensity, ring_in, ring_mode, ring_max, t
     return exact, nonfinite
 
 
-def _volume(x, y, z, ring, layers, intensity, x_min, y_min, size, rows, cols, channels,
-            limited, tan_high, tan_low, scale, scaled, volume, flat, occupied, lowest,
-            want_lowest, band):  # pragma: no cover - compiled
-    """VolumeEncoder.encode over (N,) points: fills ``volume`` (C * H * W,), ``flat`` (N,),
-    ``occupied`` and ``lowest`` (H * W,), lists the azimuth band in ``band``; returns (points
-    in the ROI, points in the band)."""
-    n = x.shape[0]
-    cells = rows * cols
-    inside = 0
-    unsure = 0
+def _cells(x, y, x_min, y_min, size, rows, cols, limited, tan_high, tan_low, flat
+           ):  # pragma: no cover - compiled
+    """VolumeEncoder.roi's decision per point, branch-free (vectorised by LLVM): (N,) x, y ->
+    ``flat`` (N,) the cell ``row * W + col``, OUTSIDE_ROI, or BAND (the azimuth's 1e-5 band,
+    decided afterwards by numpy)."""
     row_limit = np.float32(rows)
     col_limit = np.float32(cols)
-    for i in range(n):
+    for i in range(x.shape[0]):
         r = (x[i] - x_min) / size
         c = (y[i] - y_min) / size
-        if not (r >= 0 and r < row_limit and c >= 0 and c < col_limit):
-            flat[i] = -1
-            continue
+        ok = (r >= 0) & (r < row_limit) & (c >= 0) & (c < col_limit)
+        unsure = False
         if limited:
             side = np.abs(y[i])
-            if not side <= x[i] * tan_high:
-                flat[i] = -1
-                continue
-            if side >= x[i] * tan_low:
-                flat[i] = -2
+            ok = ok & (side <= x[i] * tan_high)
+            unsure = side >= x[i] * tan_low
+        # Out-of-range casts of points that are not ok give values that are not taken.
+        cell = np.int64(r if ok else np.float32(0)) * cols + np.int64(c if ok else np.float32(0))
+        flat[i] = (np.int64(-2) if unsure else cell) if ok else np.int64(-1)
+
+
+def _volume(flat, z, ring, layers, intensity, cells, channels, offsets, scale, scaled, volume,
+            occupied, lowest, want_lowest, index, cell_out, band):  # pragma: no cover
+    """VolumeEncoder.encode after :func:`_cells`: the ROI points' ascending indices and cells
+    into ``index``, ``cell_out``, the max per cell and channel into ``volume`` (C * H * W,),
+    ``occupied`` and the lowest z (``lowest``) per cell; the BAND points into ``band``;
+    returns (points in the ROI, points in the band). ``offsets`` (65536,): channel * H * W of
+    each ring where all points have one layer count (no division), else empty."""
+    uniform = offsets.shape[0] > 0
+    m = 0
+    unsure = 0
+    for i in range(flat.shape[0]):
+        cell = flat[i]
+        if cell < 0:
+            if cell == -2:
                 band[unsure] = i
                 unsure += 1
-                continue
-        cell = np.int64(r) * cols + np.int64(c)
-        flat[i] = cell
-        inside += 1
+            continue
+        index[m] = i
+        cell_out[m] = cell
+        m += 1
         occupied[cell] = True
-        count = np.int64(layers[i])
-        channel = np.int64(ring[i]) * channels // (count if count > 1 else 1)
-        if channel > channels - 1:
-            channel = channels - 1
+        if uniform:
+            k = offsets[ring[i]] + cell
+        else:
+            count = np.int64(layers[i])
+            channel = np.int64(ring[i]) * channels // (count if count > 1 else 1)
+            if channel > channels - 1:
+                channel = channels - 1
+            k = channel * cells + cell
         v = intensity[i] * scale if scaled else intensity[i]
         v = v if v >= np.float32(MIN_OCCUPIED_VALUE) else np.float32(MIN_OCCUPIED_VALUE)
         v = v if v <= np.float32(1.0) else np.float32(1.0)
-        k = channel * cells + cell
         if volume[k] < v:
             volume[k] = v
         if want_lowest:
             h = z[i]
             if h < lowest[cell] or h != h:  # np.minimum: a NaN comes in and stays
                 lowest[cell] = h
-    return inside, unsure
+    return m, unsure
 
 
 def _compact(flat, index, cell):  # pragma: no cover - compiled
@@ -175,21 +192,49 @@ def _compact(flat, index, cell):  # pragma: no cover - compiled
     return m
 
 
-def _backproject(flat, classes, confidence, want_ground, ground, threshold, z, labels,
+def _ground(lowest, rows, cols, radius, scratch, ground):  # pragma: no cover - compiled
+    """volume.local_ground: the (H * W,) lowest z per cell -> ``ground`` (H * W,) float64, the
+    minimum over the (2 r + 1)^2 cells around each (outside the grid: inf), NaN propagating
+    as np.minimum does. Along the rows into ``scratch``, then along the columns; each inner
+    loop is one shifted minimum over a row (vectorised by LLVM)."""
+    for r in range(rows):
+        row = r * cols
+        for c in range(cols):
+            scratch[row + c] = lowest[row + c]
+        for d in range(-radius, radius + 1):
+            if d == 0:
+                continue
+            for c in range(max(-d, 0), min(cols - d, cols)):
+                v = lowest[row + c + d]
+                m = scratch[row + c]
+                scratch[row + c] = v if (v < m or v != v) else m
+    for r in range(rows):
+        row = r * cols
+        for c in range(cols):
+            ground[row + c] = np.float64(scratch[row + c])
+        for d in range(-radius, radius + 1):
+            if d == 0 or r + d < 0 or r + d >= rows:
+                continue
+            other = (r + d) * cols
+            for c in range(cols):
+                v = np.float64(scratch[other + c])
+                m = ground[row + c]
+                ground[row + c] = v if (v < m or v != v) else m
+
+
+def _backproject(index, cell, classes, confidence, want_ground, ground, threshold, z, labels,
                  confidence_out):  # pragma: no cover - compiled
-    """(N,) cell index -> (N,) labels (UNLABELLED outside) and confidence (0 outside); with
-    ``want_ground``, label 0 where ``float64(z) - ground[cell] < threshold``."""
-    for i in range(flat.shape[0]):
-        cell = flat[i]
-        if cell < 0:
-            labels[i] = np.uint8(UNLABELLED)
-            confidence_out[i] = np.float32(0.0)
-            continue
-        label = classes[cell]
-        if want_ground and np.float64(z[i]) - ground[cell] < threshold:
+    """Over the (M,) ROI points and their cells: label and confidence from the cell, and with
+    ``want_ground`` label 0 where ``float64(z) - ground[cell] < threshold``; the (N,) outputs
+    come filled with UNLABELLED and 0."""
+    for j in range(index.shape[0]):
+        i = index[j]
+        c = cell[j]
+        label = classes[c]
+        if want_ground and np.float64(z[i]) - ground[c] < threshold:
             label = np.uint8(0)
         labels[i] = label
-        confidence_out[i] = confidence[cell]
+        confidence_out[i] = confidence[c]
 
 
 def _output(x, y, z, intensity, labels, confidence, sensor, ring, words
@@ -208,20 +253,26 @@ def _output(x, y, z, intensity, labels, confidence, sensor, ring, words
                         | (np.uint32(ring[i]) << np.uint32(16)))
 
 
+# Array arguments: ``A`` (any strides) for the inputs that may be strided views, ``C`` for
+# those the wrappers allocate; a kernel with an ``@`` type has a second, all-contiguous
+# version (each ``@`` as ``[::1]``), which numba picks for contiguous inputs.
 _SIGNATURES = {
     '_frontend': 'UniTuple(int64, 2)(float32[:], float32[:], float32[:], float32[:], boolean, '
-                 'uint16[:], int64, uint16, int64[:, :], float32[:, :], int64[:], float32[:], '
-                 'boolean, uint16[:], uint32, float32[:, :], float32[:], uint16[:], '
-                 'float32[:])',
-    '_volume': 'UniTuple(int64, 2)(float32[:], float32[:], float32[:], uint16[:], uint16[:], '
-               'float32[:], float32, float32, float32, int64, int64, int64, boolean, float32, '
-               'float32, float32, boolean, float32[:], int64[:], boolean[:], float32[:], '
-               'boolean, int64[:])',
-    '_compact': 'int64(int64[:], int64[:], int64[:])',
-    '_backproject': 'void(int64[:], uint8[:], float32[:], boolean, float64[:], float64, '
-                    'float32[:], uint8[:], float32[:])',
-    '_output': 'void(uint32[:], uint32[:], uint32[:], uint32[:], uint8[:], uint32[:], '
-               'uint8[:], uint16[:], uint32[:])',
+                 'uint16[:], int64, uint16, int64[:, ::1], float32[:, ::1], int64[::1], '
+                 'float32[::1], boolean, uint16[::1], uint32, float32[::1], float32[::1], '
+                 'float32[::1], float32[::1], uint16[::1], int64[::1], float32[::1])',
+    '_cells': 'void(float32[@], float32[@], float32, float32, float32, int64, int64, boolean, '
+              'float32, float32, int64[::1])',
+    '_volume': 'UniTuple(int64, 2)(int64[::1], float32[@], uint16[@], uint16[@], float32[@], '
+               'int64, int64, int64[::1], float32, boolean, float32[::1], boolean[::1], '
+               'float32[::1], '
+               'boolean, int64[::1], int64[::1], int64[::1])',
+    '_compact': 'int64(int64[::1], int64[::1], int64[::1])',
+    '_ground': 'void(float32[::1], int64, int64, int64, float32[::1], float64[::1])',
+    '_backproject': 'void(int64[::1], int64[::1], uint8[::1], float32[::1], boolean, '
+                    'float64[::1], float64, float32[@], uint8[::1], float32[::1])',
+    '_output': 'void(uint32[@], uint32[@], uint32[@], uint32[@], uint8[@], uint32[@], '
+               'uint8[@], uint16[@], uint32[::1])',
 }
 
 
@@ -268,12 +319,13 @@ class Kernels:
         out = np.empty((3, n), np.float32)
         intensity_out = np.empty(n, np.float32)
         ring = np.empty(n, np.uint16)
+        exact_index = np.empty(n if mode == 1 else 0, np.int64)  # pages touched: the few used
         exact, nonfinite = self._k['_frontend'](
             x, y, z, intensity, has_intensity, ring_in, mode, np.uint16(top), col, factor, count,
             frontend.extrinsic.translation32, identity, table, np.uint32(frontend.rings.SHIFT),
-            out, intensity_out, ring, np.empty(1, np.float32))
+            out[0], out[1], out[2], intensity_out, ring, exact_index, np.empty(1, np.float32))
         if exact:
-            index = np.flatnonzero(ring == frontend.rings.EXACT)
+            index = exact_index[:exact]
             ring[index] = frontend.rings.exact(x[index], y[index], z[index])
         dropped = 0
         if nonfinite:
@@ -307,16 +359,23 @@ class Kernels:
         flat = np.empty(n, np.int64)
         occupied = np.zeros(encoder.num_cells, bool)
         lowest = np.full(encoder.num_cells if want_lowest else 0, np.inf, np.float32)
+        index = np.empty(n, np.int64)  # np.empty: only the M pages used are touched
+        cell = np.empty(n, np.int64)
         band = np.empty(n, np.int64)
         tangent = np.tan(encoder._half_fov)
         scale = np.float32(1.0 / g.intensity_max)
-        x, y, z = xyz[:, 0], xyz[:, 1], xyz[:, 2]
-        _inside, unsure = self._k['_volume'](
-            x, y, z, points.ring, points.layers, points.intensity, np.float32(g.x_min),
-            np.float32(g.y_min), np.float32(g.cell_size), encoder.rows, encoder.cols,
-            encoder.channels, fov < 180.0, np.float32(tangent * (1.0 + 1e-5)),
-            np.float32(tangent * (1.0 - 1e-5)), scale, scale != 1.0, volume.reshape(-1), flat,
-            occupied, lowest, want_lowest, band)
+        x, y = xyz[:, 0], xyz[:, 1]
+        self._k['_cells'](x, y, np.float32(g.x_min), np.float32(g.y_min),
+                          np.float32(g.cell_size), encoder.rows, encoder.cols, fov < 180.0,
+                          np.float32(tangent * (1.0 + 1e-5)), np.float32(tangent * (1.0 - 1e-5)),
+                          flat)
+        layers = points.layers
+        offsets = (encoder._channel_table(int(layers[0]), encoder.num_cells)
+                   if n and layers.min() == layers.max() else _EMPTY_I64)
+        m, unsure = self._k['_volume'](
+            flat, xyz[:, 2], points.ring, layers, points.intensity, encoder.num_cells,
+            encoder.channels, offsets, scale, scale != 1.0, volume.reshape(-1), occupied,
+            lowest, want_lowest, index, cell, band)
         if unsure:  # numpy's decision, then the points it keeps, as the numpy stage adds them
             band = band[:unsure]
             keep = ~(np.abs(np.arctan2(y[band], x[band])) > encoder._half_fov)
@@ -325,13 +384,14 @@ class Kernels:
             if kept.size:  # the cells as VolumeEncoder.roi computes them
                 rows = (x[kept] - g.x_min) / g.cell_size
                 cols = (y[kept] - g.y_min) / g.cell_size
-                cell = rows.astype(np.int64) * encoder.cols + cols.astype(np.int64)
-                self._add(encoder, points.select(kept), cell, volume, occupied, lowest,
+                kept_cell = rows.astype(np.int64) * encoder.cols + cols.astype(np.int64)
+                self._add(encoder, points.select(kept), kept_cell, volume, occupied, lowest,
                           want_lowest)
-                flat[kept] = cell
-        index = np.empty(n, np.int64)
-        cell = np.empty(n, np.int64)
-        m = self._k['_compact'](flat, index, cell)
+                flat[kept] = kept_cell
+                at = np.searchsorted(index[:m], kept)  # into the ascending indices
+                return (EncodedVolume(volume, flat, occupied, np.insert(index[:m], at, kept),
+                                      np.insert(cell[:m], at, kept_cell)),
+                        lowest if want_lowest else None)
         encoded = EncodedVolume(volume, flat, occupied, index[:m], cell[:m])
         return encoded, (lowest if want_lowest else None)
 
@@ -348,6 +408,16 @@ class Kernels:
 
     # ----------------------------------------------------------- back-projection
 
+    def ground(self, encoder: VolumeEncoder, lowest: np.ndarray, window_m: float
+               ) -> np.ndarray:
+        """:func:`~volmap_ros.volume.local_ground` of the (H * W,) lowest z per cell ->
+        (H * W,) float64."""
+        radius = max(int(round(window_m / encoder.grid.cell_size / 2)), 0)
+        ground = np.empty(encoder.num_cells, np.float64)
+        self._k['_ground'](lowest, encoder.rows, encoder.cols, radius,
+                           np.empty(encoder.num_cells, np.float32), ground)
+        return ground
+
     def backproject(self, encoded: EncodedVolume, cell_classes: np.ndarray,
                     cell_confidence: np.ndarray, z: np.ndarray, ground: np.ndarray | None,
                     threshold: float) -> tuple[np.ndarray, np.ndarray] | None:
@@ -355,13 +425,14 @@ class Kernels:
         the ground filter where ``ground`` ((H * W,) float64 local ground) is given; None
         where not covered."""
         if not (cell_classes.dtype == np.uint8 and cell_confidence.dtype == np.float32
-                and _f32(z)):
+                and _f32(z) and cell_classes.flags.c_contiguous
+                and cell_confidence.flags.c_contiguous):
             return None
         n = encoded.cell_index.shape[0]
-        labels = np.empty(n, np.uint8)
-        confidence = np.empty(n, np.float32)
-        self._k['_backproject'](encoded.cell_index, cell_classes, cell_confidence,
-                                ground is not None,
+        labels = np.full(n, UNLABELLED, np.uint8)
+        confidence = np.zeros(n, np.float32)
+        self._k['_backproject'](encoded.roi_index, encoded.roi_cell, cell_classes,
+                                cell_confidence, ground is not None,
                                 _EMPTY_F64 if ground is None else ground, float(threshold), z,
                                 labels, confidence)
         return labels, confidence
@@ -386,6 +457,7 @@ class Kernels:
 
 
 _EMPTY_U16 = np.zeros(1, np.uint16)
+_EMPTY_I64 = np.zeros(0, np.int64)
 _EMPTY_F64 = np.zeros(1, np.float64)
 
 
@@ -433,7 +505,10 @@ def _compile() -> dict[str, Callable[..., Any]]:
     from numba import njit
     compiled = {}
     for name, signature in _SIGNATURES.items():
-        compiled[name] = njit(signature, cache=True, nogil=True, error_model='numpy')(
+        versions = [signature.replace('@', ':')]
+        if '@' in signature:
+            versions.append(signature.replace('@', '::1'))
+        compiled[name] = njit(versions, cache=True, nogil=True, error_model='numpy')(
             globals()[name])
     return compiled
 

@@ -17,8 +17,8 @@ from volmap_ros.inference import InferenceEngine, make_engine, set_threads
 from volmap_ros.kernels import KernelChoice, select as select_kernels
 from volmap_ros.model import load_weights, VolMapNet
 from volmap_ros.pointcloud import cloud_buffer, read_points
-from volmap_ros.volume import (GROUND_WINDOW_M, labels_to_points, local_ground, low_points,
-                               roi_to_points, UNLABELLED, VolumeEncoder)
+from volmap_ros.volume import (GROUND_WINDOW_M, labels_to_points, low_points, roi_to_points,
+                               UNLABELLED, VolumeEncoder)
 
 OUTPUT_DTYPE = np.dtype([
     ('x', '<f4'), ('y', '<f4'), ('z', '<f4'), ('intensity', '<f4'), ('label', 'u1'),
@@ -164,9 +164,7 @@ class VolMapPipeline:
         ground = None
         start = time.perf_counter()
         if lowest is not None:
-            grid = self.config.grid
-            ground = local_ground(lowest, self.encoder.rows, self.encoder.cols, grid.cell_size,
-                                  GROUND_WINDOW_M)
+            ground = kernels.ground(self.encoder, lowest, GROUND_WINDOW_M)
         ground_ms = _ms(start)
         start = time.perf_counter()
         done = kernels.backproject(encoded, cell_classes.reshape(-1),

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import argparse
 from dataclasses import dataclass
+import logging
 import sys
 import time
 from typing import Any, Callable, Sequence
@@ -235,6 +236,8 @@ class SegmenterNode(Node):
             log.info(line)
         log.info(f'inference engine {getattr(self.pipeline.engine, "name", "?")}, warm-up '
                  f'{warmup_ms:.1f} ms')
+        choice = self.pipeline.kernel_choice  # resolved before the warm-up's cycles
+        (log.warning if choice.level >= logging.WARNING else log.info)(choice.message)
         log.info(f'ready: subscribed to {len(self._cloud_subs)} topics, publishing '
                  f'{config.output.topic}')
 
@@ -255,7 +258,9 @@ class SegmenterNode(Node):
             return self.create_subscription(PointCloud2, topic, on_cloud, qos)
 
     def _warm_up(self) -> float:
-        """Run the network on an empty volume (the first call of a torch model is slow)."""
+        """Run the network on an empty volume (the first call of a torch model is slow); the
+        point stages' kernels are loaded first (numba: import, cache or compile), untimed."""
+        self.pipeline.kernel_choice
         start = time.perf_counter()
         for _ in range(WARMUP_CYCLES):
             self.pipeline.segment({})
