@@ -60,12 +60,11 @@ class KernelsError(VolmapError, ValueError):
 
 def _frontend(x, y, z, intensity, has_intensity, ring_in, ring_mode, ring_max, term_col,
               term_factor, term_n, translation, identity, table, shift, out_x, out_y, out_z,
-              intensity_out, ring_out, exact_index, scratch):  # pragma: no cover - compiled
+              intensity_out, ring_out, exact_index):  # pragma: no cover - compiled
     """Sensor-frame (N,) x, y, z, intensity, ring -> vehicle-frame (N,) x, y, z, intensity and
     ring; lists the points whose ring bin is EXACT in ``exact_index``; returns (their count,
     the points with a non-finite coordinate)."""
     n = x.shape[0]
-    bits = scratch.view(np.uint32)
     exact = 0
     nonfinite = 0
     t0, t1, t2 = translation[0], translation[1], translation[2]
@@ -96,16 +95,15 @@ def _frontend(x, y, z, intensity, has_intensity, ring_in, ring_mode, ring_max, t
         out_x[i] = a0
         out_y[i] = a1
         out_z[i] = a2
-        if not (np.isfinite(a0) and np.isfinite(a1) and np.isfinite(a2)):
-            nonfinite += 1
+        nonfinite += not (np.isfinite(a0) & np.isfinite(a1) & np.isfinite(a2))
         if has_intensity:
             v = intensity[i]
             intensity_out[i] = v if np.isfinite(v) else np.float32(0.0)
         else:
             intensity_out[i] = np.float32(0.0)
         if ring_mode == 1:  # from the elevation: RingTable.__call__
-            scratch[0] = (np.abs(zi) * zi) / (xi * xi + yi * yi)
-            ring = table[bits[0] >> shift]
+            key = np.float32((np.abs(zi) * zi) / (xi * xi + yi * yi))
+            ring = table[key.view(np.uint32) >> shift]
             ring_out[i] = ring
             if ring == np.uint16(0xFFFF):
                 exact_index[exact] = i
@@ -139,14 +137,13 @@ def _cells(x, y, x_min, y_min, size, rows, cols, limited, tan_high, tan_low, fla
         flat[i] = (np.int64(-2) if unsure else cell) if ok else np.int64(-1)
 
 
-def _volume(flat, z, ring, layers, intensity, cells, channels, offsets, scale, scaled, volume,
-            occupied, lowest, want_lowest, index, cell_out, band):  # pragma: no cover
+def _volume(flat, z, ring, layers, intensity, cells, channels, offsets, common, scale, scaled,
+            volume, occupied, lowest, want_lowest, index, cell_out, band):  # pragma: no cover
     """VolumeEncoder.encode after :func:`_cells`: the ROI points' ascending indices and cells
     into ``index``, ``cell_out``, the max per cell and channel into ``volume`` (C * H * W,),
     ``occupied`` and the lowest z (``lowest``) per cell; the BAND points into ``band``;
     returns (points in the ROI, points in the band). ``offsets`` (65536,): channel * H * W of
-    each ring where all points have one layer count (no division), else empty."""
-    uniform = offsets.shape[0] > 0
+    each ring for points with ``common`` layers (no division; the formula for the others)."""
     m = 0
     unsure = 0
     for i in range(flat.shape[0]):
@@ -160,7 +157,7 @@ def _volume(flat, z, ring, layers, intensity, cells, channels, offsets, scale, s
         cell_out[m] = cell
         m += 1
         occupied[cell] = True
-        if uniform:
+        if layers[i] == common:
             k = offsets[ring[i]] + cell
         else:
             count = np.int64(layers[i])
@@ -192,6 +189,20 @@ def _compact(flat, index, cell):  # pragma: no cover - compiled
     return m
 
 
+def _merge(index, cell, extra, extra_cell, out_index, out_cell):  # pragma: no cover
+    """Two ascending (M,) and (K,) index lists with their cells -> one ascending (M + K,)."""
+    i = j = 0
+    for k in range(out_index.shape[0]):
+        if j >= extra.shape[0] or (i < index.shape[0] and index[i] < extra[j]):
+            out_index[k] = index[i]
+            out_cell[k] = cell[i]
+            i += 1
+        else:
+            out_index[k] = extra[j]
+            out_cell[k] = extra_cell[j]
+            j += 1
+
+
 def _ground(lowest, rows, cols, radius, scratch, ground):  # pragma: no cover - compiled
     """volume.local_ground: the (H * W,) lowest z per cell -> ``ground`` (H * W,) float64, the
     minimum over the (2 r + 1)^2 cells around each (outside the grid: inf), NaN propagating
@@ -207,7 +218,7 @@ def _ground(lowest, rows, cols, radius, scratch, ground):  # pragma: no cover - 
             for c in range(max(-d, 0), min(cols - d, cols)):
                 v = lowest[row + c + d]
                 m = scratch[row + c]
-                scratch[row + c] = v if (v < m or v != v) else m
+                scratch[row + c] = v if (v < m) | (v != v) else m
     for r in range(rows):
         row = r * cols
         for c in range(cols):
@@ -219,7 +230,7 @@ def _ground(lowest, rows, cols, radius, scratch, ground):  # pragma: no cover - 
             for c in range(cols):
                 v = np.float64(scratch[other + c])
                 m = ground[row + c]
-                ground[row + c] = v if (v < m or v != v) else m
+                ground[row + c] = v if (v < m) | (v != v) else m
 
 
 def _backproject(index, cell, classes, confidence, want_ground, ground, threshold, z, labels,
@@ -260,14 +271,15 @@ _SIGNATURES = {
     '_frontend': 'UniTuple(int64, 2)(float32[:], float32[:], float32[:], float32[:], boolean, '
                  'uint16[:], int64, uint16, int64[:, ::1], float32[:, ::1], int64[::1], '
                  'float32[::1], boolean, uint16[::1], uint32, float32[::1], float32[::1], '
-                 'float32[::1], float32[::1], uint16[::1], int64[::1], float32[::1])',
+                 'float32[::1], float32[::1], uint16[::1], int64[::1])',
     '_cells': 'void(float32[@], float32[@], float32, float32, float32, int64, int64, boolean, '
               'float32, float32, int64[::1])',
     '_volume': 'UniTuple(int64, 2)(int64[::1], float32[@], uint16[@], uint16[@], float32[@], '
-               'int64, int64, int64[::1], float32, boolean, float32[::1], boolean[::1], '
+               'int64, int64, int64[::1], int64, float32, boolean, float32[::1], boolean[::1], '
                'float32[::1], '
                'boolean, int64[::1], int64[::1], int64[::1])',
     '_compact': 'int64(int64[::1], int64[::1], int64[::1])',
+    '_merge': 'void(int64[::1], int64[::1], int64[::1], int64[::1], int64[::1], int64[::1])',
     '_ground': 'void(float32[::1], int64, int64, int64, float32[::1], float64[::1])',
     '_backproject': 'void(int64[::1], int64[::1], uint8[::1], float32[::1], boolean, '
                     'float64[::1], float64, float32[@], uint8[::1], float32[::1])',
@@ -323,7 +335,7 @@ class Kernels:
         exact, nonfinite = self._k['_frontend'](
             x, y, z, intensity, has_intensity, ring_in, mode, np.uint16(top), col, factor, count,
             frontend.extrinsic.translation32, identity, table, np.uint32(frontend.rings.SHIFT),
-            out[0], out[1], out[2], intensity_out, ring, exact_index, np.empty(1, np.float32))
+            out[0], out[1], out[2], intensity_out, ring, exact_index)
         if exact:
             index = exact_index[:exact]
             ring[index] = frontend.rings.exact(x[index], y[index], z[index])
@@ -370,12 +382,11 @@ class Kernels:
                           np.float32(tangent * (1.0 + 1e-5)), np.float32(tangent * (1.0 - 1e-5)),
                           flat)
         layers = points.layers
-        offsets = (encoder._channel_table(int(layers[0]), encoder.num_cells)
-                   if n and layers.min() == layers.max() else _EMPTY_I64)
+        common = int(layers[0]) if n else 0  # the table for the first point's layer count
         m, unsure = self._k['_volume'](
             flat, xyz[:, 2], points.ring, layers, points.intensity, encoder.num_cells,
-            encoder.channels, offsets, scale, scale != 1.0, volume.reshape(-1), occupied,
-            lowest, want_lowest, index, cell, band)
+            encoder.channels, encoder._channel_table(common, encoder.num_cells), common, scale,
+            scale != 1.0, volume.reshape(-1), occupied, lowest, want_lowest, index, cell, band)
         if unsure:  # numpy's decision, then the points it keeps, as the numpy stage adds them
             band = band[:unsure]
             keep = ~(np.abs(np.arctan2(y[band], x[band])) > encoder._half_fov)
@@ -388,9 +399,9 @@ class Kernels:
                 self._add(encoder, points.select(kept), kept_cell, volume, occupied, lowest,
                           want_lowest)
                 flat[kept] = kept_cell
-                at = np.searchsorted(index[:m], kept)  # into the ascending indices
-                return (EncodedVolume(volume, flat, occupied, np.insert(index[:m], at, kept),
-                                      np.insert(cell[:m], at, kept_cell)),
+                merged = np.empty(m + kept.size, np.int64), np.empty(m + kept.size, np.int64)
+                self._k['_merge'](index[:m], cell[:m], kept, kept_cell, *merged)
+                return (EncodedVolume(volume, flat, occupied, *merged),
                         lowest if want_lowest else None)
         encoded = EncodedVolume(volume, flat, occupied, index[:m], cell[:m])
         return encoded, (lowest if want_lowest else None)
@@ -457,7 +468,6 @@ class Kernels:
 
 
 _EMPTY_U16 = np.zeros(1, np.uint16)
-_EMPTY_I64 = np.zeros(0, np.int64)
 _EMPTY_F64 = np.zeros(1, np.float64)
 
 
