@@ -20,7 +20,7 @@ CLOUD = np.dtype({'names': ['x', 'y', 'z', 'intensity', 'ring', 'time'],
                   'offsets': [0, 4, 8, 12, 16, 20], 'itemsize': 24})  # the Velodyne driver's
 PACKED = np.dtype([('x', '<f4'), ('y', '<f4'), ('z', '<f4'), ('intensity', '<f4'),
                    ('ring', '<u2'), ('time', '<f4')])
-"""22-byte records: the float32 fields are not aligned, so the kernels leave them to numpy."""
+"""22-byte records (the simulator's): fields that are not aligned."""
 NO_RING = np.dtype([('x', '<f4'), ('y', '<f4'), ('z', '<f4'), ('intensity', '<f4')])
 
 
@@ -118,8 +118,9 @@ def test_kernels_give_the_numpy_bytes_on_edge_cases(preset: str, ring: bool) -> 
     empty = {s.name: np.zeros(0, CLOUD if ring else NO_RING) for s in config.sensors}
     compare(numba_pipe, numpy_pipe, empty)
     compare(numba_pipe, numpy_pipe, {})
-    if ring:  # unaligned fields: numpy's frontend, then the kernels
-        packed = {name: cloud.astype(PACKED) for name, cloud in clouds.items()}
+    if ring:  # unaligned fields of a read-only buffer
+        packed = {name: np.frombuffer(cloud.astype(PACKED).tobytes(), PACKED)
+                  for name, cloud in clouds.items()}
         compare(numba_pipe, numpy_pipe, packed)
 
 

@@ -315,13 +315,13 @@ class Kernels:
         x, y, z = (_field_as(cloud, axis, np.float32) for axis in 'xyz')
         has_intensity = 'intensity' in names
         intensity = _field_as(cloud, 'intensity', np.float32) if has_intensity else x
-        if not all(_f32(a) for a in (x, y, z, intensity)):
+        if not all(a.dtype == np.float32 for a in (x, y, z, intensity)):
             return None
         ring_in = _EMPTY_U16
         top = max(frontend.sensor.layers - 1, 0)
         if 'ring' in names:
             ring_in = _field_as(cloud, 'ring', None)
-            if ring_in.dtype != np.uint16 or not ring_in.flags.aligned:
+            if ring_in.dtype != np.uint16:
                 return None
             mode = 2
         else:
@@ -510,14 +510,34 @@ class KernelChoice:
 _LOADED: dict[str, Kernels | Exception] = {}
 
 
+_INPUTS = {'_frontend': (0, 1, 2, 3, 5), '_cells': (0, 1), '_volume': (1, 2, 3, 4),
+           '_backproject': (2, 3, 7), '_output': (0, 1, 2, 3, 4, 5, 6, 7)}
+"""Array arguments typed read-only (a message's buffer, an engine's output may be): numba
+takes writable arrays for them too."""
+_UNALIGNED = ('_frontend',)
+"""Kernels whose read-only arrays may be unaligned: the fields of a cloud whose point_step or
+offsets are not multiples of 4 (the simulator's 22-byte points)."""
+
+
 def _compile() -> dict[str, Callable[..., Any]]:
     import numba  # noqa: F401 - lazily, here only (0.2-1 s)
     from numba import njit
+    from numba.core.sigutils import normalize_signature
+    from numba.core.types import Array
     compiled = {}
     for name, signature in _SIGNATURES.items():
-        versions = [signature.replace('@', ':')]
+        versions: list[Any] = [signature.replace('@', ':')]
         if '@' in signature:
             versions.append(signature.replace('@', '::1'))
+        if name in _INPUTS:  # the first (any layout) version: read-only inputs; a second
+            typed = versions[1:]  # (contiguous, writable) is an exact match for the pipeline's
+            for version in versions[:1]:
+                args, result = normalize_signature(version)
+                args = tuple(Array(a.dtype, a.ndim, a.layout, readonly=True,
+                                   aligned=name not in _UNALIGNED)
+                             if i in _INPUTS[name] else a for i, a in enumerate(args))
+                typed.insert(0, result(*args))
+            versions = typed
         compiled[name] = njit(versions, cache=True, nogil=True, error_model='numpy')(
             globals()[name])
     return compiled
