@@ -46,6 +46,7 @@ setup(
         'onnxruntime>=1.17',
         'onnx>=1.16',
         'openvino>=2024.0',
+        'numba>=0.57',  # optional at run time: the compiled point stages (else numpy)
     ] + ros_requires,
     extras_require={'test': ['pytest>=7', 'pytest-xdist>=3', 'colcon-common-extensions',
                              'ros-jazzy-ament-flake8',

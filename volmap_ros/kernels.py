@@ -1,30 +1,33 @@
-"""The point stages as compiled kernels (numba): one pass each, the numpy stages' bytes.
+"""The point stages as compiled kernels (numba): a pass or two each, the numpy stages' bytes.
 
 Optional: ``pipeline.kernels`` (auto | numba | numpy) chooses; numpy (``fusion``, ``volume``,
 ``pipeline.output_points``) is the reference and the fallback. Nothing here imports numba at
 import time: :func:`load` does, on first use, and compiles the kernels for fixed signatures
-(every 1-D array argument of layout ``A``, so strided field views and contiguous arrays take
-the same machine code) or loads them from numba's on-disk cache (``cache=True``:
-``__pycache__`` beside this file, or numba's user-wide cache when that is not writable;
-``NUMBA_CACHE_DIR`` overrides both).
+or loads them from numba's on-disk cache (``cache=True``: ``__pycache__`` beside this file, or
+numba's user-wide cache, ``~/.cache/numba``, where that is not writable; ``NUMBA_CACHE_DIR``
+overrides both). Array arguments are typed with any strides (strided field views of a
+message, read-only and, for the cloud's fields, unaligned), and where the pipeline's arrays
+are contiguous a second, contiguous version is compiled, which LLVM vectorises.
 
-Kernels, each one loop over the points (no fastmath, so no contraction or reassociation:
-the float32 operations of the numpy stage in the same order):
+The kernels (no fastmath, so no contraction or reassociation: the float32 operations of the
+numpy stage in the same order, bit for bit):
 
-* ``frontend``: the extrinsic (``Extrinsic.apply_columns``' terms), the intensity with its
-  non-finite values zeroed, and the ring: from the ring field (clipped) or from the elevation
-  by :class:`~volmap_ros.fusion.RingTable`'s table; the points whose bin holds a layer
-  boundary and the non-finite points are only counted, and resolved by the numpy code.
-* ``volume``: the ROI rectangle, the azimuth test by two comparisons (the points in its
-  1e-5 band are listed and decided by numpy's arctan2 afterwards), the cell index, the
-  channel, the max per cell and channel, the occupancy and (for the ground filter) the lowest
-  z per cell.
-* ``backproject``: label and confidence of every point from its cell, and the ground filter
-  (height over the cell's local ground, in float64).
-* ``output``: the 24-byte records of ``pipeline.OUTPUT_DTYPE`` as six uint32 words.
+* ``_frontend`` (:meth:`SensorFrontend.to_vehicle`): the extrinsic (``Extrinsic.terms``),
+  the intensity with its non-finite values zeroed, and the ring: from the ring field
+  (clipped) or from the elevation by :class:`~volmap_ros.fusion.RingTable`'s table; the few
+  points whose bin holds a layer boundary are listed and resolved by ``RingTable.exact``,
+  the non-finite points counted and dropped by the numpy code.
+* ``_cells`` + ``_volume`` (:meth:`VolumeEncoder.encode`): the ROI rectangle and the azimuth
+  by two comparisons, branch-free; then over the points inside, the channel (a table), the
+  max per cell and channel, the occupancy, the ascending ROI indices and (for the ground
+  filter) the lowest z per cell. The points in the azimuth test's 1e-5 band are listed and
+  decided by numpy's arctan2 afterwards, as the numpy stage decides them.
+* ``_ground`` (``volume.local_ground``) and ``_backproject`` (back-projection and the ground
+  filter's height test, in float64, over the ROI points).
+* ``_output`` (``pipeline.output_points``): the 24-byte records as six uint32 words.
 
-A call whose inputs the kernels do not cover (other dtypes, unaligned fields, an azimuth
-field of view in [180, 360) degrees) returns None and the caller runs the numpy stage.
+A call whose inputs the kernels do not cover (other dtypes, an azimuth field of view in
+[180, 360) degrees) returns None and the caller runs the numpy stage.
 """
 
 from __future__ import annotations
@@ -134,7 +137,7 @@ def _cells(x, y, x_min, y_min, size, rows, cols, limited, tan_high, tan_low, fla
             unsure = side >= x[i] * tan_low
         # Out-of-range casts of points that are not ok give values that are not taken.
         cell = np.int64(r if ok else np.float32(0)) * cols + np.int64(c if ok else np.float32(0))
-        flat[i] = (np.int64(-2) if unsure else cell) if ok else np.int64(-1)
+        flat[i] = (np.int64(BAND) if unsure else cell) if ok else np.int64(OUTSIDE_ROI)
 
 
 def _volume(flat, z, ring, layers, intensity, cells, channels, offsets, common, scale, scaled,
@@ -149,7 +152,7 @@ def _volume(flat, z, ring, layers, intensity, cells, channels, offsets, common, 
     for i in range(flat.shape[0]):
         cell = flat[i]
         if cell < 0:
-            if cell == -2:
+            if cell == BAND:
                 band[unsure] = i
                 unsure += 1
             continue
@@ -545,7 +548,8 @@ def _compile() -> dict[str, Callable[..., Any]]:
 
 def load() -> Kernels:
     """The compiled kernels (numba imported, compiled or loaded from the cache on the first
-    call of the process); raises ImportError when numba is not importable."""
+    call of the process); raises ImportError when numba is not importable or cannot compile
+    them (remembered: the process does not try again)."""
     found = _LOADED.get('kernels')
     if isinstance(found, Kernels):
         return found
@@ -557,6 +561,9 @@ def load() -> Kernels:
     except ImportError as exc:
         _LOADED['kernels'] = exc
         raise
+    except Exception as exc:  # noqa: BLE001 - e.g. a numba too old for a kernel: numpy then
+        _LOADED['kernels'] = ImportError(f'numba could not compile the kernels: {exc!r}')
+        raise _LOADED['kernels'] from exc
     kernels = _LOADED['kernels'] = Kernels(compiled, time.perf_counter() - start)
     return kernels
 
