@@ -172,3 +172,17 @@ def test_pipeline_kernels_is_checked() -> None:
         config_from_dict(data)
     with pytest.raises(kernels.KernelsError, match='fortran'):
         kernels.select('fortran')
+
+
+def test_kernels_local_ground_is_numpys() -> None:
+    from volmap_ros.volume import local_ground
+    numba_pipe, _ = pipelines('kitti')
+    encoder = numba_pipe.encoder
+    rng = np.random.default_rng(3)
+    lowest = rng.normal(0, 1, encoder.num_cells).astype(np.float32)
+    lowest[rng.random(lowest.size) < 0.7] = np.inf
+    lowest[rng.choice(lowest.size, 5)] = np.nan  # np.minimum propagates NaN
+    lowest[rng.choice(lowest.size, 5)] = -0.0
+    ground = numba_pipe.kernel_choice.kernels.ground(encoder, lowest, 3.2)
+    reference = local_ground(lowest, encoder.rows, encoder.cols, 0.4, 3.2)
+    assert np.array_equal(ground, reference, equal_nan=True)

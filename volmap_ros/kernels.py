@@ -210,7 +210,8 @@ def _ground(lowest, rows, cols, radius, scratch, ground):  # pragma: no cover - 
     """volume.local_ground: the (H * W,) lowest z per cell -> ``ground`` (H * W,) float64, the
     minimum over the (2 r + 1)^2 cells around each (outside the grid: inf), NaN propagating
     as np.minimum does. Along the rows into ``scratch``, then along the columns; each inner
-    loop is one shifted minimum over a row (vectorised by LLVM)."""
+    loop is a shifted minimum of two row slices (slices: no negative-index wrap-around, so
+    LLVM vectorises it)."""
     for r in range(rows):
         row = r * cols
         for c in range(cols):
@@ -218,22 +219,23 @@ def _ground(lowest, rows, cols, radius, scratch, ground):  # pragma: no cover - 
         for d in range(-radius, radius + 1):
             if d == 0:
                 continue
-            for c in range(max(-d, 0), min(cols - d, cols)):
-                v = lowest[row + c + d]
-                m = scratch[row + c]
-                scratch[row + c] = v if (v < m) | (v != v) else m
+            low, high = max(-d, 0), min(cols - d, cols)
+            target = scratch[row + low:row + high]
+            source = lowest[row + low + d:row + high + d]
+            for c in range(target.shape[0]):
+                v, m = source[c], target[c]
+                target[c] = v if (v < m) | (v != v) else m
     for r in range(rows):
-        row = r * cols
+        out = ground[r * cols:(r + 1) * cols]
         for c in range(cols):
-            ground[row + c] = np.float64(scratch[row + c])
+            out[c] = np.float64(scratch[r * cols + c])
         for d in range(-radius, radius + 1):
             if d == 0 or r + d < 0 or r + d >= rows:
                 continue
-            other = (r + d) * cols
+            source = scratch[(r + d) * cols:(r + d + 1) * cols]
             for c in range(cols):
-                v = np.float64(scratch[other + c])
-                m = ground[row + c]
-                ground[row + c] = v if (v < m) | (v != v) else m
+                v, m = np.float64(source[c]), out[c]
+                out[c] = v if (v < m) | (v != v) else m
 
 
 def _backproject(index, cell, classes, confidence, want_ground, ground, threshold, z, labels,
