@@ -1,6 +1,7 @@
 """What compiled point stages would gain: numba kernels against the package's numpy stages.
 
-Not used by the package (numba is not one of its requirements); it measures the case for it.
+The measurement that made the case for ``volmap_ros/kernels.py`` (``pipeline.kernels``), kept as
+it was; the package's kernels are bit-exact where these are not.
 Three kernels, one loop each, for the KITTI preset on the first real scan under
 ``../shared/data/real``: the transform and ring lookup of ``SensorFrontend.to_vehicle`` (identity
 rotation, x/y/z/intensity float32 at offsets 0/4/8/12 only), the volume of
