@@ -34,6 +34,7 @@
       weights: ''           # empty: the weights shipped in the package for model.preset
       threads: 0            # 0: all cores
       backend: auto         # auto | eager | onnxruntime | openvino | openvino-bf16
+      precision: auto       # auto | fp32 | bf16 | int8 (OpenVINO; auto: fastest within fp32's IoU)
       check_rig: true       # refuse weights trained on another grid
       ground_filter: 0.0    # m above the local ground below which labels become background
     sync:

@@ -27,6 +27,7 @@
       weights: ''
       threads: 0
       backend: auto
+      precision: auto
       check_rig: true
       ground_filter: 0.25   # m: labelled points this near the local ground become background
     sync:

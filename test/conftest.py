@@ -21,13 +21,15 @@ def _domain_id() -> int:
 
 
 @pytest.fixture(scope='session', autouse=True)
-def ros_environment() -> dict[str, str]:
+def ros_environment(tmp_path_factory: pytest.TempPathFactory) -> dict[str, str]:
     """Keep every DDS participant of this session on loopback, in a domain of its own.
 
-    Set for the test process and inherited by every subprocess: the repository on PYTHONPATH and
-    the venv as an ament prefix.
+    Set for the test process and inherited by every subprocess: the repository on PYTHONPATH,
+    the venv as an ament prefix and a precision / IR cache of the session's own (never the
+    user's ~/.cache/volmap_ros).
     """
     values = {
+        'VOLMAP_CACHE_DIR': str(tmp_path_factory.mktemp('volmap_cache')),
         'ROS_DOMAIN_ID': os.environ.get('VOLMAP_TEST_DOMAIN_ID', str(_domain_id())),
         'ROS_AUTOMATIC_DISCOVERY_RANGE': 'LOCALHOST',
         'RCUTILS_COLORIZED_OUTPUT': '0',

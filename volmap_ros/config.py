@@ -25,6 +25,9 @@ from volmap_ros.errors import clip_text, VolmapError
 DEFAULT_CLASS_NAMES = ('background', 'car', 'van', 'truck', 'pedestrian', 'cyclist')
 PRESETS = ('cocoon', 'kitti')
 BACKENDS = ('auto', 'eager', 'onnxruntime', 'openvino', 'openvino-bf16')
+PRECISIONS = ('auto', 'fp32', 'bf16', 'int8')
+"""``model.precision``: applies to the OpenVINO engine (volmap_ros/precision.py); the
+backend ``openvino-bf16`` is an alias of ``openvino`` with precision ``bf16``."""
 ROS_PARAMETERS_KEY = 'ros__parameters'
 
 
@@ -103,6 +106,9 @@ class ModelConfig:
     ``threads`` 0 means all cores. ``backend``: one of BACKENDS; ``auto`` picks the fastest
     available (see ``volmap bench``), ``eager`` always works. ``check_rig`` false runs weights
     trained on another grid (cell size, ROI, channels) instead of refusing them.
+    ``precision``: one of PRECISIONS, for the OpenVINO engine; ``auto`` runs the fastest that
+    the CPU has and that agrees with fp32 on the check frames shipped with the weights
+    (:mod:`volmap_ros.precision`); eager and onnxruntime run fp32.
     ``ground_filter`` > 0: a labelled point lower than this (metres) above its cell's local
     ground (the lowest point within GROUND_WINDOW_M) becomes background. The network paints a
     whole 0.4 m cell with one class, so without it the road under a car's edge is car.
@@ -112,6 +118,7 @@ class ModelConfig:
     weights: str = ''
     threads: int = 0
     backend: str = 'auto'
+    precision: str = 'auto'
     check_rig: bool = True
     ground_filter: float = 0.0
 
@@ -332,6 +339,9 @@ def _validate(config: VolMapConfig) -> None:
     if config.model.backend not in BACKENDS:
         raise ConfigError(f'model.backend: must be one of {", ".join(BACKENDS)}, got '
                           f'{config.model.backend!r}')
+    if config.model.precision not in PRECISIONS:
+        raise ConfigError(f'model.precision: must be one of {", ".join(PRECISIONS)}, got '
+                          f'{config.model.precision!r}')
     if not 0.0 <= config.model.ground_filter <= 5.0:
         raise ConfigError(f'model.ground_filter: must be in [0, 5] m (0 = off), got '
                           f'{config.model.ground_filter}')
@@ -547,6 +557,8 @@ DESCRIPTIONS = {
     'model.weights': 'checkpoint path; empty: the weights shipped in the package',
     'model.threads': 'inference threads (PyTorch, ONNX Runtime, OpenVINO); 0: all cores',
     'model.backend': 'inference engine: auto | eager | onnxruntime | openvino | openvino-bf16',
+    'model.precision': 'OpenVINO precision: auto (fastest within the tolerance of fp32 on the '
+                       'check frames) | fp32 | bf16 | int8',
     'model.ground_filter': 'm; labelled points lower than this above the local ground become '
                            'background (0: off)',
     'model.check_rig': 'refuse weights trained on another grid (false: run them anyway)',

@@ -20,11 +20,14 @@ are exported in memory, never cached on disk, never downloaded. Engines from
 from __future__ import annotations
 
 import copy
+from dataclasses import dataclass
+import hashlib
 import importlib
 import importlib.util
 import io
 import logging
 import os
+from pathlib import Path
 from typing import Any, Callable, Protocol, Sequence
 import warnings
 
@@ -32,9 +35,10 @@ import numpy as np
 import torch
 from torch import nn
 
-from volmap_ros.config import BACKENDS
+from volmap_ros import precision as choice
+from volmap_ros.config import BACKENDS, PRECISIONS, VolMapConfig
 from volmap_ros.errors import VolmapError
-from volmap_ros.model import VolMapNet
+from volmap_ros.model import resolve_weights, shipped_weights_path, VolMapNet
 
 AUTO_ORDER = ('openvino', 'onnxruntime', 'eager')
 """What ``auto`` tries, fastest first as measured by ``volmap bench`` on a 2-core Xeon (AVX-512):
@@ -44,7 +48,7 @@ Reduced precision is never picked automatically."""
 ONNX_OPSET = 17
 
 _PACKAGES = {'onnxruntime': ('onnx', 'onnxruntime'), 'openvino': ('openvino',),
-             'openvino-bf16': ('openvino',), 'eager': ()}
+             'openvino-bf16': ('openvino',), 'openvino-int8': ('openvino',), 'eager': ()}
 
 _LOG = logging.getLogger(__name__)
 
@@ -242,32 +246,36 @@ class OnnxRuntimeEngine:
 
 
 class OpenVinoEngine:
-    """OpenVINO CPU plugin, fp32 or bf16, for one input shape; softmax and argmax in the graph."""
+    """OpenVINO CPU plugin, fp32, bf16 or int8, for one input shape; softmax and argmax in the
+    graph.
+
+    ``int8`` runs the NNCF-quantised IR at ``int8_ir`` (made by ``tools/precision_assets.py``
+    from these weights: the IR records their :func:`model_digest`, checked here); the layers
+    it leaves unquantised run in f32. ``onnx``: an export of ``model`` to reuse (fp32/bf16).
+    """
 
     def __init__(self, model: nn.Module, input_shape: Sequence[int], precision: str = 'fp32',
-                 threads: int | None = None) -> None:
-        if precision not in ('fp32', 'bf16'):
-            raise ValueError(f'precision: expected fp32 or bf16, got {precision!r}')
-        self.name = 'openvino' if precision == 'fp32' else 'openvino-bf16'
+                 threads: int | None = None, *, int8_ir: str | os.PathLike | None = None,
+                 onnx: bytes | None = None, digest: str | None = None) -> None:
+        if precision not in PRECISIONS[1:]:
+            raise ValueError(f'precision: expected one of {", ".join(PRECISIONS[1:])}, got '
+                             f'{precision!r}')
+        self.name = 'openvino' if precision == 'fp32' else f'openvino-{precision}'
         self.precision = precision
         ov = _import(self.name, 'openvino')
 
         self.input_shape = tuple(int(v) for v in input_shape)
         core = ov.Core()
-        hint = 'f32' if precision == 'fp32' else 'bf16'
+        hint = 'bf16' if precision == 'bf16' else 'f32'
         if precision == 'bf16' and 'BF16' not in core.get_property(
                 'CPU', 'OPTIMIZATION_CAPABILITIES'):
             raise EngineUnavailable('openvino-bf16: this CPU has no bf16 support '
                                     '(needs AVX512-BF16 or AMX)')
         try:
-            try:
-                graph = core.read_model(export_onnx(model, self.input_shape, with_head=True))
-            except EngineUnavailable:  # no onnx package: OpenVINO's own PyTorch frontend
-                example = torch.zeros((1, *self.input_shape))
-                with warnings.catch_warnings():
-                    warnings.simplefilter('ignore')
-                    graph = ov.convert_model(_LabelHead(fold_batchnorm(model)).eval(),
-                                             example_input=example)
+            if precision == 'int8':
+                graph = self._read_int8(core, model, int8_ir, digest)
+            else:
+                graph = self._graph(ov, core, model, onnx, digest)
             self._compiled = core.compile_model(graph, 'CPU', {
                 'INFERENCE_PRECISION_HINT': hint,
                 'INFERENCE_NUM_THREADS': threads or torch.get_num_threads(),
@@ -275,18 +283,81 @@ class OpenVinoEngine:
                 'PERFORMANCE_HINT': 'LATENCY',
                 'ENABLE_CPU_PINNING': False,  # a shared machine: let the OS move the threads
             })
+        except EngineUnavailable:
+            raise
         except Exception as exc:  # noqa: BLE001 - OpenVINO raises RuntimeError and others
             raise EngineUnavailable(f'{self.name}: OpenVINO could not compile the graph: '
                                     f'{exc}') from None
         actual = self._compiled.get_property('INFERENCE_PRECISION_HINT')
-        if actual != (ov.Type.f32 if precision == 'fp32' else ov.Type.bf16):
+        if actual != (ov.Type.bf16 if precision == 'bf16' else ov.Type.f32):
             raise EngineUnavailable(f'{self.name}: OpenVINO runs at {actual}, not {hint}')
         self._request = self._compiled.create_infer_request()
+
+    def _graph(self, ov: Any, core: Any, model: nn.Module, onnx: bytes | None,
+               digest: str | None) -> Any:
+        """The network + head as an OpenVINO model: from the IR cache (keyed by the weights,
+        the shape and the versions), else exported to ONNX in memory and then cached."""
+        cached = _graph_cache(digest or model_digest(model), self.input_shape)
+        if onnx is None and cached is not None and cached.is_file():
+            try:
+                return core.read_model(str(cached))
+            except RuntimeError:
+                pass  # a damaged cache entry: export again
+        try:
+            graph = core.read_model(onnx or export_onnx(model, self.input_shape,
+                                                        with_head=True))
+        except EngineUnavailable:  # no onnx package: OpenVINO's own PyTorch frontend
+            example = torch.zeros((1, *self.input_shape))
+            with warnings.catch_warnings():
+                warnings.simplefilter('ignore')
+                graph = ov.convert_model(_LabelHead(fold_batchnorm(model)).eval(),
+                                         example_input=example)
+        if cached is not None:
+            try:
+                cached.parent.mkdir(parents=True, exist_ok=True)
+                partial = cached.with_name(f'{cached.stem}.{os.getpid()}.xml')
+                ov.save_model(graph, str(partial), compress_to_fp16=False)
+                partial.with_suffix('.bin').replace(cached.with_suffix('.bin'))
+                partial.replace(cached)
+            except (OSError, RuntimeError):
+                pass  # an unwritable cache: export at every start
+        return graph
+
+    def _read_int8(self, core: Any, model: nn.Module, path: str | os.PathLike | None,
+                   digest: str | None) -> Any:
+        if path is None or not Path(path).is_file():
+            raise EngineUnavailable(f'openvino-int8: no int8 IR for these weights ({path})')
+        graph = core.read_model(str(path))
+        recorded = (graph.get_rt_info(INT8_RT_KEY).astype(str)
+                    if graph.has_rt_info(INT8_RT_KEY) else '')
+        if recorded != (digest or model_digest(model)):
+            raise EngineUnavailable(f'openvino-int8: {path} was quantised from other weights '
+                                    f'(sha256 {recorded[:12] or "not recorded"}); rebuild it '
+                                    'with tools/precision_assets.py int8')
+        shape = tuple(graph.input(0).get_partial_shape().to_shape())
+        if shape != (1, *self.input_shape):
+            raise EngineUnavailable(f'openvino-int8: {path} takes input {list(shape)}, the '
+                                    f'grid is {list(self.input_shape)}')
+        return graph
 
     def __call__(self, volume: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         x = np.ascontiguousarray(volume, dtype=np.float32)[None]
         outputs = self._request.infer(x, share_inputs=True, share_outputs=False)
         return outputs[0][0], outputs[1][0]
+
+
+INT8_RT_KEY = ['volmap', 'weights_sha256']
+"""Where an int8 IR records the :func:`model_digest` of the weights it was quantised from."""
+
+
+def model_digest(model: nn.Module) -> str:
+    """sha256 (hex) of the network's state (names and values of its parameters and buffers):
+    the name of the weights in the int8 IR, the IR cache and the precision cache."""
+    digest = hashlib.sha256()
+    for name, tensor in sorted(model.state_dict().items()):
+        digest.update(name.encode())
+        digest.update(tensor.detach().cpu().contiguous().numpy().tobytes())
+    return digest.hexdigest()
 
 
 def check_volume(input_shape: Sequence[int], seed: int = 0) -> np.ndarray:
@@ -310,7 +381,18 @@ def agreement(engine: InferenceEngine, reference: InferenceEngine, volume: np.nd
 
 # fp32 engines must match eager almost everywhere; bf16 only within a coarse sanity bound (its
 # real check is the IoU on held-out data, see the README, Performance).
-_CHECK_LIMITS = {'fp32': (0.9999, 1e-3), 'bf16': (0.98, 0.05)}
+_CHECK_LIMITS = {'fp32': (0.9999, 1e-3), 'bf16': (0.98, 0.05), 'int8': (0.9, 0.5)}
+
+
+def _verify(engine: InferenceEngine, model: nn.Module, backend: str,
+            input_shape: Sequence[int]) -> None:
+    """EngineUnavailable unless ``engine`` agrees with eager on :func:`check_volume`."""
+    min_same, max_diff = _CHECK_LIMITS[getattr(engine, 'precision', 'fp32')]
+    same, diff = agreement(engine, EagerEngine(model, fold_bn=True), check_volume(input_shape))
+    if same < min_same or not diff <= max_diff:
+        raise EngineUnavailable(f'{backend}: disagrees with eager on the check volume '
+                                f'({same:.4%} same class, max probability difference '
+                                f'{diff:.2g})')
 
 
 def _build(model: nn.Module, backend: str, input_shape: Sequence[int]) -> InferenceEngine:
@@ -322,24 +404,161 @@ def _build(model: nn.Module, backend: str, input_shape: Sequence[int]) -> Infere
     }
     engine = builders[backend]()
     if backend != 'eager':
-        min_same, max_diff = _CHECK_LIMITS[engine.precision]
-        volume = check_volume(input_shape)
-        same, diff = agreement(engine, EagerEngine(model, fold_bn=True), volume)
-        if same < min_same or not diff <= max_diff:
-            raise EngineUnavailable(f'{backend}: disagrees with eager on the check volume '
-                                    f'({same:.4%} same class, max probability difference '
-                                    f'{diff:.2g})')
+        _verify(engine, model, backend, input_shape)
     return engine
+
+
+@dataclass(frozen=True)
+class PrecisionAssets:
+    """What the precision check uses beside the weights.
+
+    Attributes:
+        check: the check frames (``.check.npz``), None: none (``auto`` then runs fp32).
+        int8: the int8 IR (``.int8.xml``), None: none (no int8 candidate).
+    """
+
+    check: Path | None = None
+    int8: Path | None = None
+
+
+def precision_assets(config: VolMapConfig, weights: str | os.PathLike | None = None
+                     ) -> PrecisionAssets:
+    """The assets of the weights :func:`~volmap_ros.model.resolve_weights` picks: beside them
+    ``<name>.int8.xml`` and ``<name>.check.npz``, else the preset's shipped check frames."""
+    path = resolve_weights(config, weights)
+    check = path.with_suffix('.check.npz')
+    if not check.is_file():
+        check = shipped_weights_path(config.model.preset).with_suffix('.check.npz')
+    int8 = path.with_suffix('.int8.xml')
+    return PrecisionAssets(check if check.is_file() else None,
+                           int8 if int8.is_file() else None)
+
+
+def _graph_cache(digest: str, shape: Sequence[int]) -> Path | None:
+    """Where the OpenVINO IR of the model of ``digest`` (:func:`model_digest`; with the label
+    head) for ``shape`` is cached: under
+    the precision cache's folder, named by the weights, the shape and the versions of torch and
+    OpenVINO. None where ``VOLMAP_CACHE_DIR`` is ``off``."""
+    folder = choice.cache_path().parent
+    if os.environ.get(choice.CACHE_ENV, '').lower() == 'off':
+        return None
+    key = choice.cache_key({'weights': digest, 'shape': list(shape),
+                            'torch': torch.__version__, 'openvino': _package_version('openvino'),
+                            'opset': ONNX_OPSET})
+    return folder / 'graphs' / f'{key[:32]}.xml'
+
+
+def _num_classes(model: nn.Module) -> int:
+    """K: the network config's, else the output channels of its last convolution."""
+    config = getattr(model, 'config', None)
+    if config is not None and hasattr(config, 'num_classes'):
+        return int(config.num_classes)
+    convolutions = [m for m in model.modules() if isinstance(m, nn.Conv2d)]
+    return int(convolutions[-1].out_channels)
+
+
+def _file_digest(*paths: Path) -> str:
+    digest = hashlib.sha256()
+    for path in paths:
+        digest.update(path.read_bytes())
+    return digest.hexdigest()
+
+
+def _package_version(name: str) -> str:
+    import importlib.metadata
+
+    try:
+        return importlib.metadata.version(name)
+    except importlib.metadata.PackageNotFoundError:
+        return ''
+
+
+def _openvino(model: nn.Module, shape: tuple[int, ...], requested: str,
+              assets: PrecisionAssets | None, strict: bool) -> InferenceEngine:
+    """The OpenVINO engine at the precision :mod:`volmap_ros.precision` decides; the engine
+    carries the :class:`~volmap_ros.precision.Decision` as ``decision``."""
+    assets = assets or PrecisionAssets()
+    int8_ir = assets.int8 if assets.int8 is not None and assets.int8.is_file() else None
+    wanted, notes = choice.candidates(requested, choice.cpu_precisions(),
+                                      int8_ir is not None)
+    header = None
+    if len(wanted) > 1 and assets.check is not None:
+        header = choice.check_frames_header(assets.check)
+        if header[1] != shape:
+            notes.append(f'the check frames are for grid {list(header[1])}, not {list(shape)}')
+            header = None
+    if len(wanted) == 1 or (header is None and requested == 'auto'):
+        engine = _build(model, 'openvino', shape)
+        if header is None and len(wanted) > 1:
+            notes.append('no check frames for these weights')
+        decision = choice.decide(requested, [], notes)
+    elif header is None:  # a named reduced precision without check frames: run it, unchecked
+        engine = OpenVinoEngine(model, shape, requested, int8_ir=int8_ir)
+        _verify(engine, model, engine.name, shape)
+        decision = choice.Decision(requested, requested, 'as configured, NOT checked '
+                                   f'against fp32 ({"; ".join(notes) or "no check frames"})')
+    else:
+        engine, decision = _measured(model, shape, requested, wanted, notes, assets.check,
+                                     header[0], int8_ir)
+    if decision.fallback and strict:
+        raise EngineUnavailable(decision.line())
+    (_LOG.warning if decision.fallback else _LOG.info)(decision.line())
+    engine.decision = decision  # type: ignore[attr-defined]
+    return engine
+
+
+def _measured(model: nn.Module, shape: tuple[int, ...], requested: str,
+              wanted: Sequence[str], notes: list[str], check: Path, check_digest: str,
+              int8_ir: Path | None) -> tuple[InferenceEngine, 'choice.Decision']:
+    """Measure (or read the cache for) the ``wanted`` precisions on the check frames at
+    ``check``; the chosen engine and the decision."""
+    digest = model_digest(model)
+    key = choice.cache_key({
+        'weights': digest, 'check': check_digest, 'shape': list(shape),
+        'int8': _file_digest(int8_ir, int8_ir.with_suffix('.bin')) if int8_ir else None,
+        'openvino': _package_version('openvino'), 'cpu': choice.cpu_flags(),
+        'threads': torch.get_num_threads()})
+    cached = choice.read_cached(key, wanted)
+    if cached is not None:
+        decision = choice.decide(requested, cached, notes, cached=True)
+        try:
+            chosen = OpenVinoEngine(model, shape, decision.precision, int8_ir=int8_ir,
+                                    digest=digest)
+            if decision.precision == 'fp32':
+                _verify(chosen, model, 'openvino', shape)
+            return chosen, decision
+        except EngineUnavailable:
+            pass  # the cache is stale: measure again
+    onnx = export_onnx(model, shape, with_head=True)
+    engines: dict[str, InferenceEngine] = {}
+    failed = []
+    for name in wanted:
+        try:
+            engines[name] = OpenVinoEngine(model, shape, name, int8_ir=int8_ir, onnx=onnx,
+                                           digest=digest)
+        except EngineUnavailable as exc:
+            if name == 'fp32':
+                raise
+            failed.append(choice.Trial(name, error=str(exc)))
+    _verify(engines['fp32'], model, 'openvino', shape)
+    frames = choice.load_check_frames(check)
+    trials = choice.measure(engines, frames, _num_classes(model)) + failed
+    choice.write_cached(key, trials)
+    decision = choice.decide(requested, trials, notes)
+    return engines[decision.precision], decision
 
 
 class DeferredEngine:
     """Builds the engine on the first call, when the volume's shape is known; rebuilds if the
     shape changes. ``name`` is the backend asked for until then, the engine's name after."""
 
-    def __init__(self, model: nn.Module, backend: str, strict: bool = False) -> None:
-        self._model = fold_batchnorm(model)
+    def __init__(self, model: nn.Module, backend: str, strict: bool = False,
+                 precision: str = 'auto', assets: PrecisionAssets | None = None) -> None:
+        self._model = copy.deepcopy(model).eval()  # a snapshot of the weights
         self._backend = backend
         self._strict = strict
+        self._precision = precision
+        self._assets = assets
         self._engine: InferenceEngine | None = None
         self._shape: tuple[int, ...] | None = None
 
@@ -352,28 +571,44 @@ class DeferredEngine:
         """The engine built so far (None before the first call)."""
         return self._engine
 
+    @property
+    def decision(self) -> 'choice.Decision | None':
+        """The built engine's precision decision (None before the first call)."""
+        return getattr(self._engine, 'decision', None)
+
     def __call__(self, volume: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         if self._engine is None or volume.shape != self._shape:
             self._engine = make_engine(self._model, self._backend, volume.shape,
-                                       strict=self._strict)
+                                       strict=self._strict, precision=self._precision,
+                                       assets=self._assets)
             self._shape = tuple(volume.shape)
         return self._engine(volume)
 
 
 def make_engine(model: VolMapNet | nn.Module, backend: str = 'auto',
-                input_shape: Sequence[int] | None = None, *, strict: bool = False
+                input_shape: Sequence[int] | None = None, *, strict: bool = False,
+                precision: str = 'auto', assets: PrecisionAssets | None = None
                 ) -> InferenceEngine:
     """The engine for ``backend`` (one of :data:`BACKENDS`) and volumes of ``input_shape``
     (C, H, W); without a shape, a :class:`DeferredEngine` that builds on the first call.
 
     ``auto`` tries :data:`AUTO_ORDER`; a named backend that cannot run falls back to eager with
-    a logged warning, or raises :class:`EngineUnavailable` when ``strict``. The model is not
-    changed.
+    a logged warning, or raises :class:`EngineUnavailable` when ``strict``. ``precision`` (one
+    of PRECISIONS) applies to the OpenVINO engine, decided by :mod:`volmap_ros.precision` on
+    the check frames of ``assets`` (without them ``auto`` is fp32); ``openvino-bf16`` is
+    ``openvino`` at ``bf16``. A named reduced precision that cannot be used is fp32 with a
+    warning (EngineUnavailable when ``strict``). Engines carry their ``decision``. The model
+    is not changed.
     """
     if backend not in BACKENDS:
         raise ValueError(f'backend: expected one of {", ".join(BACKENDS)}, got {backend!r}')
+    if precision not in PRECISIONS:
+        raise ValueError(f'precision: expected one of {", ".join(PRECISIONS)}, got '
+                         f'{precision!r}')
+    if backend == 'openvino-bf16':  # the alias
+        backend, precision = 'openvino', 'bf16'
     if input_shape is None:
-        return DeferredEngine(model, backend, strict)
+        return DeferredEngine(model, backend, strict, precision, assets)
     shape = tuple(int(v) for v in input_shape)
     if len(shape) != 3 or min(shape) < 1:
         raise ValueError(f'input_shape: expected (C, H, W) positive, got {input_shape!r}')
@@ -383,7 +618,10 @@ def make_engine(model: VolMapNet | nn.Module, backend: str = 'auto',
     failures = []
     for candidate in candidates:
         try:
-            engine = _build(model, candidate, shape)
+            if candidate == 'openvino':
+                engine = _openvino(model, shape, precision, assets, strict)
+            else:
+                engine = _build(model, candidate, shape)
         except EngineUnavailable as exc:
             if strict and (backend != 'auto' or candidate == candidates[-1]):
                 raise
@@ -394,5 +632,17 @@ def make_engine(model: VolMapNet | nn.Module, backend: str = 'auto',
                          engine.name)
         elif failures:
             _LOG.info('auto backend: using %s (%s)', engine.name, '; '.join(failures))
+        if not hasattr(engine, 'decision'):
+            engine.decision = _fp32_decision(engine.name, precision)  # type: ignore
+            if engine.decision.fallback:  # type: ignore[attr-defined]
+                _LOG.warning(engine.decision.line())  # type: ignore[attr-defined]
         return engine
     raise EngineUnavailable('; '.join(failures))  # unreachable: eager always builds
+
+
+def _fp32_decision(name: str, requested: str) -> 'choice.Decision':
+    """Why an engine other than OpenVINO runs fp32."""
+    if requested in ('auto', 'fp32'):
+        return choice.Decision('fp32', requested, f'the {name} engine runs fp32')
+    return choice.Decision('fp32', requested, f'{requested} applies to the openvino engine; '
+                           f'the {name} engine runs fp32', fallback=True)

@@ -13,7 +13,8 @@ import numpy as np
 
 from volmap_ros.config import VolMapConfig
 from volmap_ros.fusion import fuse, Points, SensorFrontend, SensorTransformResult
-from volmap_ros.inference import InferenceEngine, make_engine, set_threads
+from volmap_ros.inference import (InferenceEngine, make_engine, precision_assets,
+                                  set_threads)
 from volmap_ros.model import load_weights, VolMapNet
 from volmap_ros.pointcloud import read_points
 from volmap_ros.volume import (GROUND_WINDOW_M, height_above_ground, labels_to_points,
@@ -69,16 +70,20 @@ class VolMapPipeline:
 
     @classmethod
     def from_model(cls, config: VolMapConfig, model: VolMapNet,
-                   backend: str | None = None) -> 'VolMapPipeline':
+                   backend: str | None = None, weights: str | None = None) -> 'VolMapPipeline':
+        """``model`` on the engine of ``backend`` (default ``model.backend``) at
+        ``model.precision``, checked on the assets beside ``weights`` (default: the
+        configuration's weights; :func:`~volmap_ros.inference.precision_assets`)."""
         return cls(config, make_engine(model, backend or config.model.backend,
-                                       config.grid.shape))
+                                       config.grid.shape, precision=config.model.precision,
+                                       assets=precision_assets(config, weights)))
 
     @classmethod
     def from_config(cls, config: VolMapConfig, weights: str | None = None) -> 'VolMapPipeline':
         """Load the weights named by ``weights`` / ``config.model.weights`` (empty: shipped)."""
-        model, _checkpoint, _path = load_weights(config, weights)
+        model, _checkpoint, path = load_weights(config, weights)
         set_threads(config.model.threads)
-        return cls.from_model(config, model)
+        return cls.from_model(config, model, weights=str(path))
 
     def decode(self, sensor_name: str, msg: Any) -> SensorTransformResult:
         """A PointCloud2 (rclpy or rosbags) of ``sensor_name`` -> its vehicle-frame points."""

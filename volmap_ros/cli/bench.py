@@ -25,6 +25,7 @@ Timings are only as good as the machine is quiet: the load average is recorded w
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import hashlib
 import inspect
 import json
@@ -61,6 +62,7 @@ class BenchError(VolmapError, ValueError):
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
+    from volmap_ros.config import PRECISIONS
     from volmap_ros.inference import BACKENDS
 
     parser.add_argument('--presets', default='cocoon,kitti',
@@ -69,7 +71,17 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument('--warmup', type=int, default=20, help='unmeasured cycles first')
     parser.add_argument('--threads', type=int, default=0, help='threads (0: all cores)')
     parser.add_argument('--backend', default='auto', choices=BACKENDS,
-                        help='inference engine (auto: the fastest fp32 one available)')
+                        help='inference engine (auto: the fastest one available)')
+    parser.add_argument('--precision', default='auto', choices=PRECISIONS,
+                        help='model.precision of the OpenVINO engine (auto: the fastest within '
+                             'the tolerance of fp32 on the check frames); default: %(default)s')
+    parser.add_argument('--compare-precisions', action='store_true',
+                        help='also run the full cycle at every precision this CPU has')
+    parser.add_argument('--busy-core', action='store_true',
+                        help='also run the cycles with a spinning process on another core')
+    parser.add_argument('--peers', metavar='JSON', default='',
+                        help='median cycles of the peers (issue #13): {preset: {peer: ms or '
+                             '{"median_ms": ms}}}; gives ratio_to_best_peer')
     parser.add_argument('--weights', action='append', default=[], metavar='[PRESET=]PATH',
                         help='checkpoint for a preset (or for every preset without PRESET=); '
                              'default: the shipped weights if installed, else random init')
@@ -219,22 +231,145 @@ def summary(samples_ms: Sequence[float]) -> dict[str, float]:
     return {'median_ms': float(np.median(values)), 'p95_ms': float(np.percentile(values, 95))}
 
 
-def measure_peak(size: int = 2048, seconds: float = 1.0) -> dict[str, float]:
-    """fp32 matmul GFLOP/s with torch's current threads: best and median over ~``seconds``."""
+def measure_peak(size: int = 2048, seconds: float = 1.0, dtype: str = 'fp32'
+                 ) -> dict[str, float]:
+    """Matrix-multiply rate with torch's current threads: best and median over ~``seconds``,
+    in GFLOP/s (GOP/s for int8).
+
+    ``fp32`` and ``bf16``: ``torch.mm`` (bf16 goes to oneDNN, AMX where the CPU has it);
+    ``int8``: ``torch._int_mm`` (int8 x int8 -> int32), a lower bound of the int8 peak where
+    that kernel does not use AMX-INT8.
+    """
     import torch
 
-    a = torch.randn(size, size)
-    b = torch.randn(size, size)
-    out = torch.empty(size, size)
+    if dtype == 'int8':
+        a = torch.randint(-64, 64, (size, size), dtype=torch.int8)
+        b = torch.randint(-64, 64, (size, size), dtype=torch.int8)
+
+        def multiply() -> None:
+            torch._int_mm(a, b)
+    else:
+        kind = {'fp32': torch.float32, 'bf16': torch.bfloat16}[dtype]
+        a = torch.randn(size, size).to(kind)
+        b = torch.randn(size, size).to(kind)
+        out = torch.empty(size, size, dtype=kind)
+
+        def multiply() -> None:
+            torch.mm(a, b, out=out)
     for _ in range(2):
-        torch.mm(a, b, out=out)
+        multiply()
     rates = []
     end = time.perf_counter() + seconds
     while len(rates) < 5 or (time.perf_counter() < end and len(rates) < 200):
         start = time.perf_counter()
-        torch.mm(a, b, out=out)
+        multiply()
         rates.append(2.0 * size ** 3 / (time.perf_counter() - start) / 1e9)
     return {'best': float(max(rates)), 'median': float(np.median(rates))}
+
+
+def measure_peaks(size: int, precisions: Sequence[str], seconds: float = 1.0
+                  ) -> dict[str, dict[str, float]]:
+    """{precision: measure_peak(...)} for fp32 and those of ``precisions`` the CPU has; a
+    kernel that fails here is left out."""
+    peaks = {}
+    for dtype in ('fp32',) + tuple(p for p in ('bf16', 'int8') if p in precisions):
+        try:
+            peaks[dtype] = measure_peak(size, seconds, dtype)
+        except (RuntimeError, NotImplementedError) as exc:
+            print(f'{dtype} matmul peak: not measured ({exc})', file=sys.stderr)
+    return peaks
+
+
+def memcpy_bandwidth(megabytes: int = 64, repeats: int = 10) -> float:
+    """Best copy rate of a ``megabytes`` array, bytes read + written per second."""
+    source = np.ones(megabytes * 2 ** 20 // 8)
+    target = np.empty_like(source)
+    best = 0.0
+    for _ in range(repeats):
+        start = time.perf_counter()
+        np.copyto(target, source)
+        best = max(best, 2 * source.nbytes / (time.perf_counter() - start))
+    return best
+
+
+POINT_STAGES = ('decode', 'fusion', 'volume', 'backproject', 'ground_filter', 'encode')
+"""The stages outside the network (issue #15: their memory floor)."""
+
+
+def stage_bytes(config: Any, messages: dict[str, Any], ground_filter: bool) -> dict[str, int]:
+    """Bytes each point stage must read and write at least, for one cycle of ``messages``.
+
+    decode: the message data in, x, y, z, intensity, ring, sensor, layers out (23 bytes a point);
+    fusion: those read and written once; volume: xyz, intensity, ring, layers read, the cell
+    index (8 bytes) and the volume written; backproject: the cell index and the cells' class and
+    confidence read, label and confidence (5 bytes) written; ground_filter: xyz and the cell
+    index read, the labels rewritten; encode: the output fields read and the message written.
+    """
+    from volmap_ros.pipeline import OUTPUT_DTYPE
+
+    n = sum(m.width * m.height for m in messages.values())
+    message_in = sum(len(m.data) for m in messages.values())
+    points = 23 * n
+    channels, rows, cols = config.grid.shape
+    cells = rows * cols
+    return {
+        'decode': message_in + points,
+        'fusion': 2 * points if len(messages) > 1 else 0,
+        'volume': (12 + 4 + 2 + 1) * n + 8 * n + 4 * channels * cells,
+        'backproject': 8 * n + 5 * cells + 5 * n,
+        'ground_filter': (12 + 8 + 1 + 1) * n if ground_filter else 0,
+        'encode': 2 * OUTPUT_DTYPE.itemsize * n,
+    }
+
+
+def load_peers(path: str) -> dict[str, dict[str, float]]:
+    """``--peers`` JSON -> {preset: {peer: median cycle ms}}; BenchError if malformed.
+
+    Accepted: {preset: {peer: ms}}, {preset: {peer: {"median_ms": ms}}} (also under a top-level
+    "peers" key), or {"peers": [{"name":, "preset":, "median_ms":}]}.
+    """
+    try:
+        data = json.loads(Path(path).read_text())
+    except (OSError, ValueError) as exc:
+        raise BenchError(f'--peers {path}: cannot read JSON ({exc})') from None
+    data = data.get('peers', data) if isinstance(data, dict) else data
+    table: dict[str, dict[str, float]] = {}
+    try:
+        if isinstance(data, list):
+            for row in data:
+                table.setdefault(str(row['preset']), {})[str(row['name'])] = float(
+                    row['median_ms'])
+        else:
+            for preset, peers in data.items():
+                if not isinstance(peers, dict):
+                    continue
+                for name, value in peers.items():
+                    ms = value.get('median_ms') if isinstance(value, dict) else value
+                    if ms is not None:
+                        table.setdefault(preset, {})[name] = float(ms)
+    except (KeyError, TypeError, ValueError, AttributeError) as exc:
+        raise BenchError(f'--peers {path}: expected {{preset: {{peer: median ms}}}} ({exc})'
+                         ) from None
+    return table
+
+
+class BusyCore:
+    """A second process spinning on the CPU for the lifetime of the ``with`` block (killed at
+    the end): what a node shares its two cores with on a loaded vehicle computer."""
+
+    def __init__(self) -> None:
+        self.process: Any = None
+
+    def __enter__(self) -> 'BusyCore':
+        import subprocess
+
+        self.process = subprocess.Popen([sys.executable, '-c', 'while True: pass'])
+        time.sleep(0.2)  # let it start spinning
+        return self
+
+    def __exit__(self, *_exc: Any) -> None:
+        self.process.kill()
+        self.process.wait()
 
 
 def precision_check(model: Any, config: Any, spec: str, backend: str) -> dict[str, Any]:
@@ -263,9 +398,10 @@ def precision_check(model: Any, config: Any, spec: str, backend: str) -> dict[st
 
 
 def compare_backends(model: Any, shape: tuple[int, ...], cycles: int, warmup: int,
-                     rounds: int = 10) -> dict[str, dict[str, float]]:
+                     rounds: int = 10, assets: Any = None) -> dict[str, dict[str, float]]:
     """The inference stage alone with each installed backend (and eager without BatchNorm
-    folding): {backend: {median_ms, p95_ms}}. A backend that cannot run here is left out.
+    folding), OpenVINO at each precision (``openvino-int8`` where ``assets`` has an int8 IR
+    for these weights): {backend: {median_ms, p95_ms}}. One that cannot run is left out.
 
     The backends take turns in ``rounds`` blocks, so that a change in the machine's load hits
     them alike, with a pause before each block: the thread pools of the others (OpenMP, TBB,
@@ -278,9 +414,18 @@ def compare_backends(model: Any, shape: tuple[int, ...], cycles: int, warmup: in
 
     volume = check_volume(shape, seed=1)
     engines = {'eager-unfolded': EagerEngine(copy.deepcopy(model))}
-    for name in available_backends()[1:]:
+    names = list(available_backends()[1:])
+    if 'openvino' in names:
+        names.append('openvino-int8')
+    for name in names:
+        backend, _, precision = name.partition('-')
+        if backend != 'openvino' or not precision:
+            backend, precision = name, 'fp32'
         try:
-            engines[name] = make_engine(model, name, shape, strict=True)
+            # Unchecked here (no check frames): the precisions' agreement is the decision's.
+            engines[name] = make_engine(model, backend, shape, strict=True,
+                                        precision=precision, assets=dataclasses.replace(
+                                            assets, check=None) if assets else None)
         except EngineUnavailable as exc:
             print(f'{name}: not available ({exc})', file=sys.stderr)
     samples: dict[str, list[float]] = {name: [] for name in engines}
@@ -355,9 +500,11 @@ def _cpu_name() -> str:
 
 def format_table(results: dict[str, Any]) -> str:
     """The human-readable report of :func:`run_bench`'s results."""
+    peaks = ', '.join(f'{d} {v:.0f}' for d, v in results.get('peaks', {}).items())
     lines = [f'volmap bench: {results["threads"]} threads on {results["cpu"]}; fp32 matmul '
              f'peak {results["peak_gflops"]:.0f} GFLOP/s ({results["peak_size"]}^3, best of '
-             f'the run; median {results["peak_gflops_median"]:.0f})']
+             f'the run; median {results["peak_gflops_median"]:.0f}); peaks {peaks} G(FL)OP/s; '
+             f'memcpy {results.get("memcpy_gb_per_s", 0):.1f} GB/s']
     for preset in results['presets']:
         r = results[preset]
         model = r['model']
@@ -375,8 +522,26 @@ def format_table(results: dict[str, Any]) -> str:
         paper = PAPER_MS.get(preset)
         versus = f'   paper: {paper} ms (model alone)' if paper else ''
         lines.append(f'  {"total":<12}{t["median_ms"]:10.2f}{t["p95_ms"]:9.2f}{versus}')
+        shares = ', '.join(f'{100 * v:.0f} % of {d}' for d, v in r['peak_shares'].items())
         lines.append(f'  inference {r["gflop"]:.3f} GFLOP/frame at {r["gflops"]:.0f} GFLOP/s '
-                     f'= {100 * r["peak_share"]:.0f} % of the fp32 matmul peak')
+                     f'= {shares} matmul peak')
+        decision = r.get('precision_decision')
+        if decision:
+            lines.append(f'  precision {decision["precision"]} ({decision["requested"]}): '
+                         f'{decision["reason"]}')
+        point = r['point_stages']
+        lines.append(f'  point stages {point["median_ms"]:.2f} ms; memory floor '
+                     f'{point["memory_floor_ms"]:.3f} ms')
+        busy = r.get('busy_core')
+        if busy:
+            lines.append(f'  other core busy: total {busy["total"]["median_ms"]:.2f} / '
+                         f'{busy["total"]["p95_ms"]:.2f} ms = {busy["ratio_to_idle"]:.2f} x idle')
+        for name, entry in (r.get('precisions') or {}).items():
+            lines.append(f'  at {name:<5} total {entry["total"]["median_ms"]:6.2f} ms, '
+                         f'inference {entry["stages"]["inference"]["median_ms"]:5.2f} ms, '
+                         f'{entry["gflops"]:4.0f} GFLOP/s')
+        if r.get('ratio_to_best_peer') is not None:
+            lines.append(f'  best peer {r["best_peer"]}: ratio {r["ratio_to_best_peer"]:.2f}')
         if r.get('backends'):
             lines.append('  inference alone (interleaved): median ms, share of the peak')
             for name, t in r['backends'].items():
@@ -398,44 +563,64 @@ def run_bench(presets: Sequence[str], cycles: int = 200, warmup: int = 20, threa
               widths: tuple[int, ...] = VolMapNetConfig.widths, source: str = 'synthetic',
               frames: int = 10, seed: int = 0, peak_size: int = 2048, iou_check: str = '',
               low_precision: str = 'openvino-bf16', real_data: str | os.PathLike | None = None,
-              compare: bool = False, log: Any = None) -> dict[str, Any]:
+              compare: bool = False, log: Any = None, precision: str = 'auto',
+              compare_precisions: bool = False, busy_core: bool = False, peers: str = ''
+              ) -> dict[str, Any]:
     """Benchmark ``presets``; the JSON-ready results (see the module docstring)."""
     from volmap_ros.config import load_preset
-    from volmap_ros.inference import make_engine, set_threads
+    from volmap_ros.inference import make_engine, precision_assets, set_threads
+    from volmap_ros.precision import cpu_flags, cpu_precisions
 
     if cycles < 1 or warmup < 0 or frames < 1:
         raise BenchError(f'need --cycles >= 1, --warmup >= 0, --frames >= 1; got {cycles}, '
                          f'{warmup}, {frames}')
+    peer_table = load_peers(peers) if peers else {}
     count = set_threads(threads)
     load_before = os.getloadavg()
     if log and load_before[0] > 0.5 * (os.cpu_count() or 1):
         log(f'warning: load average {load_before[0]:.1f} on {os.cpu_count()} cores; other '
             f'work on this machine inflates the timings')
-    peak_before = measure_peak(peak_size)
+    supported = cpu_precisions()
+    peaks_before = measure_peaks(peak_size, supported)
+    bandwidth = memcpy_bandwidth()
     results: dict[str, Any] = {'presets': list(presets)}
     for preset in presets:
         config = load_preset(preset)
         model, description = load_network(config, preset, (weights or {}).get(preset),
                                           widths, seed)
+        assets = precision_assets(config, (weights or {}).get(preset))
         shape = config.grid.shape
         build_start = time.perf_counter()
-        engine = make_engine(model, backend, shape, strict=backend != 'auto')
+        engine = make_engine(model, backend, shape, strict=backend != 'auto',
+                             precision=precision, assets=assets)
         build_s = time.perf_counter() - build_start
+        decision = getattr(engine, 'decision', None)
         # Real scans exist for the KITTI HDL-64 only; a multi-sensor rig gets synthetic ones.
         used = 'synthetic' if source == 'real' and len(config.sensors) > 1 else source
         inputs = make_frames(config, used, frames, seed, real_data)
         if log:
             log(f'{preset}: {engine.name} built in {build_s:.2f} s; {cycles} cycles...')
+            if decision is not None:
+                log(f'{preset}: {decision.line()}')
         run = bench_preset(config, engine, inputs, cycles, warmup)
         stages = {stage: summary(run['samples'][stage]) for stage in STAGES}
         gflop = model.gflop(shape[1], shape[2])
+        volumes = stage_bytes(config, inputs[0], config.model.ground_filter > 0)
+        floor = {stage: 1000.0 * b / bandwidth for stage, b in volumes.items()}
+        point_total = float(np.median(np.sum([run['samples'][s] for s in POINT_STAGES],
+                                             axis=0)))
         results[preset] = {
             'stages': stages,
             'total': summary(run['samples']['total']),
+            'point_stages': {'median_ms': point_total,
+                             'stages': list(POINT_STAGES),
+                             'memory_floor_ms': sum(floor.values()),
+                             'floor_ms': floor, 'bytes': volumes},
             'gflop': gflop,
             'gflops': gflop / stages['inference']['median_ms'] * 1e3,
             'backend': engine.name,
             'precision': getattr(engine, 'precision', 'fp32'),
+            'precision_decision': decision.to_dict() if decision is not None else None,
             'engine_build_s': build_s,
             'model': description,
             'grid': list(shape),
@@ -447,10 +632,23 @@ def run_bench(presets: Sequence[str], cycles: int = 200, warmup: int = 20, threa
             'warmup': warmup,
             'paper_ms': PAPER_MS.get(preset),
         }
+        if busy_core:
+            if log:
+                log(f'{preset}: {cycles} cycles with another process spinning...')
+            with BusyCore():
+                busy = bench_preset(config, engine, inputs, cycles, warmup)
+            total = summary(busy['samples']['total'])
+            results[preset]['busy_core'] = {
+                'total': total,
+                'stages': {stage: summary(busy['samples'][stage]) for stage in STAGES},
+                'ratio_to_idle': total['median_ms'] / results[preset]['total']['median_ms']}
+        if compare_precisions:
+            results[preset]['precisions'] = _per_precision(
+                config, model, assets, inputs, cycles, warmup, supported, log)
         if compare:
             if log:
                 log(f'{preset}: timing every installed backend...')
-            timings = compare_backends(model, shape, cycles, warmup)
+            timings = compare_backends(model, shape, cycles, warmup, assets=assets)
             results[preset]['backends'] = {
                 name: {**t, 'gflops': gflop / t['median_ms'] * 1e3} for name, t in timings.items()}
         if iou_check and description['source'] != 'checkpoint':
@@ -461,13 +659,26 @@ def run_bench(presets: Sequence[str], cycles: int = 200, warmup: int = 20, threa
                 log(f'{preset}: scoring fp32 and {low_precision} on {iou_check}...')
             results[preset]['precision_check'] = precision_check(model, config, iou_check,
                                                                  low_precision)
-    peak_after = measure_peak(peak_size)
-    peak = max((peak_before, peak_after), key=lambda p: p['best'])
+        known = peer_table.get(preset) or {}
+        best = min(known.items(), key=lambda item: item[1]) if known else None
+        results[preset]['peers'] = known or None
+        results[preset]['best_peer'] = best[0] if best else None
+        results[preset]['ratio_to_best_peer'] = (
+            results[preset]['total']['median_ms'] / best[1] if best and best[1] > 0 else None)
+    peaks_after = measure_peaks(peak_size, supported)
+    peaks = {dtype: max(peaks_before[dtype], peaks_after.get(dtype, peaks_before[dtype]),
+                        key=lambda p: p['best']) for dtype in peaks_before}
+    peak = peaks['fp32']
     results.update({
         'peak_gflops': peak['best'],
         'peak_gflops_median': peak['median'],
+        'peaks': {dtype: p['best'] for dtype, p in peaks.items()},
         'peak_size': peak_size,
+        'memcpy_gb_per_s': bandwidth / 1e9,
+        'cpu_precisions': list(supported),
+        'cpu_flags': list(cpu_flags()),
         'threads': count,
+        'busy_core': busy_core,
         'cpu': _cpu_name(),
         'cores': os.cpu_count(),
         'load_average': {'before': list(load_before), 'after': list(os.getloadavg())},
@@ -476,8 +687,42 @@ def run_bench(presets: Sequence[str], cycles: int = 200, warmup: int = 20, threa
         else None,
     })
     for preset in presets:
-        results[preset]['peak_share'] = results[preset]['gflops'] / peak['best']
+        r = results[preset]
+        r['peak_share'] = r['gflops'] / peak['best']
+        r['peak_shares'] = {dtype: r['gflops'] / p['best'] for dtype, p in peaks.items()}
+        for entry in (r.get('precisions') or {}).values():
+            entry['peak_shares'] = {dtype: entry['gflops'] / p['best']
+                                    for dtype, p in peaks.items()}
     return results
+
+
+def _per_precision(config: Any, model: Any, assets: Any, inputs: Sequence[dict[str, Any]],
+                   cycles: int, warmup: int, supported: Sequence[str], log: Any
+                   ) -> dict[str, dict[str, Any]]:
+    """The full cycle with the OpenVINO engine at each precision this CPU has (int8 where the
+    weights have an IR), named explicitly: {precision: {total, stages, gflops, decision}}."""
+    from volmap_ros.inference import EngineUnavailable, make_engine
+
+    shape = config.grid.shape
+    gflop = model.gflop(shape[1], shape[2])
+    out = {}
+    for name in supported:
+        try:
+            engine = make_engine(model, 'openvino', shape, strict=True, precision=name,
+                                 assets=assets)
+        except EngineUnavailable as exc:
+            if log:
+                log(f'{name}: not available ({exc})')
+            continue
+        if log:
+            log(f'  full cycle at {name}...')
+        run = bench_preset(config, engine, inputs, cycles, warmup)
+        stages = {stage: summary(run['samples'][stage]) for stage in STAGES}
+        decision = getattr(engine, 'decision', None)
+        out[name] = {'total': summary(run['samples']['total']), 'stages': stages,
+                     'gflops': gflop / stages['inference']['median_ms'] * 1e3,
+                     'decision': decision.to_dict() if decision is not None else None}
+    return out
 
 
 def _options(args: argparse.Namespace) -> tuple[list[str], tuple[int, ...], dict[str, str]]:
@@ -508,7 +753,9 @@ def run(args: argparse.Namespace) -> int:
             backend=args.backend, weights=weights, widths=widths, source=args.source,
             frames=args.frames, seed=args.seed, peak_size=args.peak_size,
             iou_check=args.iou_check, low_precision=args.low_precision,
-            real_data=args.real_data, compare=args.compare_backends, log=_log)
+            real_data=args.real_data, compare=args.compare_backends, log=_log,
+            precision=args.precision, compare_precisions=args.compare_precisions,
+            busy_core=args.busy_core, peers=args.peers)
     except (BenchError, ConfigError, EngineUnavailable, WeightsError) as exc:
         print(f'volmap bench: {exc}', file=sys.stderr)
         return 2

@@ -144,7 +144,7 @@ def settings_lines(config: VolMapConfig, weights: str) -> list[str]:
         f'cell {c.grid.cell_size} m -> [C, H, W] = {list(c.grid.shape)}, '
         f'azimuth fov {c.grid.azimuth_fov_deg} deg, intensity_max {c.grid.intensity_max}',
         f'model: weights {weights}, threads {c.model.threads or "all"}, '
-        f'backend {c.model.backend}',
+        f'backend {c.model.backend}, precision {c.model.precision}',
         f'sync: tolerance {c.sync.tolerance} s, timeout {c.sync.timeout} s, '
         f'max_age {c.sync.max_age} s',
         f'input qos: {c.qos.profile}, depth {c.qos.depth}',
@@ -234,6 +234,9 @@ class SegmenterNode(Node):
             log.info(line)
         log.info(f'inference engine {getattr(self.pipeline.engine, "name", "?")}, warm-up '
                  f'{warmup_ms:.1f} ms')
+        decision = getattr(self.pipeline.engine, 'decision', None)
+        if decision is not None:  # which precision runs and why (measured ms, agreement)
+            (log.warning if decision.fallback else log.info)(decision.line())
         log.info(f'ready: subscribed to {len(self._cloud_subs)} topics, publishing '
                  f'{config.output.topic}')
 

@@ -1,0 +1,237 @@
+"""``model.precision``: the decision from measured trials, the check, the fallbacks, the assets."""
+
+from __future__ import annotations
+
+import importlib.util
+import json
+import logging
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+
+from volmap_ros import inference, precision
+from volmap_ros.config import ConfigError, load_preset, PRECISIONS
+from volmap_ros.inference import EngineUnavailable, make_engine, PrecisionAssets
+from volmap_ros.model import load_weights, shipped_weights_path, VolMapNet, VolMapNetConfig
+from volmap_ros.precision import Decision, decide, Trial
+
+REPO = Path(__file__).resolve().parents[1]
+TINY = (2, 16, 12)
+"""(C, H, W) of the tiny model's grid: a few ms to export and compile."""
+
+
+def tiny_model(seed: int = 0) -> VolMapNet:
+    import torch
+
+    torch.manual_seed(seed)
+    return VolMapNet(VolMapNetConfig(in_channels=TINY[0], num_classes=3,
+                                     widths=(4, 4, 4, 4))).eval()
+
+
+def write_check(path: Path, frames: int = 3, seed: int = 0) -> Path:
+    """Tiny check frames in the format of tools/precision_assets.py."""
+    rng = np.random.default_rng(seed)
+    volumes = (rng.random((frames, *TINY)) * (rng.random((frames, *TINY)) < 0.3))
+    cells = np.flatnonzero(volumes.max(axis=1).reshape(-1) > 0).astype(np.int32)
+    labels = rng.integers(0, 3, cells.size).astype(np.uint8)
+    np.savez_compressed(path, volumes=volumes.astype(np.float16), cells=cells, labels=labels,
+                        meta=np.array(json.dumps({'shape': list(TINY), 'source': 'test'})))
+    return path
+
+
+@pytest.fixture
+def cache(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> Path:
+    monkeypatch.setenv(precision.CACHE_ENV, str(tmp_path / 'cache'))
+    return tmp_path / 'cache'
+
+
+def trials(**values: tuple[float, float, float] | str) -> list[Trial]:
+    """precision=(ms, agreement, gap) or precision='error' -> trials."""
+    out = []
+    for name, value in values.items():
+        out.append(Trial(name, error=value) if isinstance(value, str)
+                   else Trial(name, *value))
+    return out
+
+
+# --------------------------------------------------------------------------- the decision
+
+def test_auto_takes_the_fastest_within_the_tolerance() -> None:
+    got = decide('auto', trials(fp32=(4.0, 1.0, 0.0), bf16=(1.3, 0.999, 0.2),
+                                int8=(1.1, 0.98, 4.0)))
+    assert got.precision == 'bf16' and not got.fallback
+    assert 'bf16 1.30 ms' in got.reason and 'int8 1.10 ms' in got.reason
+    assert 'outside the tolerance' in got.reason  # int8's
+    got = decide('auto', trials(fp32=(4.0, 1.0, 0.0), bf16=(1.3, 0.999, 0.2),
+                                int8=(1.1, 0.998, 0.4)))
+    assert got.precision == 'int8'
+
+
+@pytest.mark.parametrize('bf16', [(1.3, 0.994, 0.1), (1.3, 0.999, 0.51), 'compile failed'])
+def test_auto_keeps_fp32_when_nothing_passes(bf16) -> None:
+    got = decide('auto', trials(fp32=(4.0, 1.0, 0.0), bf16=bf16))
+    assert got.precision == 'fp32' and not got.fallback
+    assert 'no reduced precision within the tolerance' in got.reason
+
+
+def test_named_precision_falls_back_to_fp32_with_the_reason() -> None:
+    passing = decide('bf16', trials(fp32=(4.0, 1.0, 0.0), bf16=(1.3, 0.999, 0.2)))
+    assert passing.precision == 'bf16' and not passing.fallback
+    failing = decide('int8', trials(fp32=(4.0, 1.0, 0.0), int8=(1.1, 0.98, 4.0)))
+    assert failing.precision == 'fp32' and failing.fallback
+    assert failing.line().startswith('precision fp32 (int8): int8 not used')
+    slower = decide('bf16', trials(fp32=(1.0, 1.0, 0.0), bf16=(2.0, 0.999, 0.2)))
+    assert slower.precision == 'bf16'  # named: used if it passes, even when slower
+
+
+def test_candidates_follow_the_cpu_and_the_int8_ir() -> None:
+    full = ('fp32', 'bf16', 'int8')
+    assert precision.candidates('auto', full, True) == (full, [])
+    wanted, notes = precision.candidates('auto', full, False)
+    assert wanted == ('fp32', 'bf16') and notes == ['no int8 IR for these weights']
+    wanted, notes = precision.candidates('bf16', ('fp32',), True)
+    assert wanted == ('fp32',) and 'no bf16 support' in notes[0]
+    assert precision.candidates('fp32', full, True) == (('fp32',), [])
+    with pytest.raises(precision.PrecisionError, match='model.precision'):
+        precision.candidates('fp16', full, True)
+
+
+def test_precisions_for_flags() -> None:
+    assert precision.precisions_for_flags(['avx2']) == ('fp32',)
+    assert precision.precisions_for_flags(['avx512_vnni']) == ('fp32', 'int8')
+    assert precision.precisions_for_flags(['amx_bf16', 'amx_int8']) == ('fp32', 'bf16', 'int8')
+    assert precision.precisions_for_flags(['avx512_bf16']) == ('fp32', 'bf16')
+
+
+def test_class_iou_and_gap() -> None:
+    truth = np.array([0, 0, 1, 1, 2, 255], np.uint8)
+    iou = precision.class_iou(np.array([0, 0, 1, 0, 2, 1]), truth, 4)
+    np.testing.assert_allclose(iou[:3], [2 / 3, 1 / 2, 1.0])
+    assert np.isnan(iou[3])  # neither has class 3
+    agreement, gap = precision.compare_to_fp32(np.array([0, 0, 1, 0, 2, 1]),
+                                               np.array([0, 0, 1, 1, 2, 1]), truth, 4)
+    assert agreement == pytest.approx(5 / 6)
+    assert gap == pytest.approx(50.0)  # class 1: 1/2 against 1
+
+
+def test_cache_round_trip(cache: Path) -> None:
+    key = precision.cache_key({'weights': 'abc', 'threads': 2})
+    assert precision.read_cached(key, ['fp32']) is None
+    precision.write_cached(key, trials(fp32=(4.0, 1.0, 0.0), bf16='no'))
+    got = precision.read_cached(key, ['fp32', 'bf16'])
+    assert got is not None and got[0].ms == 4.0 and got[1].error == 'no'
+    assert precision.read_cached(key, ['int8']) is None
+    assert precision.cache_key({'weights': 'abc', 'threads': 1}) != key
+
+
+# --------------------------------------------------------------------------- assets and config
+
+@pytest.mark.parametrize('preset', ['cocoon', 'kitti'])
+def test_shipped_check_frames_fit_the_preset(preset: str) -> None:
+    config = load_preset(preset)
+    path = shipped_weights_path(preset).with_suffix('.check.npz')
+    frames = precision.load_check_frames(path)
+    assert frames.shape == config.grid.shape
+    assert precision.check_frames_header(path) == (frames.digest, config.grid.shape)
+    assert frames.volumes.shape[0] >= 32 and frames.cells.size == frames.labels.size
+    assert 'sim:7000' in frames.source  # neither training nor test seeds
+    labelled = frames.labels[frames.labels < len(config.class_names)]
+    assert np.unique(labelled).size == len(config.class_names)
+
+
+def test_bad_check_frames_name_the_file(tmp_path: Path) -> None:
+    bad = tmp_path / 'x.check.npz'
+    np.savez(bad, volumes=np.zeros((1, 2, 3, 4)))
+    with pytest.raises(precision.PrecisionError, match='x.check.npz'):
+        precision.load_check_frames(bad)
+
+
+def test_precision_key_in_the_presets() -> None:
+    for name in ('cocoon', 'kitti'):
+        params = yaml.safe_load((REPO / 'config' / f'{name}.yaml').read_text())
+        assert params['/**']['ros__parameters']['model']['precision'] == 'auto'
+        assert load_preset(name).model.precision == 'auto'
+    assert PRECISIONS == ('auto', 'fp32', 'bf16', 'int8')
+    with pytest.raises(ConfigError, match='model.precision'):
+        from volmap_ros.config import apply_overrides
+        apply_overrides(load_preset('cocoon'), ['model.precision:=fp16'])
+
+
+# --------------------------------------------------------------------------- engines
+
+needs_openvino = pytest.mark.skipif(importlib.util.find_spec('openvino') is None,
+                                    reason='openvino not installed')
+
+
+def test_eager_runs_fp32_and_says_so(caplog: pytest.LogCaptureFixture) -> None:
+    with caplog.at_level(logging.WARNING, logger='volmap_ros.inference'):
+        engine = make_engine(tiny_model(), 'eager', TINY, precision='bf16')
+    assert engine.decision.precision == 'fp32' and engine.decision.fallback
+    assert 'applies to the openvino engine' in caplog.text
+    assert not make_engine(tiny_model(), 'eager', TINY).decision.fallback
+
+
+@needs_openvino
+def test_missing_isa_falls_back_to_fp32(monkeypatch: pytest.MonkeyPatch, tmp_path: Path,
+                                        cache: Path, caplog: pytest.LogCaptureFixture) -> None:
+    monkeypatch.setattr(precision, 'cpu_precisions', lambda: ('fp32',))
+    assets = PrecisionAssets(check=write_check(tmp_path / 't.check.npz'))
+    with caplog.at_level(logging.WARNING, logger='volmap_ros.inference'):
+        engine = make_engine(tiny_model(), 'openvino', TINY, precision='bf16', assets=assets)
+    assert engine.name == 'openvino' and engine.precision == 'fp32'
+    assert engine.decision.fallback and 'no bf16 support' in engine.decision.reason
+    assert 'bf16 not used, running fp32' in caplog.text
+    auto = make_engine(tiny_model(), 'openvino', TINY, precision='auto', assets=assets)
+    assert auto.precision == 'fp32' and not auto.decision.fallback
+    with pytest.raises(EngineUnavailable, match='no bf16 support'):
+        make_engine(tiny_model(), 'openvino', TINY, precision='bf16', assets=assets,
+                    strict=True)
+
+
+@needs_openvino
+def test_auto_checks_on_the_frames_and_caches(monkeypatch: pytest.MonkeyPatch, tmp_path: Path,
+                                              cache: Path) -> None:
+    """The tolerance check on a tiny model; bf16 where this CPU has it, else its error."""
+    assets = PrecisionAssets(check=write_check(tmp_path / 't.check.npz'))
+    engine = make_engine(tiny_model(), 'openvino', TINY, precision='auto', assets=assets)
+    decision = engine.decision
+    measured = {t.precision: t for t in decision.trials}
+    assert measured['fp32'].agreement == 1.0 and measured['fp32'].iou_gap == 0.0
+    assert decision.precision == decide('auto', decision.trials).precision
+    assert engine.precision == decision.precision and not decision.cached
+    if 'bf16' in measured and not measured['bf16'].error:
+        assert 0.0 <= measured['bf16'].agreement <= 1.0 and measured['bf16'].ms > 0
+    # The second start reads the decision: nothing is measured again.
+    measure = precision.measure
+    monkeypatch.setattr(precision, 'measure', lambda *a, **k: pytest.fail('measured again'))
+    again = make_engine(tiny_model(), 'openvino', TINY, precision='auto', assets=assets)
+    assert again.decision.cached and again.precision == decision.precision
+    # Other weights are another key.
+    monkeypatch.setattr(precision, 'measure', measure)
+    other = make_engine(tiny_model(seed=1), 'openvino', TINY, precision='auto', assets=assets)
+    assert not other.decision.cached
+
+
+@needs_openvino
+def test_shipped_int8_ir_loads_for_its_weights_only() -> None:
+    path = shipped_weights_path('cocoon').with_suffix('.int8.xml')
+    if not path.is_file():
+        pytest.skip(f'no int8 IR at {path}')
+    config = load_preset('cocoon')
+    model, _checkpoint, _path = load_weights(config)
+    try:
+        engine = inference.OpenVinoEngine(model, config.grid.shape, 'int8', int8_ir=path)
+    except EngineUnavailable as exc:
+        pytest.skip(f'int8 does not compile here: {exc}')
+    label, probability = engine(np.zeros(config.grid.shape, np.float32))
+    assert label.shape == config.grid.shape[1:] and probability.dtype == np.float32
+    with pytest.raises(EngineUnavailable, match='other weights'):
+        inference.OpenVinoEngine(tiny_model(), config.grid.shape, 'int8', int8_ir=path)
+    assert inference.precision_assets(config).int8 == path
+
+
+def test_decision_serialises() -> None:
+    decision = Decision('bf16', 'auto', 'why', trials=tuple(trials(fp32=(1.0, 1.0, 0.0))))
+    assert json.loads(json.dumps(decision.to_dict()))['trials'][0]['precision'] == 'fp32'
