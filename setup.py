@@ -23,7 +23,8 @@ setup(
     name=package_name,
     version='0.1.0',
     packages=find_packages(exclude=['test']),
-    package_data={package_name: ['weights/*.pt']},
+    package_data={package_name: [
+        'weights/*.pt', 'weights/*.check.npz', 'weights/*.int8.xml', 'weights/*.int8.bin']},
     data_files=[
         ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
         ('share/' + package_name, ['package.xml']),

@@ -11,7 +11,8 @@ import numpy as np
 import pytest
 
 from helpers import REAL_DATA, REPO
-from volmap_ros.cli.bench import _parse_weights, BenchError, STAGES, summary, synthetic_scan
+from volmap_ros.cli.bench import (_parse_weights, BenchError, load_peers, STAGES, summary,
+                                  synthetic_scan)
 from volmap_ros.config import load_preset
 from volmap_ros.inference import AUTO_ORDER
 
@@ -55,8 +56,22 @@ def check_preset(result: dict, preset: str, backends: tuple[str, ...]) -> None:
 
 
 def test_bench_json_tiny(tmp_path: Path) -> None:
-    result = run_bench(tmp_path, '--presets', 'cocoon,kitti', '--backend', 'eager')
+    peers = tmp_path / 'peers.json'
+    peers.write_text(json.dumps({'cocoon': {'a': {'median_ms': 40.0}, 'b': 20.0}}))
+    result = run_bench(tmp_path, '--presets', 'cocoon,kitti', '--backend', 'eager',
+                       '--peers', str(peers), '--busy-core')
     assert {'cocoon', 'kitti', 'peak_gflops', 'threads'} <= set(result)
+    cocoon = result['cocoon']
+    assert cocoon['best_peer'] == 'b'
+    assert cocoon['ratio_to_best_peer'] == pytest.approx(cocoon['total']['median_ms'] / 20.0)
+    assert result['kitti']['ratio_to_best_peer'] is None
+    point = cocoon['point_stages']
+    assert point['median_ms'] > 0 and 0 < point['memory_floor_ms'] < point['median_ms']
+    assert set(point['floor_ms']) == set(point['stages']) and result['memcpy_gb_per_s'] > 0
+    assert result['peaks']['fp32'] == result['peak_gflops']
+    assert set(cocoon['peak_shares']) == set(result['peaks'])
+    assert cocoon['busy_core']['ratio_to_idle'] > 0 and result['busy_core']
+    assert cocoon['precision_decision']['precision'] == 'fp32'  # eager
     assert isinstance(result['peak_gflops'], float) and result['peak_gflops'] > 0
     assert isinstance(result['threads'], int) and result['threads'] >= 1
     for preset in ('cocoon', 'kitti'):
@@ -69,7 +84,10 @@ def test_bench_json_tiny(tmp_path: Path) -> None:
 def test_bench_auto_backend_and_checkpoint(tmp_path: Path, weights_path: Path) -> None:
     result = run_bench(tmp_path, '--presets', 'cocoon', '--threads', '1',
                        '--weights', f'cocoon={weights_path}', '--compare-backends')
-    check_preset(result, 'cocoon', AUTO_ORDER)
+    check_preset(result, 'cocoon', AUTO_ORDER + ('openvino-bf16', 'openvino-int8'))
+    decision = result['cocoon']['precision_decision']
+    assert decision['requested'] == 'auto'
+    assert decision['precision'] == result['cocoon']['precision']
     assert result['threads'] == 1
     backends = result['cocoon']['backends']
     assert {'eager', 'eager-unfolded', result['cocoon']['backend']} <= set(backends)
@@ -112,3 +130,14 @@ def test_real_kitti_scans(tmp_path: Path) -> None:
                        'real')
     assert result['kitti']['source'] == 'real' and result['kitti']['points'] > 100_000
     assert result['cocoon']['source'] == 'synthetic'
+
+
+def test_peers_json_forms(tmp_path: Path) -> None:
+    path = tmp_path / 'peers.json'
+    path.write_text(json.dumps({'peers': [{'name': 'x', 'preset': 'kitti', 'median_ms': 3}]}))
+    assert load_peers(str(path)) == {'kitti': {'x': 3.0}}
+    path.write_text(json.dumps({'cocoon': {'y': {'median_ms': 2.5}, 'z': None}}))
+    assert load_peers(str(path)) == {'cocoon': {'y': 2.5}}
+    path.write_text('[{"name": "x"}]')
+    with pytest.raises(BenchError, match='--peers'):
+        load_peers(str(path))

@@ -15,7 +15,7 @@ from volmap_ros import inference, precision
 from volmap_ros.config import ConfigError, load_preset, PRECISIONS
 from volmap_ros.inference import EngineUnavailable, make_engine, PrecisionAssets
 from volmap_ros.model import load_weights, shipped_weights_path, VolMapNet, VolMapNetConfig
-from volmap_ros.precision import Decision, decide, Trial
+from volmap_ros.precision import decide, Decision, Trial
 
 REPO = Path(__file__).resolve().parents[1]
 TINY = (2, 16, 12)

@@ -7,8 +7,11 @@ which neither training (1000-1999), validation (5000-5039) nor any reported test
 9100-9111, 9900) uses.
 
 ``int8``: ``<preset>.int8.xml`` / ``.bin``, the OpenVINO IR of the shipped weights quantised
-to int8 by NNCF post-training quantisation, calibrated on volumes of TRAINING seeds (the
-shipped models were trained on simulated seeds 1000-1999 (cocoon) and 1000-1599 (kitti)).
+to int8 by NNCF post-training quantisation with accuracy control, calibrated on volumes of
+TRAINING seeds (the shipped models were trained on simulated seeds 1000-1999 (cocoon) and
+1000-1599 (kitti)): 1000-1127, one frame each; the layers that cost most agreement with fp32
+on training seeds 1500-1531 are given back to fp32 until at most 0.4 % of the occupied cells
+change class there.
 The IR records the sha256 of the weights it was made from; the engine refuses it for others.
 
     PYTHONPATH=. .venv/bin/python tools/precision_assets.py check --preset cocoon
@@ -24,6 +27,7 @@ import json
 from pathlib import Path
 import sys
 import time
+from typing import Any, Iterable
 
 import numpy as np
 
@@ -37,6 +41,9 @@ CHECK_SEEDS = {'cocoon': 'sim:7000-7031:2', 'kitti': 'sim:7000-7031:2'}
 """Held apart from training, validation and every reported test (see the module docstring)."""
 CALIBRATION_SEEDS = {'cocoon': 'sim:1000-1127:1', 'kitti': 'sim:1000-1127:1'}
 """Training seeds of the shipped weights, one frame each."""
+VALIDATION_SEEDS = 'sim:1500-1531:2'
+"""The accuracy control's frames: training seeds of both models (cocoon 1000-1999, kitti
+1000-1599), not the calibration's."""
 EGO_BODY = {'cocoon': True, 'kitti': False}
 """As the weights were trained: the kitti model with ``--no-ego-body``."""
 
@@ -69,8 +76,11 @@ def build_check(preset: str, spec: str, out: Path) -> None:
           f'{sum(len(c) for c in cells)} occupied cells')
 
 
-def build_int8(preset: str, spec: str, out: Path, subset: int) -> None:
-    """Quantise the shipped weights of ``preset`` with NNCF, calibrated on ``spec``."""
+def build_int8(preset: str, spec: str, validation: str, out: Path, subset: int,
+               max_drop: float) -> None:
+    """Quantise the shipped weights of ``preset`` with NNCF, calibrated on ``spec``; layers
+    are given back to fp32 (accuracy control) until the int8 graph picks fp32's class on all
+    but ``max_drop`` of the occupied cells of ``validation`` (training seeds as well)."""
     import nncf
     import openvino as ov
 
@@ -80,14 +90,35 @@ def build_int8(preset: str, spec: str, out: Path, subset: int) -> None:
     start = time.perf_counter()
     calibration = [encoder.encode(f.points).volume[None].copy()
                    for f in _frames(config, preset, spec)]
-    print(f'{len(calibration)} calibration volumes of {spec} in '
+    checks = [encoder.encode(f.points).volume[None].copy()
+              for f in _frames(config, preset, validation)]
+    print(f'{len(calibration)} calibration volumes of {spec}, {len(checks)} of {validation} in '
           f'{time.perf_counter() - start:.0f} s', file=sys.stderr)
-    graph = ov.Core().read_model(export_onnx(model, config.grid.shape, with_head=True))
-    quantized = nncf.quantize(graph, nncf.Dataset(calibration),
-                              subset_size=min(subset, len(calibration)),
-                              preset=nncf.QuantizationPreset.PERFORMANCE)
+    core = ov.Core()
+    onnx = export_onnx(model, config.grid.shape, with_head=True)
+    reference = core.compile_model(core.read_model(onnx), 'CPU',
+                                   {'INFERENCE_PRECISION_HINT': 'f32'})
+
+    def agreement(compiled: Any, volumes: Iterable[np.ndarray]) -> float:
+        """Share of the occupied cells where ``compiled`` picks fp32's class."""
+        same = total = 0
+        for volume in volumes:
+            occupied = volume[0].max(axis=0) > 0
+            same += int(np.count_nonzero((compiled(volume)[0][0] == reference(volume)[0][0])
+                                         & occupied))
+            total += int(np.count_nonzero(occupied))
+        return same / max(total, 1)
+
+    quantized = nncf.quantize_with_accuracy_control(
+        core.read_model(onnx), nncf.Dataset(calibration), nncf.Dataset(checks),
+        validation_fn=agreement, max_drop=max_drop, drop_type=nncf.DropType.ABSOLUTE,
+        subset_size=min(subset, len(calibration)), preset=nncf.QuantizationPreset.MIXED)
+    compiled = core.compile_model(quantized, 'CPU', {'INFERENCE_PRECISION_HINT': 'f32'})
+    print(f'int8 agreement with fp32 on {validation}: {agreement(compiled, checks):.4%}',
+          file=sys.stderr)
     quantized.set_rt_info(model_digest(model), INT8_RT_KEY)
-    quantized.set_rt_info(json.dumps({'calibration': spec, 'weights': path.name,
+    quantized.set_rt_info(json.dumps({'calibration': spec, 'validation': validation,
+                                      'max_drop': max_drop, 'weights': path.name,
                                       'nncf': nncf.__version__}), ['volmap', 'recipe'])
     ov.save_model(quantized, str(out), compress_to_fp16=False)
     print(f'wrote {out} and {out.with_suffix(".bin").name} '
@@ -99,6 +130,11 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument('what', choices=('check', 'int8'))
     parser.add_argument('--preset', choices=tuple(CHECK_SEEDS), required=True)
     parser.add_argument('--data', default='', help='frames (default: the seeds above)')
+    parser.add_argument('--validation', default='',
+                        help='frames of the accuracy control (default: training seeds '
+                             'sim:1500-1531:2)')
+    parser.add_argument('--max-drop', type=float, default=0.004,
+                        help='largest loss of agreement with fp32 (share of occupied cells)')
     parser.add_argument('--subset', type=int, default=300, help='NNCF calibration subset')
     parser.add_argument('--out', default='', help='default: beside the shipped weights')
     args = parser.parse_args(argv)
@@ -108,7 +144,8 @@ def main(argv: list[str] | None = None) -> int:
         build_check(args.preset, args.data or CHECK_SEEDS[args.preset], out)
     else:
         out = Path(args.out or weights.with_suffix('.int8.xml'))
-        build_int8(args.preset, args.data or CALIBRATION_SEEDS[args.preset], out, args.subset)
+        build_int8(args.preset, args.data or CALIBRATION_SEEDS[args.preset],
+                   args.validation or VALIDATION_SEEDS, out, args.subset, args.max_drop)
     return 0
 
 

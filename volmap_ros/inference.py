@@ -4,17 +4,21 @@ Backends (``model.backend``; ``volmap bench`` measures them):
 
 * ``eager``: PyTorch eager, BatchNorm folded into the convolutions, channels_last. Always works.
 * ``onnxruntime``: the network exported to ONNX in memory, run by ONNX Runtime's CPU provider.
-* ``openvino``: the same ONNX graph compiled by OpenVINO for the CPU, fp32 (the precision is
-  pinned: OpenVINO would otherwise pick bf16 on CPUs with AMX).
-* ``openvino-bf16``: OpenVINO with bf16 inference precision (AMX / AVX512-BF16 CPUs only); a
-  reduced-precision path, opt-in until its IoU is checked against fp32 on held-out data.
-* ``auto``: the first of :data:`AUTO_ORDER` that builds and agrees with eager (fp32 only).
+* ``openvino``: the same graph compiled by OpenVINO for the CPU at ``model.precision``
+  (:mod:`volmap_ros.precision`): fp32 (pinned: OpenVINO would otherwise pick bf16 on CPUs with
+  AMX), bf16 or int8 (the NNCF-quantised IR shipped beside the weights); ``auto`` takes the
+  fastest that agrees with fp32 on the check frames shipped with the weights.
+* ``openvino-bf16``: an alias of ``openvino`` with precision ``bf16`` (kept for old configs).
+* ``auto``: the first of :data:`AUTO_ORDER` that builds and agrees with eager.
 
 Every engine but eager is built for one input shape, checked against eager on a sparse test
 volume when it is built and, if its package is missing or anything fails, replaced by the next
 candidate (eager last); ``strict=True`` raises :class:`EngineUnavailable` instead. ONNX graphs
-are exported in memory, never cached on disk, never downloaded. Engines from
-:func:`make_engine` are snapshots of the weights at creation: rebuild one after changing them.
+are exported in memory, never downloaded; OpenVINO keeps the IR of an export in its cache
+folder (``$VOLMAP_CACHE_DIR``, default ~/.cache/volmap_ros; ``off``: no IR cache) under a key
+of the weights, the shape and the versions, so that a restart reads it instead of exporting
+again (about 1 s). Engines from :func:`make_engine` are snapshots of the weights at creation:
+rebuild one after changing them. Each carries its precision ``decision`` (what runs and why).
 """
 
 from __future__ import annotations
@@ -43,7 +47,7 @@ from volmap_ros.model import resolve_weights, shipped_weights_path, VolMapNet
 AUTO_ORDER = ('openvino', 'onnxruntime', 'eager')
 """What ``auto`` tries, fastest first as measured by ``volmap bench`` on a 2-core Xeon (AVX-512):
 OpenVINO fp32 3.7 ms, ONNX Runtime 5.8 ms, eager 5.7 ms for the cocoon grid (README, Performance).
-Reduced precision is never picked automatically."""
+OpenVINO then runs at ``model.precision`` (auto: bf16 or int8 only where they pass the check)."""
 
 ONNX_OPSET = 17
 
@@ -439,13 +443,13 @@ def _graph_cache(digest: str, shape: Sequence[int]) -> Path | None:
     head) for ``shape`` is cached: under
     the precision cache's folder, named by the weights, the shape and the versions of torch and
     OpenVINO. None where ``VOLMAP_CACHE_DIR`` is ``off``."""
-    folder = choice.cache_path().parent
-    if os.environ.get(choice.CACHE_ENV, '').lower() == 'off':
+    path = choice.cache_path()
+    if path is None:
         return None
     key = choice.cache_key({'weights': digest, 'shape': list(shape),
                             'torch': torch.__version__, 'openvino': _package_version('openvino'),
                             'opset': ONNX_OPSET})
-    return folder / 'graphs' / f'{key[:32]}.xml'
+    return path.parent / 'graphs' / f'{key[:32]}.xml'
 
 
 def _num_classes(model: nn.Module) -> int:

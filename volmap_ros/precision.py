@@ -324,9 +324,12 @@ def decide(requested: str, trials: Sequence[Trial], notes: Sequence[str] = (),
                     tuple(trials), cached)
 
 
-def cache_path() -> Path:
-    """``$VOLMAP_CACHE_DIR/precision.json``, else under ``$XDG_CACHE_HOME`` or ~/.cache."""
+def cache_path() -> Path | None:
+    """``$VOLMAP_CACHE_DIR/precision.json``, else under ``$XDG_CACHE_HOME`` or ~/.cache;
+    None where ``$VOLMAP_CACHE_DIR`` is ``off`` (measure at every start)."""
     folder = os.environ.get(CACHE_ENV)
+    if folder and folder.lower() == 'off':
+        return None
     if not folder:
         base = os.environ.get('XDG_CACHE_HOME') or Path.home() / '.cache'
         folder = str(Path(base) / 'volmap_ros')
@@ -341,8 +344,11 @@ def cache_key(parts: Mapping[str, Any]) -> str:
 
 def read_cached(key: str, precisions: Sequence[str]) -> list[Trial] | None:
     """The cached trials of every one of ``precisions`` under ``key``, else None."""
+    path = cache_path()
+    if path is None:
+        return None
     try:
-        entry = json.loads(cache_path().read_text()).get(key) or {}
+        entry = json.loads(path.read_text()).get(key) or {}
         trials = [Trial(**entry[p]) for p in precisions]
     except (OSError, ValueError, KeyError, TypeError):
         return None
@@ -352,6 +358,8 @@ def read_cached(key: str, precisions: Sequence[str]) -> list[Trial] | None:
 def write_cached(key: str, trials: Sequence[Trial]) -> None:
     """Add ``trials`` under ``key`` (atomically; an unwritable cache is skipped)."""
     path = cache_path()
+    if path is None:
+        return
     try:
         try:
             data = json.loads(path.read_text())

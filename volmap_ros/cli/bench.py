@@ -103,8 +103,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help='also score fp32 (eager) and --low-precision on these held-out '
                              'frames (e.g. sim:9000-9049:4; needs a checkpoint)')
     parser.add_argument('--low-precision', default='openvino-bf16',
-                        choices=[b for b in BACKENDS if b.endswith('bf16')],
-                        help='the reduced-precision backend of --iou-check')
+                        choices=('openvino-bf16', 'openvino-int8'),
+                        help='the reduced precision of --iou-check')
     parser.add_argument('--json', metavar='FILE', help='write the results as JSON')
 
 
@@ -372,27 +372,35 @@ class BusyCore:
         self.process.wait()
 
 
-def precision_check(model: Any, config: Any, spec: str, backend: str) -> dict[str, Any]:
-    """Point IoU of fp32 (eager) and ``backend`` on the frames of ``spec``, and the gap."""
+def precision_check(model: Any, config: Any, spec: str, backend: str,
+                    weights: str | None = None) -> dict[str, Any]:
+    """Point IoU of fp32 (eager) and the reduced precision ``backend`` (``openvino-bf16`` or
+    ``openvino-int8``, unchecked: this is the check) on the frames of ``spec``, and the gap."""
     import os
 
     from volmap_ros.data.sources import open_source, SourceOptions
-    from volmap_ros.inference import make_engine
-    from volmap_ros.learning.evaluation import evaluate_model
+    from volmap_ros.inference import make_engine, precision_assets, PrecisionAssets
+    from volmap_ros.learning.evaluation import evaluate_frames
+    from volmap_ros.pipeline import VolMapPipeline
 
     frames = list(open_source(spec, config, SourceOptions(workers=os.cpu_count() or 1)))
-    make_engine(model, backend, config.grid.shape, strict=True)  # EngineUnavailable if not here
+    low = backend.rpartition('-')[2]
+    assets = PrecisionAssets(check=None, int8=precision_assets(config, weights).int8)
+    engines = {'eager': make_engine(model, 'eager', config.grid.shape),
+               backend: make_engine(model, 'openvino', config.grid.shape, strict=True,
+                                    precision=low, assets=assets)}
     scores = {}
-    for name in ('eager', backend):
-        evaluation = evaluate_model(model, config, frames, backend=name)[config.sensor_names]
+    for name, engine in engines.items():
+        pipelines = {config.sensor_names: VolMapPipeline(config, engine)}
+        evaluation = evaluate_frames(pipelines, frames, config)[config.sensor_names]
         scores[name] = evaluation.to_dict(config.class_names)
-    fp32, low = scores['eager'], scores[backend]
-    gaps = [100 * (low['iou'][c] - fp32['iou'][c]) for c in config.class_names
-            if fp32['iou'].get(c) is not None and low['iou'].get(c) is not None]
-    both = fp32['miou_objects'] is not None and low['miou_objects'] is not None
+    fp32, reduced = scores['eager'], scores[backend]
+    gaps = [100 * (reduced['iou'][c] - fp32['iou'][c]) for c in config.class_names
+            if fp32['iou'].get(c) is not None and reduced['iou'].get(c) is not None]
+    both = fp32['miou_objects'] is not None and reduced['miou_objects'] is not None
     return {'data': spec, 'frames': len(frames), 'backend': backend, 'fp32': fp32,
-            'low_precision': low,
-            'miou_objects_gap_points': (100 * (low['miou_objects'] - fp32['miou_objects'])
+            'low_precision': reduced,
+            'miou_objects_gap_points': (100 * (reduced['miou_objects'] - fp32['miou_objects'])
                                         if both else None),
             'max_class_iou_gap_points': max((abs(g) for g in gaps), default=0.0)}
 
@@ -657,8 +665,8 @@ def run_bench(presets: Sequence[str], cycles: int = 200, warmup: int = 20, threa
         elif iou_check:
             if log:
                 log(f'{preset}: scoring fp32 and {low_precision} on {iou_check}...')
-            results[preset]['precision_check'] = precision_check(model, config, iou_check,
-                                                                 low_precision)
+            results[preset]['precision_check'] = precision_check(
+                model, config, iou_check, low_precision, (weights or {}).get(preset))
         known = peer_table.get(preset) or {}
         best = min(known.items(), key=lambda item: item[1]) if known else None
         results[preset]['peers'] = known or None

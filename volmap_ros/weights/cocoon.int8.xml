@@ -59,7 +59,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="6" name="Constant_10717" type="Const" version="opset1">
+		<layer id="6" name="Constant_198756" type="Const" version="opset1">
 			<data element_type="i8" shape="12, 4, 3, 3" offset="8" size="432" />
 			<output>
 				<port id="0" precision="I8">
@@ -70,7 +70,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="7" name="Convert_10718" type="Convert" version="opset1">
+		<layer id="7" name="Convert_198757" type="Convert" version="opset1">
 			<data destination_type="f32" />
 			<input>
 				<port id="0" precision="I8">
@@ -89,7 +89,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="8" name="Constant_10719" type="Const" version="opset1">
+		<layer id="8" name="Constant_198758" type="Const" version="opset1">
 			<data element_type="f32" shape="12, 1, 1, 1" offset="440" size="48" />
 			<output>
 				<port id="0" precision="FP32">
@@ -158,7 +158,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="12" name="Constant_7" type="Const" version="opset1">
+		<layer id="12" name="Constant_6657" type="Const" version="opset1">
 			<data element_type="i64" shape="1" offset="536" size="8" />
 			<output>
 				<port id="0" precision="I64">
@@ -166,7 +166,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="13" name="ShapeOf_13" type="ShapeOf" version="opset3">
+		<layer id="13" name="ShapeOf_6663" type="ShapeOf" version="opset3">
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="FP32">
@@ -179,7 +179,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="14" name="ShapeOf_5" type="ShapeOf" version="opset3">
+		<layer id="14" name="ShapeOf_6655" type="ShapeOf" version="opset3">
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="FP32">
@@ -195,7 +195,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="15" name="ShapeOf_6" type="ShapeOf" version="opset3">
+		<layer id="15" name="ShapeOf_6656" type="ShapeOf" version="opset3">
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="I64">
@@ -208,7 +208,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="16" name="Constant_8" type="Const" version="opset1">
+		<layer id="16" name="Constant_6658" type="Const" version="opset1">
 			<data element_type="i64" shape="1" offset="544" size="8" />
 			<output>
 				<port id="0" precision="I64">
@@ -216,7 +216,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="17" name="Subtract_9" type="Subtract" version="opset1">
+		<layer id="17" name="Subtract_6659" type="Subtract" version="opset1">
 			<data auto_broadcast="numpy" />
 			<input>
 				<port id="0" precision="I64">
@@ -232,7 +232,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="18" name="Broadcast_10" type="Broadcast" version="opset3">
+		<layer id="18" name="Broadcast_6660" type="Broadcast" version="opset3">
 			<data mode="numpy" />
 			<input>
 				<port id="0" precision="I64">
@@ -248,7 +248,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="19" name="Concat_14" type="Concat" version="opset1">
+		<layer id="19" name="Concat_6664" type="Concat" version="opset1">
 			<data axis="0" />
 			<input>
 				<port id="0" precision="I64">
@@ -267,7 +267,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="20" name="Reshape_15" type="Reshape" version="opset1">
+		<layer id="20" name="Reshape_6665" type="Reshape" version="opset1">
 			<data special_zero="false" />
 			<input>
 				<port id="0" precision="FP32">
@@ -329,120 +329,18 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="23" name="/model/enc0/enc0.0/enc0.0.2/Relu/fq_output_0/input_low" type="Const" version="opset1">
-			<data element_type="f32" shape="" offset="0" size="4" />
-			<output>
-				<port id="0" precision="FP32" />
-			</output>
-		</layer>
-		<layer id="24" name="/model/enc0/enc0.0/enc0.0.2/Relu/fq_output_0/input_high" type="Const" version="opset1">
-			<data element_type="f32" shape="" offset="552" size="4" />
-			<output>
-				<port id="0" precision="FP32" />
-			</output>
-		</layer>
-		<layer id="25" name="/model/enc0/enc0.0/enc0.0.2/Relu/fq_output_0/output_low" type="Const" version="opset1">
-			<data element_type="f32" shape="" offset="0" size="4" />
-			<output>
-				<port id="0" precision="FP32" />
-			</output>
-		</layer>
-		<layer id="26" name="/model/enc0/enc0.0/enc0.0.2/Relu/fq_output_0/output_high" type="Const" version="opset1">
-			<data element_type="f32" shape="" offset="552" size="4" />
-			<output>
-				<port id="0" precision="FP32" />
-			</output>
-		</layer>
-		<layer id="27" name="/model/enc0/enc0.0/enc0.0.2/Relu/fq_output_0" type="FakeQuantize" version="opset1">
-			<data levels="256" auto_broadcast="numpy" />
-			<input>
-				<port id="0" precision="FP32">
-					<dim>1</dim>
-					<dim>12</dim>
-					<dim>150</dim>
-					<dim>100</dim>
-				</port>
-				<port id="1" precision="FP32" />
-				<port id="2" precision="FP32" />
-				<port id="3" precision="FP32" />
-				<port id="4" precision="FP32" />
-			</input>
-			<output>
-				<port id="5" precision="FP32">
-					<dim>1</dim>
-					<dim>12</dim>
-					<dim>150</dim>
-					<dim>100</dim>
-				</port>
-			</output>
-		</layer>
-		<layer id="28" name="Constant_10721" type="Const" version="opset1">
-			<data element_type="i8" shape="12, 12, 3, 3" offset="556" size="1296" />
-			<output>
-				<port id="0" precision="I8">
-					<dim>12</dim>
-					<dim>12</dim>
-					<dim>3</dim>
-					<dim>3</dim>
-				</port>
-			</output>
-		</layer>
-		<layer id="29" name="Convert_10722" type="Convert" version="opset1">
-			<data destination_type="f32" />
-			<input>
-				<port id="0" precision="I8">
-					<dim>12</dim>
-					<dim>12</dim>
-					<dim>3</dim>
-					<dim>3</dim>
-				</port>
-			</input>
-			<output>
-				<port id="1" precision="FP32">
-					<dim>12</dim>
-					<dim>12</dim>
-					<dim>3</dim>
-					<dim>3</dim>
-				</port>
-			</output>
-		</layer>
-		<layer id="30" name="Constant_10723" type="Const" version="opset1">
-			<data element_type="f32" shape="12, 1, 1, 1" offset="1852" size="48" />
+		<layer id="23" name="model.enc0.1.0.weight" type="Const" version="opset1">
+			<data element_type="f32" shape="12, 12, 3, 3" offset="552" size="5184" />
 			<output>
 				<port id="0" precision="FP32">
 					<dim>12</dim>
-					<dim>1</dim>
-					<dim>1</dim>
-					<dim>1</dim>
-				</port>
-			</output>
-		</layer>
-		<layer id="31" name="/model/enc0/enc0.1/enc0.1.0/Conv/WithoutBiases/fq_weights_1" type="Multiply" version="opset1">
-			<data auto_broadcast="numpy" />
-			<input>
-				<port id="0" precision="FP32">
-					<dim>12</dim>
-					<dim>12</dim>
-					<dim>3</dim>
-					<dim>3</dim>
-				</port>
-				<port id="1" precision="FP32">
-					<dim>12</dim>
-					<dim>1</dim>
-					<dim>1</dim>
-					<dim>1</dim>
-				</port>
-			</input>
-			<output>
-				<port id="2" precision="FP32">
-					<dim>12</dim>
 					<dim>12</dim>
 					<dim>3</dim>
 					<dim>3</dim>
 				</port>
 			</output>
 		</layer>
-		<layer id="32" name="/model/enc0/enc0.1/enc0.1.0/Conv/WithoutBiases" type="Convolution" version="opset1">
+		<layer id="24" name="/model/enc0/enc0.1/enc0.1.0/Conv/WithoutBiases" type="Convolution" version="opset1">
 			<data strides="1, 1" dilations="1, 1" pads_begin="1, 1" pads_end="1, 1" auto_pad="explicit" />
 			<input>
 				<port id="0" precision="FP32">
@@ -467,15 +365,15 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="33" name="model.enc0.1.0.bias" type="Const" version="opset1">
-			<data element_type="f32" shape="12" offset="1900" size="48" />
+		<layer id="25" name="model.enc0.1.0.bias" type="Const" version="opset1">
+			<data element_type="f32" shape="12" offset="5736" size="48" />
 			<output>
 				<port id="0" precision="FP32" names="model.enc0.1.0.bias">
 					<dim>12</dim>
 				</port>
 			</output>
 		</layer>
-		<layer id="34" name="Constant_23" type="Const" version="opset1">
+		<layer id="26" name="Constant_6673" type="Const" version="opset1">
 			<data element_type="i64" shape="1" offset="536" size="8" />
 			<output>
 				<port id="0" precision="I64">
@@ -483,7 +381,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="35" name="ShapeOf_29" type="ShapeOf" version="opset3">
+		<layer id="27" name="ShapeOf_6679" type="ShapeOf" version="opset3">
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="FP32">
@@ -496,7 +394,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="36" name="ShapeOf_21" type="ShapeOf" version="opset3">
+		<layer id="28" name="ShapeOf_6671" type="ShapeOf" version="opset3">
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="FP32">
@@ -512,7 +410,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="37" name="ShapeOf_22" type="ShapeOf" version="opset3">
+		<layer id="29" name="ShapeOf_6672" type="ShapeOf" version="opset3">
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="I64">
@@ -525,7 +423,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="38" name="Constant_24" type="Const" version="opset1">
+		<layer id="30" name="Constant_6674" type="Const" version="opset1">
 			<data element_type="i64" shape="1" offset="544" size="8" />
 			<output>
 				<port id="0" precision="I64">
@@ -533,7 +431,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="39" name="Subtract_25" type="Subtract" version="opset1">
+		<layer id="31" name="Subtract_6675" type="Subtract" version="opset1">
 			<data auto_broadcast="numpy" />
 			<input>
 				<port id="0" precision="I64">
@@ -549,7 +447,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="40" name="Broadcast_26" type="Broadcast" version="opset3">
+		<layer id="32" name="Broadcast_6676" type="Broadcast" version="opset3">
 			<data mode="numpy" />
 			<input>
 				<port id="0" precision="I64">
@@ -565,7 +463,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="41" name="Concat_30" type="Concat" version="opset1">
+		<layer id="33" name="Concat_6680" type="Concat" version="opset1">
 			<data axis="0" />
 			<input>
 				<port id="0" precision="I64">
@@ -584,7 +482,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="42" name="Reshape_31" type="Reshape" version="opset1">
+		<layer id="34" name="Reshape_6681" type="Reshape" version="opset1">
 			<data special_zero="false" />
 			<input>
 				<port id="0" precision="FP32">
@@ -603,7 +501,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="43" name="/model/enc0/enc0.1/enc0.1.0/Conv" type="Add" version="opset1">
+		<layer id="35" name="/model/enc0/enc0.1/enc0.1.0/Conv" type="Add" version="opset1">
 			<data auto_broadcast="numpy" />
 			<input>
 				<port id="0" precision="FP32">
@@ -628,7 +526,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="44" name="/model/enc0/enc0.1/enc0.1.2/Relu" type="ReLU" version="opset1">
+		<layer id="36" name="/model/enc0/enc0.1/enc0.1.2/Relu" type="ReLU" version="opset1">
 			<input>
 				<port id="0" precision="FP32">
 					<dim>1</dim>
@@ -646,31 +544,31 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="45" name="/model/enc0/enc0.1/enc0.1.2/Relu/fq_output_0/input_low" type="Const" version="opset1">
+		<layer id="37" name="/model/enc0/enc0.1/enc0.1.2/Relu/fq_output_0/input_low" type="Const" version="opset1">
 			<data element_type="f32" shape="" offset="0" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
 		</layer>
-		<layer id="46" name="/model/enc0/enc0.1/enc0.1.2/Relu/fq_output_0/input_high" type="Const" version="opset1">
-			<data element_type="f32" shape="" offset="1948" size="4" />
+		<layer id="38" name="/model/enc0/enc0.1/enc0.1.2/Relu/fq_output_0/input_high" type="Const" version="opset1">
+			<data element_type="f32" shape="" offset="5784" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
 		</layer>
-		<layer id="47" name="/model/enc0/enc0.1/enc0.1.2/Relu/fq_output_0/output_low" type="Const" version="opset1">
+		<layer id="39" name="/model/enc0/enc0.1/enc0.1.2/Relu/fq_output_0/output_low" type="Const" version="opset1">
 			<data element_type="f32" shape="" offset="0" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
 		</layer>
-		<layer id="48" name="/model/enc0/enc0.1/enc0.1.2/Relu/fq_output_0/output_high" type="Const" version="opset1">
-			<data element_type="f32" shape="" offset="1948" size="4" />
+		<layer id="40" name="/model/enc0/enc0.1/enc0.1.2/Relu/fq_output_0/output_high" type="Const" version="opset1">
+			<data element_type="f32" shape="" offset="5784" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
 		</layer>
-		<layer id="49" name="/model/enc0/enc0.1/enc0.1.2/Relu/fq_output_0" type="FakeQuantize" version="opset1">
+		<layer id="41" name="/model/enc0/enc0.1/enc0.1.2/Relu/fq_output_0" type="FakeQuantize" version="opset1">
 			<data levels="256" auto_broadcast="numpy" />
 			<input>
 				<port id="0" precision="FP32">
@@ -693,7 +591,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="50" name="/model/MaxPool" type="MaxPool" version="opset8">
+		<layer id="42" name="/model/MaxPool" type="MaxPool" version="opset8">
 			<data strides="2, 2" dilations="1, 1" pads_begin="0, 0" pads_end="0, 0" kernel="2, 2" rounding_type="ceil" auto_pad="explicit" index_element_type="i64" axis="0" />
 			<input>
 				<port id="0" precision="FP32">
@@ -718,8 +616,8 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="51" name="Constant_10725" type="Const" version="opset1">
-			<data element_type="i8" shape="24, 12, 3, 3" offset="1952" size="2592" />
+		<layer id="43" name="Constant_198760" type="Const" version="opset1">
+			<data element_type="i8" shape="24, 12, 3, 3" offset="5788" size="2592" />
 			<output>
 				<port id="0" precision="I8">
 					<dim>24</dim>
@@ -729,7 +627,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="52" name="Convert_10726" type="Convert" version="opset1">
+		<layer id="44" name="Convert_198761" type="Convert" version="opset1">
 			<data destination_type="f32" />
 			<input>
 				<port id="0" precision="I8">
@@ -748,8 +646,8 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="53" name="Constant_10727" type="Const" version="opset1">
-			<data element_type="f32" shape="24, 1, 1, 1" offset="4544" size="96" />
+		<layer id="45" name="Constant_198762" type="Const" version="opset1">
+			<data element_type="f32" shape="24, 1, 1, 1" offset="8380" size="96" />
 			<output>
 				<port id="0" precision="FP32">
 					<dim>24</dim>
@@ -759,7 +657,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="54" name="/model/enc1/enc1.0/enc1.0.0/Conv/WithoutBiases/fq_weights_1" type="Multiply" version="opset1">
+		<layer id="46" name="/model/enc1/enc1.0/enc1.0.0/Conv/WithoutBiases/fq_weights_1" type="Multiply" version="opset1">
 			<data auto_broadcast="numpy" />
 			<input>
 				<port id="0" precision="FP32">
@@ -784,7 +682,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="55" name="/model/enc1/enc1.0/enc1.0.0/Conv/WithoutBiases" type="Convolution" version="opset1">
+		<layer id="47" name="/model/enc1/enc1.0/enc1.0.0/Conv/WithoutBiases" type="Convolution" version="opset1">
 			<data strides="1, 1" dilations="1, 1" pads_begin="1, 1" pads_end="1, 1" auto_pad="explicit" />
 			<input>
 				<port id="0" precision="FP32">
@@ -809,15 +707,15 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="56" name="model.enc1.0.0.bias" type="Const" version="opset1">
-			<data element_type="f32" shape="24" offset="4640" size="96" />
+		<layer id="48" name="model.enc1.0.0.bias" type="Const" version="opset1">
+			<data element_type="f32" shape="24" offset="8476" size="96" />
 			<output>
 				<port id="0" precision="FP32" names="model.enc1.0.0.bias">
 					<dim>24</dim>
 				</port>
 			</output>
 		</layer>
-		<layer id="57" name="Constant_40" type="Const" version="opset1">
+		<layer id="49" name="Constant_6690" type="Const" version="opset1">
 			<data element_type="i64" shape="1" offset="536" size="8" />
 			<output>
 				<port id="0" precision="I64">
@@ -825,7 +723,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="58" name="ShapeOf_46" type="ShapeOf" version="opset3">
+		<layer id="50" name="ShapeOf_6696" type="ShapeOf" version="opset3">
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="FP32">
@@ -838,7 +736,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="59" name="ShapeOf_38" type="ShapeOf" version="opset3">
+		<layer id="51" name="ShapeOf_6688" type="ShapeOf" version="opset3">
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="FP32">
@@ -854,7 +752,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="60" name="ShapeOf_39" type="ShapeOf" version="opset3">
+		<layer id="52" name="ShapeOf_6689" type="ShapeOf" version="opset3">
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="I64">
@@ -867,7 +765,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="61" name="Constant_41" type="Const" version="opset1">
+		<layer id="53" name="Constant_6691" type="Const" version="opset1">
 			<data element_type="i64" shape="1" offset="544" size="8" />
 			<output>
 				<port id="0" precision="I64">
@@ -875,7 +773,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="62" name="Subtract_42" type="Subtract" version="opset1">
+		<layer id="54" name="Subtract_6692" type="Subtract" version="opset1">
 			<data auto_broadcast="numpy" />
 			<input>
 				<port id="0" precision="I64">
@@ -891,7 +789,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="63" name="Broadcast_43" type="Broadcast" version="opset3">
+		<layer id="55" name="Broadcast_6693" type="Broadcast" version="opset3">
 			<data mode="numpy" />
 			<input>
 				<port id="0" precision="I64">
@@ -907,7 +805,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="64" name="Concat_47" type="Concat" version="opset1">
+		<layer id="56" name="Concat_6697" type="Concat" version="opset1">
 			<data axis="0" />
 			<input>
 				<port id="0" precision="I64">
@@ -926,7 +824,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="65" name="Reshape_48" type="Reshape" version="opset1">
+		<layer id="57" name="Reshape_6698" type="Reshape" version="opset1">
 			<data special_zero="false" />
 			<input>
 				<port id="0" precision="FP32">
@@ -945,7 +843,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="66" name="/model/enc1/enc1.0/enc1.0.0/Conv" type="Add" version="opset1">
+		<layer id="58" name="/model/enc1/enc1.0/enc1.0.0/Conv" type="Add" version="opset1">
 			<data auto_broadcast="numpy" />
 			<input>
 				<port id="0" precision="FP32">
@@ -970,7 +868,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="67" name="/model/enc1/enc1.0/enc1.0.2/Relu" type="ReLU" version="opset1">
+		<layer id="59" name="/model/enc1/enc1.0/enc1.0.2/Relu" type="ReLU" version="opset1">
 			<input>
 				<port id="0" precision="FP32">
 					<dim>1</dim>
@@ -988,31 +886,31 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="68" name="/model/enc1/enc1.0/enc1.0.2/Relu/fq_output_0/input_low" type="Const" version="opset1">
+		<layer id="60" name="/model/enc1/enc1.0/enc1.0.2/Relu/fq_output_0/input_low" type="Const" version="opset1">
 			<data element_type="f32" shape="" offset="0" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
 		</layer>
-		<layer id="69" name="/model/enc1/enc1.0/enc1.0.2/Relu/fq_output_0/input_high" type="Const" version="opset1">
-			<data element_type="f32" shape="" offset="4736" size="4" />
+		<layer id="61" name="/model/enc1/enc1.0/enc1.0.2/Relu/fq_output_0/input_high" type="Const" version="opset1">
+			<data element_type="f32" shape="" offset="8572" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
 		</layer>
-		<layer id="70" name="/model/enc1/enc1.0/enc1.0.2/Relu/fq_output_0/output_low" type="Const" version="opset1">
+		<layer id="62" name="/model/enc1/enc1.0/enc1.0.2/Relu/fq_output_0/output_low" type="Const" version="opset1">
 			<data element_type="f32" shape="" offset="0" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
 		</layer>
-		<layer id="71" name="/model/enc1/enc1.0/enc1.0.2/Relu/fq_output_0/output_high" type="Const" version="opset1">
-			<data element_type="f32" shape="" offset="4736" size="4" />
+		<layer id="63" name="/model/enc1/enc1.0/enc1.0.2/Relu/fq_output_0/output_high" type="Const" version="opset1">
+			<data element_type="f32" shape="" offset="8572" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
 		</layer>
-		<layer id="72" name="/model/enc1/enc1.0/enc1.0.2/Relu/fq_output_0" type="FakeQuantize" version="opset1">
+		<layer id="64" name="/model/enc1/enc1.0/enc1.0.2/Relu/fq_output_0" type="FakeQuantize" version="opset1">
 			<data levels="256" auto_broadcast="numpy" />
 			<input>
 				<port id="0" precision="FP32">
@@ -1035,8 +933,8 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="73" name="Constant_10729" type="Const" version="opset1">
-			<data element_type="i8" shape="24, 24, 3, 3" offset="4740" size="5184" />
+		<layer id="65" name="Constant_198764" type="Const" version="opset1">
+			<data element_type="i8" shape="24, 24, 3, 3" offset="8576" size="5184" />
 			<output>
 				<port id="0" precision="I8">
 					<dim>24</dim>
@@ -1046,7 +944,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="74" name="Convert_10730" type="Convert" version="opset1">
+		<layer id="66" name="Convert_198765" type="Convert" version="opset1">
 			<data destination_type="f32" />
 			<input>
 				<port id="0" precision="I8">
@@ -1065,8 +963,8 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="75" name="Constant_10731" type="Const" version="opset1">
-			<data element_type="f32" shape="24, 1, 1, 1" offset="9924" size="96" />
+		<layer id="67" name="Constant_198766" type="Const" version="opset1">
+			<data element_type="f32" shape="24, 1, 1, 1" offset="13760" size="96" />
 			<output>
 				<port id="0" precision="FP32">
 					<dim>24</dim>
@@ -1076,7 +974,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="76" name="/model/enc1/enc1.1/enc1.1.0/Conv/WithoutBiases/fq_weights_1" type="Multiply" version="opset1">
+		<layer id="68" name="/model/enc1/enc1.1/enc1.1.0/Conv/WithoutBiases/fq_weights_1" type="Multiply" version="opset1">
 			<data auto_broadcast="numpy" />
 			<input>
 				<port id="0" precision="FP32">
@@ -1101,7 +999,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="77" name="/model/enc1/enc1.1/enc1.1.0/Conv/WithoutBiases" type="Convolution" version="opset1">
+		<layer id="69" name="/model/enc1/enc1.1/enc1.1.0/Conv/WithoutBiases" type="Convolution" version="opset1">
 			<data strides="1, 1" dilations="1, 1" pads_begin="1, 1" pads_end="1, 1" auto_pad="explicit" />
 			<input>
 				<port id="0" precision="FP32">
@@ -1126,15 +1024,15 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="78" name="model.enc1.1.0.bias" type="Const" version="opset1">
-			<data element_type="f32" shape="24" offset="10020" size="96" />
+		<layer id="70" name="model.enc1.1.0.bias" type="Const" version="opset1">
+			<data element_type="f32" shape="24" offset="13856" size="96" />
 			<output>
 				<port id="0" precision="FP32" names="model.enc1.1.0.bias">
 					<dim>24</dim>
 				</port>
 			</output>
 		</layer>
-		<layer id="79" name="Constant_56" type="Const" version="opset1">
+		<layer id="71" name="Constant_6706" type="Const" version="opset1">
 			<data element_type="i64" shape="1" offset="536" size="8" />
 			<output>
 				<port id="0" precision="I64">
@@ -1142,7 +1040,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="80" name="ShapeOf_62" type="ShapeOf" version="opset3">
+		<layer id="72" name="ShapeOf_6712" type="ShapeOf" version="opset3">
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="FP32">
@@ -1155,7 +1053,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="81" name="ShapeOf_54" type="ShapeOf" version="opset3">
+		<layer id="73" name="ShapeOf_6704" type="ShapeOf" version="opset3">
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="FP32">
@@ -1171,7 +1069,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="82" name="ShapeOf_55" type="ShapeOf" version="opset3">
+		<layer id="74" name="ShapeOf_6705" type="ShapeOf" version="opset3">
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="I64">
@@ -1184,7 +1082,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="83" name="Constant_57" type="Const" version="opset1">
+		<layer id="75" name="Constant_6707" type="Const" version="opset1">
 			<data element_type="i64" shape="1" offset="544" size="8" />
 			<output>
 				<port id="0" precision="I64">
@@ -1192,7 +1090,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="84" name="Subtract_58" type="Subtract" version="opset1">
+		<layer id="76" name="Subtract_6708" type="Subtract" version="opset1">
 			<data auto_broadcast="numpy" />
 			<input>
 				<port id="0" precision="I64">
@@ -1208,7 +1106,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="85" name="Broadcast_59" type="Broadcast" version="opset3">
+		<layer id="77" name="Broadcast_6709" type="Broadcast" version="opset3">
 			<data mode="numpy" />
 			<input>
 				<port id="0" precision="I64">
@@ -1224,7 +1122,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="86" name="Concat_63" type="Concat" version="opset1">
+		<layer id="78" name="Concat_6713" type="Concat" version="opset1">
 			<data axis="0" />
 			<input>
 				<port id="0" precision="I64">
@@ -1243,7 +1141,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="87" name="Reshape_64" type="Reshape" version="opset1">
+		<layer id="79" name="Reshape_6714" type="Reshape" version="opset1">
 			<data special_zero="false" />
 			<input>
 				<port id="0" precision="FP32">
@@ -1262,7 +1160,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="88" name="/model/enc1/enc1.1/enc1.1.0/Conv" type="Add" version="opset1">
+		<layer id="80" name="/model/enc1/enc1.1/enc1.1.0/Conv" type="Add" version="opset1">
 			<data auto_broadcast="numpy" />
 			<input>
 				<port id="0" precision="FP32">
@@ -1287,7 +1185,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="89" name="/model/enc1/enc1.1/enc1.1.2/Relu" type="ReLU" version="opset1">
+		<layer id="81" name="/model/enc1/enc1.1/enc1.1.2/Relu" type="ReLU" version="opset1">
 			<input>
 				<port id="0" precision="FP32">
 					<dim>1</dim>
@@ -1305,31 +1203,31 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="90" name="/model/enc1/enc1.1/enc1.1.2/Relu/fq_output_0/input_low" type="Const" version="opset1">
+		<layer id="82" name="/model/enc1/enc1.1/enc1.1.2/Relu/fq_output_0/input_low" type="Const" version="opset1">
 			<data element_type="f32" shape="" offset="0" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
 		</layer>
-		<layer id="91" name="/model/enc1/enc1.1/enc1.1.2/Relu/fq_output_0/input_high" type="Const" version="opset1">
-			<data element_type="f32" shape="" offset="10116" size="4" />
+		<layer id="83" name="/model/enc1/enc1.1/enc1.1.2/Relu/fq_output_0/input_high" type="Const" version="opset1">
+			<data element_type="f32" shape="" offset="13952" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
 		</layer>
-		<layer id="92" name="/model/enc1/enc1.1/enc1.1.2/Relu/fq_output_0/output_low" type="Const" version="opset1">
+		<layer id="84" name="/model/enc1/enc1.1/enc1.1.2/Relu/fq_output_0/output_low" type="Const" version="opset1">
 			<data element_type="f32" shape="" offset="0" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
 		</layer>
-		<layer id="93" name="/model/enc1/enc1.1/enc1.1.2/Relu/fq_output_0/output_high" type="Const" version="opset1">
-			<data element_type="f32" shape="" offset="10116" size="4" />
+		<layer id="85" name="/model/enc1/enc1.1/enc1.1.2/Relu/fq_output_0/output_high" type="Const" version="opset1">
+			<data element_type="f32" shape="" offset="13952" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
 		</layer>
-		<layer id="94" name="/model/enc1/enc1.1/enc1.1.2/Relu/fq_output_0" type="FakeQuantize" version="opset1">
+		<layer id="86" name="/model/enc1/enc1.1/enc1.1.2/Relu/fq_output_0" type="FakeQuantize" version="opset1">
 			<data levels="256" auto_broadcast="numpy" />
 			<input>
 				<port id="0" precision="FP32">
@@ -1352,7 +1250,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="95" name="/model/MaxPool_1" type="MaxPool" version="opset8">
+		<layer id="87" name="/model/MaxPool_1" type="MaxPool" version="opset8">
 			<data strides="2, 2" dilations="1, 1" pads_begin="0, 0" pads_end="0, 0" kernel="2, 2" rounding_type="ceil" auto_pad="explicit" index_element_type="i64" axis="0" />
 			<input>
 				<port id="0" precision="FP32">
@@ -1377,8 +1275,8 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="96" name="Constant_10733" type="Const" version="opset1">
-			<data element_type="i8" shape="48, 24, 3, 3" offset="10120" size="10368" />
+		<layer id="88" name="Constant_198768" type="Const" version="opset1">
+			<data element_type="i8" shape="48, 24, 3, 3" offset="13956" size="10368" />
 			<output>
 				<port id="0" precision="I8">
 					<dim>48</dim>
@@ -1388,7 +1286,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="97" name="Convert_10734" type="Convert" version="opset1">
+		<layer id="89" name="Convert_198769" type="Convert" version="opset1">
 			<data destination_type="f32" />
 			<input>
 				<port id="0" precision="I8">
@@ -1407,8 +1305,8 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="98" name="Constant_10735" type="Const" version="opset1">
-			<data element_type="f32" shape="48, 1, 1, 1" offset="20488" size="192" />
+		<layer id="90" name="Constant_198770" type="Const" version="opset1">
+			<data element_type="f32" shape="48, 1, 1, 1" offset="24324" size="192" />
 			<output>
 				<port id="0" precision="FP32">
 					<dim>48</dim>
@@ -1418,7 +1316,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="99" name="/model/enc2/enc2.0/enc2.0.0/Conv/WithoutBiases/fq_weights_1" type="Multiply" version="opset1">
+		<layer id="91" name="/model/enc2/enc2.0/enc2.0.0/Conv/WithoutBiases/fq_weights_1" type="Multiply" version="opset1">
 			<data auto_broadcast="numpy" />
 			<input>
 				<port id="0" precision="FP32">
@@ -1443,7 +1341,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="100" name="/model/enc2/enc2.0/enc2.0.0/Conv/WithoutBiases" type="Convolution" version="opset1">
+		<layer id="92" name="/model/enc2/enc2.0/enc2.0.0/Conv/WithoutBiases" type="Convolution" version="opset1">
 			<data strides="1, 1" dilations="1, 1" pads_begin="1, 1" pads_end="1, 1" auto_pad="explicit" />
 			<input>
 				<port id="0" precision="FP32">
@@ -1468,15 +1366,15 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="101" name="model.enc2.0.0.bias" type="Const" version="opset1">
-			<data element_type="f32" shape="48" offset="20680" size="192" />
+		<layer id="93" name="model.enc2.0.0.bias" type="Const" version="opset1">
+			<data element_type="f32" shape="48" offset="24516" size="192" />
 			<output>
 				<port id="0" precision="FP32" names="model.enc2.0.0.bias">
 					<dim>48</dim>
 				</port>
 			</output>
 		</layer>
-		<layer id="102" name="Constant_73" type="Const" version="opset1">
+		<layer id="94" name="Constant_6723" type="Const" version="opset1">
 			<data element_type="i64" shape="1" offset="536" size="8" />
 			<output>
 				<port id="0" precision="I64">
@@ -1484,7 +1382,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="103" name="ShapeOf_79" type="ShapeOf" version="opset3">
+		<layer id="95" name="ShapeOf_6729" type="ShapeOf" version="opset3">
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="FP32">
@@ -1497,7 +1395,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="104" name="ShapeOf_71" type="ShapeOf" version="opset3">
+		<layer id="96" name="ShapeOf_6721" type="ShapeOf" version="opset3">
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="FP32">
@@ -1513,7 +1411,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="105" name="ShapeOf_72" type="ShapeOf" version="opset3">
+		<layer id="97" name="ShapeOf_6722" type="ShapeOf" version="opset3">
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="I64">
@@ -1526,7 +1424,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="106" name="Constant_74" type="Const" version="opset1">
+		<layer id="98" name="Constant_6724" type="Const" version="opset1">
 			<data element_type="i64" shape="1" offset="544" size="8" />
 			<output>
 				<port id="0" precision="I64">
@@ -1534,7 +1432,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="107" name="Subtract_75" type="Subtract" version="opset1">
+		<layer id="99" name="Subtract_6725" type="Subtract" version="opset1">
 			<data auto_broadcast="numpy" />
 			<input>
 				<port id="0" precision="I64">
@@ -1550,7 +1448,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="108" name="Broadcast_76" type="Broadcast" version="opset3">
+		<layer id="100" name="Broadcast_6726" type="Broadcast" version="opset3">
 			<data mode="numpy" />
 			<input>
 				<port id="0" precision="I64">
@@ -1566,7 +1464,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="109" name="Concat_80" type="Concat" version="opset1">
+		<layer id="101" name="Concat_6730" type="Concat" version="opset1">
 			<data axis="0" />
 			<input>
 				<port id="0" precision="I64">
@@ -1585,7 +1483,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="110" name="Reshape_81" type="Reshape" version="opset1">
+		<layer id="102" name="Reshape_6731" type="Reshape" version="opset1">
 			<data special_zero="false" />
 			<input>
 				<port id="0" precision="FP32">
@@ -1604,7 +1502,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="111" name="/model/enc2/enc2.0/enc2.0.0/Conv" type="Add" version="opset1">
+		<layer id="103" name="/model/enc2/enc2.0/enc2.0.0/Conv" type="Add" version="opset1">
 			<data auto_broadcast="numpy" />
 			<input>
 				<port id="0" precision="FP32">
@@ -1629,7 +1527,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="112" name="/model/enc2/enc2.0/enc2.0.2/Relu" type="ReLU" version="opset1">
+		<layer id="104" name="/model/enc2/enc2.0/enc2.0.2/Relu" type="ReLU" version="opset1">
 			<input>
 				<port id="0" precision="FP32">
 					<dim>1</dim>
@@ -1647,31 +1545,31 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="113" name="/model/enc2/enc2.0/enc2.0.2/Relu/fq_output_0/input_low" type="Const" version="opset1">
+		<layer id="105" name="/model/enc2/enc2.0/enc2.0.2/Relu/fq_output_0/input_low" type="Const" version="opset1">
 			<data element_type="f32" shape="" offset="0" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
 		</layer>
-		<layer id="114" name="/model/enc2/enc2.0/enc2.0.2/Relu/fq_output_0/input_high" type="Const" version="opset1">
-			<data element_type="f32" shape="" offset="20872" size="4" />
+		<layer id="106" name="/model/enc2/enc2.0/enc2.0.2/Relu/fq_output_0/input_high" type="Const" version="opset1">
+			<data element_type="f32" shape="" offset="24708" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
 		</layer>
-		<layer id="115" name="/model/enc2/enc2.0/enc2.0.2/Relu/fq_output_0/output_low" type="Const" version="opset1">
+		<layer id="107" name="/model/enc2/enc2.0/enc2.0.2/Relu/fq_output_0/output_low" type="Const" version="opset1">
 			<data element_type="f32" shape="" offset="0" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
 		</layer>
-		<layer id="116" name="/model/enc2/enc2.0/enc2.0.2/Relu/fq_output_0/output_high" type="Const" version="opset1">
-			<data element_type="f32" shape="" offset="20872" size="4" />
+		<layer id="108" name="/model/enc2/enc2.0/enc2.0.2/Relu/fq_output_0/output_high" type="Const" version="opset1">
+			<data element_type="f32" shape="" offset="24708" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
 		</layer>
-		<layer id="117" name="/model/enc2/enc2.0/enc2.0.2/Relu/fq_output_0" type="FakeQuantize" version="opset1">
+		<layer id="109" name="/model/enc2/enc2.0/enc2.0.2/Relu/fq_output_0" type="FakeQuantize" version="opset1">
 			<data levels="256" auto_broadcast="numpy" />
 			<input>
 				<port id="0" precision="FP32">
@@ -1694,8 +1592,8 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="118" name="Constant_10737" type="Const" version="opset1">
-			<data element_type="i8" shape="48, 48, 3, 3" offset="20876" size="20736" />
+		<layer id="110" name="Constant_198772" type="Const" version="opset1">
+			<data element_type="i8" shape="48, 48, 3, 3" offset="24712" size="20736" />
 			<output>
 				<port id="0" precision="I8">
 					<dim>48</dim>
@@ -1705,7 +1603,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="119" name="Convert_10738" type="Convert" version="opset1">
+		<layer id="111" name="Convert_198773" type="Convert" version="opset1">
 			<data destination_type="f32" />
 			<input>
 				<port id="0" precision="I8">
@@ -1724,8 +1622,8 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="120" name="Constant_10739" type="Const" version="opset1">
-			<data element_type="f32" shape="48, 1, 1, 1" offset="41612" size="192" />
+		<layer id="112" name="Constant_198774" type="Const" version="opset1">
+			<data element_type="f32" shape="48, 1, 1, 1" offset="45448" size="192" />
 			<output>
 				<port id="0" precision="FP32">
 					<dim>48</dim>
@@ -1735,7 +1633,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="121" name="/model/enc2/enc2.1/enc2.1.0/Conv/WithoutBiases/fq_weights_1" type="Multiply" version="opset1">
+		<layer id="113" name="/model/enc2/enc2.1/enc2.1.0/Conv/WithoutBiases/fq_weights_1" type="Multiply" version="opset1">
 			<data auto_broadcast="numpy" />
 			<input>
 				<port id="0" precision="FP32">
@@ -1760,7 +1658,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="122" name="/model/enc2/enc2.1/enc2.1.0/Conv/WithoutBiases" type="Convolution" version="opset1">
+		<layer id="114" name="/model/enc2/enc2.1/enc2.1.0/Conv/WithoutBiases" type="Convolution" version="opset1">
 			<data strides="1, 1" dilations="1, 1" pads_begin="1, 1" pads_end="1, 1" auto_pad="explicit" />
 			<input>
 				<port id="0" precision="FP32">
@@ -1785,15 +1683,15 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="123" name="model.enc2.1.0.bias" type="Const" version="opset1">
-			<data element_type="f32" shape="48" offset="41804" size="192" />
+		<layer id="115" name="model.enc2.1.0.bias" type="Const" version="opset1">
+			<data element_type="f32" shape="48" offset="45640" size="192" />
 			<output>
 				<port id="0" precision="FP32" names="model.enc2.1.0.bias">
 					<dim>48</dim>
 				</port>
 			</output>
 		</layer>
-		<layer id="124" name="Constant_89" type="Const" version="opset1">
+		<layer id="116" name="Constant_6739" type="Const" version="opset1">
 			<data element_type="i64" shape="1" offset="536" size="8" />
 			<output>
 				<port id="0" precision="I64">
@@ -1801,7 +1699,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="125" name="ShapeOf_95" type="ShapeOf" version="opset3">
+		<layer id="117" name="ShapeOf_6745" type="ShapeOf" version="opset3">
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="FP32">
@@ -1814,7 +1712,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="126" name="ShapeOf_87" type="ShapeOf" version="opset3">
+		<layer id="118" name="ShapeOf_6737" type="ShapeOf" version="opset3">
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="FP32">
@@ -1830,7 +1728,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="127" name="ShapeOf_88" type="ShapeOf" version="opset3">
+		<layer id="119" name="ShapeOf_6738" type="ShapeOf" version="opset3">
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="I64">
@@ -1843,7 +1741,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="128" name="Constant_90" type="Const" version="opset1">
+		<layer id="120" name="Constant_6740" type="Const" version="opset1">
 			<data element_type="i64" shape="1" offset="544" size="8" />
 			<output>
 				<port id="0" precision="I64">
@@ -1851,7 +1749,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="129" name="Subtract_91" type="Subtract" version="opset1">
+		<layer id="121" name="Subtract_6741" type="Subtract" version="opset1">
 			<data auto_broadcast="numpy" />
 			<input>
 				<port id="0" precision="I64">
@@ -1867,7 +1765,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="130" name="Broadcast_92" type="Broadcast" version="opset3">
+		<layer id="122" name="Broadcast_6742" type="Broadcast" version="opset3">
 			<data mode="numpy" />
 			<input>
 				<port id="0" precision="I64">
@@ -1883,7 +1781,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="131" name="Concat_96" type="Concat" version="opset1">
+		<layer id="123" name="Concat_6746" type="Concat" version="opset1">
 			<data axis="0" />
 			<input>
 				<port id="0" precision="I64">
@@ -1902,7 +1800,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="132" name="Reshape_97" type="Reshape" version="opset1">
+		<layer id="124" name="Reshape_6747" type="Reshape" version="opset1">
 			<data special_zero="false" />
 			<input>
 				<port id="0" precision="FP32">
@@ -1921,7 +1819,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="133" name="/model/enc2/enc2.1/enc2.1.0/Conv" type="Add" version="opset1">
+		<layer id="125" name="/model/enc2/enc2.1/enc2.1.0/Conv" type="Add" version="opset1">
 			<data auto_broadcast="numpy" />
 			<input>
 				<port id="0" precision="FP32">
@@ -1946,7 +1844,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="134" name="/model/enc2/enc2.1/enc2.1.2/Relu" type="ReLU" version="opset1">
+		<layer id="126" name="/model/enc2/enc2.1/enc2.1.2/Relu" type="ReLU" version="opset1">
 			<input>
 				<port id="0" precision="FP32">
 					<dim>1</dim>
@@ -1964,31 +1862,31 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="135" name="/model/enc2/enc2.1/enc2.1.2/Relu/fq_output_0/input_low" type="Const" version="opset1">
+		<layer id="127" name="/model/enc2/enc2.1/enc2.1.2/Relu/fq_output_0/input_low" type="Const" version="opset1">
 			<data element_type="f32" shape="" offset="0" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
 		</layer>
-		<layer id="136" name="/model/enc2/enc2.1/enc2.1.2/Relu/fq_output_0/input_high" type="Const" version="opset1">
-			<data element_type="f32" shape="" offset="41996" size="4" />
+		<layer id="128" name="/model/enc2/enc2.1/enc2.1.2/Relu/fq_output_0/input_high" type="Const" version="opset1">
+			<data element_type="f32" shape="" offset="45832" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
 		</layer>
-		<layer id="137" name="/model/enc2/enc2.1/enc2.1.2/Relu/fq_output_0/output_low" type="Const" version="opset1">
+		<layer id="129" name="/model/enc2/enc2.1/enc2.1.2/Relu/fq_output_0/output_low" type="Const" version="opset1">
 			<data element_type="f32" shape="" offset="0" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
 		</layer>
-		<layer id="138" name="/model/enc2/enc2.1/enc2.1.2/Relu/fq_output_0/output_high" type="Const" version="opset1">
-			<data element_type="f32" shape="" offset="41996" size="4" />
+		<layer id="130" name="/model/enc2/enc2.1/enc2.1.2/Relu/fq_output_0/output_high" type="Const" version="opset1">
+			<data element_type="f32" shape="" offset="45832" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
 		</layer>
-		<layer id="139" name="/model/enc2/enc2.1/enc2.1.2/Relu/fq_output_0" type="FakeQuantize" version="opset1">
+		<layer id="131" name="/model/enc2/enc2.1/enc2.1.2/Relu/fq_output_0" type="FakeQuantize" version="opset1">
 			<data levels="256" auto_broadcast="numpy" />
 			<input>
 				<port id="0" precision="FP32">
@@ -2011,7 +1909,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="140" name="/model/MaxPool_2" type="MaxPool" version="opset8">
+		<layer id="132" name="/model/MaxPool_2" type="MaxPool" version="opset8">
 			<data strides="2, 2" dilations="1, 1" pads_begin="0, 0" pads_end="0, 0" kernel="2, 2" rounding_type="ceil" auto_pad="explicit" index_element_type="i64" axis="0" />
 			<input>
 				<port id="0" precision="FP32">
@@ -2036,8 +1934,8 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="141" name="Constant_10741" type="Const" version="opset1">
-			<data element_type="i8" shape="96, 48, 3, 3" offset="42000" size="41472" />
+		<layer id="133" name="Constant_198776" type="Const" version="opset1">
+			<data element_type="i8" shape="96, 48, 3, 3" offset="45836" size="41472" />
 			<output>
 				<port id="0" precision="I8">
 					<dim>96</dim>
@@ -2047,7 +1945,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="142" name="Convert_10742" type="Convert" version="opset1">
+		<layer id="134" name="Convert_198777" type="Convert" version="opset1">
 			<data destination_type="f32" />
 			<input>
 				<port id="0" precision="I8">
@@ -2066,8 +1964,8 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="143" name="Constant_10743" type="Const" version="opset1">
-			<data element_type="f32" shape="96, 1, 1, 1" offset="83472" size="384" />
+		<layer id="135" name="Constant_198778" type="Const" version="opset1">
+			<data element_type="f32" shape="96, 1, 1, 1" offset="87308" size="384" />
 			<output>
 				<port id="0" precision="FP32">
 					<dim>96</dim>
@@ -2077,7 +1975,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="144" name="/model/enc3/enc3.0/enc3.0.0/Conv/WithoutBiases/fq_weights_1" type="Multiply" version="opset1">
+		<layer id="136" name="/model/enc3/enc3.0/enc3.0.0/Conv/WithoutBiases/fq_weights_1" type="Multiply" version="opset1">
 			<data auto_broadcast="numpy" />
 			<input>
 				<port id="0" precision="FP32">
@@ -2102,7 +2000,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="145" name="/model/enc3/enc3.0/enc3.0.0/Conv/WithoutBiases" type="Convolution" version="opset1">
+		<layer id="137" name="/model/enc3/enc3.0/enc3.0.0/Conv/WithoutBiases" type="Convolution" version="opset1">
 			<data strides="1, 1" dilations="1, 1" pads_begin="1, 1" pads_end="1, 1" auto_pad="explicit" />
 			<input>
 				<port id="0" precision="FP32">
@@ -2127,15 +2025,15 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="146" name="model.enc3.0.0.bias" type="Const" version="opset1">
-			<data element_type="f32" shape="96" offset="83856" size="384" />
+		<layer id="138" name="model.enc3.0.0.bias" type="Const" version="opset1">
+			<data element_type="f32" shape="96" offset="87692" size="384" />
 			<output>
 				<port id="0" precision="FP32" names="model.enc3.0.0.bias">
 					<dim>96</dim>
 				</port>
 			</output>
 		</layer>
-		<layer id="147" name="Constant_106" type="Const" version="opset1">
+		<layer id="139" name="Constant_6756" type="Const" version="opset1">
 			<data element_type="i64" shape="1" offset="536" size="8" />
 			<output>
 				<port id="0" precision="I64">
@@ -2143,7 +2041,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="148" name="ShapeOf_112" type="ShapeOf" version="opset3">
+		<layer id="140" name="ShapeOf_6762" type="ShapeOf" version="opset3">
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="FP32">
@@ -2156,7 +2054,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="149" name="ShapeOf_104" type="ShapeOf" version="opset3">
+		<layer id="141" name="ShapeOf_6754" type="ShapeOf" version="opset3">
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="FP32">
@@ -2172,7 +2070,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="150" name="ShapeOf_105" type="ShapeOf" version="opset3">
+		<layer id="142" name="ShapeOf_6755" type="ShapeOf" version="opset3">
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="I64">
@@ -2185,7 +2083,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="151" name="Constant_107" type="Const" version="opset1">
+		<layer id="143" name="Constant_6757" type="Const" version="opset1">
 			<data element_type="i64" shape="1" offset="544" size="8" />
 			<output>
 				<port id="0" precision="I64">
@@ -2193,7 +2091,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="152" name="Subtract_108" type="Subtract" version="opset1">
+		<layer id="144" name="Subtract_6758" type="Subtract" version="opset1">
 			<data auto_broadcast="numpy" />
 			<input>
 				<port id="0" precision="I64">
@@ -2209,7 +2107,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="153" name="Broadcast_109" type="Broadcast" version="opset3">
+		<layer id="145" name="Broadcast_6759" type="Broadcast" version="opset3">
 			<data mode="numpy" />
 			<input>
 				<port id="0" precision="I64">
@@ -2225,7 +2123,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="154" name="Concat_113" type="Concat" version="opset1">
+		<layer id="146" name="Concat_6763" type="Concat" version="opset1">
 			<data axis="0" />
 			<input>
 				<port id="0" precision="I64">
@@ -2244,7 +2142,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="155" name="Reshape_114" type="Reshape" version="opset1">
+		<layer id="147" name="Reshape_6764" type="Reshape" version="opset1">
 			<data special_zero="false" />
 			<input>
 				<port id="0" precision="FP32">
@@ -2263,7 +2161,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="156" name="/model/enc3/enc3.0/enc3.0.0/Conv" type="Add" version="opset1">
+		<layer id="148" name="/model/enc3/enc3.0/enc3.0.0/Conv" type="Add" version="opset1">
 			<data auto_broadcast="numpy" />
 			<input>
 				<port id="0" precision="FP32">
@@ -2288,7 +2186,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="157" name="/model/enc3/enc3.0/enc3.0.2/Relu" type="ReLU" version="opset1">
+		<layer id="149" name="/model/enc3/enc3.0/enc3.0.2/Relu" type="ReLU" version="opset1">
 			<input>
 				<port id="0" precision="FP32">
 					<dim>1</dim>
@@ -2306,31 +2204,31 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="158" name="/model/enc3/enc3.0/enc3.0.2/Relu/fq_output_0/input_low" type="Const" version="opset1">
+		<layer id="150" name="/model/enc3/enc3.0/enc3.0.2/Relu/fq_output_0/input_low" type="Const" version="opset1">
 			<data element_type="f32" shape="" offset="0" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
 		</layer>
-		<layer id="159" name="/model/enc3/enc3.0/enc3.0.2/Relu/fq_output_0/input_high" type="Const" version="opset1">
-			<data element_type="f32" shape="" offset="84240" size="4" />
+		<layer id="151" name="/model/enc3/enc3.0/enc3.0.2/Relu/fq_output_0/input_high" type="Const" version="opset1">
+			<data element_type="f32" shape="" offset="88076" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
 		</layer>
-		<layer id="160" name="/model/enc3/enc3.0/enc3.0.2/Relu/fq_output_0/output_low" type="Const" version="opset1">
+		<layer id="152" name="/model/enc3/enc3.0/enc3.0.2/Relu/fq_output_0/output_low" type="Const" version="opset1">
 			<data element_type="f32" shape="" offset="0" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
 		</layer>
-		<layer id="161" name="/model/enc3/enc3.0/enc3.0.2/Relu/fq_output_0/output_high" type="Const" version="opset1">
-			<data element_type="f32" shape="" offset="84240" size="4" />
+		<layer id="153" name="/model/enc3/enc3.0/enc3.0.2/Relu/fq_output_0/output_high" type="Const" version="opset1">
+			<data element_type="f32" shape="" offset="88076" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
 		</layer>
-		<layer id="162" name="/model/enc3/enc3.0/enc3.0.2/Relu/fq_output_0" type="FakeQuantize" version="opset1">
+		<layer id="154" name="/model/enc3/enc3.0/enc3.0.2/Relu/fq_output_0" type="FakeQuantize" version="opset1">
 			<data levels="256" auto_broadcast="numpy" />
 			<input>
 				<port id="0" precision="FP32">
@@ -2353,8 +2251,8 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="163" name="Constant_10745" type="Const" version="opset1">
-			<data element_type="i8" shape="96, 96, 3, 3" offset="84244" size="82944" />
+		<layer id="155" name="Constant_198780" type="Const" version="opset1">
+			<data element_type="i8" shape="96, 96, 3, 3" offset="88080" size="82944" />
 			<output>
 				<port id="0" precision="I8">
 					<dim>96</dim>
@@ -2364,7 +2262,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="164" name="Convert_10746" type="Convert" version="opset1">
+		<layer id="156" name="Convert_198781" type="Convert" version="opset1">
 			<data destination_type="f32" />
 			<input>
 				<port id="0" precision="I8">
@@ -2383,8 +2281,8 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="165" name="Constant_10747" type="Const" version="opset1">
-			<data element_type="f32" shape="96, 1, 1, 1" offset="167188" size="384" />
+		<layer id="157" name="Constant_198782" type="Const" version="opset1">
+			<data element_type="f32" shape="96, 1, 1, 1" offset="171024" size="384" />
 			<output>
 				<port id="0" precision="FP32">
 					<dim>96</dim>
@@ -2394,7 +2292,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="166" name="/model/enc3/enc3.1/enc3.1.0/Conv/WithoutBiases/fq_weights_1" type="Multiply" version="opset1">
+		<layer id="158" name="/model/enc3/enc3.1/enc3.1.0/Conv/WithoutBiases/fq_weights_1" type="Multiply" version="opset1">
 			<data auto_broadcast="numpy" />
 			<input>
 				<port id="0" precision="FP32">
@@ -2419,7 +2317,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="167" name="/model/enc3/enc3.1/enc3.1.0/Conv/WithoutBiases" type="Convolution" version="opset1">
+		<layer id="159" name="/model/enc3/enc3.1/enc3.1.0/Conv/WithoutBiases" type="Convolution" version="opset1">
 			<data strides="1, 1" dilations="1, 1" pads_begin="1, 1" pads_end="1, 1" auto_pad="explicit" />
 			<input>
 				<port id="0" precision="FP32">
@@ -2444,15 +2342,15 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="168" name="model.enc3.1.0.bias" type="Const" version="opset1">
-			<data element_type="f32" shape="96" offset="167572" size="384" />
+		<layer id="160" name="model.enc3.1.0.bias" type="Const" version="opset1">
+			<data element_type="f32" shape="96" offset="171408" size="384" />
 			<output>
 				<port id="0" precision="FP32" names="model.enc3.1.0.bias">
 					<dim>96</dim>
 				</port>
 			</output>
 		</layer>
-		<layer id="169" name="Constant_122" type="Const" version="opset1">
+		<layer id="161" name="Constant_6772" type="Const" version="opset1">
 			<data element_type="i64" shape="1" offset="536" size="8" />
 			<output>
 				<port id="0" precision="I64">
@@ -2460,7 +2358,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="170" name="ShapeOf_128" type="ShapeOf" version="opset3">
+		<layer id="162" name="ShapeOf_6778" type="ShapeOf" version="opset3">
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="FP32">
@@ -2473,7 +2371,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="171" name="ShapeOf_120" type="ShapeOf" version="opset3">
+		<layer id="163" name="ShapeOf_6770" type="ShapeOf" version="opset3">
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="FP32">
@@ -2489,7 +2387,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="172" name="ShapeOf_121" type="ShapeOf" version="opset3">
+		<layer id="164" name="ShapeOf_6771" type="ShapeOf" version="opset3">
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="I64">
@@ -2502,7 +2400,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="173" name="Constant_123" type="Const" version="opset1">
+		<layer id="165" name="Constant_6773" type="Const" version="opset1">
 			<data element_type="i64" shape="1" offset="544" size="8" />
 			<output>
 				<port id="0" precision="I64">
@@ -2510,7 +2408,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="174" name="Subtract_124" type="Subtract" version="opset1">
+		<layer id="166" name="Subtract_6774" type="Subtract" version="opset1">
 			<data auto_broadcast="numpy" />
 			<input>
 				<port id="0" precision="I64">
@@ -2526,7 +2424,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="175" name="Broadcast_125" type="Broadcast" version="opset3">
+		<layer id="167" name="Broadcast_6775" type="Broadcast" version="opset3">
 			<data mode="numpy" />
 			<input>
 				<port id="0" precision="I64">
@@ -2542,7 +2440,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="176" name="Concat_129" type="Concat" version="opset1">
+		<layer id="168" name="Concat_6779" type="Concat" version="opset1">
 			<data axis="0" />
 			<input>
 				<port id="0" precision="I64">
@@ -2561,7 +2459,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="177" name="Reshape_130" type="Reshape" version="opset1">
+		<layer id="169" name="Reshape_6780" type="Reshape" version="opset1">
 			<data special_zero="false" />
 			<input>
 				<port id="0" precision="FP32">
@@ -2580,7 +2478,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="178" name="/model/enc3/enc3.1/enc3.1.0/Conv" type="Add" version="opset1">
+		<layer id="170" name="/model/enc3/enc3.1/enc3.1.0/Conv" type="Add" version="opset1">
 			<data auto_broadcast="numpy" />
 			<input>
 				<port id="0" precision="FP32">
@@ -2605,7 +2503,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="179" name="/model/enc3/enc3.1/enc3.1.2/Relu" type="ReLU" version="opset1">
+		<layer id="171" name="/model/enc3/enc3.1/enc3.1.2/Relu" type="ReLU" version="opset1">
 			<input>
 				<port id="0" precision="FP32">
 					<dim>1</dim>
@@ -2623,31 +2521,31 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="180" name="/model/enc3/enc3.1/enc3.1.2/Relu/fq_output_0/input_low" type="Const" version="opset1">
+		<layer id="172" name="/model/enc3/enc3.1/enc3.1.2/Relu/fq_output_0/input_low" type="Const" version="opset1">
 			<data element_type="f32" shape="" offset="0" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
 		</layer>
-		<layer id="181" name="/model/enc3/enc3.1/enc3.1.2/Relu/fq_output_0/input_high" type="Const" version="opset1">
-			<data element_type="f32" shape="" offset="167956" size="4" />
+		<layer id="173" name="/model/enc3/enc3.1/enc3.1.2/Relu/fq_output_0/input_high" type="Const" version="opset1">
+			<data element_type="f32" shape="" offset="171792" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
 		</layer>
-		<layer id="182" name="/model/enc3/enc3.1/enc3.1.2/Relu/fq_output_0/output_low" type="Const" version="opset1">
+		<layer id="174" name="/model/enc3/enc3.1/enc3.1.2/Relu/fq_output_0/output_low" type="Const" version="opset1">
 			<data element_type="f32" shape="" offset="0" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
 		</layer>
-		<layer id="183" name="/model/enc3/enc3.1/enc3.1.2/Relu/fq_output_0/output_high" type="Const" version="opset1">
-			<data element_type="f32" shape="" offset="167956" size="4" />
+		<layer id="175" name="/model/enc3/enc3.1/enc3.1.2/Relu/fq_output_0/output_high" type="Const" version="opset1">
+			<data element_type="f32" shape="" offset="171792" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
 		</layer>
-		<layer id="184" name="/model/enc3/enc3.1/enc3.1.2/Relu/fq_output_0" type="FakeQuantize" version="opset1">
+		<layer id="176" name="/model/enc3/enc3.1/enc3.1.2/Relu/fq_output_0" type="FakeQuantize" version="opset1">
 			<data levels="256" auto_broadcast="numpy" />
 			<input>
 				<port id="0" precision="FP32">
@@ -2670,7 +2568,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="185" name="/model/up2/Shape" type="ShapeOf" version="opset3">
+		<layer id="177" name="/model/up2/Shape" type="ShapeOf" version="opset3">
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="FP32">
@@ -2686,15 +2584,15 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="186" name="/model/up2/Constant_1" type="Const" version="opset1">
-			<data element_type="i64" shape="1" offset="167960" size="8" />
+		<layer id="178" name="/model/up2/Constant_1" type="Const" version="opset1">
+			<data element_type="i64" shape="1" offset="171800" size="8" />
 			<output>
 				<port id="0" precision="I64" names="/model/up2/Constant_1_output_0">
 					<dim>1</dim>
 				</port>
 			</output>
 		</layer>
-		<layer id="187" name="/model/up2/Constant_2" type="Const" version="opset1">
+		<layer id="179" name="/model/up2/Constant_2" type="Const" version="opset1">
 			<data element_type="i64" shape="1" offset="544" size="8" />
 			<output>
 				<port id="0" precision="I64" names="/model/up2/Constant_2_output_0">
@@ -2702,7 +2600,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="188" name="Constant_137" type="Const" version="opset1">
+		<layer id="180" name="Constant_6787" type="Const" version="opset1">
 			<data element_type="i64" shape="1" offset="536" size="8" />
 			<output>
 				<port id="0" precision="I64">
@@ -2710,7 +2608,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="189" name="ShapeOf_138" type="ShapeOf" version="opset3">
+		<layer id="181" name="ShapeOf_6788" type="ShapeOf" version="opset3">
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="I64">
@@ -2723,7 +2621,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="190" name="Broadcast_139" type="Broadcast" version="opset3">
+		<layer id="182" name="Broadcast_6789" type="Broadcast" version="opset3">
 			<data mode="numpy" />
 			<input>
 				<port id="0" precision="I64">
@@ -2739,15 +2637,15 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="191" name="/model/up2/Constant" type="Const" version="opset1">
-			<data element_type="i64" shape="1" offset="167960" size="8" />
+		<layer id="183" name="/model/up2/Constant" type="Const" version="opset1">
+			<data element_type="i64" shape="1" offset="171800" size="8" />
 			<output>
 				<port id="0" precision="I64" names="/model/up2/Constant_output_0">
 					<dim>1</dim>
 				</port>
 			</output>
 		</layer>
-		<layer id="192" name="/model/up2/Slice" type="Slice" version="opset8">
+		<layer id="184" name="/model/up2/Slice" type="Slice" version="opset8">
 			<input>
 				<port id="0" precision="I64">
 					<dim>4</dim>
@@ -2771,15 +2669,15 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="193" name="/model/up2/Constant_3" type="Const" version="opset1">
-			<data element_type="i64" shape="2" offset="167968" size="16" />
+		<layer id="185" name="/model/up2/Constant_3" type="Const" version="opset1">
+			<data element_type="i64" shape="2" offset="171808" size="16" />
 			<output>
 				<port id="0" precision="I64" names="/model/up2/Constant_3_output_0">
 					<dim>2</dim>
 				</port>
 			</output>
 		</layer>
-		<layer id="194" name="/model/up2/Concat" type="Concat" version="opset1">
+		<layer id="186" name="/model/up2/Concat" type="Concat" version="opset1">
 			<data axis="0" />
 			<input>
 				<port id="0" precision="I64">
@@ -2795,7 +2693,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="195" name="/model/up2/Resize" type="Interpolate" version="opset11">
+		<layer id="187" name="/model/up2/Resize" type="Interpolate" version="opset11">
 			<data mode="nearest" shape_calculation_mode="sizes" coordinate_transformation_mode="asymmetric" nearest_mode="floor" antialias="false" pads_begin="0, 0, 0, 0" pads_end="0, 0, 0, 0" cube_coeff="-0.75" />
 			<input>
 				<port id="0" precision="FP32">
@@ -2817,31 +2715,31 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="196" name="/model/up2/Resize/fq_output_0/input_low" type="Const" version="opset1">
+		<layer id="188" name="/model/up2/Resize/fq_output_0/input_low" type="Const" version="opset1">
 			<data element_type="f32" shape="" offset="0" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
 		</layer>
-		<layer id="197" name="/model/up2/Resize/fq_output_0/input_high" type="Const" version="opset1">
-			<data element_type="f32" shape="" offset="167956" size="4" />
+		<layer id="189" name="/model/up2/Resize/fq_output_0/input_high" type="Const" version="opset1">
+			<data element_type="f32" shape="" offset="171792" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
 		</layer>
-		<layer id="198" name="/model/up2/Resize/fq_output_0/output_low" type="Const" version="opset1">
+		<layer id="190" name="/model/up2/Resize/fq_output_0/output_low" type="Const" version="opset1">
 			<data element_type="f32" shape="" offset="0" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
 		</layer>
-		<layer id="199" name="/model/up2/Resize/fq_output_0/output_high" type="Const" version="opset1">
-			<data element_type="f32" shape="" offset="167956" size="4" />
+		<layer id="191" name="/model/up2/Resize/fq_output_0/output_high" type="Const" version="opset1">
+			<data element_type="f32" shape="" offset="171792" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
 		</layer>
-		<layer id="200" name="/model/up2/Resize/fq_output_0" type="FakeQuantize" version="opset1">
+		<layer id="192" name="/model/up2/Resize/fq_output_0" type="FakeQuantize" version="opset1">
 			<data levels="256" auto_broadcast="numpy" />
 			<input>
 				<port id="0" precision="FP32">
@@ -2864,8 +2762,8 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="201" name="Constant_10749" type="Const" version="opset1">
-			<data element_type="i8" shape="48, 96, 3, 3" offset="167984" size="41472" />
+		<layer id="193" name="Constant_198784" type="Const" version="opset1">
+			<data element_type="i8" shape="48, 96, 3, 3" offset="171824" size="41472" />
 			<output>
 				<port id="0" precision="I8">
 					<dim>48</dim>
@@ -2875,7 +2773,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="202" name="Convert_10750" type="Convert" version="opset1">
+		<layer id="194" name="Convert_198785" type="Convert" version="opset1">
 			<data destination_type="f32" />
 			<input>
 				<port id="0" precision="I8">
@@ -2894,8 +2792,8 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="203" name="Constant_10751" type="Const" version="opset1">
-			<data element_type="f32" shape="48, 1, 1, 1" offset="209456" size="192" />
+		<layer id="195" name="Constant_198786" type="Const" version="opset1">
+			<data element_type="f32" shape="48, 1, 1, 1" offset="213296" size="192" />
 			<output>
 				<port id="0" precision="FP32">
 					<dim>48</dim>
@@ -2905,7 +2803,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="204" name="/model/up2/reduce/reduce.0/Conv/WithoutBiases/fq_weights_1" type="Multiply" version="opset1">
+		<layer id="196" name="/model/up2/reduce/reduce.0/Conv/WithoutBiases/fq_weights_1" type="Multiply" version="opset1">
 			<data auto_broadcast="numpy" />
 			<input>
 				<port id="0" precision="FP32">
@@ -2930,7 +2828,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="205" name="/model/up2/reduce/reduce.0/Conv/WithoutBiases" type="Convolution" version="opset1">
+		<layer id="197" name="/model/up2/reduce/reduce.0/Conv/WithoutBiases" type="Convolution" version="opset1">
 			<data strides="1, 1" dilations="1, 1" pads_begin="1, 1" pads_end="1, 1" auto_pad="explicit" />
 			<input>
 				<port id="0" precision="FP32">
@@ -2955,15 +2853,15 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="206" name="model.up2.reduce.0.bias" type="Const" version="opset1">
-			<data element_type="f32" shape="48" offset="209648" size="192" />
+		<layer id="198" name="model.up2.reduce.0.bias" type="Const" version="opset1">
+			<data element_type="f32" shape="48" offset="213488" size="192" />
 			<output>
 				<port id="0" precision="FP32" names="model.up2.reduce.0.bias">
 					<dim>48</dim>
 				</port>
 			</output>
 		</layer>
-		<layer id="207" name="Constant_156" type="Const" version="opset1">
+		<layer id="199" name="Constant_6806" type="Const" version="opset1">
 			<data element_type="i64" shape="1" offset="536" size="8" />
 			<output>
 				<port id="0" precision="I64">
@@ -2971,7 +2869,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="208" name="ShapeOf_162" type="ShapeOf" version="opset3">
+		<layer id="200" name="ShapeOf_6812" type="ShapeOf" version="opset3">
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="FP32">
@@ -2984,7 +2882,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="209" name="ShapeOf_154" type="ShapeOf" version="opset3">
+		<layer id="201" name="ShapeOf_6804" type="ShapeOf" version="opset3">
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="FP32">
@@ -3000,7 +2898,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="210" name="ShapeOf_155" type="ShapeOf" version="opset3">
+		<layer id="202" name="ShapeOf_6805" type="ShapeOf" version="opset3">
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="I64">
@@ -3013,7 +2911,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="211" name="Constant_157" type="Const" version="opset1">
+		<layer id="203" name="Constant_6807" type="Const" version="opset1">
 			<data element_type="i64" shape="1" offset="544" size="8" />
 			<output>
 				<port id="0" precision="I64">
@@ -3021,7 +2919,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="212" name="Subtract_158" type="Subtract" version="opset1">
+		<layer id="204" name="Subtract_6808" type="Subtract" version="opset1">
 			<data auto_broadcast="numpy" />
 			<input>
 				<port id="0" precision="I64">
@@ -3037,7 +2935,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="213" name="Broadcast_159" type="Broadcast" version="opset3">
+		<layer id="205" name="Broadcast_6809" type="Broadcast" version="opset3">
 			<data mode="numpy" />
 			<input>
 				<port id="0" precision="I64">
@@ -3053,7 +2951,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="214" name="Concat_163" type="Concat" version="opset1">
+		<layer id="206" name="Concat_6813" type="Concat" version="opset1">
 			<data axis="0" />
 			<input>
 				<port id="0" precision="I64">
@@ -3072,7 +2970,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="215" name="Reshape_164" type="Reshape" version="opset1">
+		<layer id="207" name="Reshape_6814" type="Reshape" version="opset1">
 			<data special_zero="false" />
 			<input>
 				<port id="0" precision="FP32">
@@ -3091,7 +2989,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="216" name="/model/up2/reduce/reduce.0/Conv" type="Add" version="opset1">
+		<layer id="208" name="/model/up2/reduce/reduce.0/Conv" type="Add" version="opset1">
 			<data auto_broadcast="numpy" />
 			<input>
 				<port id="0" precision="FP32">
@@ -3116,7 +3014,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="217" name="/model/up2/reduce/reduce.2/Relu" type="ReLU" version="opset1">
+		<layer id="209" name="/model/up2/reduce/reduce.2/Relu" type="ReLU" version="opset1">
 			<input>
 				<port id="0" precision="FP32">
 					<dim>1</dim>
@@ -3134,31 +3032,31 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="218" name="/model/up2/reduce/reduce.2/Relu/fq_output_0/input_low" type="Const" version="opset1">
+		<layer id="210" name="/model/up2/reduce/reduce.2/Relu/fq_output_0/input_low" type="Const" version="opset1">
 			<data element_type="f32" shape="" offset="0" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
 		</layer>
-		<layer id="219" name="/model/up2/reduce/reduce.2/Relu/fq_output_0/input_high" type="Const" version="opset1">
-			<data element_type="f32" shape="" offset="41996" size="4" />
+		<layer id="211" name="/model/up2/reduce/reduce.2/Relu/fq_output_0/input_high" type="Const" version="opset1">
+			<data element_type="f32" shape="" offset="45832" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
 		</layer>
-		<layer id="220" name="/model/up2/reduce/reduce.2/Relu/fq_output_0/output_low" type="Const" version="opset1">
+		<layer id="212" name="/model/up2/reduce/reduce.2/Relu/fq_output_0/output_low" type="Const" version="opset1">
 			<data element_type="f32" shape="" offset="0" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
 		</layer>
-		<layer id="221" name="/model/up2/reduce/reduce.2/Relu/fq_output_0/output_high" type="Const" version="opset1">
-			<data element_type="f32" shape="" offset="41996" size="4" />
+		<layer id="213" name="/model/up2/reduce/reduce.2/Relu/fq_output_0/output_high" type="Const" version="opset1">
+			<data element_type="f32" shape="" offset="45832" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
 		</layer>
-		<layer id="222" name="/model/up2/reduce/reduce.2/Relu/fq_output_0" type="FakeQuantize" version="opset1">
+		<layer id="214" name="/model/up2/reduce/reduce.2/Relu/fq_output_0" type="FakeQuantize" version="opset1">
 			<data levels="256" auto_broadcast="numpy" />
 			<input>
 				<port id="0" precision="FP32">
@@ -3181,7 +3079,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="223" name="/model/up2/Concat_1" type="Concat" version="opset1">
+		<layer id="215" name="/model/up2/Concat_1" type="Concat" version="opset1">
 			<data axis="1" />
 			<input>
 				<port id="0" precision="FP32">
@@ -3206,8 +3104,8 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="224" name="Constant_10753" type="Const" version="opset1">
-			<data element_type="i8" shape="48, 96, 3, 3" offset="209840" size="41472" />
+		<layer id="216" name="Constant_198788" type="Const" version="opset1">
+			<data element_type="i8" shape="48, 96, 3, 3" offset="213680" size="41472" />
 			<output>
 				<port id="0" precision="I8">
 					<dim>48</dim>
@@ -3217,7 +3115,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="225" name="Convert_10754" type="Convert" version="opset1">
+		<layer id="217" name="Convert_198789" type="Convert" version="opset1">
 			<data destination_type="f32" />
 			<input>
 				<port id="0" precision="I8">
@@ -3236,8 +3134,8 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="226" name="Constant_10755" type="Const" version="opset1">
-			<data element_type="f32" shape="48, 1, 1, 1" offset="251312" size="192" />
+		<layer id="218" name="Constant_198790" type="Const" version="opset1">
+			<data element_type="f32" shape="48, 1, 1, 1" offset="255152" size="192" />
 			<output>
 				<port id="0" precision="FP32">
 					<dim>48</dim>
@@ -3247,7 +3145,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="227" name="/model/up2/fuse/fuse.0/fuse.0.0/Conv/WithoutBiases/fq_weights_1" type="Multiply" version="opset1">
+		<layer id="219" name="/model/up2/fuse/fuse.0/fuse.0.0/Conv/WithoutBiases/fq_weights_1" type="Multiply" version="opset1">
 			<data auto_broadcast="numpy" />
 			<input>
 				<port id="0" precision="FP32">
@@ -3272,7 +3170,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="228" name="/model/up2/fuse/fuse.0/fuse.0.0/Conv/WithoutBiases" type="Convolution" version="opset1">
+		<layer id="220" name="/model/up2/fuse/fuse.0/fuse.0.0/Conv/WithoutBiases" type="Convolution" version="opset1">
 			<data strides="1, 1" dilations="1, 1" pads_begin="1, 1" pads_end="1, 1" auto_pad="explicit" />
 			<input>
 				<port id="0" precision="FP32">
@@ -3297,15 +3195,15 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="229" name="model.up2.fuse.0.0.bias" type="Const" version="opset1">
-			<data element_type="f32" shape="48" offset="251504" size="192" />
+		<layer id="221" name="model.up2.fuse.0.0.bias" type="Const" version="opset1">
+			<data element_type="f32" shape="48" offset="255344" size="192" />
 			<output>
 				<port id="0" precision="FP32" names="model.up2.fuse.0.0.bias">
 					<dim>48</dim>
 				</port>
 			</output>
 		</layer>
-		<layer id="230" name="Constant_173" type="Const" version="opset1">
+		<layer id="222" name="Constant_6823" type="Const" version="opset1">
 			<data element_type="i64" shape="1" offset="536" size="8" />
 			<output>
 				<port id="0" precision="I64">
@@ -3313,7 +3211,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="231" name="ShapeOf_179" type="ShapeOf" version="opset3">
+		<layer id="223" name="ShapeOf_6829" type="ShapeOf" version="opset3">
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="FP32">
@@ -3326,7 +3224,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="232" name="ShapeOf_171" type="ShapeOf" version="opset3">
+		<layer id="224" name="ShapeOf_6821" type="ShapeOf" version="opset3">
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="FP32">
@@ -3342,7 +3240,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="233" name="ShapeOf_172" type="ShapeOf" version="opset3">
+		<layer id="225" name="ShapeOf_6822" type="ShapeOf" version="opset3">
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="I64">
@@ -3355,7 +3253,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="234" name="Constant_174" type="Const" version="opset1">
+		<layer id="226" name="Constant_6824" type="Const" version="opset1">
 			<data element_type="i64" shape="1" offset="544" size="8" />
 			<output>
 				<port id="0" precision="I64">
@@ -3363,7 +3261,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="235" name="Subtract_175" type="Subtract" version="opset1">
+		<layer id="227" name="Subtract_6825" type="Subtract" version="opset1">
 			<data auto_broadcast="numpy" />
 			<input>
 				<port id="0" precision="I64">
@@ -3379,7 +3277,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="236" name="Broadcast_176" type="Broadcast" version="opset3">
+		<layer id="228" name="Broadcast_6826" type="Broadcast" version="opset3">
 			<data mode="numpy" />
 			<input>
 				<port id="0" precision="I64">
@@ -3395,7 +3293,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="237" name="Concat_180" type="Concat" version="opset1">
+		<layer id="229" name="Concat_6830" type="Concat" version="opset1">
 			<data axis="0" />
 			<input>
 				<port id="0" precision="I64">
@@ -3414,7 +3312,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="238" name="Reshape_181" type="Reshape" version="opset1">
+		<layer id="230" name="Reshape_6831" type="Reshape" version="opset1">
 			<data special_zero="false" />
 			<input>
 				<port id="0" precision="FP32">
@@ -3433,7 +3331,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="239" name="/model/up2/fuse/fuse.0/fuse.0.0/Conv" type="Add" version="opset1">
+		<layer id="231" name="/model/up2/fuse/fuse.0/fuse.0.0/Conv" type="Add" version="opset1">
 			<data auto_broadcast="numpy" />
 			<input>
 				<port id="0" precision="FP32">
@@ -3458,7 +3356,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="240" name="/model/up2/fuse/fuse.0/fuse.0.2/Relu" type="ReLU" version="opset1">
+		<layer id="232" name="/model/up2/fuse/fuse.0/fuse.0.2/Relu" type="ReLU" version="opset1">
 			<input>
 				<port id="0" precision="FP32">
 					<dim>1</dim>
@@ -3476,31 +3374,31 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="241" name="/model/up2/fuse/fuse.0/fuse.0.2/Relu/fq_output_0/input_low" type="Const" version="opset1">
+		<layer id="233" name="/model/up2/fuse/fuse.0/fuse.0.2/Relu/fq_output_0/input_low" type="Const" version="opset1">
 			<data element_type="f32" shape="" offset="0" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
 		</layer>
-		<layer id="242" name="/model/up2/fuse/fuse.0/fuse.0.2/Relu/fq_output_0/input_high" type="Const" version="opset1">
-			<data element_type="f32" shape="" offset="251696" size="4" />
+		<layer id="234" name="/model/up2/fuse/fuse.0/fuse.0.2/Relu/fq_output_0/input_high" type="Const" version="opset1">
+			<data element_type="f32" shape="" offset="255536" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
 		</layer>
-		<layer id="243" name="/model/up2/fuse/fuse.0/fuse.0.2/Relu/fq_output_0/output_low" type="Const" version="opset1">
+		<layer id="235" name="/model/up2/fuse/fuse.0/fuse.0.2/Relu/fq_output_0/output_low" type="Const" version="opset1">
 			<data element_type="f32" shape="" offset="0" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
 		</layer>
-		<layer id="244" name="/model/up2/fuse/fuse.0/fuse.0.2/Relu/fq_output_0/output_high" type="Const" version="opset1">
-			<data element_type="f32" shape="" offset="251696" size="4" />
+		<layer id="236" name="/model/up2/fuse/fuse.0/fuse.0.2/Relu/fq_output_0/output_high" type="Const" version="opset1">
+			<data element_type="f32" shape="" offset="255536" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
 		</layer>
-		<layer id="245" name="/model/up2/fuse/fuse.0/fuse.0.2/Relu/fq_output_0" type="FakeQuantize" version="opset1">
+		<layer id="237" name="/model/up2/fuse/fuse.0/fuse.0.2/Relu/fq_output_0" type="FakeQuantize" version="opset1">
 			<data levels="256" auto_broadcast="numpy" />
 			<input>
 				<port id="0" precision="FP32">
@@ -3523,8 +3421,8 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="246" name="Constant_10757" type="Const" version="opset1">
-			<data element_type="i8" shape="48, 48, 3, 3" offset="251700" size="20736" />
+		<layer id="238" name="Constant_198792" type="Const" version="opset1">
+			<data element_type="i8" shape="48, 48, 3, 3" offset="255540" size="20736" />
 			<output>
 				<port id="0" precision="I8">
 					<dim>48</dim>
@@ -3534,7 +3432,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="247" name="Convert_10758" type="Convert" version="opset1">
+		<layer id="239" name="Convert_198793" type="Convert" version="opset1">
 			<data destination_type="f32" />
 			<input>
 				<port id="0" precision="I8">
@@ -3553,8 +3451,8 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="248" name="Constant_10759" type="Const" version="opset1">
-			<data element_type="f32" shape="48, 1, 1, 1" offset="272436" size="192" />
+		<layer id="240" name="Constant_198794" type="Const" version="opset1">
+			<data element_type="f32" shape="48, 1, 1, 1" offset="276276" size="192" />
 			<output>
 				<port id="0" precision="FP32">
 					<dim>48</dim>
@@ -3564,7 +3462,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="249" name="/model/up2/fuse/fuse.1/fuse.1.0/Conv/WithoutBiases/fq_weights_1" type="Multiply" version="opset1">
+		<layer id="241" name="/model/up2/fuse/fuse.1/fuse.1.0/Conv/WithoutBiases/fq_weights_1" type="Multiply" version="opset1">
 			<data auto_broadcast="numpy" />
 			<input>
 				<port id="0" precision="FP32">
@@ -3589,7 +3487,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="250" name="/model/up2/fuse/fuse.1/fuse.1.0/Conv/WithoutBiases" type="Convolution" version="opset1">
+		<layer id="242" name="/model/up2/fuse/fuse.1/fuse.1.0/Conv/WithoutBiases" type="Convolution" version="opset1">
 			<data strides="1, 1" dilations="1, 1" pads_begin="1, 1" pads_end="1, 1" auto_pad="explicit" />
 			<input>
 				<port id="0" precision="FP32">
@@ -3614,15 +3512,15 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="251" name="model.up2.fuse.1.0.bias" type="Const" version="opset1">
-			<data element_type="f32" shape="48" offset="272628" size="192" />
+		<layer id="243" name="model.up2.fuse.1.0.bias" type="Const" version="opset1">
+			<data element_type="f32" shape="48" offset="276468" size="192" />
 			<output>
 				<port id="0" precision="FP32" names="model.up2.fuse.1.0.bias">
 					<dim>48</dim>
 				</port>
 			</output>
 		</layer>
-		<layer id="252" name="Constant_189" type="Const" version="opset1">
+		<layer id="244" name="Constant_6839" type="Const" version="opset1">
 			<data element_type="i64" shape="1" offset="536" size="8" />
 			<output>
 				<port id="0" precision="I64">
@@ -3630,7 +3528,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="253" name="ShapeOf_195" type="ShapeOf" version="opset3">
+		<layer id="245" name="ShapeOf_6845" type="ShapeOf" version="opset3">
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="FP32">
@@ -3643,7 +3541,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="254" name="ShapeOf_187" type="ShapeOf" version="opset3">
+		<layer id="246" name="ShapeOf_6837" type="ShapeOf" version="opset3">
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="FP32">
@@ -3659,7 +3557,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="255" name="ShapeOf_188" type="ShapeOf" version="opset3">
+		<layer id="247" name="ShapeOf_6838" type="ShapeOf" version="opset3">
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="I64">
@@ -3672,7 +3570,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="256" name="Constant_190" type="Const" version="opset1">
+		<layer id="248" name="Constant_6840" type="Const" version="opset1">
 			<data element_type="i64" shape="1" offset="544" size="8" />
 			<output>
 				<port id="0" precision="I64">
@@ -3680,7 +3578,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="257" name="Subtract_191" type="Subtract" version="opset1">
+		<layer id="249" name="Subtract_6841" type="Subtract" version="opset1">
 			<data auto_broadcast="numpy" />
 			<input>
 				<port id="0" precision="I64">
@@ -3696,7 +3594,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="258" name="Broadcast_192" type="Broadcast" version="opset3">
+		<layer id="250" name="Broadcast_6842" type="Broadcast" version="opset3">
 			<data mode="numpy" />
 			<input>
 				<port id="0" precision="I64">
@@ -3712,7 +3610,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="259" name="Concat_196" type="Concat" version="opset1">
+		<layer id="251" name="Concat_6846" type="Concat" version="opset1">
 			<data axis="0" />
 			<input>
 				<port id="0" precision="I64">
@@ -3731,7 +3629,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="260" name="Reshape_197" type="Reshape" version="opset1">
+		<layer id="252" name="Reshape_6847" type="Reshape" version="opset1">
 			<data special_zero="false" />
 			<input>
 				<port id="0" precision="FP32">
@@ -3750,7 +3648,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="261" name="/model/up2/fuse/fuse.1/fuse.1.0/Conv" type="Add" version="opset1">
+		<layer id="253" name="/model/up2/fuse/fuse.1/fuse.1.0/Conv" type="Add" version="opset1">
 			<data auto_broadcast="numpy" />
 			<input>
 				<port id="0" precision="FP32">
@@ -3775,7 +3673,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="262" name="/model/up2/fuse/fuse.1/fuse.1.2/Relu" type="ReLU" version="opset1">
+		<layer id="254" name="/model/up2/fuse/fuse.1/fuse.1.2/Relu" type="ReLU" version="opset1">
 			<input>
 				<port id="0" precision="FP32">
 					<dim>1</dim>
@@ -3793,31 +3691,31 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="263" name="/model/up2/fuse/fuse.1/fuse.1.2/Relu/fq_output_0/input_low" type="Const" version="opset1">
+		<layer id="255" name="/model/up2/fuse/fuse.1/fuse.1.2/Relu/fq_output_0/input_low" type="Const" version="opset1">
 			<data element_type="f32" shape="" offset="0" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
 		</layer>
-		<layer id="264" name="/model/up2/fuse/fuse.1/fuse.1.2/Relu/fq_output_0/input_high" type="Const" version="opset1">
-			<data element_type="f32" shape="" offset="272820" size="4" />
+		<layer id="256" name="/model/up2/fuse/fuse.1/fuse.1.2/Relu/fq_output_0/input_high" type="Const" version="opset1">
+			<data element_type="f32" shape="" offset="276660" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
 		</layer>
-		<layer id="265" name="/model/up2/fuse/fuse.1/fuse.1.2/Relu/fq_output_0/output_low" type="Const" version="opset1">
+		<layer id="257" name="/model/up2/fuse/fuse.1/fuse.1.2/Relu/fq_output_0/output_low" type="Const" version="opset1">
 			<data element_type="f32" shape="" offset="0" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
 		</layer>
-		<layer id="266" name="/model/up2/fuse/fuse.1/fuse.1.2/Relu/fq_output_0/output_high" type="Const" version="opset1">
-			<data element_type="f32" shape="" offset="272820" size="4" />
+		<layer id="258" name="/model/up2/fuse/fuse.1/fuse.1.2/Relu/fq_output_0/output_high" type="Const" version="opset1">
+			<data element_type="f32" shape="" offset="276660" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
 		</layer>
-		<layer id="267" name="/model/up2/fuse/fuse.1/fuse.1.2/Relu/fq_output_0" type="FakeQuantize" version="opset1">
+		<layer id="259" name="/model/up2/fuse/fuse.1/fuse.1.2/Relu/fq_output_0" type="FakeQuantize" version="opset1">
 			<data levels="256" auto_broadcast="numpy" />
 			<input>
 				<port id="0" precision="FP32">
@@ -3840,7 +3738,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="268" name="/model/up1/Shape" type="ShapeOf" version="opset3">
+		<layer id="260" name="/model/up1/Shape" type="ShapeOf" version="opset3">
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="FP32">
@@ -3856,15 +3754,15 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="269" name="/model/up1/Constant_1" type="Const" version="opset1">
-			<data element_type="i64" shape="1" offset="167960" size="8" />
+		<layer id="261" name="/model/up1/Constant_1" type="Const" version="opset1">
+			<data element_type="i64" shape="1" offset="171800" size="8" />
 			<output>
 				<port id="0" precision="I64" names="/model/up1/Constant_1_output_0">
 					<dim>1</dim>
 				</port>
 			</output>
 		</layer>
-		<layer id="270" name="/model/up1/Constant_2" type="Const" version="opset1">
+		<layer id="262" name="/model/up1/Constant_2" type="Const" version="opset1">
 			<data element_type="i64" shape="1" offset="544" size="8" />
 			<output>
 				<port id="0" precision="I64" names="/model/up1/Constant_2_output_0">
@@ -3872,7 +3770,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="271" name="Constant_204" type="Const" version="opset1">
+		<layer id="263" name="Constant_6854" type="Const" version="opset1">
 			<data element_type="i64" shape="1" offset="536" size="8" />
 			<output>
 				<port id="0" precision="I64">
@@ -3880,7 +3778,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="272" name="ShapeOf_205" type="ShapeOf" version="opset3">
+		<layer id="264" name="ShapeOf_6855" type="ShapeOf" version="opset3">
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="I64">
@@ -3893,7 +3791,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="273" name="Broadcast_206" type="Broadcast" version="opset3">
+		<layer id="265" name="Broadcast_6856" type="Broadcast" version="opset3">
 			<data mode="numpy" />
 			<input>
 				<port id="0" precision="I64">
@@ -3909,15 +3807,15 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="274" name="/model/up1/Constant" type="Const" version="opset1">
-			<data element_type="i64" shape="1" offset="167960" size="8" />
+		<layer id="266" name="/model/up1/Constant" type="Const" version="opset1">
+			<data element_type="i64" shape="1" offset="171800" size="8" />
 			<output>
 				<port id="0" precision="I64" names="/model/up1/Constant_output_0">
 					<dim>1</dim>
 				</port>
 			</output>
 		</layer>
-		<layer id="275" name="/model/up1/Slice" type="Slice" version="opset8">
+		<layer id="267" name="/model/up1/Slice" type="Slice" version="opset8">
 			<input>
 				<port id="0" precision="I64">
 					<dim>4</dim>
@@ -3941,15 +3839,15 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="276" name="/model/up1/Constant_3" type="Const" version="opset1">
-			<data element_type="i64" shape="2" offset="272824" size="16" />
+		<layer id="268" name="/model/up1/Constant_3" type="Const" version="opset1">
+			<data element_type="i64" shape="2" offset="276664" size="16" />
 			<output>
 				<port id="0" precision="I64" names="/model/up1/Constant_3_output_0">
 					<dim>2</dim>
 				</port>
 			</output>
 		</layer>
-		<layer id="277" name="/model/up1/Concat" type="Concat" version="opset1">
+		<layer id="269" name="/model/up1/Concat" type="Concat" version="opset1">
 			<data axis="0" />
 			<input>
 				<port id="0" precision="I64">
@@ -3965,7 +3863,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="278" name="/model/up1/Resize" type="Interpolate" version="opset11">
+		<layer id="270" name="/model/up1/Resize" type="Interpolate" version="opset11">
 			<data mode="nearest" shape_calculation_mode="sizes" coordinate_transformation_mode="asymmetric" nearest_mode="floor" antialias="false" pads_begin="0, 0, 0, 0" pads_end="0, 0, 0, 0" cube_coeff="-0.75" />
 			<input>
 				<port id="0" precision="FP32">
@@ -3987,31 +3885,31 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="279" name="/model/up1/Resize/fq_output_0/input_low" type="Const" version="opset1">
+		<layer id="271" name="/model/up1/Resize/fq_output_0/input_low" type="Const" version="opset1">
 			<data element_type="f32" shape="" offset="0" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
 		</layer>
-		<layer id="280" name="/model/up1/Resize/fq_output_0/input_high" type="Const" version="opset1">
-			<data element_type="f32" shape="" offset="272820" size="4" />
+		<layer id="272" name="/model/up1/Resize/fq_output_0/input_high" type="Const" version="opset1">
+			<data element_type="f32" shape="" offset="276660" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
 		</layer>
-		<layer id="281" name="/model/up1/Resize/fq_output_0/output_low" type="Const" version="opset1">
+		<layer id="273" name="/model/up1/Resize/fq_output_0/output_low" type="Const" version="opset1">
 			<data element_type="f32" shape="" offset="0" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
 		</layer>
-		<layer id="282" name="/model/up1/Resize/fq_output_0/output_high" type="Const" version="opset1">
-			<data element_type="f32" shape="" offset="272820" size="4" />
+		<layer id="274" name="/model/up1/Resize/fq_output_0/output_high" type="Const" version="opset1">
+			<data element_type="f32" shape="" offset="276660" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
 		</layer>
-		<layer id="283" name="/model/up1/Resize/fq_output_0" type="FakeQuantize" version="opset1">
+		<layer id="275" name="/model/up1/Resize/fq_output_0" type="FakeQuantize" version="opset1">
 			<data levels="256" auto_broadcast="numpy" />
 			<input>
 				<port id="0" precision="FP32">
@@ -4034,8 +3932,8 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="284" name="Constant_10761" type="Const" version="opset1">
-			<data element_type="i8" shape="24, 48, 3, 3" offset="272840" size="10368" />
+		<layer id="276" name="Constant_198796" type="Const" version="opset1">
+			<data element_type="i8" shape="24, 48, 3, 3" offset="276680" size="10368" />
 			<output>
 				<port id="0" precision="I8">
 					<dim>24</dim>
@@ -4045,7 +3943,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="285" name="Convert_10762" type="Convert" version="opset1">
+		<layer id="277" name="Convert_198797" type="Convert" version="opset1">
 			<data destination_type="f32" />
 			<input>
 				<port id="0" precision="I8">
@@ -4064,8 +3962,8 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="286" name="Constant_10763" type="Const" version="opset1">
-			<data element_type="f32" shape="24, 1, 1, 1" offset="283208" size="96" />
+		<layer id="278" name="Constant_198798" type="Const" version="opset1">
+			<data element_type="f32" shape="24, 1, 1, 1" offset="287048" size="96" />
 			<output>
 				<port id="0" precision="FP32">
 					<dim>24</dim>
@@ -4075,7 +3973,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="287" name="/model/up1/reduce/reduce.0/Conv/WithoutBiases/fq_weights_1" type="Multiply" version="opset1">
+		<layer id="279" name="/model/up1/reduce/reduce.0/Conv/WithoutBiases/fq_weights_1" type="Multiply" version="opset1">
 			<data auto_broadcast="numpy" />
 			<input>
 				<port id="0" precision="FP32">
@@ -4100,7 +3998,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="288" name="/model/up1/reduce/reduce.0/Conv/WithoutBiases" type="Convolution" version="opset1">
+		<layer id="280" name="/model/up1/reduce/reduce.0/Conv/WithoutBiases" type="Convolution" version="opset1">
 			<data strides="1, 1" dilations="1, 1" pads_begin="1, 1" pads_end="1, 1" auto_pad="explicit" />
 			<input>
 				<port id="0" precision="FP32">
@@ -4125,15 +4023,15 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="289" name="model.up1.reduce.0.bias" type="Const" version="opset1">
-			<data element_type="f32" shape="24" offset="283304" size="96" />
+		<layer id="281" name="model.up1.reduce.0.bias" type="Const" version="opset1">
+			<data element_type="f32" shape="24" offset="287144" size="96" />
 			<output>
 				<port id="0" precision="FP32" names="model.up1.reduce.0.bias">
 					<dim>24</dim>
 				</port>
 			</output>
 		</layer>
-		<layer id="290" name="Constant_223" type="Const" version="opset1">
+		<layer id="282" name="Constant_6873" type="Const" version="opset1">
 			<data element_type="i64" shape="1" offset="536" size="8" />
 			<output>
 				<port id="0" precision="I64">
@@ -4141,7 +4039,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="291" name="ShapeOf_229" type="ShapeOf" version="opset3">
+		<layer id="283" name="ShapeOf_6879" type="ShapeOf" version="opset3">
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="FP32">
@@ -4154,7 +4052,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="292" name="ShapeOf_221" type="ShapeOf" version="opset3">
+		<layer id="284" name="ShapeOf_6871" type="ShapeOf" version="opset3">
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="FP32">
@@ -4170,7 +4068,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="293" name="ShapeOf_222" type="ShapeOf" version="opset3">
+		<layer id="285" name="ShapeOf_6872" type="ShapeOf" version="opset3">
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="I64">
@@ -4183,7 +4081,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="294" name="Constant_224" type="Const" version="opset1">
+		<layer id="286" name="Constant_6874" type="Const" version="opset1">
 			<data element_type="i64" shape="1" offset="544" size="8" />
 			<output>
 				<port id="0" precision="I64">
@@ -4191,7 +4089,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="295" name="Subtract_225" type="Subtract" version="opset1">
+		<layer id="287" name="Subtract_6875" type="Subtract" version="opset1">
 			<data auto_broadcast="numpy" />
 			<input>
 				<port id="0" precision="I64">
@@ -4207,7 +4105,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="296" name="Broadcast_226" type="Broadcast" version="opset3">
+		<layer id="288" name="Broadcast_6876" type="Broadcast" version="opset3">
 			<data mode="numpy" />
 			<input>
 				<port id="0" precision="I64">
@@ -4223,7 +4121,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="297" name="Concat_230" type="Concat" version="opset1">
+		<layer id="289" name="Concat_6880" type="Concat" version="opset1">
 			<data axis="0" />
 			<input>
 				<port id="0" precision="I64">
@@ -4242,7 +4140,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="298" name="Reshape_231" type="Reshape" version="opset1">
+		<layer id="290" name="Reshape_6881" type="Reshape" version="opset1">
 			<data special_zero="false" />
 			<input>
 				<port id="0" precision="FP32">
@@ -4261,7 +4159,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="299" name="/model/up1/reduce/reduce.0/Conv" type="Add" version="opset1">
+		<layer id="291" name="/model/up1/reduce/reduce.0/Conv" type="Add" version="opset1">
 			<data auto_broadcast="numpy" />
 			<input>
 				<port id="0" precision="FP32">
@@ -4286,7 +4184,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="300" name="/model/up1/reduce/reduce.2/Relu" type="ReLU" version="opset1">
+		<layer id="292" name="/model/up1/reduce/reduce.2/Relu" type="ReLU" version="opset1">
 			<input>
 				<port id="0" precision="FP32">
 					<dim>1</dim>
@@ -4304,31 +4202,31 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="301" name="/model/up1/reduce/reduce.2/Relu/fq_output_0/input_low" type="Const" version="opset1">
+		<layer id="293" name="/model/up1/reduce/reduce.2/Relu/fq_output_0/input_low" type="Const" version="opset1">
 			<data element_type="f32" shape="" offset="0" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
 		</layer>
-		<layer id="302" name="/model/up1/reduce/reduce.2/Relu/fq_output_0/input_high" type="Const" version="opset1">
-			<data element_type="f32" shape="" offset="10116" size="4" />
+		<layer id="294" name="/model/up1/reduce/reduce.2/Relu/fq_output_0/input_high" type="Const" version="opset1">
+			<data element_type="f32" shape="" offset="13952" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
 		</layer>
-		<layer id="303" name="/model/up1/reduce/reduce.2/Relu/fq_output_0/output_low" type="Const" version="opset1">
+		<layer id="295" name="/model/up1/reduce/reduce.2/Relu/fq_output_0/output_low" type="Const" version="opset1">
 			<data element_type="f32" shape="" offset="0" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
 		</layer>
-		<layer id="304" name="/model/up1/reduce/reduce.2/Relu/fq_output_0/output_high" type="Const" version="opset1">
-			<data element_type="f32" shape="" offset="10116" size="4" />
+		<layer id="296" name="/model/up1/reduce/reduce.2/Relu/fq_output_0/output_high" type="Const" version="opset1">
+			<data element_type="f32" shape="" offset="13952" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
 		</layer>
-		<layer id="305" name="/model/up1/reduce/reduce.2/Relu/fq_output_0" type="FakeQuantize" version="opset1">
+		<layer id="297" name="/model/up1/reduce/reduce.2/Relu/fq_output_0" type="FakeQuantize" version="opset1">
 			<data levels="256" auto_broadcast="numpy" />
 			<input>
 				<port id="0" precision="FP32">
@@ -4351,7 +4249,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="306" name="/model/up1/Concat_1" type="Concat" version="opset1">
+		<layer id="298" name="/model/up1/Concat_1" type="Concat" version="opset1">
 			<data axis="1" />
 			<input>
 				<port id="0" precision="FP32">
@@ -4376,8 +4274,8 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="307" name="Constant_10765" type="Const" version="opset1">
-			<data element_type="i8" shape="24, 48, 3, 3" offset="283400" size="10368" />
+		<layer id="299" name="Constant_198800" type="Const" version="opset1">
+			<data element_type="i8" shape="24, 48, 3, 3" offset="287240" size="10368" />
 			<output>
 				<port id="0" precision="I8">
 					<dim>24</dim>
@@ -4387,7 +4285,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="308" name="Convert_10766" type="Convert" version="opset1">
+		<layer id="300" name="Convert_198801" type="Convert" version="opset1">
 			<data destination_type="f32" />
 			<input>
 				<port id="0" precision="I8">
@@ -4406,8 +4304,8 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="309" name="Constant_10767" type="Const" version="opset1">
-			<data element_type="f32" shape="24, 1, 1, 1" offset="293768" size="96" />
+		<layer id="301" name="Constant_198802" type="Const" version="opset1">
+			<data element_type="f32" shape="24, 1, 1, 1" offset="297608" size="96" />
 			<output>
 				<port id="0" precision="FP32">
 					<dim>24</dim>
@@ -4417,7 +4315,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="310" name="/model/up1/fuse/fuse.0/fuse.0.0/Conv/WithoutBiases/fq_weights_1" type="Multiply" version="opset1">
+		<layer id="302" name="/model/up1/fuse/fuse.0/fuse.0.0/Conv/WithoutBiases/fq_weights_1" type="Multiply" version="opset1">
 			<data auto_broadcast="numpy" />
 			<input>
 				<port id="0" precision="FP32">
@@ -4442,7 +4340,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="311" name="/model/up1/fuse/fuse.0/fuse.0.0/Conv/WithoutBiases" type="Convolution" version="opset1">
+		<layer id="303" name="/model/up1/fuse/fuse.0/fuse.0.0/Conv/WithoutBiases" type="Convolution" version="opset1">
 			<data strides="1, 1" dilations="1, 1" pads_begin="1, 1" pads_end="1, 1" auto_pad="explicit" />
 			<input>
 				<port id="0" precision="FP32">
@@ -4467,15 +4365,15 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="312" name="model.up1.fuse.0.0.bias" type="Const" version="opset1">
-			<data element_type="f32" shape="24" offset="293864" size="96" />
+		<layer id="304" name="model.up1.fuse.0.0.bias" type="Const" version="opset1">
+			<data element_type="f32" shape="24" offset="297704" size="96" />
 			<output>
 				<port id="0" precision="FP32" names="model.up1.fuse.0.0.bias">
 					<dim>24</dim>
 				</port>
 			</output>
 		</layer>
-		<layer id="313" name="Constant_240" type="Const" version="opset1">
+		<layer id="305" name="Constant_6890" type="Const" version="opset1">
 			<data element_type="i64" shape="1" offset="536" size="8" />
 			<output>
 				<port id="0" precision="I64">
@@ -4483,7 +4381,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="314" name="ShapeOf_246" type="ShapeOf" version="opset3">
+		<layer id="306" name="ShapeOf_6896" type="ShapeOf" version="opset3">
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="FP32">
@@ -4496,7 +4394,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="315" name="ShapeOf_238" type="ShapeOf" version="opset3">
+		<layer id="307" name="ShapeOf_6888" type="ShapeOf" version="opset3">
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="FP32">
@@ -4512,7 +4410,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="316" name="ShapeOf_239" type="ShapeOf" version="opset3">
+		<layer id="308" name="ShapeOf_6889" type="ShapeOf" version="opset3">
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="I64">
@@ -4525,7 +4423,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="317" name="Constant_241" type="Const" version="opset1">
+		<layer id="309" name="Constant_6891" type="Const" version="opset1">
 			<data element_type="i64" shape="1" offset="544" size="8" />
 			<output>
 				<port id="0" precision="I64">
@@ -4533,7 +4431,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="318" name="Subtract_242" type="Subtract" version="opset1">
+		<layer id="310" name="Subtract_6892" type="Subtract" version="opset1">
 			<data auto_broadcast="numpy" />
 			<input>
 				<port id="0" precision="I64">
@@ -4549,7 +4447,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="319" name="Broadcast_243" type="Broadcast" version="opset3">
+		<layer id="311" name="Broadcast_6893" type="Broadcast" version="opset3">
 			<data mode="numpy" />
 			<input>
 				<port id="0" precision="I64">
@@ -4565,7 +4463,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="320" name="Concat_247" type="Concat" version="opset1">
+		<layer id="312" name="Concat_6897" type="Concat" version="opset1">
 			<data axis="0" />
 			<input>
 				<port id="0" precision="I64">
@@ -4584,7 +4482,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="321" name="Reshape_248" type="Reshape" version="opset1">
+		<layer id="313" name="Reshape_6898" type="Reshape" version="opset1">
 			<data special_zero="false" />
 			<input>
 				<port id="0" precision="FP32">
@@ -4603,7 +4501,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="322" name="/model/up1/fuse/fuse.0/fuse.0.0/Conv" type="Add" version="opset1">
+		<layer id="314" name="/model/up1/fuse/fuse.0/fuse.0.0/Conv" type="Add" version="opset1">
 			<data auto_broadcast="numpy" />
 			<input>
 				<port id="0" precision="FP32">
@@ -4628,7 +4526,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="323" name="/model/up1/fuse/fuse.0/fuse.0.2/Relu" type="ReLU" version="opset1">
+		<layer id="315" name="/model/up1/fuse/fuse.0/fuse.0.2/Relu" type="ReLU" version="opset1">
 			<input>
 				<port id="0" precision="FP32">
 					<dim>1</dim>
@@ -4646,31 +4544,31 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="324" name="/model/up1/fuse/fuse.0/fuse.0.2/Relu/fq_output_0/input_low" type="Const" version="opset1">
+		<layer id="316" name="/model/up1/fuse/fuse.0/fuse.0.2/Relu/fq_output_0/input_low" type="Const" version="opset1">
 			<data element_type="f32" shape="" offset="0" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
 		</layer>
-		<layer id="325" name="/model/up1/fuse/fuse.0/fuse.0.2/Relu/fq_output_0/input_high" type="Const" version="opset1">
-			<data element_type="f32" shape="" offset="293960" size="4" />
+		<layer id="317" name="/model/up1/fuse/fuse.0/fuse.0.2/Relu/fq_output_0/input_high" type="Const" version="opset1">
+			<data element_type="f32" shape="" offset="297800" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
 		</layer>
-		<layer id="326" name="/model/up1/fuse/fuse.0/fuse.0.2/Relu/fq_output_0/output_low" type="Const" version="opset1">
+		<layer id="318" name="/model/up1/fuse/fuse.0/fuse.0.2/Relu/fq_output_0/output_low" type="Const" version="opset1">
 			<data element_type="f32" shape="" offset="0" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
 		</layer>
-		<layer id="327" name="/model/up1/fuse/fuse.0/fuse.0.2/Relu/fq_output_0/output_high" type="Const" version="opset1">
-			<data element_type="f32" shape="" offset="293960" size="4" />
+		<layer id="319" name="/model/up1/fuse/fuse.0/fuse.0.2/Relu/fq_output_0/output_high" type="Const" version="opset1">
+			<data element_type="f32" shape="" offset="297800" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
 		</layer>
-		<layer id="328" name="/model/up1/fuse/fuse.0/fuse.0.2/Relu/fq_output_0" type="FakeQuantize" version="opset1">
+		<layer id="320" name="/model/up1/fuse/fuse.0/fuse.0.2/Relu/fq_output_0" type="FakeQuantize" version="opset1">
 			<data levels="256" auto_broadcast="numpy" />
 			<input>
 				<port id="0" precision="FP32">
@@ -4693,8 +4591,8 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="329" name="Constant_10769" type="Const" version="opset1">
-			<data element_type="i8" shape="24, 24, 3, 3" offset="293964" size="5184" />
+		<layer id="321" name="Constant_198804" type="Const" version="opset1">
+			<data element_type="i8" shape="24, 24, 3, 3" offset="297804" size="5184" />
 			<output>
 				<port id="0" precision="I8">
 					<dim>24</dim>
@@ -4704,7 +4602,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="330" name="Convert_10770" type="Convert" version="opset1">
+		<layer id="322" name="Convert_198805" type="Convert" version="opset1">
 			<data destination_type="f32" />
 			<input>
 				<port id="0" precision="I8">
@@ -4723,8 +4621,8 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="331" name="Constant_10771" type="Const" version="opset1">
-			<data element_type="f32" shape="24, 1, 1, 1" offset="299148" size="96" />
+		<layer id="323" name="Constant_198806" type="Const" version="opset1">
+			<data element_type="f32" shape="24, 1, 1, 1" offset="302988" size="96" />
 			<output>
 				<port id="0" precision="FP32">
 					<dim>24</dim>
@@ -4734,7 +4632,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="332" name="/model/up1/fuse/fuse.1/fuse.1.0/Conv/WithoutBiases/fq_weights_1" type="Multiply" version="opset1">
+		<layer id="324" name="/model/up1/fuse/fuse.1/fuse.1.0/Conv/WithoutBiases/fq_weights_1" type="Multiply" version="opset1">
 			<data auto_broadcast="numpy" />
 			<input>
 				<port id="0" precision="FP32">
@@ -4759,7 +4657,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="333" name="/model/up1/fuse/fuse.1/fuse.1.0/Conv/WithoutBiases" type="Convolution" version="opset1">
+		<layer id="325" name="/model/up1/fuse/fuse.1/fuse.1.0/Conv/WithoutBiases" type="Convolution" version="opset1">
 			<data strides="1, 1" dilations="1, 1" pads_begin="1, 1" pads_end="1, 1" auto_pad="explicit" />
 			<input>
 				<port id="0" precision="FP32">
@@ -4784,15 +4682,15 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="334" name="model.up1.fuse.1.0.bias" type="Const" version="opset1">
-			<data element_type="f32" shape="24" offset="299244" size="96" />
+		<layer id="326" name="model.up1.fuse.1.0.bias" type="Const" version="opset1">
+			<data element_type="f32" shape="24" offset="303084" size="96" />
 			<output>
 				<port id="0" precision="FP32" names="model.up1.fuse.1.0.bias">
 					<dim>24</dim>
 				</port>
 			</output>
 		</layer>
-		<layer id="335" name="Constant_256" type="Const" version="opset1">
+		<layer id="327" name="Constant_6906" type="Const" version="opset1">
 			<data element_type="i64" shape="1" offset="536" size="8" />
 			<output>
 				<port id="0" precision="I64">
@@ -4800,7 +4698,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="336" name="ShapeOf_262" type="ShapeOf" version="opset3">
+		<layer id="328" name="ShapeOf_6912" type="ShapeOf" version="opset3">
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="FP32">
@@ -4813,7 +4711,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="337" name="ShapeOf_254" type="ShapeOf" version="opset3">
+		<layer id="329" name="ShapeOf_6904" type="ShapeOf" version="opset3">
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="FP32">
@@ -4829,7 +4727,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="338" name="ShapeOf_255" type="ShapeOf" version="opset3">
+		<layer id="330" name="ShapeOf_6905" type="ShapeOf" version="opset3">
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="I64">
@@ -4842,7 +4740,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="339" name="Constant_257" type="Const" version="opset1">
+		<layer id="331" name="Constant_6907" type="Const" version="opset1">
 			<data element_type="i64" shape="1" offset="544" size="8" />
 			<output>
 				<port id="0" precision="I64">
@@ -4850,7 +4748,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="340" name="Subtract_258" type="Subtract" version="opset1">
+		<layer id="332" name="Subtract_6908" type="Subtract" version="opset1">
 			<data auto_broadcast="numpy" />
 			<input>
 				<port id="0" precision="I64">
@@ -4866,7 +4764,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="341" name="Broadcast_259" type="Broadcast" version="opset3">
+		<layer id="333" name="Broadcast_6909" type="Broadcast" version="opset3">
 			<data mode="numpy" />
 			<input>
 				<port id="0" precision="I64">
@@ -4882,7 +4780,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="342" name="Concat_263" type="Concat" version="opset1">
+		<layer id="334" name="Concat_6913" type="Concat" version="opset1">
 			<data axis="0" />
 			<input>
 				<port id="0" precision="I64">
@@ -4901,7 +4799,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="343" name="Reshape_264" type="Reshape" version="opset1">
+		<layer id="335" name="Reshape_6914" type="Reshape" version="opset1">
 			<data special_zero="false" />
 			<input>
 				<port id="0" precision="FP32">
@@ -4920,7 +4818,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="344" name="/model/up1/fuse/fuse.1/fuse.1.0/Conv" type="Add" version="opset1">
+		<layer id="336" name="/model/up1/fuse/fuse.1/fuse.1.0/Conv" type="Add" version="opset1">
 			<data auto_broadcast="numpy" />
 			<input>
 				<port id="0" precision="FP32">
@@ -4945,7 +4843,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="345" name="/model/up1/fuse/fuse.1/fuse.1.2/Relu" type="ReLU" version="opset1">
+		<layer id="337" name="/model/up1/fuse/fuse.1/fuse.1.2/Relu" type="ReLU" version="opset1">
 			<input>
 				<port id="0" precision="FP32">
 					<dim>1</dim>
@@ -4963,31 +4861,31 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="346" name="/model/up1/fuse/fuse.1/fuse.1.2/Relu/fq_output_0/input_low" type="Const" version="opset1">
+		<layer id="338" name="/model/up1/fuse/fuse.1/fuse.1.2/Relu/fq_output_0/input_low" type="Const" version="opset1">
 			<data element_type="f32" shape="" offset="0" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
 		</layer>
-		<layer id="347" name="/model/up1/fuse/fuse.1/fuse.1.2/Relu/fq_output_0/input_high" type="Const" version="opset1">
-			<data element_type="f32" shape="" offset="299340" size="4" />
+		<layer id="339" name="/model/up1/fuse/fuse.1/fuse.1.2/Relu/fq_output_0/input_high" type="Const" version="opset1">
+			<data element_type="f32" shape="" offset="303180" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
 		</layer>
-		<layer id="348" name="/model/up1/fuse/fuse.1/fuse.1.2/Relu/fq_output_0/output_low" type="Const" version="opset1">
+		<layer id="340" name="/model/up1/fuse/fuse.1/fuse.1.2/Relu/fq_output_0/output_low" type="Const" version="opset1">
 			<data element_type="f32" shape="" offset="0" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
 		</layer>
-		<layer id="349" name="/model/up1/fuse/fuse.1/fuse.1.2/Relu/fq_output_0/output_high" type="Const" version="opset1">
-			<data element_type="f32" shape="" offset="299340" size="4" />
+		<layer id="341" name="/model/up1/fuse/fuse.1/fuse.1.2/Relu/fq_output_0/output_high" type="Const" version="opset1">
+			<data element_type="f32" shape="" offset="303180" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
 		</layer>
-		<layer id="350" name="/model/up1/fuse/fuse.1/fuse.1.2/Relu/fq_output_0" type="FakeQuantize" version="opset1">
+		<layer id="342" name="/model/up1/fuse/fuse.1/fuse.1.2/Relu/fq_output_0" type="FakeQuantize" version="opset1">
 			<data levels="256" auto_broadcast="numpy" />
 			<input>
 				<port id="0" precision="FP32">
@@ -5010,7 +4908,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="351" name="/model/up0/Shape" type="ShapeOf" version="opset3">
+		<layer id="343" name="/model/up0/Shape" type="ShapeOf" version="opset3">
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="FP32">
@@ -5026,15 +4924,15 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="352" name="/model/up0/Constant_1" type="Const" version="opset1">
-			<data element_type="i64" shape="1" offset="167960" size="8" />
+		<layer id="344" name="/model/up0/Constant_1" type="Const" version="opset1">
+			<data element_type="i64" shape="1" offset="171800" size="8" />
 			<output>
 				<port id="0" precision="I64" names="/model/up0/Constant_1_output_0">
 					<dim>1</dim>
 				</port>
 			</output>
 		</layer>
-		<layer id="353" name="/model/up0/Constant_2" type="Const" version="opset1">
+		<layer id="345" name="/model/up0/Constant_2" type="Const" version="opset1">
 			<data element_type="i64" shape="1" offset="544" size="8" />
 			<output>
 				<port id="0" precision="I64" names="/model/up0/Constant_2_output_0">
@@ -5042,7 +4940,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="354" name="Constant_271" type="Const" version="opset1">
+		<layer id="346" name="Constant_6921" type="Const" version="opset1">
 			<data element_type="i64" shape="1" offset="536" size="8" />
 			<output>
 				<port id="0" precision="I64">
@@ -5050,7 +4948,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="355" name="ShapeOf_272" type="ShapeOf" version="opset3">
+		<layer id="347" name="ShapeOf_6922" type="ShapeOf" version="opset3">
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="I64">
@@ -5063,7 +4961,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="356" name="Broadcast_273" type="Broadcast" version="opset3">
+		<layer id="348" name="Broadcast_6923" type="Broadcast" version="opset3">
 			<data mode="numpy" />
 			<input>
 				<port id="0" precision="I64">
@@ -5079,15 +4977,15 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="357" name="/model/up0/Constant" type="Const" version="opset1">
-			<data element_type="i64" shape="1" offset="167960" size="8" />
+		<layer id="349" name="/model/up0/Constant" type="Const" version="opset1">
+			<data element_type="i64" shape="1" offset="171800" size="8" />
 			<output>
 				<port id="0" precision="I64" names="/model/up0/Constant_output_0">
 					<dim>1</dim>
 				</port>
 			</output>
 		</layer>
-		<layer id="358" name="/model/up0/Slice" type="Slice" version="opset8">
+		<layer id="350" name="/model/up0/Slice" type="Slice" version="opset8">
 			<input>
 				<port id="0" precision="I64">
 					<dim>4</dim>
@@ -5111,15 +5009,15 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="359" name="/model/up0/Constant_3" type="Const" version="opset1">
-			<data element_type="i64" shape="2" offset="299344" size="16" />
+		<layer id="351" name="/model/up0/Constant_3" type="Const" version="opset1">
+			<data element_type="i64" shape="2" offset="303184" size="16" />
 			<output>
 				<port id="0" precision="I64" names="/model/up0/Constant_3_output_0">
 					<dim>2</dim>
 				</port>
 			</output>
 		</layer>
-		<layer id="360" name="/model/up0/Concat" type="Concat" version="opset1">
+		<layer id="352" name="/model/up0/Concat" type="Concat" version="opset1">
 			<data axis="0" />
 			<input>
 				<port id="0" precision="I64">
@@ -5135,7 +5033,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="361" name="/model/up0/Resize" type="Interpolate" version="opset11">
+		<layer id="353" name="/model/up0/Resize" type="Interpolate" version="opset11">
 			<data mode="nearest" shape_calculation_mode="sizes" coordinate_transformation_mode="asymmetric" nearest_mode="floor" antialias="false" pads_begin="0, 0, 0, 0" pads_end="0, 0, 0, 0" cube_coeff="-0.75" />
 			<input>
 				<port id="0" precision="FP32">
@@ -5157,31 +5055,31 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="362" name="/model/up0/Resize/fq_output_0/input_low" type="Const" version="opset1">
+		<layer id="354" name="/model/up0/Resize/fq_output_0/input_low" type="Const" version="opset1">
 			<data element_type="f32" shape="" offset="0" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
 		</layer>
-		<layer id="363" name="/model/up0/Resize/fq_output_0/input_high" type="Const" version="opset1">
-			<data element_type="f32" shape="" offset="299340" size="4" />
+		<layer id="355" name="/model/up0/Resize/fq_output_0/input_high" type="Const" version="opset1">
+			<data element_type="f32" shape="" offset="303180" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
 		</layer>
-		<layer id="364" name="/model/up0/Resize/fq_output_0/output_low" type="Const" version="opset1">
+		<layer id="356" name="/model/up0/Resize/fq_output_0/output_low" type="Const" version="opset1">
 			<data element_type="f32" shape="" offset="0" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
 		</layer>
-		<layer id="365" name="/model/up0/Resize/fq_output_0/output_high" type="Const" version="opset1">
-			<data element_type="f32" shape="" offset="299340" size="4" />
+		<layer id="357" name="/model/up0/Resize/fq_output_0/output_high" type="Const" version="opset1">
+			<data element_type="f32" shape="" offset="303180" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
 		</layer>
-		<layer id="366" name="/model/up0/Resize/fq_output_0" type="FakeQuantize" version="opset1">
+		<layer id="358" name="/model/up0/Resize/fq_output_0" type="FakeQuantize" version="opset1">
 			<data levels="256" auto_broadcast="numpy" />
 			<input>
 				<port id="0" precision="FP32">
@@ -5204,8 +5102,8 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="367" name="Constant_10773" type="Const" version="opset1">
-			<data element_type="i8" shape="12, 24, 3, 3" offset="299360" size="2592" />
+		<layer id="359" name="Constant_198808" type="Const" version="opset1">
+			<data element_type="i8" shape="12, 24, 3, 3" offset="303200" size="2592" />
 			<output>
 				<port id="0" precision="I8">
 					<dim>12</dim>
@@ -5215,7 +5113,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="368" name="Convert_10774" type="Convert" version="opset1">
+		<layer id="360" name="Convert_198809" type="Convert" version="opset1">
 			<data destination_type="f32" />
 			<input>
 				<port id="0" precision="I8">
@@ -5234,8 +5132,8 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="369" name="Constant_10775" type="Const" version="opset1">
-			<data element_type="f32" shape="12, 1, 1, 1" offset="301952" size="48" />
+		<layer id="361" name="Constant_198810" type="Const" version="opset1">
+			<data element_type="f32" shape="12, 1, 1, 1" offset="305792" size="48" />
 			<output>
 				<port id="0" precision="FP32">
 					<dim>12</dim>
@@ -5245,7 +5143,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="370" name="/model/up0/reduce/reduce.0/Conv/WithoutBiases/fq_weights_1" type="Multiply" version="opset1">
+		<layer id="362" name="/model/up0/reduce/reduce.0/Conv/WithoutBiases/fq_weights_1" type="Multiply" version="opset1">
 			<data auto_broadcast="numpy" />
 			<input>
 				<port id="0" precision="FP32">
@@ -5270,7 +5168,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="371" name="/model/up0/reduce/reduce.0/Conv/WithoutBiases" type="Convolution" version="opset1">
+		<layer id="363" name="/model/up0/reduce/reduce.0/Conv/WithoutBiases" type="Convolution" version="opset1">
 			<data strides="1, 1" dilations="1, 1" pads_begin="1, 1" pads_end="1, 1" auto_pad="explicit" />
 			<input>
 				<port id="0" precision="FP32">
@@ -5295,15 +5193,15 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="372" name="model.up0.reduce.0.bias" type="Const" version="opset1">
-			<data element_type="f32" shape="12" offset="302000" size="48" />
+		<layer id="364" name="model.up0.reduce.0.bias" type="Const" version="opset1">
+			<data element_type="f32" shape="12" offset="305840" size="48" />
 			<output>
 				<port id="0" precision="FP32" names="model.up0.reduce.0.bias">
 					<dim>12</dim>
 				</port>
 			</output>
 		</layer>
-		<layer id="373" name="Constant_290" type="Const" version="opset1">
+		<layer id="365" name="Constant_6940" type="Const" version="opset1">
 			<data element_type="i64" shape="1" offset="536" size="8" />
 			<output>
 				<port id="0" precision="I64">
@@ -5311,7 +5209,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="374" name="ShapeOf_296" type="ShapeOf" version="opset3">
+		<layer id="366" name="ShapeOf_6946" type="ShapeOf" version="opset3">
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="FP32">
@@ -5324,7 +5222,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="375" name="ShapeOf_288" type="ShapeOf" version="opset3">
+		<layer id="367" name="ShapeOf_6938" type="ShapeOf" version="opset3">
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="FP32">
@@ -5340,7 +5238,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="376" name="ShapeOf_289" type="ShapeOf" version="opset3">
+		<layer id="368" name="ShapeOf_6939" type="ShapeOf" version="opset3">
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="I64">
@@ -5353,7 +5251,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="377" name="Constant_291" type="Const" version="opset1">
+		<layer id="369" name="Constant_6941" type="Const" version="opset1">
 			<data element_type="i64" shape="1" offset="544" size="8" />
 			<output>
 				<port id="0" precision="I64">
@@ -5361,7 +5259,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="378" name="Subtract_292" type="Subtract" version="opset1">
+		<layer id="370" name="Subtract_6942" type="Subtract" version="opset1">
 			<data auto_broadcast="numpy" />
 			<input>
 				<port id="0" precision="I64">
@@ -5377,7 +5275,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="379" name="Broadcast_293" type="Broadcast" version="opset3">
+		<layer id="371" name="Broadcast_6943" type="Broadcast" version="opset3">
 			<data mode="numpy" />
 			<input>
 				<port id="0" precision="I64">
@@ -5393,7 +5291,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="380" name="Concat_297" type="Concat" version="opset1">
+		<layer id="372" name="Concat_6947" type="Concat" version="opset1">
 			<data axis="0" />
 			<input>
 				<port id="0" precision="I64">
@@ -5412,7 +5310,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="381" name="Reshape_298" type="Reshape" version="opset1">
+		<layer id="373" name="Reshape_6948" type="Reshape" version="opset1">
 			<data special_zero="false" />
 			<input>
 				<port id="0" precision="FP32">
@@ -5431,7 +5329,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="382" name="/model/up0/reduce/reduce.0/Conv" type="Add" version="opset1">
+		<layer id="374" name="/model/up0/reduce/reduce.0/Conv" type="Add" version="opset1">
 			<data auto_broadcast="numpy" />
 			<input>
 				<port id="0" precision="FP32">
@@ -5456,7 +5354,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="383" name="/model/up0/reduce/reduce.2/Relu" type="ReLU" version="opset1">
+		<layer id="375" name="/model/up0/reduce/reduce.2/Relu" type="ReLU" version="opset1">
 			<input>
 				<port id="0" precision="FP32">
 					<dim>1</dim>
@@ -5474,31 +5372,31 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="384" name="/model/up0/reduce/reduce.2/Relu/fq_output_0/input_low" type="Const" version="opset1">
+		<layer id="376" name="/model/up0/reduce/reduce.2/Relu/fq_output_0/input_low" type="Const" version="opset1">
 			<data element_type="f32" shape="" offset="0" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
 		</layer>
-		<layer id="385" name="/model/up0/reduce/reduce.2/Relu/fq_output_0/input_high" type="Const" version="opset1">
-			<data element_type="f32" shape="" offset="1948" size="4" />
+		<layer id="377" name="/model/up0/reduce/reduce.2/Relu/fq_output_0/input_high" type="Const" version="opset1">
+			<data element_type="f32" shape="" offset="5784" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
 		</layer>
-		<layer id="386" name="/model/up0/reduce/reduce.2/Relu/fq_output_0/output_low" type="Const" version="opset1">
+		<layer id="378" name="/model/up0/reduce/reduce.2/Relu/fq_output_0/output_low" type="Const" version="opset1">
 			<data element_type="f32" shape="" offset="0" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
 		</layer>
-		<layer id="387" name="/model/up0/reduce/reduce.2/Relu/fq_output_0/output_high" type="Const" version="opset1">
-			<data element_type="f32" shape="" offset="1948" size="4" />
+		<layer id="379" name="/model/up0/reduce/reduce.2/Relu/fq_output_0/output_high" type="Const" version="opset1">
+			<data element_type="f32" shape="" offset="5784" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
 		</layer>
-		<layer id="388" name="/model/up0/reduce/reduce.2/Relu/fq_output_0" type="FakeQuantize" version="opset1">
+		<layer id="380" name="/model/up0/reduce/reduce.2/Relu/fq_output_0" type="FakeQuantize" version="opset1">
 			<data levels="256" auto_broadcast="numpy" />
 			<input>
 				<port id="0" precision="FP32">
@@ -5521,7 +5419,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="389" name="/model/up0/Concat_1" type="Concat" version="opset1">
+		<layer id="381" name="/model/up0/Concat_1" type="Concat" version="opset1">
 			<data axis="1" />
 			<input>
 				<port id="0" precision="FP32">
@@ -5546,8 +5444,8 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="390" name="Constant_10777" type="Const" version="opset1">
-			<data element_type="i8" shape="12, 24, 3, 3" offset="302048" size="2592" />
+		<layer id="382" name="Constant_198812" type="Const" version="opset1">
+			<data element_type="i8" shape="12, 24, 3, 3" offset="305888" size="2592" />
 			<output>
 				<port id="0" precision="I8">
 					<dim>12</dim>
@@ -5557,7 +5455,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="391" name="Convert_10778" type="Convert" version="opset1">
+		<layer id="383" name="Convert_198813" type="Convert" version="opset1">
 			<data destination_type="f32" />
 			<input>
 				<port id="0" precision="I8">
@@ -5576,8 +5474,8 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="392" name="Constant_10779" type="Const" version="opset1">
-			<data element_type="f32" shape="12, 1, 1, 1" offset="304640" size="48" />
+		<layer id="384" name="Constant_198814" type="Const" version="opset1">
+			<data element_type="f32" shape="12, 1, 1, 1" offset="308480" size="48" />
 			<output>
 				<port id="0" precision="FP32">
 					<dim>12</dim>
@@ -5587,7 +5485,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="393" name="/model/up0/fuse/fuse.0/fuse.0.0/Conv/WithoutBiases/fq_weights_1" type="Multiply" version="opset1">
+		<layer id="385" name="/model/up0/fuse/fuse.0/fuse.0.0/Conv/WithoutBiases/fq_weights_1" type="Multiply" version="opset1">
 			<data auto_broadcast="numpy" />
 			<input>
 				<port id="0" precision="FP32">
@@ -5612,7 +5510,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="394" name="/model/up0/fuse/fuse.0/fuse.0.0/Conv/WithoutBiases" type="Convolution" version="opset1">
+		<layer id="386" name="/model/up0/fuse/fuse.0/fuse.0.0/Conv/WithoutBiases" type="Convolution" version="opset1">
 			<data strides="1, 1" dilations="1, 1" pads_begin="1, 1" pads_end="1, 1" auto_pad="explicit" />
 			<input>
 				<port id="0" precision="FP32">
@@ -5637,15 +5535,15 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="395" name="model.up0.fuse.0.0.bias" type="Const" version="opset1">
-			<data element_type="f32" shape="12" offset="304688" size="48" />
+		<layer id="387" name="model.up0.fuse.0.0.bias" type="Const" version="opset1">
+			<data element_type="f32" shape="12" offset="308528" size="48" />
 			<output>
 				<port id="0" precision="FP32" names="model.up0.fuse.0.0.bias">
 					<dim>12</dim>
 				</port>
 			</output>
 		</layer>
-		<layer id="396" name="Constant_307" type="Const" version="opset1">
+		<layer id="388" name="Constant_6957" type="Const" version="opset1">
 			<data element_type="i64" shape="1" offset="536" size="8" />
 			<output>
 				<port id="0" precision="I64">
@@ -5653,7 +5551,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="397" name="ShapeOf_313" type="ShapeOf" version="opset3">
+		<layer id="389" name="ShapeOf_6963" type="ShapeOf" version="opset3">
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="FP32">
@@ -5666,7 +5564,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="398" name="ShapeOf_305" type="ShapeOf" version="opset3">
+		<layer id="390" name="ShapeOf_6955" type="ShapeOf" version="opset3">
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="FP32">
@@ -5682,7 +5580,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="399" name="ShapeOf_306" type="ShapeOf" version="opset3">
+		<layer id="391" name="ShapeOf_6956" type="ShapeOf" version="opset3">
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="I64">
@@ -5695,7 +5593,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="400" name="Constant_308" type="Const" version="opset1">
+		<layer id="392" name="Constant_6958" type="Const" version="opset1">
 			<data element_type="i64" shape="1" offset="544" size="8" />
 			<output>
 				<port id="0" precision="I64">
@@ -5703,7 +5601,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="401" name="Subtract_309" type="Subtract" version="opset1">
+		<layer id="393" name="Subtract_6959" type="Subtract" version="opset1">
 			<data auto_broadcast="numpy" />
 			<input>
 				<port id="0" precision="I64">
@@ -5719,7 +5617,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="402" name="Broadcast_310" type="Broadcast" version="opset3">
+		<layer id="394" name="Broadcast_6960" type="Broadcast" version="opset3">
 			<data mode="numpy" />
 			<input>
 				<port id="0" precision="I64">
@@ -5735,7 +5633,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="403" name="Concat_314" type="Concat" version="opset1">
+		<layer id="395" name="Concat_6964" type="Concat" version="opset1">
 			<data axis="0" />
 			<input>
 				<port id="0" precision="I64">
@@ -5754,7 +5652,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="404" name="Reshape_315" type="Reshape" version="opset1">
+		<layer id="396" name="Reshape_6965" type="Reshape" version="opset1">
 			<data special_zero="false" />
 			<input>
 				<port id="0" precision="FP32">
@@ -5773,7 +5671,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="405" name="/model/up0/fuse/fuse.0/fuse.0.0/Conv" type="Add" version="opset1">
+		<layer id="397" name="/model/up0/fuse/fuse.0/fuse.0.0/Conv" type="Add" version="opset1">
 			<data auto_broadcast="numpy" />
 			<input>
 				<port id="0" precision="FP32">
@@ -5798,7 +5696,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="406" name="/model/up0/fuse/fuse.0/fuse.0.2/Relu" type="ReLU" version="opset1">
+		<layer id="398" name="/model/up0/fuse/fuse.0/fuse.0.2/Relu" type="ReLU" version="opset1">
 			<input>
 				<port id="0" precision="FP32">
 					<dim>1</dim>
@@ -5816,31 +5714,31 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="407" name="/model/up0/fuse/fuse.0/fuse.0.2/Relu/fq_output_0/input_low" type="Const" version="opset1">
+		<layer id="399" name="/model/up0/fuse/fuse.0/fuse.0.2/Relu/fq_output_0/input_low" type="Const" version="opset1">
 			<data element_type="f32" shape="" offset="0" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
 		</layer>
-		<layer id="408" name="/model/up0/fuse/fuse.0/fuse.0.2/Relu/fq_output_0/input_high" type="Const" version="opset1">
-			<data element_type="f32" shape="" offset="304736" size="4" />
+		<layer id="400" name="/model/up0/fuse/fuse.0/fuse.0.2/Relu/fq_output_0/input_high" type="Const" version="opset1">
+			<data element_type="f32" shape="" offset="308576" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
 		</layer>
-		<layer id="409" name="/model/up0/fuse/fuse.0/fuse.0.2/Relu/fq_output_0/output_low" type="Const" version="opset1">
+		<layer id="401" name="/model/up0/fuse/fuse.0/fuse.0.2/Relu/fq_output_0/output_low" type="Const" version="opset1">
 			<data element_type="f32" shape="" offset="0" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
 		</layer>
-		<layer id="410" name="/model/up0/fuse/fuse.0/fuse.0.2/Relu/fq_output_0/output_high" type="Const" version="opset1">
-			<data element_type="f32" shape="" offset="304736" size="4" />
+		<layer id="402" name="/model/up0/fuse/fuse.0/fuse.0.2/Relu/fq_output_0/output_high" type="Const" version="opset1">
+			<data element_type="f32" shape="" offset="308576" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
 		</layer>
-		<layer id="411" name="/model/up0/fuse/fuse.0/fuse.0.2/Relu/fq_output_0" type="FakeQuantize" version="opset1">
+		<layer id="403" name="/model/up0/fuse/fuse.0/fuse.0.2/Relu/fq_output_0" type="FakeQuantize" version="opset1">
 			<data levels="256" auto_broadcast="numpy" />
 			<input>
 				<port id="0" precision="FP32">
@@ -5863,8 +5761,8 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="412" name="Constant_10781" type="Const" version="opset1">
-			<data element_type="i8" shape="12, 12, 3, 3" offset="304740" size="1296" />
+		<layer id="404" name="Constant_198816" type="Const" version="opset1">
+			<data element_type="i8" shape="12, 12, 3, 3" offset="308580" size="1296" />
 			<output>
 				<port id="0" precision="I8">
 					<dim>12</dim>
@@ -5874,7 +5772,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="413" name="Convert_10782" type="Convert" version="opset1">
+		<layer id="405" name="Convert_198817" type="Convert" version="opset1">
 			<data destination_type="f32" />
 			<input>
 				<port id="0" precision="I8">
@@ -5893,8 +5791,8 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="414" name="Constant_10783" type="Const" version="opset1">
-			<data element_type="f32" shape="12, 1, 1, 1" offset="306036" size="48" />
+		<layer id="406" name="Constant_198818" type="Const" version="opset1">
+			<data element_type="f32" shape="12, 1, 1, 1" offset="309876" size="48" />
 			<output>
 				<port id="0" precision="FP32">
 					<dim>12</dim>
@@ -5904,7 +5802,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="415" name="/model/up0/fuse/fuse.1/fuse.1.0/Conv/WithoutBiases/fq_weights_1" type="Multiply" version="opset1">
+		<layer id="407" name="/model/up0/fuse/fuse.1/fuse.1.0/Conv/WithoutBiases/fq_weights_1" type="Multiply" version="opset1">
 			<data auto_broadcast="numpy" />
 			<input>
 				<port id="0" precision="FP32">
@@ -5929,7 +5827,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="416" name="/model/up0/fuse/fuse.1/fuse.1.0/Conv/WithoutBiases" type="Convolution" version="opset1">
+		<layer id="408" name="/model/up0/fuse/fuse.1/fuse.1.0/Conv/WithoutBiases" type="Convolution" version="opset1">
 			<data strides="1, 1" dilations="1, 1" pads_begin="1, 1" pads_end="1, 1" auto_pad="explicit" />
 			<input>
 				<port id="0" precision="FP32">
@@ -5954,15 +5852,15 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="417" name="model.up0.fuse.1.0.bias" type="Const" version="opset1">
-			<data element_type="f32" shape="12" offset="306084" size="48" />
+		<layer id="409" name="model.up0.fuse.1.0.bias" type="Const" version="opset1">
+			<data element_type="f32" shape="12" offset="309924" size="48" />
 			<output>
 				<port id="0" precision="FP32" names="model.up0.fuse.1.0.bias">
 					<dim>12</dim>
 				</port>
 			</output>
 		</layer>
-		<layer id="418" name="Constant_323" type="Const" version="opset1">
+		<layer id="410" name="Constant_6973" type="Const" version="opset1">
 			<data element_type="i64" shape="1" offset="536" size="8" />
 			<output>
 				<port id="0" precision="I64">
@@ -5970,7 +5868,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="419" name="ShapeOf_329" type="ShapeOf" version="opset3">
+		<layer id="411" name="ShapeOf_6979" type="ShapeOf" version="opset3">
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="FP32">
@@ -5983,7 +5881,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="420" name="ShapeOf_321" type="ShapeOf" version="opset3">
+		<layer id="412" name="ShapeOf_6971" type="ShapeOf" version="opset3">
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="FP32">
@@ -5999,7 +5897,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="421" name="ShapeOf_322" type="ShapeOf" version="opset3">
+		<layer id="413" name="ShapeOf_6972" type="ShapeOf" version="opset3">
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="I64">
@@ -6012,7 +5910,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="422" name="Constant_324" type="Const" version="opset1">
+		<layer id="414" name="Constant_6974" type="Const" version="opset1">
 			<data element_type="i64" shape="1" offset="544" size="8" />
 			<output>
 				<port id="0" precision="I64">
@@ -6020,7 +5918,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="423" name="Subtract_325" type="Subtract" version="opset1">
+		<layer id="415" name="Subtract_6975" type="Subtract" version="opset1">
 			<data auto_broadcast="numpy" />
 			<input>
 				<port id="0" precision="I64">
@@ -6036,7 +5934,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="424" name="Broadcast_326" type="Broadcast" version="opset3">
+		<layer id="416" name="Broadcast_6976" type="Broadcast" version="opset3">
 			<data mode="numpy" />
 			<input>
 				<port id="0" precision="I64">
@@ -6052,7 +5950,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="425" name="Concat_330" type="Concat" version="opset1">
+		<layer id="417" name="Concat_6980" type="Concat" version="opset1">
 			<data axis="0" />
 			<input>
 				<port id="0" precision="I64">
@@ -6071,7 +5969,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="426" name="Reshape_331" type="Reshape" version="opset1">
+		<layer id="418" name="Reshape_6981" type="Reshape" version="opset1">
 			<data special_zero="false" />
 			<input>
 				<port id="0" precision="FP32">
@@ -6090,7 +5988,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="427" name="/model/up0/fuse/fuse.1/fuse.1.0/Conv" type="Add" version="opset1">
+		<layer id="419" name="/model/up0/fuse/fuse.1/fuse.1.0/Conv" type="Add" version="opset1">
 			<data auto_broadcast="numpy" />
 			<input>
 				<port id="0" precision="FP32">
@@ -6115,7 +6013,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="428" name="/model/up0/fuse/fuse.1/fuse.1.2/Relu" type="ReLU" version="opset1">
+		<layer id="420" name="/model/up0/fuse/fuse.1/fuse.1.2/Relu" type="ReLU" version="opset1">
 			<input>
 				<port id="0" precision="FP32">
 					<dim>1</dim>
@@ -6133,31 +6031,31 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="429" name="/model/up0/fuse/fuse.1/fuse.1.2/Relu/fq_output_0/input_low" type="Const" version="opset1">
+		<layer id="421" name="/model/up0/fuse/fuse.1/fuse.1.2/Relu/fq_output_0/input_low" type="Const" version="opset1">
 			<data element_type="f32" shape="" offset="0" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
 		</layer>
-		<layer id="430" name="/model/up0/fuse/fuse.1/fuse.1.2/Relu/fq_output_0/input_high" type="Const" version="opset1">
-			<data element_type="f32" shape="" offset="306132" size="4" />
+		<layer id="422" name="/model/up0/fuse/fuse.1/fuse.1.2/Relu/fq_output_0/input_high" type="Const" version="opset1">
+			<data element_type="f32" shape="" offset="309972" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
 		</layer>
-		<layer id="431" name="/model/up0/fuse/fuse.1/fuse.1.2/Relu/fq_output_0/output_low" type="Const" version="opset1">
+		<layer id="423" name="/model/up0/fuse/fuse.1/fuse.1.2/Relu/fq_output_0/output_low" type="Const" version="opset1">
 			<data element_type="f32" shape="" offset="0" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
 		</layer>
-		<layer id="432" name="/model/up0/fuse/fuse.1/fuse.1.2/Relu/fq_output_0/output_high" type="Const" version="opset1">
-			<data element_type="f32" shape="" offset="306132" size="4" />
+		<layer id="424" name="/model/up0/fuse/fuse.1/fuse.1.2/Relu/fq_output_0/output_high" type="Const" version="opset1">
+			<data element_type="f32" shape="" offset="309972" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
 		</layer>
-		<layer id="433" name="/model/up0/fuse/fuse.1/fuse.1.2/Relu/fq_output_0" type="FakeQuantize" version="opset1">
+		<layer id="425" name="/model/up0/fuse/fuse.1/fuse.1.2/Relu/fq_output_0" type="FakeQuantize" version="opset1">
 			<data levels="256" auto_broadcast="numpy" />
 			<input>
 				<port id="0" precision="FP32">
@@ -6180,8 +6078,8 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="434" name="Constant_10785" type="Const" version="opset1">
-			<data element_type="i8" shape="6, 12, 1, 1" offset="306136" size="72" />
+		<layer id="426" name="Constant_198820" type="Const" version="opset1">
+			<data element_type="i8" shape="6, 12, 1, 1" offset="309976" size="72" />
 			<output>
 				<port id="0" precision="I8">
 					<dim>6</dim>
@@ -6191,7 +6089,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="435" name="Convert_10786" type="Convert" version="opset1">
+		<layer id="427" name="Convert_198821" type="Convert" version="opset1">
 			<data destination_type="f32" />
 			<input>
 				<port id="0" precision="I8">
@@ -6210,8 +6108,8 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="436" name="Constant_10787" type="Const" version="opset1">
-			<data element_type="f32" shape="6, 1, 1, 1" offset="306208" size="24" />
+		<layer id="428" name="Constant_198822" type="Const" version="opset1">
+			<data element_type="f32" shape="6, 1, 1, 1" offset="310048" size="24" />
 			<output>
 				<port id="0" precision="FP32">
 					<dim>6</dim>
@@ -6221,7 +6119,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="437" name="/model/head/Conv/WithoutBiases/fq_weights_1" type="Multiply" version="opset1">
+		<layer id="429" name="/model/head/Conv/WithoutBiases/fq_weights_1" type="Multiply" version="opset1">
 			<data auto_broadcast="numpy" />
 			<input>
 				<port id="0" precision="FP32">
@@ -6246,7 +6144,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="438" name="/model/head/Conv/WithoutBiases" type="Convolution" version="opset1">
+		<layer id="430" name="/model/head/Conv/WithoutBiases" type="Convolution" version="opset1">
 			<data strides="1, 1" dilations="1, 1" pads_begin="0, 0" pads_end="0, 0" auto_pad="explicit" />
 			<input>
 				<port id="0" precision="FP32">
@@ -6271,15 +6169,15 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="439" name="model.head.bias" type="Const" version="opset1">
-			<data element_type="f32" shape="6" offset="306232" size="24" />
+		<layer id="431" name="model.head.bias" type="Const" version="opset1">
+			<data element_type="f32" shape="6" offset="310072" size="24" />
 			<output>
 				<port id="0" precision="FP32" names="model.head.bias">
 					<dim>6</dim>
 				</port>
 			</output>
 		</layer>
-		<layer id="440" name="Constant_339" type="Const" version="opset1">
+		<layer id="432" name="Constant_6989" type="Const" version="opset1">
 			<data element_type="i64" shape="1" offset="536" size="8" />
 			<output>
 				<port id="0" precision="I64">
@@ -6287,7 +6185,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="441" name="ShapeOf_345" type="ShapeOf" version="opset3">
+		<layer id="433" name="ShapeOf_6995" type="ShapeOf" version="opset3">
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="FP32">
@@ -6300,7 +6198,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="442" name="ShapeOf_337" type="ShapeOf" version="opset3">
+		<layer id="434" name="ShapeOf_6987" type="ShapeOf" version="opset3">
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="FP32">
@@ -6316,7 +6214,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="443" name="ShapeOf_338" type="ShapeOf" version="opset3">
+		<layer id="435" name="ShapeOf_6988" type="ShapeOf" version="opset3">
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="I64">
@@ -6329,7 +6227,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="444" name="Constant_340" type="Const" version="opset1">
+		<layer id="436" name="Constant_6990" type="Const" version="opset1">
 			<data element_type="i64" shape="1" offset="544" size="8" />
 			<output>
 				<port id="0" precision="I64">
@@ -6337,7 +6235,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="445" name="Subtract_341" type="Subtract" version="opset1">
+		<layer id="437" name="Subtract_6991" type="Subtract" version="opset1">
 			<data auto_broadcast="numpy" />
 			<input>
 				<port id="0" precision="I64">
@@ -6353,7 +6251,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="446" name="Broadcast_342" type="Broadcast" version="opset3">
+		<layer id="438" name="Broadcast_6992" type="Broadcast" version="opset3">
 			<data mode="numpy" />
 			<input>
 				<port id="0" precision="I64">
@@ -6369,7 +6267,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="447" name="Concat_346" type="Concat" version="opset1">
+		<layer id="439" name="Concat_6996" type="Concat" version="opset1">
 			<data axis="0" />
 			<input>
 				<port id="0" precision="I64">
@@ -6388,7 +6286,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="448" name="Reshape_347" type="Reshape" version="opset1">
+		<layer id="440" name="Reshape_6997" type="Reshape" version="opset1">
 			<data special_zero="false" />
 			<input>
 				<port id="0" precision="FP32">
@@ -6407,7 +6305,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="449" name="/model/head/Conv" type="Add" version="opset1">
+		<layer id="441" name="/model/head/Conv" type="Add" version="opset1">
 			<data auto_broadcast="numpy" />
 			<input>
 				<port id="0" precision="FP32">
@@ -6432,7 +6330,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="450" name="/Softmax" type="SoftMax" version="opset8">
+		<layer id="442" name="/Softmax" type="SoftMax" version="opset8">
 			<data axis="1" />
 			<input>
 				<port id="0" precision="FP32">
@@ -6451,7 +6349,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="451" name="Constant_350" type="Const" version="opset1">
+		<layer id="443" name="Constant_7000" type="Const" version="opset1">
 			<data element_type="i64" shape="1" offset="536" size="8" />
 			<output>
 				<port id="0" precision="I64">
@@ -6459,7 +6357,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="452" name="probability" type="ReduceMax" version="opset1">
+		<layer id="444" name="probability" type="ReduceMax" version="opset1">
 			<data keep_dims="false" />
 			<input>
 				<port id="0" precision="FP32">
@@ -6480,13 +6378,13 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="453" name="Constant_352" type="Const" version="opset1">
+		<layer id="445" name="Constant_7002" type="Const" version="opset1">
 			<data element_type="i64" shape="" offset="536" size="8" />
 			<output>
 				<port id="0" precision="I64" />
 			</output>
 		</layer>
-		<layer id="454" name="TopK_353" type="TopK" version="opset11">
+		<layer id="446" name="TopK_7003" type="TopK" version="opset11">
 			<data axis="1" mode="max" sort="value" index_element_type="i64" stable="true" />
 			<input>
 				<port id="0" precision="FP32">
@@ -6512,13 +6410,13 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="455" name="Constant_354" type="Const" version="opset1">
+		<layer id="447" name="Constant_7004" type="Const" version="opset1">
 			<data element_type="u64" shape="" offset="536" size="8" />
 			<output>
 				<port id="0" precision="U64" />
 			</output>
 		</layer>
-		<layer id="456" name="/ArgMax" type="Squeeze" version="opset1">
+		<layer id="448" name="/ArgMax" type="Squeeze" version="opset1">
 			<input>
 				<port id="0" precision="I64">
 					<dim>1</dim>
@@ -6536,7 +6434,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="457" name="label" type="Convert" version="opset1">
+		<layer id="449" name="label" type="Convert" version="opset1">
 			<data destination_type="u8" />
 			<input>
 				<port id="0" precision="I64">
@@ -6553,7 +6451,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="458" name="label/sink_port_0" type="Result" version="opset1" output_names="label">
+		<layer id="450" name="label/sink_port_0" type="Result" version="opset1" output_names="label">
 			<input>
 				<port id="0" precision="U8">
 					<dim>1</dim>
@@ -6562,7 +6460,7 @@
 				</port>
 			</input>
 		</layer>
-		<layer id="459" name="probability/sink_port_0" type="Result" version="opset1" output_names="probability">
+		<layer id="451" name="probability/sink_port_0" type="Result" version="opset1" output_names="probability">
 			<input>
 				<port id="0" precision="FP32">
 					<dim>1</dim>
@@ -6598,522 +6496,518 @@
 		<edge from-layer="19" from-port="3" to-layer="20" to-port="1" />
 		<edge from-layer="20" from-port="2" to-layer="21" to-port="1" />
 		<edge from-layer="21" from-port="2" to-layer="22" to-port="0" />
-		<edge from-layer="22" from-port="1" to-layer="27" to-port="0" />
-		<edge from-layer="23" from-port="0" to-layer="27" to-port="1" />
-		<edge from-layer="24" from-port="0" to-layer="27" to-port="2" />
-		<edge from-layer="25" from-port="0" to-layer="27" to-port="3" />
-		<edge from-layer="26" from-port="0" to-layer="27" to-port="4" />
-		<edge from-layer="27" from-port="5" to-layer="32" to-port="0" />
-		<edge from-layer="28" from-port="0" to-layer="29" to-port="0" />
+		<edge from-layer="22" from-port="1" to-layer="24" to-port="0" />
+		<edge from-layer="23" from-port="0" to-layer="24" to-port="1" />
+		<edge from-layer="24" from-port="2" to-layer="35" to-port="0" />
+		<edge from-layer="24" from-port="2" to-layer="28" to-port="0" />
+		<edge from-layer="25" from-port="0" to-layer="34" to-port="0" />
+		<edge from-layer="25" from-port="0" to-layer="27" to-port="0" />
+		<edge from-layer="26" from-port="0" to-layer="32" to-port="0" />
+		<edge from-layer="26" from-port="0" to-layer="33" to-port="0" />
+		<edge from-layer="27" from-port="1" to-layer="33" to-port="1" />
+		<edge from-layer="28" from-port="1" to-layer="29" to-port="0" />
 		<edge from-layer="29" from-port="1" to-layer="31" to-port="0" />
 		<edge from-layer="30" from-port="0" to-layer="31" to-port="1" />
 		<edge from-layer="31" from-port="2" to-layer="32" to-port="1" />
-		<edge from-layer="32" from-port="2" to-layer="36" to-port="0" />
-		<edge from-layer="32" from-port="2" to-layer="43" to-port="0" />
-		<edge from-layer="33" from-port="0" to-layer="35" to-port="0" />
-		<edge from-layer="33" from-port="0" to-layer="42" to-port="0" />
-		<edge from-layer="34" from-port="0" to-layer="40" to-port="0" />
-		<edge from-layer="34" from-port="0" to-layer="41" to-port="0" />
-		<edge from-layer="35" from-port="1" to-layer="41" to-port="1" />
-		<edge from-layer="36" from-port="1" to-layer="37" to-port="0" />
-		<edge from-layer="37" from-port="1" to-layer="39" to-port="0" />
-		<edge from-layer="38" from-port="0" to-layer="39" to-port="1" />
-		<edge from-layer="39" from-port="2" to-layer="40" to-port="1" />
-		<edge from-layer="40" from-port="2" to-layer="41" to-port="2" />
-		<edge from-layer="41" from-port="3" to-layer="42" to-port="1" />
-		<edge from-layer="42" from-port="2" to-layer="43" to-port="1" />
-		<edge from-layer="43" from-port="2" to-layer="44" to-port="0" />
-		<edge from-layer="44" from-port="1" to-layer="49" to-port="0" />
-		<edge from-layer="45" from-port="0" to-layer="49" to-port="1" />
-		<edge from-layer="46" from-port="0" to-layer="49" to-port="2" />
-		<edge from-layer="47" from-port="0" to-layer="49" to-port="3" />
-		<edge from-layer="48" from-port="0" to-layer="49" to-port="4" />
-		<edge from-layer="49" from-port="5" to-layer="50" to-port="0" />
-		<edge from-layer="49" from-port="5" to-layer="389" to-port="1" />
-		<edge from-layer="50" from-port="1" to-layer="55" to-port="0" />
-		<edge from-layer="51" from-port="0" to-layer="52" to-port="0" />
+		<edge from-layer="32" from-port="2" to-layer="33" to-port="2" />
+		<edge from-layer="33" from-port="3" to-layer="34" to-port="1" />
+		<edge from-layer="34" from-port="2" to-layer="35" to-port="1" />
+		<edge from-layer="35" from-port="2" to-layer="36" to-port="0" />
+		<edge from-layer="36" from-port="1" to-layer="41" to-port="0" />
+		<edge from-layer="37" from-port="0" to-layer="41" to-port="1" />
+		<edge from-layer="38" from-port="0" to-layer="41" to-port="2" />
+		<edge from-layer="39" from-port="0" to-layer="41" to-port="3" />
+		<edge from-layer="40" from-port="0" to-layer="41" to-port="4" />
+		<edge from-layer="41" from-port="5" to-layer="42" to-port="0" />
+		<edge from-layer="41" from-port="5" to-layer="381" to-port="1" />
+		<edge from-layer="42" from-port="1" to-layer="47" to-port="0" />
+		<edge from-layer="43" from-port="0" to-layer="44" to-port="0" />
+		<edge from-layer="44" from-port="1" to-layer="46" to-port="0" />
+		<edge from-layer="45" from-port="0" to-layer="46" to-port="1" />
+		<edge from-layer="46" from-port="2" to-layer="47" to-port="1" />
+		<edge from-layer="47" from-port="2" to-layer="51" to-port="0" />
+		<edge from-layer="47" from-port="2" to-layer="58" to-port="0" />
+		<edge from-layer="48" from-port="0" to-layer="57" to-port="0" />
+		<edge from-layer="48" from-port="0" to-layer="50" to-port="0" />
+		<edge from-layer="49" from-port="0" to-layer="55" to-port="0" />
+		<edge from-layer="49" from-port="0" to-layer="56" to-port="0" />
+		<edge from-layer="50" from-port="1" to-layer="56" to-port="1" />
+		<edge from-layer="51" from-port="1" to-layer="52" to-port="0" />
 		<edge from-layer="52" from-port="1" to-layer="54" to-port="0" />
 		<edge from-layer="53" from-port="0" to-layer="54" to-port="1" />
 		<edge from-layer="54" from-port="2" to-layer="55" to-port="1" />
-		<edge from-layer="55" from-port="2" to-layer="59" to-port="0" />
-		<edge from-layer="55" from-port="2" to-layer="66" to-port="0" />
-		<edge from-layer="56" from-port="0" to-layer="58" to-port="0" />
-		<edge from-layer="56" from-port="0" to-layer="65" to-port="0" />
-		<edge from-layer="57" from-port="0" to-layer="63" to-port="0" />
-		<edge from-layer="57" from-port="0" to-layer="64" to-port="0" />
-		<edge from-layer="58" from-port="1" to-layer="64" to-port="1" />
-		<edge from-layer="59" from-port="1" to-layer="60" to-port="0" />
-		<edge from-layer="60" from-port="1" to-layer="62" to-port="0" />
-		<edge from-layer="61" from-port="0" to-layer="62" to-port="1" />
-		<edge from-layer="62" from-port="2" to-layer="63" to-port="1" />
-		<edge from-layer="63" from-port="2" to-layer="64" to-port="2" />
-		<edge from-layer="64" from-port="3" to-layer="65" to-port="1" />
-		<edge from-layer="65" from-port="2" to-layer="66" to-port="1" />
-		<edge from-layer="66" from-port="2" to-layer="67" to-port="0" />
-		<edge from-layer="67" from-port="1" to-layer="72" to-port="0" />
-		<edge from-layer="68" from-port="0" to-layer="72" to-port="1" />
-		<edge from-layer="69" from-port="0" to-layer="72" to-port="2" />
-		<edge from-layer="70" from-port="0" to-layer="72" to-port="3" />
-		<edge from-layer="71" from-port="0" to-layer="72" to-port="4" />
-		<edge from-layer="72" from-port="5" to-layer="77" to-port="0" />
-		<edge from-layer="73" from-port="0" to-layer="74" to-port="0" />
+		<edge from-layer="55" from-port="2" to-layer="56" to-port="2" />
+		<edge from-layer="56" from-port="3" to-layer="57" to-port="1" />
+		<edge from-layer="57" from-port="2" to-layer="58" to-port="1" />
+		<edge from-layer="58" from-port="2" to-layer="59" to-port="0" />
+		<edge from-layer="59" from-port="1" to-layer="64" to-port="0" />
+		<edge from-layer="60" from-port="0" to-layer="64" to-port="1" />
+		<edge from-layer="61" from-port="0" to-layer="64" to-port="2" />
+		<edge from-layer="62" from-port="0" to-layer="64" to-port="3" />
+		<edge from-layer="63" from-port="0" to-layer="64" to-port="4" />
+		<edge from-layer="64" from-port="5" to-layer="69" to-port="0" />
+		<edge from-layer="65" from-port="0" to-layer="66" to-port="0" />
+		<edge from-layer="66" from-port="1" to-layer="68" to-port="0" />
+		<edge from-layer="67" from-port="0" to-layer="68" to-port="1" />
+		<edge from-layer="68" from-port="2" to-layer="69" to-port="1" />
+		<edge from-layer="69" from-port="2" to-layer="80" to-port="0" />
+		<edge from-layer="69" from-port="2" to-layer="73" to-port="0" />
+		<edge from-layer="70" from-port="0" to-layer="79" to-port="0" />
+		<edge from-layer="70" from-port="0" to-layer="72" to-port="0" />
+		<edge from-layer="71" from-port="0" to-layer="77" to-port="0" />
+		<edge from-layer="71" from-port="0" to-layer="78" to-port="0" />
+		<edge from-layer="72" from-port="1" to-layer="78" to-port="1" />
+		<edge from-layer="73" from-port="1" to-layer="74" to-port="0" />
 		<edge from-layer="74" from-port="1" to-layer="76" to-port="0" />
 		<edge from-layer="75" from-port="0" to-layer="76" to-port="1" />
 		<edge from-layer="76" from-port="2" to-layer="77" to-port="1" />
-		<edge from-layer="77" from-port="2" to-layer="81" to-port="0" />
-		<edge from-layer="77" from-port="2" to-layer="88" to-port="0" />
-		<edge from-layer="78" from-port="0" to-layer="80" to-port="0" />
-		<edge from-layer="78" from-port="0" to-layer="87" to-port="0" />
-		<edge from-layer="79" from-port="0" to-layer="85" to-port="0" />
-		<edge from-layer="79" from-port="0" to-layer="86" to-port="0" />
-		<edge from-layer="80" from-port="1" to-layer="86" to-port="1" />
-		<edge from-layer="81" from-port="1" to-layer="82" to-port="0" />
-		<edge from-layer="82" from-port="1" to-layer="84" to-port="0" />
-		<edge from-layer="83" from-port="0" to-layer="84" to-port="1" />
-		<edge from-layer="84" from-port="2" to-layer="85" to-port="1" />
-		<edge from-layer="85" from-port="2" to-layer="86" to-port="2" />
-		<edge from-layer="86" from-port="3" to-layer="87" to-port="1" />
-		<edge from-layer="87" from-port="2" to-layer="88" to-port="1" />
-		<edge from-layer="88" from-port="2" to-layer="89" to-port="0" />
-		<edge from-layer="89" from-port="1" to-layer="94" to-port="0" />
-		<edge from-layer="90" from-port="0" to-layer="94" to-port="1" />
-		<edge from-layer="91" from-port="0" to-layer="94" to-port="2" />
-		<edge from-layer="92" from-port="0" to-layer="94" to-port="3" />
-		<edge from-layer="93" from-port="0" to-layer="94" to-port="4" />
-		<edge from-layer="94" from-port="5" to-layer="95" to-port="0" />
-		<edge from-layer="94" from-port="5" to-layer="306" to-port="1" />
-		<edge from-layer="95" from-port="1" to-layer="100" to-port="0" />
-		<edge from-layer="96" from-port="0" to-layer="97" to-port="0" />
+		<edge from-layer="77" from-port="2" to-layer="78" to-port="2" />
+		<edge from-layer="78" from-port="3" to-layer="79" to-port="1" />
+		<edge from-layer="79" from-port="2" to-layer="80" to-port="1" />
+		<edge from-layer="80" from-port="2" to-layer="81" to-port="0" />
+		<edge from-layer="81" from-port="1" to-layer="86" to-port="0" />
+		<edge from-layer="82" from-port="0" to-layer="86" to-port="1" />
+		<edge from-layer="83" from-port="0" to-layer="86" to-port="2" />
+		<edge from-layer="84" from-port="0" to-layer="86" to-port="3" />
+		<edge from-layer="85" from-port="0" to-layer="86" to-port="4" />
+		<edge from-layer="86" from-port="5" to-layer="87" to-port="0" />
+		<edge from-layer="86" from-port="5" to-layer="298" to-port="1" />
+		<edge from-layer="87" from-port="1" to-layer="92" to-port="0" />
+		<edge from-layer="88" from-port="0" to-layer="89" to-port="0" />
+		<edge from-layer="89" from-port="1" to-layer="91" to-port="0" />
+		<edge from-layer="90" from-port="0" to-layer="91" to-port="1" />
+		<edge from-layer="91" from-port="2" to-layer="92" to-port="1" />
+		<edge from-layer="92" from-port="2" to-layer="103" to-port="0" />
+		<edge from-layer="92" from-port="2" to-layer="96" to-port="0" />
+		<edge from-layer="93" from-port="0" to-layer="102" to-port="0" />
+		<edge from-layer="93" from-port="0" to-layer="95" to-port="0" />
+		<edge from-layer="94" from-port="0" to-layer="100" to-port="0" />
+		<edge from-layer="94" from-port="0" to-layer="101" to-port="0" />
+		<edge from-layer="95" from-port="1" to-layer="101" to-port="1" />
+		<edge from-layer="96" from-port="1" to-layer="97" to-port="0" />
 		<edge from-layer="97" from-port="1" to-layer="99" to-port="0" />
 		<edge from-layer="98" from-port="0" to-layer="99" to-port="1" />
 		<edge from-layer="99" from-port="2" to-layer="100" to-port="1" />
-		<edge from-layer="100" from-port="2" to-layer="104" to-port="0" />
-		<edge from-layer="100" from-port="2" to-layer="111" to-port="0" />
-		<edge from-layer="101" from-port="0" to-layer="103" to-port="0" />
-		<edge from-layer="101" from-port="0" to-layer="110" to-port="0" />
-		<edge from-layer="102" from-port="0" to-layer="108" to-port="0" />
-		<edge from-layer="102" from-port="0" to-layer="109" to-port="0" />
-		<edge from-layer="103" from-port="1" to-layer="109" to-port="1" />
-		<edge from-layer="104" from-port="1" to-layer="105" to-port="0" />
-		<edge from-layer="105" from-port="1" to-layer="107" to-port="0" />
-		<edge from-layer="106" from-port="0" to-layer="107" to-port="1" />
-		<edge from-layer="107" from-port="2" to-layer="108" to-port="1" />
-		<edge from-layer="108" from-port="2" to-layer="109" to-port="2" />
-		<edge from-layer="109" from-port="3" to-layer="110" to-port="1" />
-		<edge from-layer="110" from-port="2" to-layer="111" to-port="1" />
-		<edge from-layer="111" from-port="2" to-layer="112" to-port="0" />
-		<edge from-layer="112" from-port="1" to-layer="117" to-port="0" />
-		<edge from-layer="113" from-port="0" to-layer="117" to-port="1" />
-		<edge from-layer="114" from-port="0" to-layer="117" to-port="2" />
-		<edge from-layer="115" from-port="0" to-layer="117" to-port="3" />
-		<edge from-layer="116" from-port="0" to-layer="117" to-port="4" />
-		<edge from-layer="117" from-port="5" to-layer="122" to-port="0" />
-		<edge from-layer="118" from-port="0" to-layer="119" to-port="0" />
+		<edge from-layer="100" from-port="2" to-layer="101" to-port="2" />
+		<edge from-layer="101" from-port="3" to-layer="102" to-port="1" />
+		<edge from-layer="102" from-port="2" to-layer="103" to-port="1" />
+		<edge from-layer="103" from-port="2" to-layer="104" to-port="0" />
+		<edge from-layer="104" from-port="1" to-layer="109" to-port="0" />
+		<edge from-layer="105" from-port="0" to-layer="109" to-port="1" />
+		<edge from-layer="106" from-port="0" to-layer="109" to-port="2" />
+		<edge from-layer="107" from-port="0" to-layer="109" to-port="3" />
+		<edge from-layer="108" from-port="0" to-layer="109" to-port="4" />
+		<edge from-layer="109" from-port="5" to-layer="114" to-port="0" />
+		<edge from-layer="110" from-port="0" to-layer="111" to-port="0" />
+		<edge from-layer="111" from-port="1" to-layer="113" to-port="0" />
+		<edge from-layer="112" from-port="0" to-layer="113" to-port="1" />
+		<edge from-layer="113" from-port="2" to-layer="114" to-port="1" />
+		<edge from-layer="114" from-port="2" to-layer="118" to-port="0" />
+		<edge from-layer="114" from-port="2" to-layer="125" to-port="0" />
+		<edge from-layer="115" from-port="0" to-layer="117" to-port="0" />
+		<edge from-layer="115" from-port="0" to-layer="124" to-port="0" />
+		<edge from-layer="116" from-port="0" to-layer="123" to-port="0" />
+		<edge from-layer="116" from-port="0" to-layer="122" to-port="0" />
+		<edge from-layer="117" from-port="1" to-layer="123" to-port="1" />
+		<edge from-layer="118" from-port="1" to-layer="119" to-port="0" />
 		<edge from-layer="119" from-port="1" to-layer="121" to-port="0" />
 		<edge from-layer="120" from-port="0" to-layer="121" to-port="1" />
 		<edge from-layer="121" from-port="2" to-layer="122" to-port="1" />
-		<edge from-layer="122" from-port="2" to-layer="133" to-port="0" />
-		<edge from-layer="122" from-port="2" to-layer="126" to-port="0" />
-		<edge from-layer="123" from-port="0" to-layer="125" to-port="0" />
-		<edge from-layer="123" from-port="0" to-layer="132" to-port="0" />
-		<edge from-layer="124" from-port="0" to-layer="130" to-port="0" />
-		<edge from-layer="124" from-port="0" to-layer="131" to-port="0" />
-		<edge from-layer="125" from-port="1" to-layer="131" to-port="1" />
-		<edge from-layer="126" from-port="1" to-layer="127" to-port="0" />
-		<edge from-layer="127" from-port="1" to-layer="129" to-port="0" />
-		<edge from-layer="128" from-port="0" to-layer="129" to-port="1" />
-		<edge from-layer="129" from-port="2" to-layer="130" to-port="1" />
-		<edge from-layer="130" from-port="2" to-layer="131" to-port="2" />
-		<edge from-layer="131" from-port="3" to-layer="132" to-port="1" />
-		<edge from-layer="132" from-port="2" to-layer="133" to-port="1" />
-		<edge from-layer="133" from-port="2" to-layer="134" to-port="0" />
-		<edge from-layer="134" from-port="1" to-layer="139" to-port="0" />
-		<edge from-layer="135" from-port="0" to-layer="139" to-port="1" />
-		<edge from-layer="136" from-port="0" to-layer="139" to-port="2" />
-		<edge from-layer="137" from-port="0" to-layer="139" to-port="3" />
-		<edge from-layer="138" from-port="0" to-layer="139" to-port="4" />
-		<edge from-layer="139" from-port="5" to-layer="223" to-port="1" />
-		<edge from-layer="139" from-port="5" to-layer="140" to-port="0" />
-		<edge from-layer="140" from-port="1" to-layer="145" to-port="0" />
-		<edge from-layer="141" from-port="0" to-layer="142" to-port="0" />
+		<edge from-layer="122" from-port="2" to-layer="123" to-port="2" />
+		<edge from-layer="123" from-port="3" to-layer="124" to-port="1" />
+		<edge from-layer="124" from-port="2" to-layer="125" to-port="1" />
+		<edge from-layer="125" from-port="2" to-layer="126" to-port="0" />
+		<edge from-layer="126" from-port="1" to-layer="131" to-port="0" />
+		<edge from-layer="127" from-port="0" to-layer="131" to-port="1" />
+		<edge from-layer="128" from-port="0" to-layer="131" to-port="2" />
+		<edge from-layer="129" from-port="0" to-layer="131" to-port="3" />
+		<edge from-layer="130" from-port="0" to-layer="131" to-port="4" />
+		<edge from-layer="131" from-port="5" to-layer="215" to-port="1" />
+		<edge from-layer="131" from-port="5" to-layer="132" to-port="0" />
+		<edge from-layer="132" from-port="1" to-layer="137" to-port="0" />
+		<edge from-layer="133" from-port="0" to-layer="134" to-port="0" />
+		<edge from-layer="134" from-port="1" to-layer="136" to-port="0" />
+		<edge from-layer="135" from-port="0" to-layer="136" to-port="1" />
+		<edge from-layer="136" from-port="2" to-layer="137" to-port="1" />
+		<edge from-layer="137" from-port="2" to-layer="148" to-port="0" />
+		<edge from-layer="137" from-port="2" to-layer="141" to-port="0" />
+		<edge from-layer="138" from-port="0" to-layer="147" to-port="0" />
+		<edge from-layer="138" from-port="0" to-layer="140" to-port="0" />
+		<edge from-layer="139" from-port="0" to-layer="145" to-port="0" />
+		<edge from-layer="139" from-port="0" to-layer="146" to-port="0" />
+		<edge from-layer="140" from-port="1" to-layer="146" to-port="1" />
+		<edge from-layer="141" from-port="1" to-layer="142" to-port="0" />
 		<edge from-layer="142" from-port="1" to-layer="144" to-port="0" />
 		<edge from-layer="143" from-port="0" to-layer="144" to-port="1" />
 		<edge from-layer="144" from-port="2" to-layer="145" to-port="1" />
-		<edge from-layer="145" from-port="2" to-layer="156" to-port="0" />
-		<edge from-layer="145" from-port="2" to-layer="149" to-port="0" />
-		<edge from-layer="146" from-port="0" to-layer="155" to-port="0" />
-		<edge from-layer="146" from-port="0" to-layer="148" to-port="0" />
-		<edge from-layer="147" from-port="0" to-layer="153" to-port="0" />
-		<edge from-layer="147" from-port="0" to-layer="154" to-port="0" />
-		<edge from-layer="148" from-port="1" to-layer="154" to-port="1" />
-		<edge from-layer="149" from-port="1" to-layer="150" to-port="0" />
-		<edge from-layer="150" from-port="1" to-layer="152" to-port="0" />
-		<edge from-layer="151" from-port="0" to-layer="152" to-port="1" />
-		<edge from-layer="152" from-port="2" to-layer="153" to-port="1" />
-		<edge from-layer="153" from-port="2" to-layer="154" to-port="2" />
-		<edge from-layer="154" from-port="3" to-layer="155" to-port="1" />
-		<edge from-layer="155" from-port="2" to-layer="156" to-port="1" />
-		<edge from-layer="156" from-port="2" to-layer="157" to-port="0" />
-		<edge from-layer="157" from-port="1" to-layer="162" to-port="0" />
-		<edge from-layer="158" from-port="0" to-layer="162" to-port="1" />
-		<edge from-layer="159" from-port="0" to-layer="162" to-port="2" />
-		<edge from-layer="160" from-port="0" to-layer="162" to-port="3" />
-		<edge from-layer="161" from-port="0" to-layer="162" to-port="4" />
-		<edge from-layer="162" from-port="5" to-layer="167" to-port="0" />
-		<edge from-layer="163" from-port="0" to-layer="164" to-port="0" />
+		<edge from-layer="145" from-port="2" to-layer="146" to-port="2" />
+		<edge from-layer="146" from-port="3" to-layer="147" to-port="1" />
+		<edge from-layer="147" from-port="2" to-layer="148" to-port="1" />
+		<edge from-layer="148" from-port="2" to-layer="149" to-port="0" />
+		<edge from-layer="149" from-port="1" to-layer="154" to-port="0" />
+		<edge from-layer="150" from-port="0" to-layer="154" to-port="1" />
+		<edge from-layer="151" from-port="0" to-layer="154" to-port="2" />
+		<edge from-layer="152" from-port="0" to-layer="154" to-port="3" />
+		<edge from-layer="153" from-port="0" to-layer="154" to-port="4" />
+		<edge from-layer="154" from-port="5" to-layer="159" to-port="0" />
+		<edge from-layer="155" from-port="0" to-layer="156" to-port="0" />
+		<edge from-layer="156" from-port="1" to-layer="158" to-port="0" />
+		<edge from-layer="157" from-port="0" to-layer="158" to-port="1" />
+		<edge from-layer="158" from-port="2" to-layer="159" to-port="1" />
+		<edge from-layer="159" from-port="2" to-layer="163" to-port="0" />
+		<edge from-layer="159" from-port="2" to-layer="170" to-port="0" />
+		<edge from-layer="160" from-port="0" to-layer="162" to-port="0" />
+		<edge from-layer="160" from-port="0" to-layer="169" to-port="0" />
+		<edge from-layer="161" from-port="0" to-layer="167" to-port="0" />
+		<edge from-layer="161" from-port="0" to-layer="168" to-port="0" />
+		<edge from-layer="162" from-port="1" to-layer="168" to-port="1" />
+		<edge from-layer="163" from-port="1" to-layer="164" to-port="0" />
 		<edge from-layer="164" from-port="1" to-layer="166" to-port="0" />
 		<edge from-layer="165" from-port="0" to-layer="166" to-port="1" />
 		<edge from-layer="166" from-port="2" to-layer="167" to-port="1" />
-		<edge from-layer="167" from-port="2" to-layer="171" to-port="0" />
-		<edge from-layer="167" from-port="2" to-layer="178" to-port="0" />
-		<edge from-layer="168" from-port="0" to-layer="170" to-port="0" />
-		<edge from-layer="168" from-port="0" to-layer="177" to-port="0" />
-		<edge from-layer="169" from-port="0" to-layer="175" to-port="0" />
-		<edge from-layer="169" from-port="0" to-layer="176" to-port="0" />
-		<edge from-layer="170" from-port="1" to-layer="176" to-port="1" />
-		<edge from-layer="171" from-port="1" to-layer="172" to-port="0" />
-		<edge from-layer="172" from-port="1" to-layer="174" to-port="0" />
-		<edge from-layer="173" from-port="0" to-layer="174" to-port="1" />
-		<edge from-layer="174" from-port="2" to-layer="175" to-port="1" />
-		<edge from-layer="175" from-port="2" to-layer="176" to-port="2" />
-		<edge from-layer="176" from-port="3" to-layer="177" to-port="1" />
-		<edge from-layer="177" from-port="2" to-layer="178" to-port="1" />
-		<edge from-layer="178" from-port="2" to-layer="179" to-port="0" />
-		<edge from-layer="179" from-port="1" to-layer="184" to-port="0" />
-		<edge from-layer="180" from-port="0" to-layer="184" to-port="1" />
-		<edge from-layer="181" from-port="0" to-layer="184" to-port="2" />
-		<edge from-layer="182" from-port="0" to-layer="184" to-port="3" />
+		<edge from-layer="167" from-port="2" to-layer="168" to-port="2" />
+		<edge from-layer="168" from-port="3" to-layer="169" to-port="1" />
+		<edge from-layer="169" from-port="2" to-layer="170" to-port="1" />
+		<edge from-layer="170" from-port="2" to-layer="171" to-port="0" />
+		<edge from-layer="171" from-port="1" to-layer="176" to-port="0" />
+		<edge from-layer="172" from-port="0" to-layer="176" to-port="1" />
+		<edge from-layer="173" from-port="0" to-layer="176" to-port="2" />
+		<edge from-layer="174" from-port="0" to-layer="176" to-port="3" />
+		<edge from-layer="175" from-port="0" to-layer="176" to-port="4" />
+		<edge from-layer="176" from-port="5" to-layer="177" to-port="0" />
+		<edge from-layer="176" from-port="5" to-layer="187" to-port="0" />
+		<edge from-layer="177" from-port="1" to-layer="184" to-port="0" />
+		<edge from-layer="178" from-port="0" to-layer="181" to-port="0" />
+		<edge from-layer="178" from-port="0" to-layer="184" to-port="1" />
+		<edge from-layer="179" from-port="0" to-layer="184" to-port="2" />
+		<edge from-layer="180" from-port="0" to-layer="182" to-port="0" />
+		<edge from-layer="181" from-port="1" to-layer="182" to-port="1" />
+		<edge from-layer="182" from-port="2" to-layer="184" to-port="3" />
 		<edge from-layer="183" from-port="0" to-layer="184" to-port="4" />
-		<edge from-layer="184" from-port="5" to-layer="185" to-port="0" />
-		<edge from-layer="184" from-port="5" to-layer="195" to-port="0" />
-		<edge from-layer="185" from-port="1" to-layer="192" to-port="0" />
-		<edge from-layer="186" from-port="0" to-layer="189" to-port="0" />
-		<edge from-layer="186" from-port="0" to-layer="192" to-port="1" />
-		<edge from-layer="187" from-port="0" to-layer="192" to-port="2" />
-		<edge from-layer="188" from-port="0" to-layer="190" to-port="0" />
-		<edge from-layer="189" from-port="1" to-layer="190" to-port="1" />
-		<edge from-layer="190" from-port="2" to-layer="192" to-port="3" />
+		<edge from-layer="184" from-port="5" to-layer="186" to-port="0" />
+		<edge from-layer="185" from-port="0" to-layer="186" to-port="1" />
+		<edge from-layer="186" from-port="2" to-layer="187" to-port="1" />
+		<edge from-layer="187" from-port="2" to-layer="192" to-port="0" />
+		<edge from-layer="188" from-port="0" to-layer="192" to-port="1" />
+		<edge from-layer="189" from-port="0" to-layer="192" to-port="2" />
+		<edge from-layer="190" from-port="0" to-layer="192" to-port="3" />
 		<edge from-layer="191" from-port="0" to-layer="192" to-port="4" />
-		<edge from-layer="192" from-port="5" to-layer="194" to-port="0" />
-		<edge from-layer="193" from-port="0" to-layer="194" to-port="1" />
-		<edge from-layer="194" from-port="2" to-layer="195" to-port="1" />
-		<edge from-layer="195" from-port="2" to-layer="200" to-port="0" />
-		<edge from-layer="196" from-port="0" to-layer="200" to-port="1" />
-		<edge from-layer="197" from-port="0" to-layer="200" to-port="2" />
-		<edge from-layer="198" from-port="0" to-layer="200" to-port="3" />
-		<edge from-layer="199" from-port="0" to-layer="200" to-port="4" />
-		<edge from-layer="200" from-port="5" to-layer="205" to-port="0" />
-		<edge from-layer="201" from-port="0" to-layer="202" to-port="0" />
+		<edge from-layer="192" from-port="5" to-layer="197" to-port="0" />
+		<edge from-layer="193" from-port="0" to-layer="194" to-port="0" />
+		<edge from-layer="194" from-port="1" to-layer="196" to-port="0" />
+		<edge from-layer="195" from-port="0" to-layer="196" to-port="1" />
+		<edge from-layer="196" from-port="2" to-layer="197" to-port="1" />
+		<edge from-layer="197" from-port="2" to-layer="201" to-port="0" />
+		<edge from-layer="197" from-port="2" to-layer="208" to-port="0" />
+		<edge from-layer="198" from-port="0" to-layer="200" to-port="0" />
+		<edge from-layer="198" from-port="0" to-layer="207" to-port="0" />
+		<edge from-layer="199" from-port="0" to-layer="205" to-port="0" />
+		<edge from-layer="199" from-port="0" to-layer="206" to-port="0" />
+		<edge from-layer="200" from-port="1" to-layer="206" to-port="1" />
+		<edge from-layer="201" from-port="1" to-layer="202" to-port="0" />
 		<edge from-layer="202" from-port="1" to-layer="204" to-port="0" />
 		<edge from-layer="203" from-port="0" to-layer="204" to-port="1" />
 		<edge from-layer="204" from-port="2" to-layer="205" to-port="1" />
-		<edge from-layer="205" from-port="2" to-layer="209" to-port="0" />
-		<edge from-layer="205" from-port="2" to-layer="216" to-port="0" />
-		<edge from-layer="206" from-port="0" to-layer="208" to-port="0" />
-		<edge from-layer="206" from-port="0" to-layer="215" to-port="0" />
-		<edge from-layer="207" from-port="0" to-layer="214" to-port="0" />
-		<edge from-layer="207" from-port="0" to-layer="213" to-port="0" />
-		<edge from-layer="208" from-port="1" to-layer="214" to-port="1" />
-		<edge from-layer="209" from-port="1" to-layer="210" to-port="0" />
-		<edge from-layer="210" from-port="1" to-layer="212" to-port="0" />
-		<edge from-layer="211" from-port="0" to-layer="212" to-port="1" />
-		<edge from-layer="212" from-port="2" to-layer="213" to-port="1" />
-		<edge from-layer="213" from-port="2" to-layer="214" to-port="2" />
-		<edge from-layer="214" from-port="3" to-layer="215" to-port="1" />
-		<edge from-layer="215" from-port="2" to-layer="216" to-port="1" />
-		<edge from-layer="216" from-port="2" to-layer="217" to-port="0" />
-		<edge from-layer="217" from-port="1" to-layer="222" to-port="0" />
-		<edge from-layer="218" from-port="0" to-layer="222" to-port="1" />
-		<edge from-layer="219" from-port="0" to-layer="222" to-port="2" />
-		<edge from-layer="220" from-port="0" to-layer="222" to-port="3" />
-		<edge from-layer="221" from-port="0" to-layer="222" to-port="4" />
-		<edge from-layer="222" from-port="5" to-layer="223" to-port="0" />
-		<edge from-layer="223" from-port="2" to-layer="228" to-port="0" />
-		<edge from-layer="224" from-port="0" to-layer="225" to-port="0" />
+		<edge from-layer="205" from-port="2" to-layer="206" to-port="2" />
+		<edge from-layer="206" from-port="3" to-layer="207" to-port="1" />
+		<edge from-layer="207" from-port="2" to-layer="208" to-port="1" />
+		<edge from-layer="208" from-port="2" to-layer="209" to-port="0" />
+		<edge from-layer="209" from-port="1" to-layer="214" to-port="0" />
+		<edge from-layer="210" from-port="0" to-layer="214" to-port="1" />
+		<edge from-layer="211" from-port="0" to-layer="214" to-port="2" />
+		<edge from-layer="212" from-port="0" to-layer="214" to-port="3" />
+		<edge from-layer="213" from-port="0" to-layer="214" to-port="4" />
+		<edge from-layer="214" from-port="5" to-layer="215" to-port="0" />
+		<edge from-layer="215" from-port="2" to-layer="220" to-port="0" />
+		<edge from-layer="216" from-port="0" to-layer="217" to-port="0" />
+		<edge from-layer="217" from-port="1" to-layer="219" to-port="0" />
+		<edge from-layer="218" from-port="0" to-layer="219" to-port="1" />
+		<edge from-layer="219" from-port="2" to-layer="220" to-port="1" />
+		<edge from-layer="220" from-port="2" to-layer="224" to-port="0" />
+		<edge from-layer="220" from-port="2" to-layer="231" to-port="0" />
+		<edge from-layer="221" from-port="0" to-layer="223" to-port="0" />
+		<edge from-layer="221" from-port="0" to-layer="230" to-port="0" />
+		<edge from-layer="222" from-port="0" to-layer="229" to-port="0" />
+		<edge from-layer="222" from-port="0" to-layer="228" to-port="0" />
+		<edge from-layer="223" from-port="1" to-layer="229" to-port="1" />
+		<edge from-layer="224" from-port="1" to-layer="225" to-port="0" />
 		<edge from-layer="225" from-port="1" to-layer="227" to-port="0" />
 		<edge from-layer="226" from-port="0" to-layer="227" to-port="1" />
 		<edge from-layer="227" from-port="2" to-layer="228" to-port="1" />
-		<edge from-layer="228" from-port="2" to-layer="232" to-port="0" />
-		<edge from-layer="228" from-port="2" to-layer="239" to-port="0" />
-		<edge from-layer="229" from-port="0" to-layer="231" to-port="0" />
-		<edge from-layer="229" from-port="0" to-layer="238" to-port="0" />
-		<edge from-layer="230" from-port="0" to-layer="236" to-port="0" />
-		<edge from-layer="230" from-port="0" to-layer="237" to-port="0" />
-		<edge from-layer="231" from-port="1" to-layer="237" to-port="1" />
-		<edge from-layer="232" from-port="1" to-layer="233" to-port="0" />
-		<edge from-layer="233" from-port="1" to-layer="235" to-port="0" />
-		<edge from-layer="234" from-port="0" to-layer="235" to-port="1" />
-		<edge from-layer="235" from-port="2" to-layer="236" to-port="1" />
-		<edge from-layer="236" from-port="2" to-layer="237" to-port="2" />
-		<edge from-layer="237" from-port="3" to-layer="238" to-port="1" />
-		<edge from-layer="238" from-port="2" to-layer="239" to-port="1" />
-		<edge from-layer="239" from-port="2" to-layer="240" to-port="0" />
-		<edge from-layer="240" from-port="1" to-layer="245" to-port="0" />
-		<edge from-layer="241" from-port="0" to-layer="245" to-port="1" />
-		<edge from-layer="242" from-port="0" to-layer="245" to-port="2" />
-		<edge from-layer="243" from-port="0" to-layer="245" to-port="3" />
-		<edge from-layer="244" from-port="0" to-layer="245" to-port="4" />
-		<edge from-layer="245" from-port="5" to-layer="250" to-port="0" />
-		<edge from-layer="246" from-port="0" to-layer="247" to-port="0" />
+		<edge from-layer="228" from-port="2" to-layer="229" to-port="2" />
+		<edge from-layer="229" from-port="3" to-layer="230" to-port="1" />
+		<edge from-layer="230" from-port="2" to-layer="231" to-port="1" />
+		<edge from-layer="231" from-port="2" to-layer="232" to-port="0" />
+		<edge from-layer="232" from-port="1" to-layer="237" to-port="0" />
+		<edge from-layer="233" from-port="0" to-layer="237" to-port="1" />
+		<edge from-layer="234" from-port="0" to-layer="237" to-port="2" />
+		<edge from-layer="235" from-port="0" to-layer="237" to-port="3" />
+		<edge from-layer="236" from-port="0" to-layer="237" to-port="4" />
+		<edge from-layer="237" from-port="5" to-layer="242" to-port="0" />
+		<edge from-layer="238" from-port="0" to-layer="239" to-port="0" />
+		<edge from-layer="239" from-port="1" to-layer="241" to-port="0" />
+		<edge from-layer="240" from-port="0" to-layer="241" to-port="1" />
+		<edge from-layer="241" from-port="2" to-layer="242" to-port="1" />
+		<edge from-layer="242" from-port="2" to-layer="246" to-port="0" />
+		<edge from-layer="242" from-port="2" to-layer="253" to-port="0" />
+		<edge from-layer="243" from-port="0" to-layer="245" to-port="0" />
+		<edge from-layer="243" from-port="0" to-layer="252" to-port="0" />
+		<edge from-layer="244" from-port="0" to-layer="250" to-port="0" />
+		<edge from-layer="244" from-port="0" to-layer="251" to-port="0" />
+		<edge from-layer="245" from-port="1" to-layer="251" to-port="1" />
+		<edge from-layer="246" from-port="1" to-layer="247" to-port="0" />
 		<edge from-layer="247" from-port="1" to-layer="249" to-port="0" />
 		<edge from-layer="248" from-port="0" to-layer="249" to-port="1" />
 		<edge from-layer="249" from-port="2" to-layer="250" to-port="1" />
-		<edge from-layer="250" from-port="2" to-layer="254" to-port="0" />
-		<edge from-layer="250" from-port="2" to-layer="261" to-port="0" />
-		<edge from-layer="251" from-port="0" to-layer="253" to-port="0" />
-		<edge from-layer="251" from-port="0" to-layer="260" to-port="0" />
-		<edge from-layer="252" from-port="0" to-layer="258" to-port="0" />
-		<edge from-layer="252" from-port="0" to-layer="259" to-port="0" />
-		<edge from-layer="253" from-port="1" to-layer="259" to-port="1" />
-		<edge from-layer="254" from-port="1" to-layer="255" to-port="0" />
-		<edge from-layer="255" from-port="1" to-layer="257" to-port="0" />
-		<edge from-layer="256" from-port="0" to-layer="257" to-port="1" />
-		<edge from-layer="257" from-port="2" to-layer="258" to-port="1" />
-		<edge from-layer="258" from-port="2" to-layer="259" to-port="2" />
-		<edge from-layer="259" from-port="3" to-layer="260" to-port="1" />
-		<edge from-layer="260" from-port="2" to-layer="261" to-port="1" />
-		<edge from-layer="261" from-port="2" to-layer="262" to-port="0" />
-		<edge from-layer="262" from-port="1" to-layer="267" to-port="0" />
-		<edge from-layer="263" from-port="0" to-layer="267" to-port="1" />
-		<edge from-layer="264" from-port="0" to-layer="267" to-port="2" />
-		<edge from-layer="265" from-port="0" to-layer="267" to-port="3" />
+		<edge from-layer="250" from-port="2" to-layer="251" to-port="2" />
+		<edge from-layer="251" from-port="3" to-layer="252" to-port="1" />
+		<edge from-layer="252" from-port="2" to-layer="253" to-port="1" />
+		<edge from-layer="253" from-port="2" to-layer="254" to-port="0" />
+		<edge from-layer="254" from-port="1" to-layer="259" to-port="0" />
+		<edge from-layer="255" from-port="0" to-layer="259" to-port="1" />
+		<edge from-layer="256" from-port="0" to-layer="259" to-port="2" />
+		<edge from-layer="257" from-port="0" to-layer="259" to-port="3" />
+		<edge from-layer="258" from-port="0" to-layer="259" to-port="4" />
+		<edge from-layer="259" from-port="5" to-layer="260" to-port="0" />
+		<edge from-layer="259" from-port="5" to-layer="270" to-port="0" />
+		<edge from-layer="260" from-port="1" to-layer="267" to-port="0" />
+		<edge from-layer="261" from-port="0" to-layer="264" to-port="0" />
+		<edge from-layer="261" from-port="0" to-layer="267" to-port="1" />
+		<edge from-layer="262" from-port="0" to-layer="267" to-port="2" />
+		<edge from-layer="263" from-port="0" to-layer="265" to-port="0" />
+		<edge from-layer="264" from-port="1" to-layer="265" to-port="1" />
+		<edge from-layer="265" from-port="2" to-layer="267" to-port="3" />
 		<edge from-layer="266" from-port="0" to-layer="267" to-port="4" />
-		<edge from-layer="267" from-port="5" to-layer="268" to-port="0" />
-		<edge from-layer="267" from-port="5" to-layer="278" to-port="0" />
-		<edge from-layer="268" from-port="1" to-layer="275" to-port="0" />
-		<edge from-layer="269" from-port="0" to-layer="272" to-port="0" />
-		<edge from-layer="269" from-port="0" to-layer="275" to-port="1" />
-		<edge from-layer="270" from-port="0" to-layer="275" to-port="2" />
-		<edge from-layer="271" from-port="0" to-layer="273" to-port="0" />
-		<edge from-layer="272" from-port="1" to-layer="273" to-port="1" />
-		<edge from-layer="273" from-port="2" to-layer="275" to-port="3" />
+		<edge from-layer="267" from-port="5" to-layer="269" to-port="0" />
+		<edge from-layer="268" from-port="0" to-layer="269" to-port="1" />
+		<edge from-layer="269" from-port="2" to-layer="270" to-port="1" />
+		<edge from-layer="270" from-port="2" to-layer="275" to-port="0" />
+		<edge from-layer="271" from-port="0" to-layer="275" to-port="1" />
+		<edge from-layer="272" from-port="0" to-layer="275" to-port="2" />
+		<edge from-layer="273" from-port="0" to-layer="275" to-port="3" />
 		<edge from-layer="274" from-port="0" to-layer="275" to-port="4" />
-		<edge from-layer="275" from-port="5" to-layer="277" to-port="0" />
-		<edge from-layer="276" from-port="0" to-layer="277" to-port="1" />
-		<edge from-layer="277" from-port="2" to-layer="278" to-port="1" />
-		<edge from-layer="278" from-port="2" to-layer="283" to-port="0" />
-		<edge from-layer="279" from-port="0" to-layer="283" to-port="1" />
-		<edge from-layer="280" from-port="0" to-layer="283" to-port="2" />
-		<edge from-layer="281" from-port="0" to-layer="283" to-port="3" />
-		<edge from-layer="282" from-port="0" to-layer="283" to-port="4" />
-		<edge from-layer="283" from-port="5" to-layer="288" to-port="0" />
-		<edge from-layer="284" from-port="0" to-layer="285" to-port="0" />
+		<edge from-layer="275" from-port="5" to-layer="280" to-port="0" />
+		<edge from-layer="276" from-port="0" to-layer="277" to-port="0" />
+		<edge from-layer="277" from-port="1" to-layer="279" to-port="0" />
+		<edge from-layer="278" from-port="0" to-layer="279" to-port="1" />
+		<edge from-layer="279" from-port="2" to-layer="280" to-port="1" />
+		<edge from-layer="280" from-port="2" to-layer="284" to-port="0" />
+		<edge from-layer="280" from-port="2" to-layer="291" to-port="0" />
+		<edge from-layer="281" from-port="0" to-layer="283" to-port="0" />
+		<edge from-layer="281" from-port="0" to-layer="290" to-port="0" />
+		<edge from-layer="282" from-port="0" to-layer="288" to-port="0" />
+		<edge from-layer="282" from-port="0" to-layer="289" to-port="0" />
+		<edge from-layer="283" from-port="1" to-layer="289" to-port="1" />
+		<edge from-layer="284" from-port="1" to-layer="285" to-port="0" />
 		<edge from-layer="285" from-port="1" to-layer="287" to-port="0" />
 		<edge from-layer="286" from-port="0" to-layer="287" to-port="1" />
 		<edge from-layer="287" from-port="2" to-layer="288" to-port="1" />
-		<edge from-layer="288" from-port="2" to-layer="292" to-port="0" />
-		<edge from-layer="288" from-port="2" to-layer="299" to-port="0" />
-		<edge from-layer="289" from-port="0" to-layer="291" to-port="0" />
-		<edge from-layer="289" from-port="0" to-layer="298" to-port="0" />
-		<edge from-layer="290" from-port="0" to-layer="296" to-port="0" />
-		<edge from-layer="290" from-port="0" to-layer="297" to-port="0" />
-		<edge from-layer="291" from-port="1" to-layer="297" to-port="1" />
-		<edge from-layer="292" from-port="1" to-layer="293" to-port="0" />
-		<edge from-layer="293" from-port="1" to-layer="295" to-port="0" />
-		<edge from-layer="294" from-port="0" to-layer="295" to-port="1" />
-		<edge from-layer="295" from-port="2" to-layer="296" to-port="1" />
-		<edge from-layer="296" from-port="2" to-layer="297" to-port="2" />
-		<edge from-layer="297" from-port="3" to-layer="298" to-port="1" />
-		<edge from-layer="298" from-port="2" to-layer="299" to-port="1" />
-		<edge from-layer="299" from-port="2" to-layer="300" to-port="0" />
-		<edge from-layer="300" from-port="1" to-layer="305" to-port="0" />
-		<edge from-layer="301" from-port="0" to-layer="305" to-port="1" />
-		<edge from-layer="302" from-port="0" to-layer="305" to-port="2" />
-		<edge from-layer="303" from-port="0" to-layer="305" to-port="3" />
-		<edge from-layer="304" from-port="0" to-layer="305" to-port="4" />
-		<edge from-layer="305" from-port="5" to-layer="306" to-port="0" />
-		<edge from-layer="306" from-port="2" to-layer="311" to-port="0" />
-		<edge from-layer="307" from-port="0" to-layer="308" to-port="0" />
+		<edge from-layer="288" from-port="2" to-layer="289" to-port="2" />
+		<edge from-layer="289" from-port="3" to-layer="290" to-port="1" />
+		<edge from-layer="290" from-port="2" to-layer="291" to-port="1" />
+		<edge from-layer="291" from-port="2" to-layer="292" to-port="0" />
+		<edge from-layer="292" from-port="1" to-layer="297" to-port="0" />
+		<edge from-layer="293" from-port="0" to-layer="297" to-port="1" />
+		<edge from-layer="294" from-port="0" to-layer="297" to-port="2" />
+		<edge from-layer="295" from-port="0" to-layer="297" to-port="3" />
+		<edge from-layer="296" from-port="0" to-layer="297" to-port="4" />
+		<edge from-layer="297" from-port="5" to-layer="298" to-port="0" />
+		<edge from-layer="298" from-port="2" to-layer="303" to-port="0" />
+		<edge from-layer="299" from-port="0" to-layer="300" to-port="0" />
+		<edge from-layer="300" from-port="1" to-layer="302" to-port="0" />
+		<edge from-layer="301" from-port="0" to-layer="302" to-port="1" />
+		<edge from-layer="302" from-port="2" to-layer="303" to-port="1" />
+		<edge from-layer="303" from-port="2" to-layer="307" to-port="0" />
+		<edge from-layer="303" from-port="2" to-layer="314" to-port="0" />
+		<edge from-layer="304" from-port="0" to-layer="306" to-port="0" />
+		<edge from-layer="304" from-port="0" to-layer="313" to-port="0" />
+		<edge from-layer="305" from-port="0" to-layer="311" to-port="0" />
+		<edge from-layer="305" from-port="0" to-layer="312" to-port="0" />
+		<edge from-layer="306" from-port="1" to-layer="312" to-port="1" />
+		<edge from-layer="307" from-port="1" to-layer="308" to-port="0" />
 		<edge from-layer="308" from-port="1" to-layer="310" to-port="0" />
 		<edge from-layer="309" from-port="0" to-layer="310" to-port="1" />
 		<edge from-layer="310" from-port="2" to-layer="311" to-port="1" />
-		<edge from-layer="311" from-port="2" to-layer="315" to-port="0" />
-		<edge from-layer="311" from-port="2" to-layer="322" to-port="0" />
-		<edge from-layer="312" from-port="0" to-layer="314" to-port="0" />
-		<edge from-layer="312" from-port="0" to-layer="321" to-port="0" />
-		<edge from-layer="313" from-port="0" to-layer="319" to-port="0" />
-		<edge from-layer="313" from-port="0" to-layer="320" to-port="0" />
-		<edge from-layer="314" from-port="1" to-layer="320" to-port="1" />
-		<edge from-layer="315" from-port="1" to-layer="316" to-port="0" />
-		<edge from-layer="316" from-port="1" to-layer="318" to-port="0" />
-		<edge from-layer="317" from-port="0" to-layer="318" to-port="1" />
-		<edge from-layer="318" from-port="2" to-layer="319" to-port="1" />
-		<edge from-layer="319" from-port="2" to-layer="320" to-port="2" />
-		<edge from-layer="320" from-port="3" to-layer="321" to-port="1" />
-		<edge from-layer="321" from-port="2" to-layer="322" to-port="1" />
-		<edge from-layer="322" from-port="2" to-layer="323" to-port="0" />
-		<edge from-layer="323" from-port="1" to-layer="328" to-port="0" />
-		<edge from-layer="324" from-port="0" to-layer="328" to-port="1" />
-		<edge from-layer="325" from-port="0" to-layer="328" to-port="2" />
-		<edge from-layer="326" from-port="0" to-layer="328" to-port="3" />
-		<edge from-layer="327" from-port="0" to-layer="328" to-port="4" />
-		<edge from-layer="328" from-port="5" to-layer="333" to-port="0" />
-		<edge from-layer="329" from-port="0" to-layer="330" to-port="0" />
+		<edge from-layer="311" from-port="2" to-layer="312" to-port="2" />
+		<edge from-layer="312" from-port="3" to-layer="313" to-port="1" />
+		<edge from-layer="313" from-port="2" to-layer="314" to-port="1" />
+		<edge from-layer="314" from-port="2" to-layer="315" to-port="0" />
+		<edge from-layer="315" from-port="1" to-layer="320" to-port="0" />
+		<edge from-layer="316" from-port="0" to-layer="320" to-port="1" />
+		<edge from-layer="317" from-port="0" to-layer="320" to-port="2" />
+		<edge from-layer="318" from-port="0" to-layer="320" to-port="3" />
+		<edge from-layer="319" from-port="0" to-layer="320" to-port="4" />
+		<edge from-layer="320" from-port="5" to-layer="325" to-port="0" />
+		<edge from-layer="321" from-port="0" to-layer="322" to-port="0" />
+		<edge from-layer="322" from-port="1" to-layer="324" to-port="0" />
+		<edge from-layer="323" from-port="0" to-layer="324" to-port="1" />
+		<edge from-layer="324" from-port="2" to-layer="325" to-port="1" />
+		<edge from-layer="325" from-port="2" to-layer="329" to-port="0" />
+		<edge from-layer="325" from-port="2" to-layer="336" to-port="0" />
+		<edge from-layer="326" from-port="0" to-layer="328" to-port="0" />
+		<edge from-layer="326" from-port="0" to-layer="335" to-port="0" />
+		<edge from-layer="327" from-port="0" to-layer="333" to-port="0" />
+		<edge from-layer="327" from-port="0" to-layer="334" to-port="0" />
+		<edge from-layer="328" from-port="1" to-layer="334" to-port="1" />
+		<edge from-layer="329" from-port="1" to-layer="330" to-port="0" />
 		<edge from-layer="330" from-port="1" to-layer="332" to-port="0" />
 		<edge from-layer="331" from-port="0" to-layer="332" to-port="1" />
 		<edge from-layer="332" from-port="2" to-layer="333" to-port="1" />
-		<edge from-layer="333" from-port="2" to-layer="344" to-port="0" />
-		<edge from-layer="333" from-port="2" to-layer="337" to-port="0" />
-		<edge from-layer="334" from-port="0" to-layer="343" to-port="0" />
-		<edge from-layer="334" from-port="0" to-layer="336" to-port="0" />
-		<edge from-layer="335" from-port="0" to-layer="341" to-port="0" />
-		<edge from-layer="335" from-port="0" to-layer="342" to-port="0" />
-		<edge from-layer="336" from-port="1" to-layer="342" to-port="1" />
-		<edge from-layer="337" from-port="1" to-layer="338" to-port="0" />
-		<edge from-layer="338" from-port="1" to-layer="340" to-port="0" />
-		<edge from-layer="339" from-port="0" to-layer="340" to-port="1" />
-		<edge from-layer="340" from-port="2" to-layer="341" to-port="1" />
-		<edge from-layer="341" from-port="2" to-layer="342" to-port="2" />
-		<edge from-layer="342" from-port="3" to-layer="343" to-port="1" />
-		<edge from-layer="343" from-port="2" to-layer="344" to-port="1" />
-		<edge from-layer="344" from-port="2" to-layer="345" to-port="0" />
-		<edge from-layer="345" from-port="1" to-layer="350" to-port="0" />
-		<edge from-layer="346" from-port="0" to-layer="350" to-port="1" />
-		<edge from-layer="347" from-port="0" to-layer="350" to-port="2" />
-		<edge from-layer="348" from-port="0" to-layer="350" to-port="3" />
+		<edge from-layer="333" from-port="2" to-layer="334" to-port="2" />
+		<edge from-layer="334" from-port="3" to-layer="335" to-port="1" />
+		<edge from-layer="335" from-port="2" to-layer="336" to-port="1" />
+		<edge from-layer="336" from-port="2" to-layer="337" to-port="0" />
+		<edge from-layer="337" from-port="1" to-layer="342" to-port="0" />
+		<edge from-layer="338" from-port="0" to-layer="342" to-port="1" />
+		<edge from-layer="339" from-port="0" to-layer="342" to-port="2" />
+		<edge from-layer="340" from-port="0" to-layer="342" to-port="3" />
+		<edge from-layer="341" from-port="0" to-layer="342" to-port="4" />
+		<edge from-layer="342" from-port="5" to-layer="343" to-port="0" />
+		<edge from-layer="342" from-port="5" to-layer="353" to-port="0" />
+		<edge from-layer="343" from-port="1" to-layer="350" to-port="0" />
+		<edge from-layer="344" from-port="0" to-layer="347" to-port="0" />
+		<edge from-layer="344" from-port="0" to-layer="350" to-port="1" />
+		<edge from-layer="345" from-port="0" to-layer="350" to-port="2" />
+		<edge from-layer="346" from-port="0" to-layer="348" to-port="0" />
+		<edge from-layer="347" from-port="1" to-layer="348" to-port="1" />
+		<edge from-layer="348" from-port="2" to-layer="350" to-port="3" />
 		<edge from-layer="349" from-port="0" to-layer="350" to-port="4" />
-		<edge from-layer="350" from-port="5" to-layer="351" to-port="0" />
-		<edge from-layer="350" from-port="5" to-layer="361" to-port="0" />
-		<edge from-layer="351" from-port="1" to-layer="358" to-port="0" />
-		<edge from-layer="352" from-port="0" to-layer="358" to-port="1" />
-		<edge from-layer="352" from-port="0" to-layer="355" to-port="0" />
-		<edge from-layer="353" from-port="0" to-layer="358" to-port="2" />
-		<edge from-layer="354" from-port="0" to-layer="356" to-port="0" />
-		<edge from-layer="355" from-port="1" to-layer="356" to-port="1" />
-		<edge from-layer="356" from-port="2" to-layer="358" to-port="3" />
+		<edge from-layer="350" from-port="5" to-layer="352" to-port="0" />
+		<edge from-layer="351" from-port="0" to-layer="352" to-port="1" />
+		<edge from-layer="352" from-port="2" to-layer="353" to-port="1" />
+		<edge from-layer="353" from-port="2" to-layer="358" to-port="0" />
+		<edge from-layer="354" from-port="0" to-layer="358" to-port="1" />
+		<edge from-layer="355" from-port="0" to-layer="358" to-port="2" />
+		<edge from-layer="356" from-port="0" to-layer="358" to-port="3" />
 		<edge from-layer="357" from-port="0" to-layer="358" to-port="4" />
-		<edge from-layer="358" from-port="5" to-layer="360" to-port="0" />
-		<edge from-layer="359" from-port="0" to-layer="360" to-port="1" />
-		<edge from-layer="360" from-port="2" to-layer="361" to-port="1" />
-		<edge from-layer="361" from-port="2" to-layer="366" to-port="0" />
-		<edge from-layer="362" from-port="0" to-layer="366" to-port="1" />
-		<edge from-layer="363" from-port="0" to-layer="366" to-port="2" />
-		<edge from-layer="364" from-port="0" to-layer="366" to-port="3" />
-		<edge from-layer="365" from-port="0" to-layer="366" to-port="4" />
-		<edge from-layer="366" from-port="5" to-layer="371" to-port="0" />
-		<edge from-layer="367" from-port="0" to-layer="368" to-port="0" />
+		<edge from-layer="358" from-port="5" to-layer="363" to-port="0" />
+		<edge from-layer="359" from-port="0" to-layer="360" to-port="0" />
+		<edge from-layer="360" from-port="1" to-layer="362" to-port="0" />
+		<edge from-layer="361" from-port="0" to-layer="362" to-port="1" />
+		<edge from-layer="362" from-port="2" to-layer="363" to-port="1" />
+		<edge from-layer="363" from-port="2" to-layer="367" to-port="0" />
+		<edge from-layer="363" from-port="2" to-layer="374" to-port="0" />
+		<edge from-layer="364" from-port="0" to-layer="366" to-port="0" />
+		<edge from-layer="364" from-port="0" to-layer="373" to-port="0" />
+		<edge from-layer="365" from-port="0" to-layer="371" to-port="0" />
+		<edge from-layer="365" from-port="0" to-layer="372" to-port="0" />
+		<edge from-layer="366" from-port="1" to-layer="372" to-port="1" />
+		<edge from-layer="367" from-port="1" to-layer="368" to-port="0" />
 		<edge from-layer="368" from-port="1" to-layer="370" to-port="0" />
 		<edge from-layer="369" from-port="0" to-layer="370" to-port="1" />
 		<edge from-layer="370" from-port="2" to-layer="371" to-port="1" />
-		<edge from-layer="371" from-port="2" to-layer="375" to-port="0" />
-		<edge from-layer="371" from-port="2" to-layer="382" to-port="0" />
-		<edge from-layer="372" from-port="0" to-layer="374" to-port="0" />
-		<edge from-layer="372" from-port="0" to-layer="381" to-port="0" />
-		<edge from-layer="373" from-port="0" to-layer="379" to-port="0" />
-		<edge from-layer="373" from-port="0" to-layer="380" to-port="0" />
-		<edge from-layer="374" from-port="1" to-layer="380" to-port="1" />
-		<edge from-layer="375" from-port="1" to-layer="376" to-port="0" />
-		<edge from-layer="376" from-port="1" to-layer="378" to-port="0" />
-		<edge from-layer="377" from-port="0" to-layer="378" to-port="1" />
-		<edge from-layer="378" from-port="2" to-layer="379" to-port="1" />
-		<edge from-layer="379" from-port="2" to-layer="380" to-port="2" />
-		<edge from-layer="380" from-port="3" to-layer="381" to-port="1" />
-		<edge from-layer="381" from-port="2" to-layer="382" to-port="1" />
-		<edge from-layer="382" from-port="2" to-layer="383" to-port="0" />
-		<edge from-layer="383" from-port="1" to-layer="388" to-port="0" />
-		<edge from-layer="384" from-port="0" to-layer="388" to-port="1" />
-		<edge from-layer="385" from-port="0" to-layer="388" to-port="2" />
-		<edge from-layer="386" from-port="0" to-layer="388" to-port="3" />
-		<edge from-layer="387" from-port="0" to-layer="388" to-port="4" />
-		<edge from-layer="388" from-port="5" to-layer="389" to-port="0" />
-		<edge from-layer="389" from-port="2" to-layer="394" to-port="0" />
-		<edge from-layer="390" from-port="0" to-layer="391" to-port="0" />
+		<edge from-layer="371" from-port="2" to-layer="372" to-port="2" />
+		<edge from-layer="372" from-port="3" to-layer="373" to-port="1" />
+		<edge from-layer="373" from-port="2" to-layer="374" to-port="1" />
+		<edge from-layer="374" from-port="2" to-layer="375" to-port="0" />
+		<edge from-layer="375" from-port="1" to-layer="380" to-port="0" />
+		<edge from-layer="376" from-port="0" to-layer="380" to-port="1" />
+		<edge from-layer="377" from-port="0" to-layer="380" to-port="2" />
+		<edge from-layer="378" from-port="0" to-layer="380" to-port="3" />
+		<edge from-layer="379" from-port="0" to-layer="380" to-port="4" />
+		<edge from-layer="380" from-port="5" to-layer="381" to-port="0" />
+		<edge from-layer="381" from-port="2" to-layer="386" to-port="0" />
+		<edge from-layer="382" from-port="0" to-layer="383" to-port="0" />
+		<edge from-layer="383" from-port="1" to-layer="385" to-port="0" />
+		<edge from-layer="384" from-port="0" to-layer="385" to-port="1" />
+		<edge from-layer="385" from-port="2" to-layer="386" to-port="1" />
+		<edge from-layer="386" from-port="2" to-layer="397" to-port="0" />
+		<edge from-layer="386" from-port="2" to-layer="390" to-port="0" />
+		<edge from-layer="387" from-port="0" to-layer="396" to-port="0" />
+		<edge from-layer="387" from-port="0" to-layer="389" to-port="0" />
+		<edge from-layer="388" from-port="0" to-layer="394" to-port="0" />
+		<edge from-layer="388" from-port="0" to-layer="395" to-port="0" />
+		<edge from-layer="389" from-port="1" to-layer="395" to-port="1" />
+		<edge from-layer="390" from-port="1" to-layer="391" to-port="0" />
 		<edge from-layer="391" from-port="1" to-layer="393" to-port="0" />
 		<edge from-layer="392" from-port="0" to-layer="393" to-port="1" />
 		<edge from-layer="393" from-port="2" to-layer="394" to-port="1" />
-		<edge from-layer="394" from-port="2" to-layer="398" to-port="0" />
-		<edge from-layer="394" from-port="2" to-layer="405" to-port="0" />
-		<edge from-layer="395" from-port="0" to-layer="397" to-port="0" />
-		<edge from-layer="395" from-port="0" to-layer="404" to-port="0" />
-		<edge from-layer="396" from-port="0" to-layer="402" to-port="0" />
-		<edge from-layer="396" from-port="0" to-layer="403" to-port="0" />
-		<edge from-layer="397" from-port="1" to-layer="403" to-port="1" />
-		<edge from-layer="398" from-port="1" to-layer="399" to-port="0" />
-		<edge from-layer="399" from-port="1" to-layer="401" to-port="0" />
-		<edge from-layer="400" from-port="0" to-layer="401" to-port="1" />
-		<edge from-layer="401" from-port="2" to-layer="402" to-port="1" />
-		<edge from-layer="402" from-port="2" to-layer="403" to-port="2" />
-		<edge from-layer="403" from-port="3" to-layer="404" to-port="1" />
-		<edge from-layer="404" from-port="2" to-layer="405" to-port="1" />
-		<edge from-layer="405" from-port="2" to-layer="406" to-port="0" />
-		<edge from-layer="406" from-port="1" to-layer="411" to-port="0" />
-		<edge from-layer="407" from-port="0" to-layer="411" to-port="1" />
-		<edge from-layer="408" from-port="0" to-layer="411" to-port="2" />
-		<edge from-layer="409" from-port="0" to-layer="411" to-port="3" />
-		<edge from-layer="410" from-port="0" to-layer="411" to-port="4" />
-		<edge from-layer="411" from-port="5" to-layer="416" to-port="0" />
-		<edge from-layer="412" from-port="0" to-layer="413" to-port="0" />
+		<edge from-layer="394" from-port="2" to-layer="395" to-port="2" />
+		<edge from-layer="395" from-port="3" to-layer="396" to-port="1" />
+		<edge from-layer="396" from-port="2" to-layer="397" to-port="1" />
+		<edge from-layer="397" from-port="2" to-layer="398" to-port="0" />
+		<edge from-layer="398" from-port="1" to-layer="403" to-port="0" />
+		<edge from-layer="399" from-port="0" to-layer="403" to-port="1" />
+		<edge from-layer="400" from-port="0" to-layer="403" to-port="2" />
+		<edge from-layer="401" from-port="0" to-layer="403" to-port="3" />
+		<edge from-layer="402" from-port="0" to-layer="403" to-port="4" />
+		<edge from-layer="403" from-port="5" to-layer="408" to-port="0" />
+		<edge from-layer="404" from-port="0" to-layer="405" to-port="0" />
+		<edge from-layer="405" from-port="1" to-layer="407" to-port="0" />
+		<edge from-layer="406" from-port="0" to-layer="407" to-port="1" />
+		<edge from-layer="407" from-port="2" to-layer="408" to-port="1" />
+		<edge from-layer="408" from-port="2" to-layer="412" to-port="0" />
+		<edge from-layer="408" from-port="2" to-layer="419" to-port="0" />
+		<edge from-layer="409" from-port="0" to-layer="411" to-port="0" />
+		<edge from-layer="409" from-port="0" to-layer="418" to-port="0" />
+		<edge from-layer="410" from-port="0" to-layer="416" to-port="0" />
+		<edge from-layer="410" from-port="0" to-layer="417" to-port="0" />
+		<edge from-layer="411" from-port="1" to-layer="417" to-port="1" />
+		<edge from-layer="412" from-port="1" to-layer="413" to-port="0" />
 		<edge from-layer="413" from-port="1" to-layer="415" to-port="0" />
 		<edge from-layer="414" from-port="0" to-layer="415" to-port="1" />
 		<edge from-layer="415" from-port="2" to-layer="416" to-port="1" />
-		<edge from-layer="416" from-port="2" to-layer="427" to-port="0" />
-		<edge from-layer="416" from-port="2" to-layer="420" to-port="0" />
-		<edge from-layer="417" from-port="0" to-layer="426" to-port="0" />
-		<edge from-layer="417" from-port="0" to-layer="419" to-port="0" />
-		<edge from-layer="418" from-port="0" to-layer="424" to-port="0" />
-		<edge from-layer="418" from-port="0" to-layer="425" to-port="0" />
-		<edge from-layer="419" from-port="1" to-layer="425" to-port="1" />
-		<edge from-layer="420" from-port="1" to-layer="421" to-port="0" />
-		<edge from-layer="421" from-port="1" to-layer="423" to-port="0" />
-		<edge from-layer="422" from-port="0" to-layer="423" to-port="1" />
-		<edge from-layer="423" from-port="2" to-layer="424" to-port="1" />
-		<edge from-layer="424" from-port="2" to-layer="425" to-port="2" />
-		<edge from-layer="425" from-port="3" to-layer="426" to-port="1" />
-		<edge from-layer="426" from-port="2" to-layer="427" to-port="1" />
-		<edge from-layer="427" from-port="2" to-layer="428" to-port="0" />
-		<edge from-layer="428" from-port="1" to-layer="433" to-port="0" />
-		<edge from-layer="429" from-port="0" to-layer="433" to-port="1" />
-		<edge from-layer="430" from-port="0" to-layer="433" to-port="2" />
-		<edge from-layer="431" from-port="0" to-layer="433" to-port="3" />
-		<edge from-layer="432" from-port="0" to-layer="433" to-port="4" />
-		<edge from-layer="433" from-port="5" to-layer="438" to-port="0" />
-		<edge from-layer="434" from-port="0" to-layer="435" to-port="0" />
+		<edge from-layer="416" from-port="2" to-layer="417" to-port="2" />
+		<edge from-layer="417" from-port="3" to-layer="418" to-port="1" />
+		<edge from-layer="418" from-port="2" to-layer="419" to-port="1" />
+		<edge from-layer="419" from-port="2" to-layer="420" to-port="0" />
+		<edge from-layer="420" from-port="1" to-layer="425" to-port="0" />
+		<edge from-layer="421" from-port="0" to-layer="425" to-port="1" />
+		<edge from-layer="422" from-port="0" to-layer="425" to-port="2" />
+		<edge from-layer="423" from-port="0" to-layer="425" to-port="3" />
+		<edge from-layer="424" from-port="0" to-layer="425" to-port="4" />
+		<edge from-layer="425" from-port="5" to-layer="430" to-port="0" />
+		<edge from-layer="426" from-port="0" to-layer="427" to-port="0" />
+		<edge from-layer="427" from-port="1" to-layer="429" to-port="0" />
+		<edge from-layer="428" from-port="0" to-layer="429" to-port="1" />
+		<edge from-layer="429" from-port="2" to-layer="430" to-port="1" />
+		<edge from-layer="430" from-port="2" to-layer="441" to-port="0" />
+		<edge from-layer="430" from-port="2" to-layer="434" to-port="0" />
+		<edge from-layer="431" from-port="0" to-layer="440" to-port="0" />
+		<edge from-layer="431" from-port="0" to-layer="433" to-port="0" />
+		<edge from-layer="432" from-port="0" to-layer="438" to-port="0" />
+		<edge from-layer="432" from-port="0" to-layer="439" to-port="0" />
+		<edge from-layer="433" from-port="1" to-layer="439" to-port="1" />
+		<edge from-layer="434" from-port="1" to-layer="435" to-port="0" />
 		<edge from-layer="435" from-port="1" to-layer="437" to-port="0" />
 		<edge from-layer="436" from-port="0" to-layer="437" to-port="1" />
 		<edge from-layer="437" from-port="2" to-layer="438" to-port="1" />
-		<edge from-layer="438" from-port="2" to-layer="449" to-port="0" />
-		<edge from-layer="438" from-port="2" to-layer="442" to-port="0" />
-		<edge from-layer="439" from-port="0" to-layer="441" to-port="0" />
-		<edge from-layer="439" from-port="0" to-layer="448" to-port="0" />
-		<edge from-layer="440" from-port="0" to-layer="446" to-port="0" />
-		<edge from-layer="440" from-port="0" to-layer="447" to-port="0" />
-		<edge from-layer="441" from-port="1" to-layer="447" to-port="1" />
-		<edge from-layer="442" from-port="1" to-layer="443" to-port="0" />
-		<edge from-layer="443" from-port="1" to-layer="445" to-port="0" />
-		<edge from-layer="444" from-port="0" to-layer="445" to-port="1" />
-		<edge from-layer="445" from-port="2" to-layer="446" to-port="1" />
-		<edge from-layer="446" from-port="2" to-layer="447" to-port="2" />
-		<edge from-layer="447" from-port="3" to-layer="448" to-port="1" />
-		<edge from-layer="448" from-port="2" to-layer="449" to-port="1" />
-		<edge from-layer="449" from-port="2" to-layer="450" to-port="0" />
-		<edge from-layer="450" from-port="1" to-layer="452" to-port="0" />
-		<edge from-layer="450" from-port="1" to-layer="454" to-port="0" />
-		<edge from-layer="451" from-port="0" to-layer="452" to-port="1" />
-		<edge from-layer="452" from-port="2" to-layer="459" to-port="0" />
-		<edge from-layer="453" from-port="0" to-layer="454" to-port="1" />
-		<edge from-layer="454" from-port="3" to-layer="456" to-port="0" />
-		<edge from-layer="455" from-port="0" to-layer="456" to-port="1" />
-		<edge from-layer="456" from-port="2" to-layer="457" to-port="0" />
-		<edge from-layer="457" from-port="1" to-layer="458" to-port="0" />
+		<edge from-layer="438" from-port="2" to-layer="439" to-port="2" />
+		<edge from-layer="439" from-port="3" to-layer="440" to-port="1" />
+		<edge from-layer="440" from-port="2" to-layer="441" to-port="1" />
+		<edge from-layer="441" from-port="2" to-layer="442" to-port="0" />
+		<edge from-layer="442" from-port="1" to-layer="444" to-port="0" />
+		<edge from-layer="442" from-port="1" to-layer="446" to-port="0" />
+		<edge from-layer="443" from-port="0" to-layer="444" to-port="1" />
+		<edge from-layer="444" from-port="2" to-layer="451" to-port="0" />
+		<edge from-layer="445" from-port="0" to-layer="446" to-port="1" />
+		<edge from-layer="446" from-port="3" to-layer="448" to-port="0" />
+		<edge from-layer="447" from-port="0" to-layer="448" to-port="1" />
+		<edge from-layer="448" from-port="2" to-layer="449" to-port="0" />
+		<edge from-layer="449" from-port="1" to-layer="450" to-port="0" />
 	</edges>
 	<rt_info>
 		<info name="OpenVINO Runtime" value="2026.5.0-23836-f36b4c17f38-releases/2026/5" />
 		<nncf>
 			<friendly_names_were_updated value="True" />
 			<quantization>
-				<advanced_parameters value="{}" />
+				<advanced_accuracy_restorer_parameters value="{'max_num_iterations': 9223372036854775807, 'tune_hyperparams': False, 'ranking_subset_size': None, 'num_ranking_workers': None, 'intermediate_model_dir': None, 'restore_mode': 'activations_and_weights'}" />
+				<advanced_parameters value="{'overflow_fix': None, 'quantize_outputs': False, 'inplace_statistics': True, 'disable_channel_alignment': True, 'disable_bias_correction': False, 'batchwise_statistics': None, 'activations_quantization_params': None, 'weights_quantization_params': None, 'quantizer_propagation_rule': '3', 'activations_range_estimator_params': {'min': {'statistics_type': None, 'aggregator_type': None, 'clipping_value': None, 'quantile_outlier_prob': 0.0001}, 'max': {'statistics_type': None, 'aggregator_type': None, 'clipping_value': None, 'quantile_outlier_prob': 0.0001}}, 'weights_range_estimator_params': {'min': {'statistics_type': None, 'aggregator_type': None, 'clipping_value': None, 'quantile_outlier_prob': 0.0001}, 'max': {'statistics_type': None, 'aggregator_type': None, 'clipping_value': None, 'quantile_outlier_prob': 0.0001}}, 'bias_correction_params': {'apply_for_all_nodes': False, 'threshold': None}, 'smooth_quant_alphas': {'convolution': -1, 'matmul': 0.95}, 'smooth_quant_alpha': None, 'backend_params': {'compress_weights': False}}" />
+				<advanced_quantization_parameters value="{}" />
+				<drop_type value="absolute" />
 				<fast_bias_correction value="True" />
 				<ignored_scope value="None" />
+				<max_drop value="0.004" />
 				<model_type value="None" />
-				<preset value="performance" />
+				<preset value="mixed" />
 				<subset_size value="128" />
 				<target_device value="ANY" />
 			</quantization>
 			<version value="3.4.0" />
 		</nncf>
 		<volmap>
-			<recipe value="{&quot;calibration&quot;: &quot;sim:1000-1127:1&quot;, &quot;weights&quot;: &quot;cocoon.pt&quot;, &quot;nncf&quot;: &quot;3.4.0&quot;}" />
-			<weights_sha256 value="3a16e441339e762d786f8a5db2934ec8f95c6031d9631f7a05dffb28f432b685" />
+			<recipe value="{&quot;calibration&quot;: &quot;sim:1000-1127:1&quot;, &quot;validation&quot;: &quot;sim:1500-1531:2&quot;, &quot;max_drop&quot;: 0.004, &quot;weights&quot;: &quot;cocoon.pt&quot;, &quot;nncf&quot;: &quot;3.4.0&quot;}" />
+			<weights_sha256 value="385f0ee9e9cb0020d35fc01c4304380c89ce3f602be1bbe4045946deded07a5c" />
 		</volmap>
 	</rt_info>
 </net>
