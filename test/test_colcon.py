@@ -96,6 +96,8 @@ def test_installed_segmenter_labels_a_frame_with_the_default_qos(
                              'the installed segmenter to subscribe', [process])
         log = process.log()
         assert 'ready: subscribed to 5 topics' in log and f'weights {weights_path}' in log
+        # The precision line; the check frames were installed with the weights.
+        assert 'precision ' in log and ' (auto): ' in log and 'no check frames' not in log
         rng = np.random.default_rng(0)
         cloud = np.zeros(500, [('x', '<f4'), ('y', '<f4'), ('z', '<f4')])
         cloud['x'] = rng.uniform(1.0, 20.0, 500)

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 import torch
 
-from volmap_ros.config import load_preset
+from volmap_ros.config import apply_overrides, load_preset
 from volmap_ros.model import save_checkpoint, VolMapNet, VolMapNetConfig, WeightsError
 from volmap_ros.pipeline import OUTPUT_DTYPE, output_points, STAGES, VolMapPipeline
 from volmap_ros.pointcloud import rosbags_cloud
@@ -94,7 +94,8 @@ def test_from_config_checks_weights(tmp_path):
         VolMapPipeline.from_config(CONFIG, weights=str(names))
     good = tmp_path / 'good.pt'
     save_checkpoint(good, small_model(), class_names=CONFIG.class_names, rig={})
-    assert VolMapPipeline.from_config(CONFIG, weights=str(good)).engine is not None
+    fp32 = apply_overrides(CONFIG, ['model.precision:=fp32'])  # no precision measurement
+    assert VolMapPipeline.from_config(fp32, weights=str(good)).engine is not None
 
 
 def test_unknown_sensor_name():

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from helpers import REAL_DATA
-from volmap_ros.config import config_to_dict, load_preset
+from volmap_ros.config import apply_overrides, config_to_dict, load_preset
 from volmap_ros.data.sources import open_source, SourceOptions
 from volmap_ros.learning.evaluation import evaluate_frames
 from volmap_ros.model import load_model, shipped_weights_path
@@ -40,8 +40,9 @@ def test_shipped_weights_are_small_and_describe_themselves(preset):
         if spec.startswith('sim:'):
             first, _, last = spec.split(':')[1].partition('-')
             assert int(last or first) < 9000
-    # The node's loader accepts them for the preset (channels, classes).
-    VolMapPipeline.from_config(config)
+    # The node's loader accepts them for the preset (channels, classes); fp32: the precision
+    # decision is test_precision.py's.
+    VolMapPipeline.from_config(apply_overrides(config, ['model.precision:=fp32']))
 
 
 def test_cocoon_weights_meet_the_paper_targets_on_held_out_frames():
