@@ -79,6 +79,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help='also run the full cycle at every precision this CPU has')
     parser.add_argument('--busy-core', action='store_true',
                         help='also run the cycles with a spinning process on another core')
+    parser.add_argument('--compare-threads', action='store_true',
+                        help='also run the cycle with 1 and with 2 threads in alternating '
+                             'blocks, idle and with another process spinning')
     parser.add_argument('--peers', metavar='JSON', default='',
                         help='median cycles of the peers (issue #13): {preset: {peer: ms or '
                              '{"median_ms": ms}}}; gives ratio_to_best_peer')
@@ -544,6 +547,11 @@ def format_table(results: dict[str, Any]) -> str:
         if busy:
             lines.append(f'  other core busy: total {busy["total"]["median_ms"]:.2f} / '
                          f'{busy["total"]["p95_ms"]:.2f} ms = {busy["ratio_to_idle"]:.2f} x idle')
+        for count, entry in (r.get('threads') or {}).items():
+            lines.append(f'  {count} thread(s), {entry["backend"]}: total idle '
+                         f'{entry["idle"]["median_ms"]:.2f} / {entry["idle"]["p95_ms"]:.2f} ms, '
+                         f'other core busy {entry["busy"]["median_ms"]:.2f} / '
+                         f'{entry["busy"]["p95_ms"]:.2f} ms')
         for name, entry in (r.get('precisions') or {}).items():
             lines.append(f'  at {name:<5} total {entry["total"]["median_ms"]:6.2f} ms, '
                          f'inference {entry["stages"]["inference"]["median_ms"]:5.2f} ms, '
@@ -572,8 +580,8 @@ def run_bench(presets: Sequence[str], cycles: int = 200, warmup: int = 20, threa
               frames: int = 10, seed: int = 0, peak_size: int = 2048, iou_check: str = '',
               low_precision: str = 'openvino-bf16', real_data: str | os.PathLike | None = None,
               compare: bool = False, log: Any = None, precision: str = 'auto',
-              compare_precisions: bool = False, busy_core: bool = False, peers: str = ''
-              ) -> dict[str, Any]:
+              compare_precisions: bool = False, busy_core: bool = False, peers: str = '',
+              compare_threads: bool = False) -> dict[str, Any]:
     """Benchmark ``presets``; the JSON-ready results (see the module docstring)."""
     from volmap_ros.config import load_preset
     from volmap_ros.inference import make_engine, precision_assets, set_threads
@@ -650,6 +658,12 @@ def run_bench(presets: Sequence[str], cycles: int = 200, warmup: int = 20, threa
                 'total': total,
                 'stages': {stage: summary(busy['samples'][stage]) for stage in STAGES},
                 'ratio_to_idle': total['median_ms'] / results[preset]['total']['median_ms']}
+        if compare_threads:
+            if log:
+                log(f'{preset}: 1 and 2 threads, idle and with another process spinning...')
+            results[preset]['threads'] = _per_thread_count(
+                config, model, backend, precision, assets, inputs, cycles)
+            set_threads(threads)
         if compare_precisions:
             results[preset]['precisions'] = _per_precision(
                 config, model, assets, inputs, cycles, warmup, supported, log)
@@ -704,20 +718,54 @@ def run_bench(presets: Sequence[str], cycles: int = 200, warmup: int = 20, threa
     return results
 
 
+def _per_thread_count(config: Any, model: Any, backend: str, precision: str, assets: Any,
+                      inputs: Sequence[dict[str, Any]], cycles: int, rounds: int = 5
+                      ) -> dict[str, dict[str, Any]]:
+    """The full cycle with 1 and 2 threads (the engine built for each, at the precision its
+    decision picks), in alternating blocks, idle and then with another process spinning:
+    {threads: {idle, busy (median_ms, p95_ms), backend, precision}}."""
+    import contextlib
+
+    from volmap_ros.inference import make_engine, set_threads
+
+    engines = {}
+    for count in (1, 2):
+        set_threads(count)
+        engines[count] = make_engine(model, backend, config.grid.shape, precision=precision,
+                                     assets=assets)
+    samples: dict[tuple[int, bool], list[float]] = {(n, b): [] for n in engines
+                                                     for b in (False, True)}
+    for busy in (False, True):
+        with BusyCore() if busy else contextlib.nullcontext():
+            for _ in range(rounds):
+                for count, engine in engines.items():
+                    set_threads(count)
+                    time.sleep(0.05)  # the other engine's threads stop spinning first
+                    run = bench_preset(config, engine, inputs, max(1, cycles // rounds), 2)
+                    samples[(count, busy)] += run['samples']['total']
+    return {str(count): {'idle': summary(samples[(count, False)]),
+                         'busy': summary(samples[(count, True)]),
+                         'backend': engine.name,
+                         'precision': getattr(engine, 'precision', 'fp32')}
+            for count, engine in engines.items()}
+
+
 def _per_precision(config: Any, model: Any, assets: Any, inputs: Sequence[dict[str, Any]],
                    cycles: int, warmup: int, supported: Sequence[str], log: Any
                    ) -> dict[str, dict[str, Any]]:
     """The full cycle with the OpenVINO engine at each precision this CPU has (int8 where the
-    weights have an IR), named explicitly: {precision: {total, stages, gflops, decision}}."""
+    weights have an IR), named explicitly and not checked (whether each passes the check is
+    the decision's): {precision: {total, stages, gflops}}."""
     from volmap_ros.inference import EngineUnavailable, make_engine
 
     shape = config.grid.shape
     gflop = model.gflop(shape[1], shape[2])
+    unchecked = dataclasses.replace(assets, check=None)
     out = {}
     for name in supported:
         try:
             engine = make_engine(model, 'openvino', shape, strict=True, precision=name,
-                                 assets=assets)
+                                 assets=unchecked)
         except EngineUnavailable as exc:
             if log:
                 log(f'{name}: not available ({exc})')
@@ -726,10 +774,8 @@ def _per_precision(config: Any, model: Any, assets: Any, inputs: Sequence[dict[s
             log(f'  full cycle at {name}...')
         run = bench_preset(config, engine, inputs, cycles, warmup)
         stages = {stage: summary(run['samples'][stage]) for stage in STAGES}
-        decision = getattr(engine, 'decision', None)
         out[name] = {'total': summary(run['samples']['total']), 'stages': stages,
-                     'gflops': gflop / stages['inference']['median_ms'] * 1e3,
-                     'decision': decision.to_dict() if decision is not None else None}
+                     'gflops': gflop / stages['inference']['median_ms'] * 1e3}
     return out
 
 
@@ -763,7 +809,7 @@ def run(args: argparse.Namespace) -> int:
             iou_check=args.iou_check, low_precision=args.low_precision,
             real_data=args.real_data, compare=args.compare_backends, log=_log,
             precision=args.precision, compare_precisions=args.compare_precisions,
-            busy_core=args.busy_core, peers=args.peers)
+            busy_core=args.busy_core, peers=args.peers, compare_threads=args.compare_threads)
     except (BenchError, ConfigError, EngineUnavailable, WeightsError) as exc:
         print(f'volmap bench: {exc}', file=sys.stderr)
         return 2
