@@ -733,8 +733,8 @@ def _per_thread_count(config: Any, model: Any, backend: str, precision: str, ass
         set_threads(count)
         engines[count] = make_engine(model, backend, config.grid.shape, precision=precision,
                                      assets=assets)
-    samples: dict[tuple[int, bool], list[float]] = {(n, b): [] for n in engines
-                                                     for b in (False, True)}
+    samples: dict[tuple[int, bool], list[float]] = {
+        (n, b): [] for n in engines for b in (False, True)}
     for busy in (False, True):
         with BusyCore() if busy else contextlib.nullcontext():
             for _ in range(rounds):
