@@ -58,8 +58,9 @@ def check_preset(result: dict, preset: str, backends: tuple[str, ...]) -> None:
 def test_bench_json_tiny(tmp_path: Path) -> None:
     peers = tmp_path / 'peers.json'
     peers.write_text(json.dumps({'cocoon': {'a': {'median_ms': 40.0}, 'b': 20.0}}))
+    # One thread: eager's two threads collapse beside the spinner of --busy-core.
     result = run_bench(tmp_path, '--presets', 'cocoon,kitti', '--backend', 'eager',
-                       '--peers', str(peers), '--busy-core')
+                       '--peers', str(peers), '--busy-core', '--threads', '1')
     assert {'cocoon', 'kitti', 'peak_gflops', 'threads'} <= set(result)
     cocoon = result['cocoon']
     assert cocoon['best_peer'] == 'b'

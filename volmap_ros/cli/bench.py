@@ -17,9 +17,15 @@ the real KITTI scans beside the repository (x, y, z, intensity only, as KITTI ba
 the decode stage derives each point's ring from its elevation). Without a checkpoint the network
 is a random-init VolMapNet of ``--widths``; speed does not depend on the weights' values.
 
-``--compare-backends`` also times the inference alone with every installed backend;
-``--iou-check SPEC`` scores fp32 against the reduced-precision backend on held-out frames.
-Timings are only as good as the machine is quiet: the load average is recorded with them.
+``--compare-backends`` also times the inference alone with every installed backend (and OpenVINO
+at bf16 and int8); ``--compare-precisions`` runs the full cycle at each precision the CPU has;
+``--compare-threads`` with 1 and 2 threads in alternating blocks, idle and with a busy core;
+``--busy-core`` repeats the cycles with a spinning process on the other core (killed at the
+end); ``--iou-check SPEC`` scores fp32 against ``--low-precision`` on held-out frames; ``--peers
+FILE`` gives ``ratio_to_best_peer``. The JSON also holds the precision decision, the bf16 and
+int8 matmul peaks and the shares of them, and the point stages' memory floor (their bytes over
+the measured memcpy bandwidth). Timings are only as good as the machine is quiet: the load
+average is recorded with them.
 """
 
 from __future__ import annotations
