@@ -48,10 +48,12 @@ setup(
         'onnx>=1.16',
         'openvino>=2024.0',
     ] + ros_requires,
-    extras_require={'test': ['pytest>=7', 'pytest-xdist>=3', 'colcon-common-extensions',
-                             'ros-jazzy-ament-flake8',
-                             'flake8', 'flake8-quotes', 'flake8-import-order',
-                             'flake8-builtins', 'flake8-comprehensions']},
+    extras_require={
+        'quantize': ['nncf>=3.4'],  # tools/precision_assets.py (the int8 IR) only
+        'test': ['pytest>=7', 'pytest-xdist>=3', 'colcon-common-extensions',
+                 'ros-jazzy-ament-flake8', 'flake8', 'flake8-quotes', 'flake8-import-order',
+                 'flake8-builtins', 'flake8-comprehensions'],
+    },
     zip_safe=True,
     maintainer='volmap_ros maintainers',
     maintainer_email='volmap@example.com',
