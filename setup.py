@@ -23,7 +23,8 @@ setup(
     name=package_name,
     version='0.1.0',
     packages=find_packages(exclude=['test']),
-    package_data={package_name: ['weights/*.pt']},
+    package_data={package_name: [
+        'weights/*.pt', 'weights/*.check.npz', 'weights/*.int8.xml', 'weights/*.int8.bin']},
     data_files=[
         ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
         ('share/' + package_name, ['package.xml']),
@@ -48,10 +49,12 @@ setup(
         'openvino>=2024.0',
         'numba>=0.57',  # optional at run time: the compiled point stages (else numpy)
     ] + ros_requires,
-    extras_require={'test': ['pytest>=7', 'pytest-xdist>=3', 'colcon-common-extensions',
-                             'ros-jazzy-ament-flake8',
-                             'flake8', 'flake8-quotes', 'flake8-import-order',
-                             'flake8-builtins', 'flake8-comprehensions']},
+    extras_require={
+        'quantize': ['nncf>=3.4'],  # tools/precision_assets.py (the int8 IR) only
+        'test': ['pytest>=7', 'pytest-xdist>=3', 'colcon-common-extensions',
+                 'ros-jazzy-ament-flake8', 'flake8', 'flake8-quotes', 'flake8-import-order',
+                 'flake8-builtins', 'flake8-comprehensions'],
+    },
     zip_safe=True,
     maintainer='volmap_ros maintainers',
     maintainer_email='volmap@example.com',

@@ -146,7 +146,7 @@ def settings_lines(config: VolMapConfig, weights: str) -> list[str]:
         f'cell {c.grid.cell_size} m -> [C, H, W] = {list(c.grid.shape)}, '
         f'azimuth fov {c.grid.azimuth_fov_deg} deg, intensity_max {c.grid.intensity_max}',
         f'model: weights {weights}, threads {c.model.threads or "all"}, '
-        f'backend {c.model.backend}',
+        f'backend {c.model.backend}, precision {c.model.precision}',
         f'sync: tolerance {c.sync.tolerance} s, timeout {c.sync.timeout} s, '
         f'max_age {c.sync.max_age} s',
         f'input qos: {c.qos.profile}, depth {c.qos.depth}',
@@ -238,6 +238,9 @@ class SegmenterNode(Node):
                  f'{warmup_ms:.1f} ms')
         choice = self.pipeline.kernel_choice  # resolved before the warm-up's cycles
         (log.warning if choice.level >= logging.WARNING else log.info)(choice.message)
+        decision = getattr(self.pipeline.engine, 'decision', None)
+        if decision is not None:  # which precision runs and why (measured ms, agreement)
+            (log.warning if decision.fallback else log.info)(decision.line())
         log.info(f'ready: subscribed to {len(self._cloud_subs)} topics, publishing '
                  f'{config.output.topic}')
 
