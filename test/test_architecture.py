@@ -15,7 +15,7 @@ from pathlib import Path
 from helpers import REPO
 
 PACKAGE = REPO / 'volmap_ros'
-LAYERS = {'core': 0, 'sim': 1, 'data': 2, 'learning': 3, 'cli': 4, 'ros': 4}
+LAYERS = {'core': 0, 'sim': 1, 'peers': 1, 'data': 2, 'learning': 3, 'cli': 4, 'ros': 4}
 ROS_ONLY = ('rclpy',)
 """What only the nodes import. Message classes (sensor_msgs, std_msgs: plain Python types) may
 be built anywhere, e.g. by the codec's ``rclpy_cloud``; spinning, parameters and QoS may not."""
