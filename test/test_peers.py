@@ -25,7 +25,7 @@ from volmap_ros.peers.pipeline import PeerPipeline
 
 REAL_PEERS = {'squeezeseg': 'volmap_ros/peers/squeezeseg.py',
               'pointnet2': 'volmap_ros/peers/pointnet2.py'}
-TINY_OVERRIDES = {'squeezeseg': {}, 'pointnet2': {}}
+TINY_OVERRIDES = {'squeezeseg': {'squeeze_width': 2}, 'pointnet2': {}}
 """Smoke sizes of the real peers (filled in when they are merged)."""
 
 
