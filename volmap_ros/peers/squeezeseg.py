@@ -453,6 +453,9 @@ class SqueezeSeg(PeerNet):
                              persistent=False)
         self.register_buffer('std', torch.tensor(config.input_std).reshape(1, -1, 1, 1),
                              persistent=False)
+        # The training loop feeds channels-last batches; oneDNN runs them ~20 % faster when the
+        # weights are channels-last too (loading a state dict keeps the layout).
+        self.to(memory_format=torch.channels_last)
 
     # ---------------------------------------------------------------- the peer interface
 
