@@ -208,3 +208,27 @@ def test_cocoon_bands_follow_each_sensor():
     assert empty.point_index.shape == (0,) and not empty.inputs.any()
     labels, confidence = net.backproject(empty, np.zeros((6, 20 * 576), np.float32))
     assert labels.shape == confidence.shape == (0,)
+
+
+@pytest.mark.parametrize('preset', ['cocoon', 'kitti'])
+def test_shipped_squeezeseg_weights_describe_themselves(preset):
+    from volmap_ros.model import shipped_weights_path
+    from volmap_ros.peers import load_network
+
+    path = shipped_weights_path(preset, 'squeezeseg')
+    if not path.is_file():
+        pytest.skip(f'no shipped SqueezeSeg weights at {path}')
+    assert path.stat().st_size < 5e6
+    model, checkpoint = load_network(path)
+    config = load_preset(preset)
+    assert isinstance(model, SqueezeSeg) and checkpoint['model_config']['kind'] == 'squeezeseg'
+    assert model.config == SqueezeSegConfig.for_rig(config)   # the preset's image and widths
+    assert checkpoint['class_names'] == list(config.class_names)
+    assert 'optimizer' not in checkpoint['extra']
+    sources = checkpoint['extra']['training']['sources']
+    assert sources['preset'] == preset
+    for spec in sources['train'] + sources['val']:
+        # Never the held-out seeds, never the evaluation-only real frames.
+        assert not spec.startswith(('kitti:', 'semantickitti', 'squeezeseg:')), spec
+        if spec.startswith('sim:'):
+            assert max(int(s) for s in spec.split(':')[1].replace('-', ',').split(',')) < 9000
