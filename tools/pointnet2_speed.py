@@ -1,4 +1,4 @@
-"""PointNet++ against VolMapNet, eager PyTorch, interleaved: docs/peers_pointnet2.md's figures.
+"""PointNet++ against VolMapNet, eager PyTorch, interleaved: docs/peers.md (PointNet++)'s figures.
 
 Usage (from the repository root, the real data beside it):
     python tools/pointnet2_speed.py speed THREADS     # forward, FPS, train steps, medians of 5

@@ -8,7 +8,7 @@ convolutions + BN + ReLU, max pool over the neighbours), four feature-propagatio
 with the skip features, a unit PointNet), a per-point head (1 x 1 conv + BN + ReLU, dropout,
 1 x 1 conv to the classes). Widths, neighbour counts and sample counts are those of the paper's
 SSG segmentation network; the radii are in metres, chosen for LiDAR scans (see
-:meth:`PointNet2Config.for_rig` and docs/peers_pointnet2.md).
+:meth:`PointNet2Config.for_rig` and docs/peers.md (PointNet++)).
 
 The projection: the fused points inside the rig's grid ROI (what VolMap sees) are sampled to a
 fixed count P, uniformly at random without replacement, by the caller's generator (training) or
