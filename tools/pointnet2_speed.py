@@ -1,4 +1,4 @@
-"""PointNet++ against VolMapNet, eager PyTorch, interleaved: docs/peers.md (PointNet++)'s figures.
+"""PointNet++ against VolMapNet, eager PyTorch, interleaved: the figures of docs/peers.md.
 
 Usage (from the repository root, the real data beside it):
     python tools/pointnet2_speed.py speed THREADS     # forward, FPS, train steps, medians of 5
