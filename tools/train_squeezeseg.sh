@@ -10,7 +10,7 @@ python=${PYTHON:-python}
 real=${REAL:-../shared/data/real}/kitti_tracking/training
 which=${1:-both}
 # Each preset ran in stages, each from the previous stage's model.pt with a fresh cosine schedule
-# (the first stages were planned for a machine more loaded than it turned out to be).
+# (the stages were sized for the machine's load at the time; it fell as other jobs ended).
 if [ "$which" = cocoon ] || [ "$which" = both ]; then
   cocoon=(--model squeezeseg --preset cocoon --data sim:1000-1999:1 --val sim:5000-5039:4
           --density 0.2-0.9 --optimizer adam --lr 2e-3 --batch-size 8 --threads 1 --workers 1)
@@ -20,6 +20,8 @@ if [ "$which" = cocoon ] || [ "$which" = both ]; then
     --init runs/squeezeseg_cocoon/model.pt --output runs/squeezeseg_cocoon2
   "$python" -m volmap_ros.cli train "${cocoon[@]}" --epochs 5 --max-minutes 25 \
     --init runs/squeezeseg_cocoon2/model.pt --output runs/squeezeseg_cocoon3
+  "$python" -m volmap_ros.cli train "${cocoon[@]}" --epochs 4 --max-minutes 18 \
+    --init runs/squeezeseg_cocoon3/model.pt --output runs/squeezeseg_cocoon4
 fi
 if [ "$which" = kitti ] || [ "$which" = both ]; then
   kitti=(--model squeezeseg --preset kitti
@@ -35,4 +37,6 @@ if [ "$which" = kitti ] || [ "$which" = both ]; then
     --init runs/squeezeseg_kitti/model.pt --output runs/squeezeseg_kitti2
   "$python" -m volmap_ros.cli train "${kitti[@]}" --epochs 8 --max-minutes 30 \
     --init runs/squeezeseg_kitti2/model.pt --output runs/squeezeseg_kitti3
+  "$python" -m volmap_ros.cli train "${kitti[@]}" --epochs 8 --max-minutes 18 \
+    --init runs/squeezeseg_kitti3/model.pt --output runs/squeezeseg_kitti4
 fi
