@@ -139,6 +139,14 @@ def test_peers_json_forms(tmp_path: Path) -> None:
     assert load_peers(str(path)) == {'kitti': {'x': 3.0}}
     path.write_text(json.dumps({'cocoon': {'y': {'median_ms': 2.5}, 'z': None}}))
     assert load_peers(str(path)) == {'cocoon': {'y': 2.5}}
+    compare = tmp_path / 'compare.json'  # what `volmap compare --json` writes
+    compare.write_text(json.dumps({'preset': 'kitti', 'latency': [
+        {'model': 'volmap', 'kind': 'volmap', 'engine': 'openvino', 'median_ms': 9.0},
+        {'model': 'squeezeseg', 'kind': 'squeezeseg', 'engine': 'openvino', 'median_ms': 60.0},
+        {'model': 'pointnet2', 'kind': 'pointnet2', 'engine': 'openvino', 'median_ms': None},
+        {'model': 'geometric', 'kind': 'geometric', 'engine': 'numpy', 'median_ms': 5.0}]}))
+    assert load_peers([str(compare), str(path)]) == {'kitti': {'squeezeseg@openvino': 60.0},
+                                                     'cocoon': {'y': 2.5}}
     path.write_text('[{"name": "x"}]')
     with pytest.raises(BenchError, match='--peers'):
         load_peers(str(path))

@@ -88,9 +88,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument('--compare-threads', action='store_true',
                         help='also run the cycle with 1 and with 2 threads in alternating '
                              'blocks, idle and with another process spinning')
-    parser.add_argument('--peers', metavar='JSON', default='',
-                        help='median cycles of the peers (issue #13): {preset: {peer: ms or '
-                             '{"median_ms": ms}}}; gives ratio_to_best_peer')
+    parser.add_argument('--peers', metavar='JSON', action='append', default=[],
+                        help='median cycles of the peers: a `volmap compare --json` file, or '
+                             '{preset: {peer: ms or {"median_ms": ms}}}; repeatable (one per '
+                             'preset); gives ratio_to_best_peer')
     parser.add_argument('--weights', action='append', default=[], metavar='[PRESET=]PATH',
                         help='checkpoint for a preset (or for every preset without PRESET=); '
                              'default: the shipped weights if installed, else random init')
@@ -343,18 +344,31 @@ def stage_bytes(config: Any, messages: dict[str, Any], ground_filter: bool) -> d
     }
 
 
-def load_peers(path: str) -> dict[str, dict[str, float]]:
-    """``--peers`` JSON -> {preset: {peer: median cycle ms}}; BenchError if malformed.
+def load_peers(path: str | Sequence[str]) -> dict[str, dict[str, float]]:
+    """``--peers`` JSON file(s) -> {preset: {peer: median cycle ms}}; BenchError if malformed.
 
-    Accepted: {preset: {peer: ms}}, {preset: {peer: {"median_ms": ms}}} (also under a top-level
-    "peers" key), or {"peers": [{"name":, "preset":, "median_ms":}]}.
+    Accepted: the JSON of ``volmap compare`` (its peers' latency rows, as ``NAME@ENGINE``; not
+    VolMap's or the geometric floor's), {preset: {peer: ms}}, {preset: {peer: {"median_ms":
+    ms}}} (also under a top-level "peers" key), or {"peers": [{"name":, "preset":,
+    "median_ms":}]}.
     """
+    if not isinstance(path, str):
+        table: dict[str, dict[str, float]] = {}
+        for one in path:
+            for preset, peers in load_peers(one).items():
+                table.setdefault(preset, {}).update(peers)
+        return table
     try:
         data = json.loads(Path(path).read_text())
     except (OSError, ValueError) as exc:
         raise BenchError(f'--peers {path}: cannot read JSON ({exc})') from None
+    if isinstance(data, dict) and isinstance(data.get('latency'), list) and 'preset' in data:
+        return {str(data['preset']): {
+            f'{row["model"]}@{row["engine"]}': float(row['median_ms'])
+            for row in data['latency']
+            if row.get('kind') not in ('volmap', 'geometric') and row.get('median_ms')}}
     data = data.get('peers', data) if isinstance(data, dict) else data
-    table: dict[str, dict[str, float]] = {}
+    table = {}
     try:
         if isinstance(data, list):
             for row in data:
@@ -598,7 +612,8 @@ def run_bench(presets: Sequence[str], cycles: int = 200, warmup: int = 20, threa
               frames: int = 10, seed: int = 0, peak_size: int = 2048, iou_check: str = '',
               low_precision: str = 'openvino-bf16', real_data: str | os.PathLike | None = None,
               compare: bool = False, log: Any = None, precision: str = 'auto',
-              compare_precisions: bool = False, busy_core: bool = False, peers: str = '',
+              compare_precisions: bool = False, busy_core: bool = False,
+              peers: str | Sequence[str] = (),
               compare_threads: bool = False) -> dict[str, Any]:
     """Benchmark ``presets``; the JSON-ready results (see the module docstring)."""
     from volmap_ros.config import load_preset
