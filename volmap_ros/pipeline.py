@@ -112,14 +112,21 @@ class VolMapPipeline:
                 self.config.pipeline.kernels)
         return choice
 
-    def segment(self, clouds: Mapping[str, Points | None]) -> SegmentationResult:
-        """Vehicle-frame points per sensor name (None or absent: missing) -> labels."""
-        timings: dict[str, float] = {}
+    def fuse(self, clouds: Mapping[str, Points | None], timings: dict[str, float]
+             ) -> tuple[Points, tuple[str, ...]]:
+        """The rig's clouds in sensor order, concatenated (timed as ``fusion``), and the names
+        of the sensors without one."""
         start = time.perf_counter()
         ordered = [clouds.get(name) for name in self.config.sensor_names]
         missing = tuple(name for name, c in zip(self.config.sensor_names, ordered) if c is None)
         points = fuse(ordered)
         timings['fusion'] = _ms(start)
+        return points, missing
+
+    def segment(self, clouds: Mapping[str, Points | None]) -> SegmentationResult:
+        """Vehicle-frame points per sensor name (None or absent: missing) -> labels."""
+        timings: dict[str, float] = {}
+        points, missing = self.fuse(clouds, timings)
 
         start = time.perf_counter()
         kernels = self.kernel_choice.kernels

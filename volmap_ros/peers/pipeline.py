@@ -27,7 +27,7 @@ import torch
 from torch import nn
 
 from volmap_ros.config import VolMapConfig
-from volmap_ros.fusion import fuse, Points, SensorFrontend
+from volmap_ros.fusion import Points, SensorFrontend
 from volmap_ros.inference import EngineUnavailable, fold_batchnorm
 from volmap_ros.peers.base import PeerError, PeerNet, Projected, UNLABELLED
 from volmap_ros.pipeline import SegmentationResult, VolMapPipeline
@@ -209,11 +209,7 @@ class PeerPipeline(VolMapPipeline):
     def segment(self, clouds: Mapping[str, Points | None]) -> SegmentationResult:
         """Vehicle-frame points per sensor name (None or absent: missing) -> labels."""
         timings: dict[str, float] = {}
-        start = time.perf_counter()
-        ordered = [clouds.get(name) for name in self.config.sensor_names]
-        missing = tuple(name for name, c in zip(self.config.sensor_names, ordered) if c is None)
-        points = fuse(ordered)
-        timings['fusion'] = _ms(start)
+        points, missing = self.fuse(clouds, timings)
 
         start = time.perf_counter()
         projected = self.model.project(points)
