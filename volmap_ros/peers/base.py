@@ -12,8 +12,8 @@ from torch import nn
 
 from volmap_ros.errors import VolmapError
 from volmap_ros.fusion import Points
-
-UNLABELLED = 255
+from volmap_ros.inference import label_confidence_numpy
+from volmap_ros.volume import labels_to_points, UNLABELLED
 """Label of a point no output position covers, and target of a position no label decides."""
 
 
@@ -67,18 +67,16 @@ def position_majority(point_index: np.ndarray, point_labels: np.ndarray, positio
 def gather_labels(point_index: np.ndarray, logits: np.ndarray
                   ) -> tuple[np.ndarray, np.ndarray]:
     """(N,) positions (-1 not covered) and (C, P) logits -> labels (N,) uint8 (255 where not
-    covered) and confidence (N,) float32 (softmax probability of the label, 0 there)."""
-    covered = point_index >= 0
-    labels = np.full(point_index.shape[0], UNLABELLED, np.uint8)
-    confidence = np.zeros(point_index.shape[0], np.float32)
-    if not covered.any():
-        return labels, confidence
-    scores = np.asarray(logits, np.float32)[:, point_index[covered]]  # (C, n)
-    best = np.argmax(scores, axis=0)
-    shifted = np.exp(scores - scores[best, np.arange(best.size)])
-    labels[covered] = best.astype(np.uint8)
-    confidence[covered] = np.reciprocal(shifted.sum(axis=0))
-    return labels, confidence
+    covered) and confidence (N,) float32 (softmax probability of the label, 0 there).
+
+    The softmax runs once per position (the network's output), then each point gathers its
+    position's class, as VolMap's cells are painted onto points."""
+    if not (point_index >= 0).any():
+        return (np.full(point_index.shape[0], UNLABELLED, np.uint8),
+                np.zeros(point_index.shape[0], np.float32))
+    label, confidence = label_confidence_numpy(np.asarray(logits, np.float32))
+    return (labels_to_points(label, point_index, UNLABELLED),
+            labels_to_points(confidence.astype(np.float32, copy=False), point_index, 0.0))
 
 
 class PeerNet(nn.Module):

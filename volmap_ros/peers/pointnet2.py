@@ -422,22 +422,6 @@ class PointNet2(PeerNet):
         target[first] = point_labels[source[first]]
         return target
 
-    def backproject(self, projected: SampledPoints, logits: np.ndarray
-                    ) -> tuple[np.ndarray, np.ndarray]:
-        """(K, P) logits -> labels (N,) uint8 and confidence (N,) float32: each covered point
-        takes its nearest sampled point's class and softmax probability (255 and 0 outside)."""
-        logits = np.asarray(logits, np.float32)
-        shifted = np.exp(logits - logits.max(0, keepdims=True))
-        label = shifted.argmax(0)
-        confidence = (shifted.max(0) / shifted.sum(0)).astype(np.float32)
-        index = projected.point_index
-        covered = index >= 0
-        labels = np.full(index.shape[0], UNLABELLED, np.uint8)
-        scores = np.zeros(index.shape[0], np.float32)
-        labels[covered] = label[index[covered]]
-        scores[covered] = confidence[index[covered]]
-        return labels, scores
-
 
 # --------------------------------------------------------------------------- sampling (numpy)
 

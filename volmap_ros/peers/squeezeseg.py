@@ -55,11 +55,11 @@ import torch.nn.functional as F  # noqa: N812
 from volmap_ros.errors import VolmapError
 from volmap_ros.fusion import Points
 from volmap_ros.peers.base import PeerNet, Projected
+from volmap_ros.volume import UNLABELLED
 
 if TYPE_CHECKING:
     from volmap_ros.config import VolMapConfig
 
-UNLABELLED = 255
 WIDTH_STRIDE = 16
 """The encoder halves the width four times (conv1, pool1, pool3, pool5): cols % 16 == 0."""
 CHANNELS = ('x', 'y', 'z', 'intensity', 'range')
@@ -496,18 +496,3 @@ class SqueezeSeg(PeerNet):
         full = kept >= 0
         target[full] = labels[kept[full]]
         return target
-
-    def backproject(self, projected: Projected, logits: np.ndarray
-                    ) -> tuple[np.ndarray, np.ndarray]:
-        """(C, P) logits -> labels (N,) uint8 (255 not covered), confidence (N,) float32."""
-        logits = np.asarray(logits, np.float32)
-        best = logits.argmax(axis=0)
-        shifted = np.exp(logits - logits.max(axis=0, keepdims=True))
-        confidence = (1.0 / shifted.sum(axis=0)).astype(np.float32)  # exp(0) / sum at the max
-        index = projected.point_index
-        covered = index >= 0
-        labels = np.full(index.shape[0], UNLABELLED, np.uint8)
-        scores = np.zeros(index.shape[0], np.float32)
-        labels[covered] = best[index[covered]]
-        scores[covered] = confidence[index[covered]]
-        return labels, scores
