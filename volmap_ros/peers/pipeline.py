@@ -27,11 +27,10 @@ import torch
 from torch import nn
 
 from volmap_ros.config import VolMapConfig
-from volmap_ros.fusion import Points, SensorFrontend
+from volmap_ros.fusion import Points
 from volmap_ros.inference import EngineUnavailable, fold_batchnorm
 from volmap_ros.peers.base import PeerError, PeerNet, Projected, UNLABELLED
 from volmap_ros.pipeline import SegmentationResult, VolMapPipeline
-from volmap_ros.volume import VolumeEncoder
 
 LOG = logging.getLogger(__name__)
 PEER_BACKENDS = ('auto', 'eager', 'openvino')
@@ -200,11 +199,8 @@ class PeerPipeline(VolMapPipeline):
                  strict: bool = False) -> None:
         if not isinstance(model, PeerNet):
             raise PeerError(f'PeerPipeline needs a PeerNet, got {type(model).__name__}')
-        self.config = config
         self.model = model.eval()
-        self.engine = PeerEngine(self.model, backend, strict)
-        self.encoder = VolumeEncoder(config.grid)
-        self.frontends = {s.name: SensorFrontend(s, i) for i, s in enumerate(config.sensors)}
+        super().__init__(config, PeerEngine(self.model, backend, strict))
 
     def segment(self, clouds: Mapping[str, Points | None]) -> SegmentationResult:
         """Vehicle-frame points per sensor name (None or absent: missing) -> labels."""
