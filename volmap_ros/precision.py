@@ -40,6 +40,7 @@ import numpy as np
 
 from volmap_ros.config import PRECISIONS
 from volmap_ros.errors import VolmapError
+from volmap_ros.metrics import ConfusionMatrix
 
 REDUCED = ('bf16', 'int8')
 """The precisions below fp32, in the order they are tried."""
@@ -146,12 +147,9 @@ def class_iou(predicted: np.ndarray, truth: np.ndarray, classes: int) -> np.ndar
     Returns:
         (K,) IoU in [0, 1], NaN for a class neither the truth nor the prediction has.
     """
-    keep = truth < classes
-    pairs = truth[keep].astype(np.int64) * classes + np.minimum(predicted[keep], classes - 1)
-    confusion = np.bincount(pairs, minlength=classes * classes).reshape(classes, classes)
-    hits = np.diag(confusion).astype(np.float64)
-    union = confusion.sum(0) + confusion.sum(1) - hits
-    return np.where(union > 0, hits / np.maximum(union, 1), np.nan)
+    confusion = ConfusionMatrix(classes)
+    confusion.update(truth, predicted)
+    return confusion.iou()
 
 
 def compare_to_fp32(predicted: np.ndarray, reference: np.ndarray, truth: np.ndarray,
