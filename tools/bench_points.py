@@ -191,16 +191,12 @@ def make_inputs(config: Any, preset: str, real_data: Path | None) -> list[tuple[
     return inputs
 
 
-def summary(samples: list[float]) -> dict[str, float]:
-    values = np.asarray(samples, np.float64)
-    return {'median_ms': float(np.median(values)), 'p95_ms': float(np.percentile(values, 95))}
-
-
 def run(args: argparse.Namespace) -> dict[str, Any]:
     import torch
     from builtin_interfaces.msg import Time
     from std_msgs.msg import Header
 
+    from volmap_ros.cli.bench import summary
     from volmap_ros.config import load_preset
     from volmap_ros.pointcloud import rclpy_cloud
 
