@@ -191,27 +191,118 @@ def test_missing_isa_falls_back_to_fp32(monkeypatch: pytest.MonkeyPatch, tmp_pat
 
 
 @needs_openvino
-def test_auto_checks_on_the_frames_and_caches(monkeypatch: pytest.MonkeyPatch, tmp_path: Path,
-                                              cache: Path) -> None:
-    """The tolerance check on a tiny model; bf16 where this CPU has it, else its error."""
+def test_auto_on_this_cpu_with_its_own_kernels(tmp_path: Path, cache: Path) -> None:
+    """Whatever this CPU is: the real kernels, and a decision that says what it measured."""
     assets = PrecisionAssets(check=write_check(tmp_path / 't.check.npz'))
     engine = make_engine(tiny_model(), 'openvino', TINY, precision='auto', assets=assets)
     decision = engine.decision
+    assert engine.precision == decision.precision and not decision.fallback
+    if precision.cpu_precisions() == ('fp32',):
+        # Nothing below fp32 runs fast here: nothing is measured, and the line says why.
+        assert decision.precision == 'fp32' and decision.trials == ()
+        assert 'no reduced precision to try' in decision.reason
+        assert 'no bf16 support' in decision.reason
+        return
     measured = {t.precision: t for t in decision.trials}
     assert measured['fp32'].agreement == 1.0 and measured['fp32'].iou_gap == 0.0
     assert decision.precision == decide('auto', decision.trials).precision
-    assert engine.precision == decision.precision and not decision.cached
     if 'bf16' in measured and not measured['bf16'].error:
         assert 0.0 <= measured['bf16'].agreement <= 1.0 and measured['bf16'].ms > 0
+
+
+class StandInEngine(inference.OpenVinoEngine):
+    """fp32 kernels under a reduced precision's name: what a CPU would decide, on any CPU."""
+
+    def __init__(self, model, input_shape, precision='fp32', threads=None, *, int8_ir=None,
+                 onnx=None, digest=None) -> None:
+        super().__init__(model, input_shape, 'fp32', threads, onnx=onnx, digest=digest)
+        self.precision = precision
+        self.name = 'openvino' if precision == 'fp32' else f'openvino-{precision}'
+
+
+STAND_IN_MS = {'fp32': 4.0, 'bf16': 1.5, 'int8': 2.5}
+"""Median ms the stand-ins report: bf16 fastest, then int8 (as on an AMX Xeon)."""
+
+CPUS = {
+    # name: (/proc/cpuinfo flags, the precisions measured, what auto picks)
+    'avx2-only (AMD EPYC Zen 2/3)': (('avx2',), (), 'fp32'),
+    'avx512 without bf16 or vnni (Xeon Skylake)': (('avx2', 'avx512f'), (), 'fp32'),
+    'avx512 + vnni, no bf16 (Xeon Cascade Lake)': (('avx2', 'avx512f', 'avx512_vnni'),
+                                                   ('fp32', 'int8'), 'int8'),
+    'avx512 + bf16 (AMD EPYC Zen 4)': (('avx2', 'avx512f', 'avx512_bf16', 'avx512_vnni'),
+                                       ('fp32', 'bf16', 'int8'), 'bf16'),
+    'amx (Xeon Sapphire Rapids)': (precision.CPU_FLAGS, ('fp32', 'bf16', 'int8'), 'bf16'),
+}
+
+
+@needs_openvino
+@pytest.mark.parametrize('cpu', list(CPUS))
+def test_auto_decides_as_each_cpu_would(cpu: str, monkeypatch: pytest.MonkeyPatch,
+                                        tmp_path: Path, cache: Path) -> None:
+    """The decision logic under injected CPU flags (not the kernels: fp32 stand-ins with
+    fixed timings), candidates, measurement, choice and cache included."""
+    flags, measured, chosen = CPUS[cpu]
+    monkeypatch.setattr(precision, 'cpu_flags', lambda: flags)
+    monkeypatch.setattr(inference, 'OpenVinoEngine', StandInEngine)
+    real_measure = precision.measure
+
+    def timed(*args, **kwargs) -> list[Trial]:
+        got = real_measure(*args, **kwargs)
+        for trial in got:
+            trial.ms = STAND_IN_MS[trial.precision]
+        return got
+
+    monkeypatch.setattr(precision, 'measure', timed)
+    int8 = tmp_path / 't.int8.xml'
+    int8.write_text('stand-in')
+    int8.with_suffix('.bin').write_bytes(b'stand-in')
+    assets = PrecisionAssets(check=write_check(tmp_path / 't.check.npz'), int8=int8)
+
+    engine = make_engine(tiny_model(), 'openvino', TINY, precision='auto', assets=assets)
+    decision = engine.decision
+    assert (decision.precision, engine.precision) == (chosen, chosen)
+    assert tuple(t.precision for t in decision.trials) == measured
+    assert all(t.agreement == 1.0 and t.iou_gap == 0.0 for t in decision.trials)
+    assert not decision.fallback and not decision.cached
+    for missing in {'bf16', 'int8'} - set(measured):
+        assert f'no {missing} support' in decision.reason
+    if not measured:
+        assert 'no reduced precision to try' in decision.reason
+        return
+    assert 'fastest within the tolerance' in decision.reason
+    if not cpu.startswith('amx'):
+        return  # the cache once is enough (each start costs an export)
     # The second start reads the decision: nothing is measured again.
-    measure = precision.measure
     monkeypatch.setattr(precision, 'measure', lambda *a, **k: pytest.fail('measured again'))
     again = make_engine(tiny_model(), 'openvino', TINY, precision='auto', assets=assets)
-    assert again.decision.cached and again.precision == decision.precision
-    # Other weights are another key.
-    monkeypatch.setattr(precision, 'measure', measure)
+    assert again.decision.cached and again.precision == chosen
+    # Other weights, or another CPU, are another key.
+    monkeypatch.setattr(precision, 'measure', timed)
     other = make_engine(tiny_model(seed=1), 'openvino', TINY, precision='auto', assets=assets)
     assert not other.decision.cached
+    monkeypatch.setattr(precision, 'cpu_flags', lambda: flags + ('amx_fp16',))
+    moved = make_engine(tiny_model(), 'openvino', TINY, precision='auto', assets=assets)
+    assert not moved.decision.cached and moved.precision == chosen
+
+
+@needs_openvino
+def test_named_precision_the_cpu_lacks_is_not_built(monkeypatch: pytest.MonkeyPatch,
+                                                    tmp_path: Path, cache: Path) -> None:
+    """bf16 asked for by name on an AVX2-only CPU: fp32 with the reason, no bf16 engine."""
+    monkeypatch.setattr(precision, 'cpu_flags', lambda: ('avx2',))
+    built = []
+
+    class Recording(StandInEngine):
+        def __init__(self, model, input_shape, precision='fp32', *args, **kwargs) -> None:
+            built.append(precision)
+            super().__init__(model, input_shape, precision, *args, **kwargs)
+
+    monkeypatch.setattr(inference, 'OpenVinoEngine', Recording)
+    assets = PrecisionAssets(check=write_check(tmp_path / 't.check.npz'))
+    engine = make_engine(tiny_model(), 'openvino', TINY, precision='bf16', assets=assets)
+    assert engine.precision == 'fp32' and engine.decision.fallback
+    assert 'needs AVX512-BF16 or AMX' in engine.decision.reason
+    assert 'bf16' not in built
 
 
 @needs_openvino
