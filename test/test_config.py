@@ -127,3 +127,22 @@ def test_presets_override_only_the_rig(preset):
     assert dataclasses.replace(config.model, preset='cocoon', ground_filter=0.0) == (
         cfg.ModelConfig())
     assert config.class_names == cfg.DEFAULT_CLASS_NAMES
+
+
+def test_every_parameter_is_described_once_in_its_dataclass_field():
+    """The field's ``param`` description is the ROS descriptor's text (``description``) for
+    every parameter of both presets and of a sensor the presets do not have, and every field of
+    every section is such a parameter (a new field without a description fails here)."""
+    fields = cfg.parameter_fields()
+    for section, cls in cfg.SECTIONS.items():
+        assert {f'{section}.{f.name}' for f in dataclasses.fields(cls)} <= set(fields)
+    assert set(cfg.SENSOR_FIELDS) <= set(fields)
+    for name, field in fields.items():
+        assert field.metadata['description'], name
+    names = list(cfg.sensor_parameter_defaults('front', cfg.load_preset('cocoon')))
+    for preset in cfg.PRESETS:
+        names += cfg.parameter_defaults(cfg.load_preset(preset))
+    for name in names:
+        leaf = name.rsplit('.', 1)[-1] if name.startswith('sensors.') else name
+        key = 'sensors.names' if name == 'sensors.names' else leaf
+        assert cfg.description(name) == fields[key].metadata['description'], name

@@ -35,6 +35,16 @@ class ConfigError(VolmapError, ValueError):
     """A configuration value is missing, of the wrong type or impossible; names the key."""
 
 
+def param(default: Any = dataclasses.MISSING, description: str = '') -> Any:
+    """A dataclass field that is a ROS parameter, with its one description.
+
+    The description is the parameter's ROS descriptor text (:data:`DESCRIPTIONS`) and its line
+    in the parameter table of docs/node.md (``tools/param_table.py`` writes it); without
+    ``default`` the field is required.
+    """
+    return field(default=default, metadata={'description': description})
+
+
 @dataclass(frozen=True)
 class SensorConfig:
     """One LiDAR: how it is mounted, what it publishes and how it scans.
@@ -44,19 +54,24 @@ class SensorConfig:
     Rz(yaw) @ Ry(pitch) @ Rx(roll), REP 103) and ``t`` = ``translation`` (metres).
     """
 
-    name: str
-    topic: str
-    frame_id: str
-    vertical_angles_deg: tuple[float, ...]
-    translation: tuple[float, ...] = (0.0, 0.0, 0.0)
-    rotation_rpy_deg: tuple[float, ...] = (0.0, 0.0, 0.0)
-    horizontal_fov_deg: float = 360.0
-    horizontal_resolution_deg: float = 0.25
-    min_range: float = 0.3
-    max_range: float = 80.0
-    range_noise_std: float = 0.02
-    dropout: float = 0.0
-    stamp_offset: float = 0.0
+    name: str  # not a parameter of its own: the entry in sensors.names
+    topic: str = param(description='PointCloud2 input topic')
+    frame_id: str = param(
+        description='expected header.frame_id; clouds of another frame are dropped')
+    vertical_angles_deg: tuple[float, ...] = param(
+        description='layer elevations, ascending (ring 0 lowest)')
+    translation: tuple[float, ...] = param(
+        (0.0, 0.0, 0.0), 'sensor -> vehicle translation [x, y, z], metres')
+    rotation_rpy_deg: tuple[float, ...] = param(
+        (0.0, 0.0, 0.0), 'sensor -> vehicle rotation [roll, pitch, yaw], degrees')
+    # The scan pattern below is what the simulator casts; the pipeline reads only the layers.
+    horizontal_fov_deg: float = param(360.0, 'horizontal field of view (simulator)')
+    horizontal_resolution_deg: float = param(0.25, 'azimuth step (simulator)')
+    min_range: float = param(0.3, 'metres (simulator)')
+    max_range: float = param(80.0, 'metres (simulator)')
+    range_noise_std: float = param(0.02, 'metres (simulator)')
+    dropout: float = param(0.0, 'fraction of lost returns (simulator)')
+    stamp_offset: float = param(0.0, 's; header stamp offset of this sensor (simulator)')
 
     @property
     def layers(self) -> int:
@@ -72,14 +87,14 @@ class GridConfig:
     ``atan2(y, x)`` is outside +-``azimuth_fov_deg`` / 2 are outside the ROI (KITTI's front view).
     """
 
-    x_min: float = -30.0
-    x_max: float = 30.0
-    y_min: float = -20.0
-    y_max: float = 20.0
-    cell_size: float = 0.4
-    channels: int = 4
-    azimuth_fov_deg: float = 360.0
-    intensity_max: float = 1.0
+    x_min: float = param(-30.0, 'ROI start along x, metres (vehicle frame)')
+    x_max: float = param(30.0, 'ROI end along x, metres')
+    y_min: float = param(-20.0, 'ROI start along y, metres')
+    y_max: float = param(20.0, 'ROI end along y, metres')
+    cell_size: float = param(0.4, 'cell edge, metres (must divide the ROI)')
+    channels: int = param(4, 'volume channels C (layers are binned into them)')
+    azimuth_fov_deg: float = param(360.0, 'points outside +-fov/2 around +x are outside the ROI')
+    intensity_max: float = param(1.0, 'intensity that maps to 1.0 in the volume')
 
     @property
     def rows(self) -> int:
@@ -101,53 +116,55 @@ class GridConfig:
 class ModelConfig:
     """Which network and weights the pipeline runs, and how.
 
-    ``weights`` empty means the weights shipped inside the package for the preset named by
-    ``preset``; the network's shape (widths, classes) comes from the checkpoint itself.
-    ``threads`` 0 means all cores. ``backend``: one of BACKENDS; ``auto`` picks the fastest
-    available (see ``volmap bench``), ``eager`` always works. ``check_rig`` false runs weights
-    trained on another grid (cell size, ROI, channels) instead of refusing them.
-    ``precision``: one of PRECISIONS, for the OpenVINO engine; ``auto`` runs the fastest that
-    the CPU has and that agrees with fp32 on the check frames shipped with the weights
-    (:mod:`volmap_ros.precision`); eager and onnxruntime run fp32.
-    ``ground_filter`` > 0: a labelled point lower than this (metres) above its cell's local
-    ground (the lowest point within GROUND_WINDOW_M) becomes background. The network paints a
-    whole 0.4 m cell with one class, so without it the road under a car's edge is car.
+    The network's shape (widths, classes) comes from the checkpoint itself. ``backend`` is one
+    of BACKENDS (``auto`` picks the fastest available, see ``volmap bench``; ``eager`` always
+    works), ``precision`` one of PRECISIONS (:mod:`volmap_ros.precision`); the rig check
+    compares cell size, ROI and channels.
     """
 
-    preset: str = 'cocoon'
-    weights: str = ''
-    threads: int = 0
-    backend: str = 'auto'
-    precision: str = 'auto'
-    check_rig: bool = True
-    ground_filter: float = 0.0
+    preset: str = param('cocoon',
+                        'preset whose shipped weights are used when model.weights is empty')
+    weights: str = param('', 'checkpoint path; empty: the weights shipped in the package')
+    threads: int = param(0, 'inference threads (PyTorch, ONNX Runtime, OpenVINO); 0: all cores')
+    backend: str = param(
+        'auto', 'inference engine: auto | eager | onnxruntime | openvino | openvino-bf16')
+    precision: str = param(
+        'auto', 'OpenVINO precision: auto (fastest within the tolerance of fp32 on the check '
+        'frames) | fp32 | bf16 | int8')
+    check_rig: bool = param(True, 'refuse weights trained on another grid (false: run them anyway)')
+    # The network paints a whole 0.4 m cell with one class, so without the filter the road
+    # under a car's edge is car. The local ground: the lowest point within GROUND_WINDOW_M.
+    ground_filter: float = param(0.0, 'm; labelled points lower than this above the local ground '
+                                 'become background (0: off)')
 
 
 @dataclass(frozen=True)
 class SyncConfig:
     """Grouping of the sensor clouds into one cycle (seconds, on the node's clock)."""
 
-    tolerance: float = 0.04
-    timeout: float = 0.06
-    max_age: float = 1.0
+    tolerance: float = param(0.04, "s; clouds within this of a group's first cloud are one cycle")
+    timeout: float = param(
+        0.06, 's on the node clock; run with the clouds that came this long after the first')
+    max_age: float = param(1.0, 's; clouds older than this behind the newest are dropped')
 
 
 @dataclass(frozen=True)
 class OutputConfig:
     """Published topics: labelled cloud, its colourised copy and the diagnostics."""
 
-    topic: str = '/volmap/labels'
-    colored_topic: str = '/volmap/labels_rgb'
-    slow_cycle_ms: float = 50.0
-    log_period: float = 5.0
+    topic: str = param('/volmap/labels', 'labelled PointCloud2')
+    colored_topic: str = param(
+        '/volmap/labels_rgb', 'colourised copy (rgb field), computed only while subscribed')
+    slow_cycle_ms: float = param(50.0, 'diagnostics WARN above this latency')
+    log_period: float = param(5.0, 's between throttled status logs')
 
 
 @dataclass(frozen=True)
 class QosConfig:
     """Input QoS: ``sensor_data`` (best effort, volatile) or ``reliable``; history depth."""
 
-    profile: str = 'sensor_data'
-    depth: int = 5
+    profile: str = param('sensor_data', 'input QoS: sensor_data (best effort) | reliable')
+    depth: int = param(5, 'input history depth')
 
 
 KERNELS = ('auto', 'numba', 'numpy')
@@ -158,21 +175,24 @@ KERNELS = ('auto', 'numba', 'numpy')
 class PipelineConfig:
     """How the point stages run (decode, volume, back-projection, ground filter, output).
 
-    ``kernels``: ``numba`` runs them as compiled kernels (volmap_ros/kernels.py; the same bytes
-    as numpy), ``numpy`` as vectorised numpy (the reference), ``auto`` numba when it imports,
-    else numpy. ``numba`` when numba does not import falls back to numpy with a warning.
+    The numba kernels (volmap_ros/kernels.py) give the same bytes as the numpy stages, which
+    stay the reference; ``numba`` when numba does not import falls back to numpy with a
+    warning.
     """
 
-    kernels: str = 'auto'
+    kernels: str = param('auto', 'point stages: auto (numba if installed) | numba | numpy')
 
 
 @dataclass(frozen=True)
 class VolMapConfig:
     """Everything the pipeline and the segmenter node need."""
 
-    sensors: tuple[SensorConfig, ...]
-    vehicle_frame: str = 'base_link'
-    class_names: tuple[str, ...] = DEFAULT_CLASS_NAMES
+    sensors: tuple[SensorConfig, ...] = param(
+        description="the rig's sensors, in order (the output sensor field indexes it)")
+    vehicle_frame: str = param(
+        'base_link', 'frame of the output cloud and of the extrinsics (REP 103)')
+    class_names: tuple[str, ...] = param(
+        DEFAULT_CLASS_NAMES, 'label i of the output is class_names[i]; 255 = outside the ROI')
     grid: GridConfig = field(default_factory=GridConfig)
     model: ModelConfig = field(default_factory=ModelConfig)
     sync: SyncConfig = field(default_factory=SyncConfig)
@@ -193,6 +213,11 @@ class VolMapConfig:
     def with_sensors(self, names: typing.Sequence[str]) -> 'VolMapConfig':
         """The same rig with only the named sensors (the sensor ablation)."""
         return dataclasses.replace(self, sensors=tuple(self.sensor(n) for n in names))
+
+
+SECTIONS = {'grid': GridConfig, 'model': ModelConfig, 'sync': SyncConfig,
+            'output': OutputConfig, 'qos': QosConfig, 'pipeline': PipelineConfig}
+"""The config's sections: ``<section>.<field>`` parameters, in the order of the presets."""
 
 
 # --------------------------------------------------------------------------- parsing
@@ -418,21 +443,19 @@ def config_from_dict(data: Mapping[str, Any]) -> VolMapConfig:
             raise ConfigError(f'missing key sensors.{name} (listed in sensors.names)')
         sensors.append(_build(SensorConfig, sensors_section[name], f'sensors.{name}.',
                               extra={'name': name}))
-    sections = {'grid': GridConfig, 'model': ModelConfig, 'sync': SyncConfig,
-                'output': OutputConfig, 'qos': QosConfig, 'pipeline': PipelineConfig}
     kwargs: dict[str, Any] = {'sensors': tuple(sensors)}
     for key, value in data.items():
         if key == 'sensors':
             continue
-        if key in sections:
-            kwargs[key] = _build(sections[key], value, f'{key}.')
+        if key in SECTIONS:
+            kwargs[key] = _build(SECTIONS[key], value, f'{key}.')
         elif key == 'vehicle_frame':
             kwargs[key] = _coerce(value, str, key)
         elif key == 'class_names':
             kwargs[key] = _coerce(value, tuple[str, ...], key)
         else:
             raise ConfigError(f'unknown key {key}; allowed: class_names, vehicle_frame, '
-                              f'sensors, {", ".join(sections)}')
+                              f'sensors, {", ".join(SECTIONS)}')
     config = VolMapConfig(**kwargs)
     _validate(config)
     return config
@@ -563,50 +586,21 @@ def sensor_field_defaults() -> dict[str, Any]:
 SENSOR_FIELDS = tuple(f.name for f in dataclasses.fields(SensorConfig) if f.name != 'name')
 """Per-sensor parameter leaves, in declaration order (``sensors.<name>.<field>``)."""
 
-DESCRIPTIONS = {
-    'vehicle_frame': 'frame of the output cloud and of the extrinsics (REP 103)',
-    'class_names': 'label i of the output is class_names[i]; 255 = outside the ROI',
-    'grid.x_min': 'ROI start along x, metres (vehicle frame)',
-    'grid.x_max': 'ROI end along x, metres',
-    'grid.y_min': 'ROI start along y, metres',
-    'grid.y_max': 'ROI end along y, metres',
-    'grid.cell_size': 'cell edge, metres (must divide the ROI)',
-    'grid.channels': 'volume channels C (layers are binned into them)',
-    'grid.azimuth_fov_deg': 'points outside +-fov/2 around +x are outside the ROI',
-    'grid.intensity_max': 'intensity that maps to 1.0 in the volume',
-    'model.preset': 'preset whose shipped weights are used when model.weights is empty',
-    'model.weights': 'checkpoint path; empty: the weights shipped in the package',
-    'model.threads': 'inference threads (PyTorch, ONNX Runtime, OpenVINO); 0: all cores',
-    'model.backend': 'inference engine: auto | eager | onnxruntime | openvino | openvino-bf16',
-    'model.precision': 'OpenVINO precision: auto (fastest within the tolerance of fp32 on the '
-                       'check frames) | fp32 | bf16 | int8',
-    'model.ground_filter': 'm; labelled points lower than this above the local ground become '
-                           'background (0: off)',
-    'model.check_rig': 'refuse weights trained on another grid (false: run them anyway)',
-    'sync.tolerance': "s; clouds within this of a group's first cloud are one cycle",
-    'sync.timeout': 's on the node clock; run with the clouds that came this long after the first',
-    'sync.max_age': 's; clouds older than this behind the newest are dropped',
-    'output.topic': 'labelled PointCloud2',
-    'output.colored_topic': 'colourised copy (rgb field), computed only while subscribed',
-    'output.slow_cycle_ms': 'diagnostics WARN above this latency',
-    'output.log_period': 's between throttled status logs',
-    'qos.profile': 'input QoS: sensor_data (best effort) | reliable',
-    'qos.depth': 'input history depth',
-    'pipeline.kernels': 'point stages: auto (numba if installed) | numba | numpy',
-    'sensors.names': "the rig's sensors, in order (the output sensor field indexes it)",
-    'topic': 'PointCloud2 input topic',
-    'frame_id': 'expected header.frame_id; clouds of another frame are dropped',
-    'vertical_angles_deg': 'layer elevations, ascending (ring 0 lowest)',
-    'translation': 'sensor -> vehicle translation [x, y, z], metres',
-    'rotation_rpy_deg': 'sensor -> vehicle rotation [roll, pitch, yaw], degrees',
-    'horizontal_fov_deg': 'horizontal field of view (simulator)',
-    'horizontal_resolution_deg': 'azimuth step (simulator)',
-    'min_range': 'metres (simulator)',
-    'max_range': 'metres (simulator)',
-    'range_noise_std': 'metres (simulator)',
-    'dropout': 'fraction of lost returns (simulator)',
-    'stamp_offset': 's; header stamp offset of this sensor (simulator)',
-}
+def parameter_fields() -> dict[str, dataclasses.Field]:
+    """Every parameter's dataclass field by name: ``vehicle_frame``, ``grid.cell_size``, ...,
+    ``sensors.names`` (the ``sensors`` field), and the per-sensor fields by their leaf
+    (``topic``: ``sensors.<name>.topic`` for every sensor)."""
+    top = {f.name: f for f in dataclasses.fields(VolMapConfig)}
+    fields = {name: top[name] for name in ('vehicle_frame', 'class_names')}
+    for section, cls in SECTIONS.items():
+        fields.update((f'{section}.{f.name}', f) for f in dataclasses.fields(cls))
+    fields['sensors.names'] = top['sensors']
+    fields.update((f.name, f) for f in dataclasses.fields(SensorConfig) if f.name in SENSOR_FIELDS)
+    return fields
+
+
+DESCRIPTIONS = {name: f.metadata['description'] for name, f in parameter_fields().items()}
+"""Dotted parameter name (per-sensor fields by their leaf) -> description, from the fields."""
 
 
 def description(name: str) -> str:
@@ -671,7 +665,7 @@ def apply_overrides(config: VolMapConfig, assignments: Sequence[str]) -> VolMapC
         if not sep or not name:
             raise ConfigError(f'-p {assignment!r}: expected NAME:=VALUE')
         if name not in values:
-            raise ConfigError(f'-p {name}: not a parameter; see the README, Parameters')
+            raise ConfigError(f'-p {name}: not a parameter; see docs/node.md, Parameters')
         values[name] = parse_parameter_value(name, text)
     return config_from_parameters(values)
 
