@@ -131,7 +131,8 @@ class ModelConfig:
     precision: str = param(
         'auto', 'OpenVINO precision: auto (fastest within the tolerance of fp32 on the check '
         'frames) | fp32 | bf16 | int8')
-    check_rig: bool = param(True, 'refuse weights trained on another grid (false: run them anyway)')
+    check_rig: bool = param(
+        True, 'refuse weights trained on another grid (false: run them anyway)')
     # The network paints a whole 0.4 m cell with one class, so without the filter the road
     # under a car's edge is car. The local ground: the lowest point within GROUND_WINDOW_M.
     ground_filter: float = param(0.0, 'm; labelled points lower than this above the local ground '
@@ -585,6 +586,7 @@ def sensor_field_defaults() -> dict[str, Any]:
 
 SENSOR_FIELDS = tuple(f.name for f in dataclasses.fields(SensorConfig) if f.name != 'name')
 """Per-sensor parameter leaves, in declaration order (``sensors.<name>.<field>``)."""
+
 
 def parameter_fields() -> dict[str, dataclasses.Field]:
     """Every parameter's dataclass field by name: ``vehicle_frame``, ``grid.cell_size``, ...,
