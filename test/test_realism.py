@@ -12,9 +12,9 @@ from volmap_ros.data.kitti import rings_from_scan_order
 from volmap_ros.fusion import rings_from_elevation_and_offsets
 from volmap_ros.learning.realism import (collect, format_report, real_scans, RealismError,
                                          sim_scans)
-from volmap_ros.sim.scene import (kitti_hdl64e, kitti_scene, KITTI_VERTICAL_ANGLES_DEG,
-                                  KITTI_VERTICAL_OFFSETS_M, LidarModel, SceneConfig,
-                                  SceneConfigError)
+from volmap_ros.sim.lidar import (kitti_hdl64e, KITTI_VERTICAL_ANGLES_DEG,
+                                  KITTI_VERTICAL_OFFSETS_M, LidarModel)
+from volmap_ros.sim.scene import kitti_scene, SceneConfig, SceneConfigError
 
 REAL = REAL_DATA
 TRACKING = REAL / 'kitti_tracking' / 'training'

@@ -10,10 +10,11 @@ import pytest
 from volmap_ros.config import load_preset, VolMapConfig
 from volmap_ros.fusion import Extrinsic
 from volmap_ros.sim import POINT_DTYPE, SceneConfig, Simulator
+from volmap_ros.sim.ground import Ground, RoadLayout
 from volmap_ros.sim.lidar import RigScanner
+from volmap_ros.sim.parts import CAR, PartBuilder, Parts, PEDESTRIAN, TRUCK
 from volmap_ros.sim.raycast import (intersect_boxes, intersect_cylinders, intersect_ellipsoids,
                                     intersect_ground)
-from volmap_ros.sim.scene import CAR, Ground, PartBuilder, Parts, PEDESTRIAN, RoadLayout, TRUCK
 
 
 @pytest.fixture(scope='module')

@@ -9,8 +9,8 @@ import pytest
 
 from volmap_ros.config import load_preset, VolMapConfig
 from volmap_ros.sim import BOX_DTYPE, SceneConfig, SceneConfigError, Simulator
-from volmap_ros.sim.scene import (add_object, CAR, CYCLIST, PartBuilder, PEDESTRIAN, sample_size,
-                                  SIZE_STATS, TRUCK, VAN)
+from volmap_ros.sim.objects import add_object, sample_size, SIZE_STATS
+from volmap_ros.sim.parts import CAR, CYCLIST, PartBuilder, PEDESTRIAN, TRUCK, VAN
 
 
 @pytest.fixture(scope='module')

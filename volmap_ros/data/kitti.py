@@ -362,7 +362,7 @@ def with_scan_order_rings(cloud: np.ndarray, layers: int) -> np.ndarray:
     shuffled cloud), from KITTI's measured lasers and offsets for a 64-layer sensor; the cloud
     unchanged otherwise (the encoder then derives rings from the nominal elevations)."""
     from volmap_ros.fusion import rings_from_elevation_and_offsets
-    from volmap_ros.sim.scene import KITTI_VERTICAL_ANGLES_DEG, KITTI_VERTICAL_OFFSETS_M
+    from volmap_ros.sim.lidar import KITTI_VERTICAL_ANGLES_DEG, KITTI_VERTICAL_OFFSETS_M
     xyz = np.stack([cloud['x'], cloud['y'], cloud['z']], axis=1)
     ring = rings_from_scan_order(xyz, layers)
     if ring.size and ring.min() < 0:

@@ -299,7 +299,7 @@ class SideStats:
         self.channel_agree[0] += np.bincount(bin_[known], (channel == true_channel)[known], k)
         self.channel_agree[1] += np.bincount(bin_[known], minlength=k)
         if known.any():
-            from volmap_ros.sim.scene import KITTI_VERTICAL_ANGLES_DEG, KITTI_VERTICAL_OFFSETS_M
+            from volmap_ros.sim.lidar import KITTI_VERTICAL_ANGLES_DEG, KITTI_VERTICAL_OFFSETS_M
             if len(KITTI_VERTICAL_ANGLES_DEG) == self.layers:
                 fitted = rings_from_elevation_and_offsets(xyz, KITTI_VERTICAL_ANGLES_DEG,
                                                           KITTI_VERTICAL_OFFSETS_M)
@@ -501,7 +501,7 @@ def format_report(real: dict[str, Any], sim: dict[str, Any], nominal: Sequence[f
         row(f'{name} ring', value, sim['ring_from_elevation_correct'].get(name), 3)
         row(f'{name} channel', real['channel_from_elevation_correct'][name],
             sim['channel_from_elevation_correct'].get(name), 3)
-    lines.append('ring from the measured lasers and offsets (sim.scene.KITTI_*) = true ring')
+    lines.append('ring from the measured lasers and offsets (sim.lidar.KITTI_*) = true ring')
     for name, value in real['ring_from_measured_lasers_correct'].items():
         row(f'{name} ring', value, sim['ring_from_measured_lasers_correct'].get(name), 3)
         row(f'{name} channel', real['channel_from_measured_lasers_correct'][name],

@@ -6,7 +6,8 @@ the 3D boxes. ``volmap simulate`` (:mod:`volmap_ros.cli.simulate`) records them 
 """
 
 from volmap_ros.sim.frames import BOX_DTYPE, GT_DTYPE, POINT_DTYPE, SensorScan, SimFrame
-from volmap_ros.sim.scene import LidarModel, SceneConfig, SceneConfigError
+from volmap_ros.sim.lidar import LidarModel
+from volmap_ros.sim.scene import SceneConfig, SceneConfigError
 from volmap_ros.sim.sequence import Simulator
 
 __all__ = ['BOX_DTYPE', 'GT_DTYPE', 'LidarModel', 'POINT_DTYPE', 'SceneConfig',

@@ -1,4 +1,5 @@
-"""LiDAR models from the rig config: scan pattern, ray casting, range noise, dropout, intensity.
+"""LiDAR models: the sensor physics, the KITTI HDL-64E's laser table, and the scanning of a rig
+(scan pattern from the rig config, ray casting, range noise, dropout, intensity).
 
 Each sensor of ``VolMapConfig.sensors`` scans ``horizontal_fov_deg`` in steps of
 ``horizontal_resolution_deg`` (centred on its x axis) at each of its ``vertical_angles_deg``. A
@@ -17,8 +18,84 @@ import numpy as np
 from volmap_ros.config import SensorConfig, VolMapConfig
 from volmap_ros.fusion import Extrinsic
 from volmap_ros.sim.frames import POINT_DTYPE
+from volmap_ros.sim.ground import Ground
+from volmap_ros.sim.parts import Parts, SELF
 from volmap_ros.sim.raycast import cast, ground_normals, part_normals, ScanGrid
-from volmap_ros.sim.scene import Ground, LidarModel, Parts, SELF
+
+
+@dataclass(frozen=True)
+class LidarModel:
+    """Sensor physics shared by every LiDAR of the rig (the per-sensor part is the rig config).
+
+    Intensity of a return at range r from a surface of reflectivity rho hit at incidence angle
+    theta: ``rho * (diffuse + (1 - diffuse) * cos(theta)) / (1 + (r / falloff_range) ** 2)``,
+    times ``1 + N(0, intensity_noise)`` plus ``N(0, intensity_offset_noise)``, clipped to [0, 1].
+    A return weaker than ``detection_threshold`` (before noise) is lost. The sensor spins once
+    per ``spin_period``: a column's ``time`` is its azimuth's share of the sweep.
+
+    Opt-in realism (the defaults leave the simulation as it always was, bit for bit):
+    ``ground_gain``, ``clutter_gain`` and ``object_gain`` scale the reported intensity of
+    returns from the ground, from background parts and from labelled objects (not the
+    detection), ``layer_gains`` (one per layer, for sensors with that many layers) that of each
+    laser (the HDL-64E's lower block reads darker); a reported intensity below ``zero_below``
+    reads 0 (the point is kept), as weak far returns of a real HDL-64E do.
+    ``vertical_angles_deg`` replaces the elevations of every sensor with that many layers
+    (measured lasers instead of the nominal table) and
+    ``vertical_offsets_m`` gives each of those layers' emitter height over the sensor origin
+    (a real HDL-64E's lasers sit 0.12 to 0.21 m above it: a point is offset + range * direction).
+    See :func:`kitti_hdl64e` for the values measured on real KITTI scans.
+    """
+
+    diffuse: float = 0.25
+    falloff_range: float = 60.0
+    detection_threshold: float = 0.004
+    intensity_noise: float = 0.06
+    intensity_offset_noise: float = 0.004
+    spin_period: float = 0.1
+    ground_gain: float = 1.0
+    clutter_gain: float = 1.0
+    object_gain: float = 1.0
+    zero_below: float = 0.0
+    layer_gains: tuple[float, ...] = ()
+    vertical_angles_deg: tuple[float, ...] = ()
+    vertical_offsets_m: tuple[float, ...] = ()
+
+    @property
+    def default_intensity(self) -> bool:
+        """True when no intensity realism option is set (the original model)."""
+        return (self.ground_gain == 1.0 and self.clutter_gain == 1.0
+                and self.object_gain == 1.0 and self.zero_below == 0.0 and not self.layer_gains)
+
+
+KITTI_VERTICAL_ANGLES_DEG = (
+    -25.000, -24.507, -23.971, -23.323, -22.857, -22.438, -21.934, -21.317, -20.787, -20.222,
+    -19.735, -19.321, -18.797, -18.324, -17.730, -17.187, -16.553, -16.177, -15.656, -15.189,
+    -14.599, -14.048, -13.484, -13.040, -12.562, -12.115, -11.599, -10.957, -10.471, -10.063,
+    -9.573, -9.026, -8.711, -8.310, -8.058, -7.679, -7.287, -6.999, -6.676, -6.329, -5.959,
+    -5.611, -5.251, -4.914, -4.588, -4.216, -3.936, -3.540, -3.236, -2.874, -2.547, -2.208,
+    -1.833, -1.494, -1.201, -0.803, -0.452, -0.089, 0.180, 0.579, 0.871, 1.305, 1.574, 1.937)
+"""Elevations (deg) of the 64 lasers of KITTI's HDL-64E, ring 0 lowest, fitted to real scans
+(``volmap sim-vs-real``: z = offset + range * tan(elevation) per laser, the laser found from the
+scan order) over 20 KITTI tracking, object and SemanticKITTI scans."""
+
+KITTI_VERTICAL_OFFSETS_M = tuple(
+    [round(0.116 + 0.010 * k / 31, 3) for k in range(32)]
+    + [round(0.198 + 0.011 * k / 31, 3) for k in range(32)])
+"""Emitter height over the sensor origin (m) of each laser, fitted with the elevations: 0.116
+to 0.126 m for the lower block, 0.198 to 0.209 m for the upper one (the HDL-64E's vertical
+offset corrections)."""
+
+
+def kitti_hdl64e() -> LidarModel:
+    """The sensor physics that brings the simulated HDL-64E close to KITTI's real one (see
+    docs/simulator.md, "Sim vs real"): measured laser elevations and offsets; intensity on
+    KITTI's scale (asphalt about 0.25, walls and vegetation about 0.3, cars darker than the
+    road), falling with range, a darker lower block, a broad spread, weak returns reading 0."""
+    return LidarModel(diffuse=0.3, falloff_range=40.0, intensity_noise=0.3, ground_gain=4.8,
+                      clutter_gain=1.25, object_gain=1.2, zero_below=0.09,
+                      layer_gains=(0.76,) * 32 + (1.0,) * 32,
+                      vertical_angles_deg=KITTI_VERTICAL_ANGLES_DEG,
+                      vertical_offsets_m=KITTI_VERTICAL_OFFSETS_M)
 
 
 @dataclass

@@ -16,7 +16,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from volmap_ros.sim.scene import BOX, CYLINDER, ELLIPSOID, Ground, Parts
+from volmap_ros.sim.ground import Ground
+from volmap_ros.sim.parts import BOX, CYLINDER, ELLIPSOID, Parts
 
 GROUND_PART = -1
 _EPS = 1e-9

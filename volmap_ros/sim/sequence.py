@@ -9,10 +9,13 @@ import numpy as np
 
 from volmap_ros.config import VolMapConfig
 from volmap_ros.sim.frames import BOX_DTYPE, SensorScan, SimFrame
+from volmap_ros.sim.ground import Ground, RoadLayout
 from volmap_ros.sim.lidar import RigScanner
-from volmap_ros.sim.scene import (Ground, IdAllocator, Objects, PartBuilder, Parts, RoadLayout,
-                                  SceneConfig, SELF, SIM_CLASS_NAMES, StaticWorld)
+from volmap_ros.sim.objects import IdAllocator, Objects
+from volmap_ros.sim.parts import PartBuilder, Parts, SELF, SIM_CLASS_NAMES
+from volmap_ros.sim.scene import SceneConfig
 from volmap_ros.sim.traffic import Traffic
+from volmap_ros.sim.world import StaticWorld
 
 WINDOW_MARGIN = 20.0
 """Objects and clutter exist this far (m) beyond the longest sensor range around the ego."""

@@ -12,7 +12,7 @@ import numpy as np
 
 from volmap_ros.config import VolMapConfig
 from volmap_ros.sim.frames import SimFrame
-from volmap_ros.sim.scene import Ground
+from volmap_ros.sim.ground import Ground
 
 RANGE_BINS = np.arange(0.0, 125.0, 5.0)
 

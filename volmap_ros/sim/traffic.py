@@ -15,9 +15,10 @@ import math
 import numpy as np
 
 from volmap_ros.fusion import rotation_from_rpy
-from volmap_ros.sim.scene import (add_object, CAR, CYCLIST, Ground, IdAllocator, Objects,
-                                  PartBuilder, Parts, PEDESTRIAN, RoadLayout, sample_size,
-                                  SceneConfig, TRUCK, VAN)
+from volmap_ros.sim.ground import Ground, RoadLayout
+from volmap_ros.sim.objects import add_object, IdAllocator, Objects, sample_size
+from volmap_ros.sim.parts import CAR, CYCLIST, PartBuilder, Parts, PEDESTRIAN, TRUCK, VAN
+from volmap_ros.sim.scene import SceneConfig
 
 ROAD, BIKE, WALK = 0, 1, 2
 WHEELBASE = 2.7
