@@ -11,8 +11,9 @@ import pytest
 import yaml
 
 from volmap_ros import cli
-from volmap_ros.bagio import bag_topics, BagFormatError, iter_messages, open_writer, POINTCLOUD2
+from volmap_ros.bagio import bag_topics, iter_messages, open_writer, POINTCLOUD2
 from volmap_ros.config import load_preset
+from volmap_ros.mcap_check import BagFormatError
 from volmap_ros.sim import SceneConfig, Simulator
 from volmap_ros.sim.bag import (BOXES_TOPIC, cloud_message, ground_truth_message,
                                 ground_truth_topic, read_frames, TF_STATIC_TOPIC, TF_TOPIC,

@@ -10,11 +10,13 @@ Nothing lost, nothing silent:
   when complete (:class:`BagWriter`): a crash, a full disk or Ctrl-C leaves the old bag (or
   nothing), never half a bag; an existing destination is replaced only then, with ``overwrite``.
 * Every bag written carries CRC-32s (rosbags writes none): of each chunk's records, of the data
-  section and of the summary (:func:`add_crcs`). Readers check them (:func:`verify_integrity`
-  before reading; rosbags checks the chunk CRCs as it decompresses), so a flipped byte is an
-  error, not a silently changed message.
+  section and of the summary (:func:`volmap_ros.mcap_check.add_crcs`). Readers check them
+  (:func:`verify_integrity` before reading; rosbags checks the chunk CRCs as it decompresses), so
+  a flipped byte is an error, not a silently changed message. The byte-level checks are
+  :mod:`volmap_ros.mcap_check`.
 * Every failure to read a bag (missing or malformed ``metadata.yaml``, a truncated or corrupt
-  MCAP) is a :class:`BagFormatError` naming the file, the offset where known and what was wrong.
+  MCAP) is a :class:`volmap_ros.mcap_check.BagFormatError` naming the file, the offset where
+  known and what was wrong.
   With ``salvage`` the readers instead yield the messages that can still be read (every chunk
   whose CRC holds, up to the first unreadable record) and report what was lost.
 """
@@ -22,16 +24,14 @@ Nothing lost, nothing silent:
 from __future__ import annotations
 
 from contextlib import contextmanager
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 import functools
 import logging
 import os
 from pathlib import Path
 import shutil
-import struct
 import tempfile
-from typing import Any, BinaryIO, Iterable, Iterator
-import zlib
+from typing import Any, Iterable, Iterator
 
 from rosbags.interfaces import (Qos, QosDurability, QosHistory, QosLiveliness, QosReliability,
                                 QosTime)
@@ -39,25 +39,18 @@ from rosbags.rosbag2 import Reader, StoragePlugin, Writer
 from rosbags.rosbag2.enums import CompressionFormat, CompressionMode
 from rosbags.typesys import get_typestore, Stores
 
-from volmap_ros.errors import OutputError, VolmapError
-from volmap_ros.stamps import NS_PER_S
+from volmap_ros.errors import OutputError
+from volmap_ros.mcap_check import (add_crcs, BagFormatError, check_crcs, IntegrityReport,
+                                   scan_mcap)
+from volmap_ros.stamps import ns_to_sec_nanosec
 
 BAG_VERSION = 9
 """rosbag2 metadata version written (ROS 2 Jazzy's)."""
 POINTCLOUD2 = 'sensor_msgs/msg/PointCloud2'
 _INFINITE = QosTime(9223372036, 854775807)
-MCAP_MAGIC = b'\x89MCAP0\r\n'
-_OP_FOOTER, _OP_CHUNK, _OP_DATA_END = 0x02, 0x06, 0x0F
-_FOOTER_SIZE = 1 + 8 + 8 + 8 + 4
-"""Bytes of the footer record (opcode, length, summary_start, summary_offset_start, crc)."""
 STAGING_PREFIX = '.volmap-partial-'
 """Prefix of the hidden folder a bag is written into before it is moved into place."""
 LOG = logging.getLogger(__name__)
-
-
-class BagFormatError(VolmapError, ValueError):
-    """A bag is unreadable or corrupt, lacks what is asked of it, or its ground truth does not
-    match its clouds; names the file (and offset) and what was wrong."""
 
 
 class OutputExistsError(OutputError, FileExistsError):
@@ -84,7 +77,7 @@ LATCHED_QOS = qos(reliable=True, transient_local=True, depth=1)
 def make_header(stamp: int, frame_id: str) -> Any:
     """A rosbags std_msgs/Header at ``stamp`` ns."""
     types = typestore().types
-    sec, nanosec = divmod(int(stamp), NS_PER_S)
+    sec, nanosec = ns_to_sec_nanosec(stamp)
     return types['std_msgs/msg/Header'](
         stamp=types['builtin_interfaces/msg/Time'](sec=sec, nanosec=nanosec), frame_id=frame_id)
 
@@ -229,119 +222,6 @@ def open_writer(path: str | os.PathLike, compress: bool = False,
 
 # --------------------------------------------------------------------------- integrity
 
-def _decompress(data: bytes, compression: str, size: int, where: str) -> bytes:
-    try:
-        if compression == 'zstd':
-            import zstandard
-
-            return zstandard.ZstdDecompressor().decompress(data, max_output_size=size)
-        if compression == 'lz4':
-            import lz4.frame
-
-            return lz4.frame.decompress(data)
-    except Exception as error:  # noqa: BLE001 - each codec raises its own types
-        raise BagFormatError(f'{where}: chunk does not decompress ({error})') from None
-    if compression:
-        raise BagFormatError(f'{where}: unknown chunk compression {compression[:40]!r}')
-    return data
-
-
-def _chunk_records(body: bytes, where: str) -> tuple[int, bytes]:
-    """(stored CRC, uncompressed records) of a chunk record's body."""
-    try:
-        _start, _end, size, crc, name_length = struct.unpack_from('<QQQII', body, 0)
-        compression = body[32:32 + name_length].decode()
-        (compressed_size,) = struct.unpack_from('<Q', body, 32 + name_length)
-    except (struct.error, UnicodeDecodeError) as error:
-        raise BagFormatError(f'{where}: malformed chunk header ({error})') from None
-    start = 40 + name_length
-    data = body[start:start + compressed_size]
-    if len(data) != compressed_size:
-        raise BagFormatError(f'{where}: chunk holds {len(data)} of {compressed_size} bytes')
-    raw = _decompress(data, compression, size, where)
-    if len(raw) != size:
-        raise BagFormatError(f'{where}: chunk has {len(raw)} bytes, expected {size}')
-    return crc, raw
-
-
-def _read_record(stream: BinaryIO, offset: int, path: Path) -> tuple[int, bytes]:
-    head = stream.read(9)
-    if len(head) < 9:
-        raise BagFormatError(f'{path}: truncated at byte {offset} (no footer: the file ends '
-                             'inside its data)')
-    opcode, length = struct.unpack('<BQ', head)
-    body = stream.read(length) if length < 1 << 34 else b''
-    if len(body) != length:
-        raise BagFormatError(f'{path}: truncated at byte {offset}: record 0x{opcode:02x} of '
-                             f'{length} bytes, {len(body)} left in the file')
-    return opcode, body
-
-
-def add_crcs(path: str | os.PathLike) -> None:
-    """Write the chunk, data-section and summary CRC-32s into an MCAP file that lacks them.
-
-    Rewrites 4 bytes per chunk, the DataEnd record and the footer in place (one sequential
-    read of the file). Raises BagFormatError if the file is not a complete MCAP.
-    """
-    path = Path(path)
-    with open(path, 'r+b') as stream:
-        if stream.read(8) != MCAP_MAGIC:
-            raise BagFormatError(f'{path}: not an MCAP file (bad magic)')
-        data_crc = zlib.crc32(MCAP_MAGIC)
-        offset = 8
-        while True:
-            opcode, body = _read_record(stream, offset, path)
-            end = offset + 9 + len(body)
-            if opcode == _OP_DATA_END:
-                stream.seek(offset + 9)
-                stream.write(struct.pack('<I', data_crc))
-                break
-            if opcode == _OP_CHUNK:
-                _stored, raw = _chunk_records(body, f'{path} chunk at byte {offset}')
-                crc = struct.pack('<I', zlib.crc32(raw))
-                stream.seek(offset + 9 + 24)
-                stream.write(crc)
-                stream.seek(end)
-                body = body[:24] + crc + body[28:]
-            data_crc = zlib.crc32(body, zlib.crc32(struct.pack('<BQ', opcode, len(body)),
-                                                   data_crc))
-            offset = end
-        size = stream.seek(0, os.SEEK_END)
-        footer_at = size - len(MCAP_MAGIC) - _FOOTER_SIZE
-        stream.seek(footer_at)
-        footer = stream.read(_FOOTER_SIZE)
-        if footer[0] != _OP_FOOTER:
-            raise BagFormatError(f'{path}: no footer at byte {footer_at}')
-        (summary_start,) = struct.unpack_from('<Q', footer, 9)
-        if summary_start:
-            stream.seek(summary_start)
-            crc = zlib.crc32(footer[:-4], zlib.crc32(stream.read(footer_at - summary_start)))
-            stream.seek(size - len(MCAP_MAGIC) - 4)
-            stream.write(struct.pack('<I', crc))
-
-
-@dataclass
-class IntegrityReport:
-    """What a full read of a bag's MCAP files found.
-
-    Attributes:
-        counts: topic -> messages readable (in chunks whose CRC holds).
-        start_ns, end_ns: log-time range of those messages (None if none).
-        chunks: chunks read; ``crc_chunks``: of which carried a CRC (checked).
-        problems: one line per damage found (file, offset, what); empty for a sound bag.
-        crc: ``ok`` (every CRC present and right), ``absent`` (no CRCs to check) or ``bad``.
-    """
-
-    counts: dict[str, int] = field(default_factory=dict)
-    types: dict[str, str] = field(default_factory=dict)
-    start_ns: int | None = None
-    end_ns: int | None = None
-    chunks: int = 0
-    crc_chunks: int = 0
-    problems: list[str] = field(default_factory=list)
-    crc: str = 'ok'
-
-
 def bag_files(path: str | os.PathLike) -> list[Path]:
     """The storage files of a bag folder as its ``metadata.yaml`` lists them.
 
@@ -371,193 +251,11 @@ def bag_files(path: str | os.PathLike) -> list[Path]:
     return files
 
 
-def scan_mcap(path: str | os.PathLike, report: IntegrityReport | None = None,
-              on_message: Any = None) -> IntegrityReport:
-    """Read an MCAP file record by record, checking every CRC it carries.
-
-    Messages of chunks whose CRC fails are skipped and the damage noted; reading stops at the
-    first record that cannot be parsed (truncation). ``on_message(topic, msgtype, log_time_ns,
-    raw)`` is called for each sound message in file order.
-    """
-    path = Path(path)
-    report = report if report is not None else IntegrityReport()
-    topic_of: dict[int, tuple[str, str]] = {}
-    schemas: dict[int, str] = {}
-
-    def records(raw: bytes, where: str) -> None:
-        position = 0
-        while position + 9 <= len(raw):
-            opcode, length = struct.unpack_from('<BQ', raw, position)
-            body = raw[position + 9:position + 9 + length]
-            position += 9 + length
-            if opcode == 0x03:   # schema: id, name
-                (ident, name_length) = struct.unpack_from('<HI', body, 0)
-                schemas[ident] = body[6:6 + name_length].decode(errors='replace')
-            elif opcode == 0x04:   # channel: id, schema id, topic
-                ident, schema, topic_length = struct.unpack_from('<HHI', body, 0)
-                topic_of[ident] = (body[8:8 + topic_length].decode(errors='replace'),
-                                   schemas.get(schema, ''))
-                report.types.setdefault(*topic_of[ident])
-                report.counts.setdefault(topic_of[ident][0], 0)
-            elif opcode == 0x05:   # message: channel, sequence, log time, publish time, data
-                channel, _sequence, log_time = struct.unpack_from('<HIQ', body, 0)
-                if channel in topic_of:
-                    message(channel, log_time, body[22:])
-                else:  # its channel record was in a damaged chunk: the summary may have it
-                    orphans.append((channel, log_time, body[22:] if on_message else b''))
-        if position != len(raw):
-            raise BagFormatError(f'{where}: records overrun the chunk')
-
-    def message(channel: int, log_time: int, data: bytes) -> None:
-        topic, msgtype = topic_of.get(channel, (f'<channel {channel}>', ''))
-        report.counts[topic] = report.counts.get(topic, 0) + 1
-        report.start_ns = log_time if report.start_ns is None else min(report.start_ns, log_time)
-        report.end_ns = log_time if report.end_ns is None else max(report.end_ns, log_time)
-        if on_message is not None:
-            on_message(topic, msgtype, log_time, data)
-
-    orphans: list[tuple[int, int, bytes]] = []
-
-    try:
-        stream = open(path, 'rb')
-    except OSError as error:
-        report.problems.append(f'{path}: cannot be read ({error.strerror or error})')
-        report.crc = 'bad'
-        return report
-    with stream:
-        data_crc = zlib.crc32(MCAP_MAGIC)
-        try:
-            if stream.read(8) != MCAP_MAGIC:
-                raise BagFormatError(f'{path}: not an MCAP file (bad magic at byte 0)')
-            offset = 8
-            while True:
-                opcode, body = _read_record(stream, offset, path)
-                where = f'{path} record 0x{opcode:02x} at byte {offset}'
-                if opcode == _OP_DATA_END:
-                    (stored,) = struct.unpack_from('<I', body, 0)
-                    if stored and stored != data_crc:
-                        report.problems.append(f'{where}: data section CRC mismatch (stored '
-                                               f'{stored:08x}, computed {data_crc:08x})')
-                    elif not stored:
-                        report.crc = 'absent' if report.crc == 'ok' else report.crc
-                    _summary_channels(stream, offset + 9 + len(body), records, path)
-                    break
-                data_crc = zlib.crc32(body, zlib.crc32(struct.pack('<BQ', opcode, len(body)),
-                                                       data_crc))
-                offset += 9 + len(body)
-                if opcode == _OP_CHUNK:
-                    report.chunks += 1
-                    try:
-                        stored, raw = _chunk_records(body, where)
-                        if stored:
-                            report.crc_chunks += 1
-                            if zlib.crc32(raw) != stored:
-                                raise BagFormatError(f'{where}: chunk CRC mismatch (stored '
-                                                     f'{stored:08x}, computed '
-                                                     f'{zlib.crc32(raw):08x}); its messages '
-                                                     'are skipped')
-                        records(raw, where)
-                    except (BagFormatError, struct.error, UnicodeDecodeError) as error:
-                        report.problems.append(str(error))
-                elif opcode in (0x03, 0x04, 0x05):
-                    records(struct.pack('<BQ', opcode, len(body)) + body, where)
-            summary = _check_summary(stream, path)
-            if summary:
-                report.problems.append(summary)
-        except (BagFormatError, struct.error) as error:
-            report.problems.append(str(error))
-    for channel, log_time, data in orphans:
-        message(channel, log_time, data)
-    if report.problems:
-        report.crc = 'bad'
-    elif report.chunks and report.crc_chunks < report.chunks:
-        report.crc = 'absent'
-    return report
-
-
-def _summary_channels(stream: BinaryIO, offset: int, records: Any, path: Path) -> None:
-    """Feed the schema and channel records of the summary section (from ``offset``, after
-    DataEnd) to ``records``; stops quietly at the footer or at anything unreadable."""
-    stream.seek(offset)
-    try:
-        while True:
-            head = stream.read(9)
-            if len(head) < 9:
-                return
-            opcode, length = struct.unpack('<BQ', head)
-            if opcode == _OP_FOOTER or length > 1 << 24:
-                return
-            body = stream.read(length)
-            if opcode in (0x03, 0x04):
-                records(head + body, f'{path} summary at byte {offset}')
-            offset += 9 + length
-    except (BagFormatError, struct.error, UnicodeDecodeError):
-        return
-    finally:
-        stream.seek(offset)
-
-
-def _check_summary(stream: BinaryIO, path: Path) -> str:
-    """'' if the footer's summary CRC holds (or is absent), else what is wrong."""
-    size = stream.seek(0, os.SEEK_END)
-    footer_at = size - len(MCAP_MAGIC) - _FOOTER_SIZE
-    if footer_at < 8:
-        return f'{path}: too short for an MCAP file ({size} bytes)'
-    stream.seek(footer_at)
-    footer = stream.read(_FOOTER_SIZE + len(MCAP_MAGIC))
-    if footer[_FOOTER_SIZE:] != MCAP_MAGIC or footer[0] != _OP_FOOTER:
-        return f'{path}: no footer at byte {footer_at} (truncated or overwritten)'
-    summary_start, _summary_offsets, stored = struct.unpack_from('<QQI', footer, 9)
-    if not stored:
-        return ''
-    if not 8 <= summary_start <= footer_at:
-        return f'{path}: footer at byte {footer_at} points to summary byte {summary_start}'
-    stream.seek(summary_start)
-    crc = zlib.crc32(footer[:_FOOTER_SIZE - 4],
-                     zlib.crc32(stream.read(footer_at - summary_start)))
-    if crc != stored:
-        return (f'{path}: summary CRC mismatch at byte {summary_start} (stored {stored:08x}, '
-                f'computed {crc:08x})')
-    return ''
-
-
 def verify_integrity(path: str | os.PathLike) -> None:
     """BagFormatError unless every MCAP file of the bag passes its summary and data-section
     CRC (when it has them): a cheap check of every byte before a bag is read (~1 GB/s)."""
     for mcap in bag_files(path):
-        try:
-            with open(mcap, 'rb') as stream:
-                problem = _check_summary(stream, mcap)
-                if problem:
-                    raise BagFormatError(problem)
-                size = stream.seek(0, os.SEEK_END)
-                stream.seek(size - len(MCAP_MAGIC) - _FOOTER_SIZE + 9)
-                (summary_start,) = struct.unpack('<Q', stream.read(8))
-                if not summary_start:
-                    continue
-                data_end = summary_start - 13
-                stream.seek(data_end)
-                record = stream.read(13)
-                if len(record) != 13 or record[0] != _OP_DATA_END:
-                    continue  # another writer's layout: the chunk CRCs still protect it
-                (stored,) = struct.unpack_from('<I', record, 9)
-                if not stored:
-                    continue
-                stream.seek(0)
-                crc, left = 0, data_end
-                while left:
-                    block = stream.read(min(left, 1 << 22))
-                    if not block:
-                        break
-                    crc = zlib.crc32(block, crc)
-                    left -= len(block)
-                if crc != stored:
-                    raise BagFormatError(f'{mcap}: data section CRC mismatch (stored '
-                                         f'{stored:08x}, computed {crc:08x}): the file is '
-                                         'corrupt; volmap check-bag says where')
-        except OSError as error:
-            raise BagFormatError(f'{mcap}: cannot be read ({error.strerror or error})'
-                                 ) from None
+        check_crcs(mcap)
 
 
 # --------------------------------------------------------------------------- generic reading

@@ -19,8 +19,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from volmap_ros.bagio import bag_files, bag_topics, IntegrityReport, scan_mcap, typestore
+    from volmap_ros.bagio import bag_files, bag_topics, typestore
     from volmap_ros.errors import clip_text
+    from volmap_ros.mcap_check import IntegrityReport, scan_mcap
 
     files = bag_files(args.bag)
     store = typestore()

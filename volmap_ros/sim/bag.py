@@ -31,10 +31,11 @@ from typing import Any, Iterable, Iterator, Sequence
 
 import numpy as np
 
-from volmap_ros.bagio import (bag_topics, BagFormatError, iter_messages, LATCHED_QOS, make_header,
-                              open_writer, POINTCLOUD2, qos, ReadStatus, typestore)
+from volmap_ros.bagio import (bag_topics, iter_messages, LATCHED_QOS, make_header, open_writer,
+                              POINTCLOUD2, qos, ReadStatus, typestore)
 from volmap_ros.config import VolMapConfig
 from volmap_ros.fusion import quaternion_from_rpy
+from volmap_ros.mcap_check import BagFormatError
 from volmap_ros.pointcloud import CloudFormatError, read_points, rosbags_cloud
 from volmap_ros.sim.frames import BOX_DTYPE, GT_DTYPE, SensorScan, SimFrame
 from volmap_ros.stamps import seconds_to_ns, stamp_to_ns
