@@ -19,19 +19,19 @@ import pytest
 import torch
 
 from helpers import REPO
-from volmap_ros.bagio import (add_crcs, bag_files, BagFormatError, iter_messages, ReadStatus,
-                              scan_mcap, STAGING_PREFIX)
+from volmap_ros.arrivals import ArrivalMonitor
+from volmap_ros.bagio import bag_files, iter_messages, ReadStatus, STAGING_PREFIX
 from volmap_ros.cli import main as volmap
 from volmap_ros.config import (apply_overrides, config_to_dict, ConfigError, load_preset,
                                parse_parameter_value)
 from volmap_ros.errors import VolmapError
 from volmap_ros.fusion import SensorFrontend
+from volmap_ros.mcap_check import add_crcs, BagFormatError, scan_mcap
 from volmap_ros.model import load_model, save_checkpoint, VolMapNet, VolMapNetConfig, WeightsError
 from volmap_ros.pointcloud import CloudFormatError, INT8, read_points
 from volmap_ros.sim.bag import write_sim_bag
 from volmap_ros.sim.scene import SceneConfig
 from volmap_ros.sim.sequence import Simulator
-from volmap_ros.sync import ArrivalMonitor
 
 FRAMES = 12
 """Enough frames for several 1 MiB chunks."""
@@ -335,7 +335,7 @@ def test_command_line_overrides_are_read():
 
 
 def test_wrong_frame_warning_is_clipped():
-    from volmap_ros.sync import admit_cloud
+    from volmap_ros.arrivals import admit_cloud
 
     pipeline = SimpleNamespace(config=load_preset('cocoon'))
     msg = SimpleNamespace(header=SimpleNamespace(frame_id='f' * 100_000))

@@ -292,7 +292,7 @@ def test_empty_cloud_is_a_present_sensor_without_points(harness: Harness) -> Non
 
 
 def test_cloud_of_millions_of_points_is_dropped(harness: Harness) -> None:
-    from volmap_ros.sync import MAX_CLOUD_POINTS
+    from volmap_ros.arrivals import MAX_CLOUD_POINTS
 
     stamp = harness.next_stamp()
     clouds = harness.frame(stamp, skip=('S3',))

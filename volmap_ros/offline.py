@@ -3,7 +3,7 @@
 OUT is a new MCAP bag with every topic of IN (same log times, same offered QoS) plus
 ``/volmap/labels`` (``output.topic``): one PointCloud2 per cycle, fields of
 :data:`volmap_ros.pipeline.OUTPUT_DTYPE`, frame ``vehicle_frame``. It runs exactly what the node
-runs: the same input checks (:func:`volmap_ros.sync.admit_cloud`) and the same grouping
+runs: the same input checks (:func:`volmap_ros.arrivals.admit_cloud`) and the same grouping
 (:class:`volmap_ros.sync.StreamGrouper`: the node's grouper with the bag's log time as the
 clock), so a cycle's stamp
 (the earliest header stamp of its clouds) and content are those the node publishes when the bag
@@ -20,10 +20,11 @@ from typing import Any, Callable, Iterator
 
 import numpy as np
 
+from volmap_ros.arrivals import admit_cloud, INPUT_COUNTERS
 from volmap_ros.config import ConfigError
 from volmap_ros.pipeline import output_points, SegmentationResult, VolMapPipeline
 from volmap_ros.stamps import stamp_to_ns
-from volmap_ros.sync import admit_cloud, CloudGrouper, Group, INPUT_COUNTERS, StreamGrouper
+from volmap_ros.sync import CloudGrouper, Group, StreamGrouper
 
 
 @dataclass

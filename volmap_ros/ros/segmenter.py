@@ -34,6 +34,7 @@ from sensor_msgs.msg import PointCloud2
 from std_msgs.msg import Header
 import yaml
 
+from volmap_ros.arrivals import admit_cloud, ArrivalMonitor, INPUT_COUNTERS
 from volmap_ros.config import config_to_dict, load_preset, ROS_PARAMETERS_KEY, VolMapConfig
 from volmap_ros.errors import MAX_TEXT, VolmapError
 from volmap_ros.model import resolve_weights
@@ -43,7 +44,7 @@ from volmap_ros.pointcloud import rclpy_cloud
 from volmap_ros.progress import NodeRunStats
 from volmap_ros.ros.parameters import command_line_overrides, declare_config, NODE_OPTIONS
 from volmap_ros.stamps import NS_PER_S, stamp_to_ns
-from volmap_ros.sync import admit_cloud, ArrivalMonitor, CloudGrouper, Group, INPUT_COUNTERS
+from volmap_ros.sync import CloudGrouper, Group
 from volmap_ros.viz import packed_rgb
 from volmap_ros.volume import UNLABELLED
 
