@@ -26,7 +26,7 @@ from sensor_msgs.msg import PointCloud2
 from std_msgs.msg import Header
 
 from volmap_ros.pointcloud import rclpy_cloud
-from volmap_ros.stamps import NS_PER_S
+from volmap_ros.stamps import ns_to_sec_nanosec, stamp_to_ns
 
 CLOUD_DTYPE = np.dtype([('x', '<f4'), ('y', '<f4'), ('z', '<f4'), ('intensity', '<f4'),
                         ('ring', '<u2'), ('time', '<f4')])
@@ -58,7 +58,7 @@ def receive(topic: str, seconds: float, depth: int) -> dict[str, int | float]:
     lost = [0]
 
     def on_cloud(msg: PointCloud2) -> None:
-        stamps.append(msg.header.stamp.sec * NS_PER_S + msg.header.stamp.nanosec)
+        stamps.append(stamp_to_ns(msg.header.stamp))
 
     def on_lost(info: object) -> None:
         lost[0] += int(getattr(info, 'total_count_change', 0) or 0)
@@ -94,7 +94,7 @@ def send(topic: str, points: int, rate: float, seconds: float, wait: float) -> d
     for index in range(count):
         stamp = time.time_ns()
         header = Header(frame_id='velodyne')
-        header.stamp.sec, header.stamp.nanosec = divmod(stamp, NS_PER_S)
+        header.stamp.sec, header.stamp.nanosec = ns_to_sec_nanosec(stamp)
         publisher.publish(rclpy_cloud(cloud, header, is_dense=True))
         delay = begin + (index + 1) * period - time.monotonic()
         if delay > 0:

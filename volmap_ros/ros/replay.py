@@ -33,9 +33,9 @@ from rosbags.rosbag2 import Reader, ReaderError
 from rosgraph_msgs.msg import Clock
 
 from volmap_ros.errors import VolmapError
+from volmap_ros.stamps import NS_PER_S, ns_to_sec_nanosec
 
 NODE_NAME = 'volmap_replay'
-NS_PER_S = 1_000_000_000
 LATCHED_TOPICS = ('/tf_static',)
 """Topics published transient-local when the bag recorded no QoS for them."""
 
@@ -221,8 +221,8 @@ class BagPlayer:
         if self._last_clock is not None and bag_ns < self._last_clock:
             bag_ns = self._last_clock
         self._last_clock = bag_ns
-        self.clock_pub.publish(Clock(clock=Time(sec=bag_ns // NS_PER_S,
-                                                nanosec=bag_ns % NS_PER_S)))
+        sec, nanosec = ns_to_sec_nanosec(bag_ns)
+        self.clock_pub.publish(Clock(clock=Time(sec=sec, nanosec=nanosec)))
 
     def _messages(self, start_ns: int) -> Iterator[tuple[Any, int, bytes]]:
         return self.reader.messages(connections=self.connections, start=start_ns)

@@ -29,7 +29,7 @@ from std_msgs.msg import Header
 from volmap_ros.config import config_dir, load_preset, preset_path
 from volmap_ros.pointcloud import rclpy_cloud
 from volmap_ros.ros.dds_check import CLOUD_DTYPE, input_qos
-from volmap_ros.stamps import NS_PER_S
+from volmap_ros.stamps import NS_PER_S, ns_to_sec_nanosec
 
 PROFILE_NAME = 'fastdds_large_clouds.xml'
 PROFILE_VARIABLES = ('FASTDDS_DEFAULT_PROFILES_FILE', 'FASTRTPS_DEFAULT_PROFILES_FILE')
@@ -149,8 +149,8 @@ def _run(options: argparse.Namespace, config: Any, node: Any, process: subproces
         stamp = time.time_ns()
         for sensor in config.sensors:
             header = Header(frame_id=sensor.frame_id)
-            header.stamp.sec, header.stamp.nanosec = divmod(
-                stamp + int(sensor.stamp_offset * NS_PER_S), NS_PER_S)
+            header.stamp.sec, header.stamp.nanosec = ns_to_sec_nanosec(
+                stamp + int(sensor.stamp_offset * NS_PER_S))
             pubs[sensor.name].publish(rclpy_cloud(clouds[sensor.name], header, is_dense=True))
         if 'middle' not in rss and index >= cycles // 2:
             rss['middle'] = rss_mb(process.pid)
