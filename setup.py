@@ -27,7 +27,7 @@ setup(
         'weights/*.pt', 'weights/*.check.npz', 'weights/*.int8.xml', 'weights/*.int8.bin']},
     data_files=[
         ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
-        ('share/' + package_name, ['package.xml']),
+        ('share/' + package_name, ['package.xml', 'LICENSE']),
         (os.path.join('share', package_name, 'config'),
          glob('config/*.yaml') + glob('config/*.xml')),
         (os.path.join('share', package_name, 'launch'), glob('launch/*.launch.xml')),
@@ -60,6 +60,7 @@ setup(
     maintainer_email='volmap@example.com',
     description='VolMap real-time LiDAR segmentation for a five-LiDAR cocoon (ROS 2 Jazzy).',
     license='Apache-2.0',
+    license_files=['LICENSE'],
     tests_require=['pytest'],
     entry_points={
         'console_scripts': [
