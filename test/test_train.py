@@ -14,8 +14,10 @@ from volmap_ros.data.labelled import LabelledCloudBag
 from volmap_ros.data.sim import simulation_rig
 from volmap_ros.data.sources import open_source, SourceOptions
 from volmap_ros.data.toy import toy_frames
-from volmap_ros.learning.training import train, TrainingError, TrainOptions
-from volmap_ros.model import load_checkpoint, load_model
+from volmap_ros.learning.distributed import DistContext
+from volmap_ros.learning.training import (checkpoint_extra, EpochProgress, resume_state,
+                                          RunState, set_up, train, TrainingError, TrainOptions)
+from volmap_ros.model import load_checkpoint, load_model, save_checkpoint
 from volmap_ros.volume import UNLABELLED, VolumeEncoder
 
 
@@ -238,3 +240,68 @@ def test_simulated_bag_source_matches_the_simulator(tmp_path, cocoon):
         np.testing.assert_allclose(a.points.xyz, b.points.xyz, atol=1e-5)
     # A folder of bags expands to its bags.
     assert len(list(open_source(f'bag:{tmp_path}', cocoon))) == 2
+
+
+@pytest.mark.parametrize('mid_epoch', [True, False])
+def test_resume_restores_the_run_state(tmp_path, cocoon, frames, mid_epoch):
+    """A last.pt written from a run's state gives the same state, weights, optimiser and RNG
+    back; mid-epoch the epoch goes on at its step, else the next epoch begins."""
+    options = small_options(tmp_path, epochs=3)
+    run = set_up(cocoon, frames, options, {}, DistContext())
+    with torch.no_grad():
+        for parameter in run.network.parameters():
+            parameter.add_(torch.randn_like(parameter))
+    run.network(torch.zeros(1, cocoon.grid.channels, 150, 100)).sum().backward()
+    run.optimizer.step()  # an optimiser state to save
+    step = 1 if mid_epoch else run.steps
+    running = EpochProgress(len(cocoon.class_names), [0.5], 8, 2.0) if mid_epoch else None
+    saved = RunState(run.counts * 2, run.weights / 2, history=[{'epoch': 0, 'loss': 1.0}],
+                     epoch=1, step=step, best_metric=[0.25, -1.0], elapsed_before=12.0)
+    path = tmp_path / 'state.pt'
+    save_checkpoint(path, run.network, class_names=cocoon.class_names,
+                    rig=config_to_dict(cocoon), extra=checkpoint_extra(run, saved, running))
+    draw = torch.rand(3)
+
+    again = set_up(cocoon, frames, small_options(tmp_path, epochs=3, resume=str(path)), {},
+                   DistContext())
+    state = resume_state(again, load_checkpoint(path))
+    assert (state.epoch, state.step) == ((1, 1) if mid_epoch else (2, 0))
+    assert state.history == saved.history and state.best_metric == saved.best_metric
+    assert state.elapsed_before >= 12.0
+    np.testing.assert_array_equal(state.counts, saved.counts)
+    np.testing.assert_allclose(state.weights, saved.weights, rtol=1e-6)
+    if mid_epoch:
+        assert state.epoch_progress.to_dict() == running.to_dict()
+    else:
+        assert state.epoch_progress is None
+    for name, tensor in run.network.state_dict().items():
+        assert torch.equal(again.network.state_dict()[name], tensor), name
+    optimizer, restored = run.optimizer.state_dict(), again.optimizer.state_dict()
+    assert restored['param_groups'] == optimizer['param_groups']
+    for index, moments in optimizer['state'].items():
+        for name, tensor in moments.items():
+            assert torch.equal(restored['state'][index][name], tensor), name
+    assert torch.equal(torch.rand(3), draw)  # the RNG where it was saved
+    # Another batch means other steps per epoch: the sampler position would not fit.
+    other = set_up(cocoon, frames, small_options(tmp_path, batch_size=4, resume=str(path)), {},
+                   DistContext())
+    with pytest.raises(TrainingError, match='steps per epoch'):
+        resume_state(other, load_checkpoint(path))
+
+
+def test_every_augmentation_field_has_its_flag():
+    import argparse
+    import dataclasses
+
+    from volmap_ros.cli.train import add_arguments, AUGMENTATION_FLAGS, options_from_args
+
+    fields = [f.name for f in dataclasses.fields(Augmentation)]
+    assert list(AUGMENTATION_FLAGS) == fields
+    parser = argparse.ArgumentParser()
+    add_arguments(parser)
+    values = {name: 0.01 * (number + 1) for number, name in enumerate(fields)}
+    argv = ['--data', 'toy:1', '--threads', '0']
+    for name, (flag, _) in AUGMENTATION_FLAGS.items():
+        argv += [flag, str(values[name])]
+    augmentation = options_from_args(parser.parse_args(argv)).augmentation
+    assert dataclasses.asdict(augmentation) == values

@@ -81,9 +81,8 @@ def test_frame_cache_is_built_once_by_concurrent_readers(tmp_path):
 
 def test_simulated_frames_are_cached_in_shards_shared_by_ranks(tmp_path):
     from volmap_ros.config import load_preset
+    from volmap_ros.data.run_frames import frames_for, shard_specs
     from volmap_ros.data.sources import open_source, SourceOptions
-    from volmap_ros.learning.distributed import DistContext
-    from volmap_ros.learning.training import frames_for, shard_specs
 
     assert shard_specs(['sim:1-5:2', 'toy:1'], 2) == ['sim:1-2:2', 'sim:3-4:2', 'sim:5:2',
                                                       'toy:1']
@@ -92,13 +91,13 @@ def test_simulated_frames_are_cached_in_shards_shared_by_ranks(tmp_path):
     cache = tmp_path / 'run' / 'train_frames.npz'
     # Rank 1 of 2 simulates its shard (1) first, then shards 0 and 2 (nobody else is running).
     frames = frames_for(['sim:1000-1002:1'], config, cache, options, 'cocoon',
-                        DistContext(rank=1, world_size=2), seeds_per_shard=1)
+                        rank=1, world_size=2, seeds_per_shard=1)
     assert [f.name for f in frames] == ['sim:1000/0', 'sim:1001/0', 'sim:1002/0']
     shards = sorted(p.name for p in (tmp_path / 'run' / 'train_frames').glob('*.npz'))
     assert shards == ['shard-00000.npz', 'shard-00001.npz', 'shard-00002.npz']
     # Rank 0 then finds every shard: nothing is simulated again; the frames are the same.
     again = frames_for(['sim:1000-1002:1'], config, cache, options, 'cocoon',
-                       DistContext(rank=0, world_size=2), seeds_per_shard=1)
+                       rank=0, world_size=2, seeds_per_shard=1)
     assert [f.name for f in again] == [f.name for f in frames]
     assert (again[2].points.xyz == frames[2].points.xyz).all()
     # The shard folder is a cache: source too.

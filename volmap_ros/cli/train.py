@@ -25,16 +25,32 @@ from volmap_ros.cli.common import (add_data_arguments, ArgumentError, check_argu
                                    source_options)
 from volmap_ros.config import load_preset, VolMapConfig
 from volmap_ros.data.augment import Augmentation
+from volmap_ros.data.run_frames import frames_for, warn_held_out
 from volmap_ros.learning.distributed import (DEVICES, DistContext, DistributedError, setup,
                                              teardown)
-from volmap_ros.learning.training import (frames_for, train, TrainingError, TrainOptions,
-                                          warn_held_out)
+from volmap_ros.learning.training import train, TrainingError, TrainOptions
 from volmap_ros.peers import PEERS
 from volmap_ros.progress import print_summary
 
 DEFAULTS = TrainOptions()
 AUGMENTATION = Augmentation()
 LOG = logging.getLogger(__name__)
+
+
+AUGMENTATION_FLAGS = {
+    'rotate_deg': ('--rotate-deg', 'rotation about z within +-this (degrees)'),
+    'mirror_p': ('--mirror-p', 'probability of mirroring y -> -y'),
+    'intensity_scale': ('--intensity-jitter', 'frame-wide intensity factor within 1 +- this'),
+    'intensity_noise': ('--intensity-noise', 'per-point multiplicative intensity noise (std)'),
+    'drop_sensor_p': ('--drop-sensor-p', 'probability of dropping 1..n-1 sensors'),
+    'intensity_log_scale': ('--intensity-log-jitter',
+                            'a further intensity factor exp(U(-a, a)) (0: off)'),
+    'scale': ('--scale-jitter', 'coordinates scaled by U(1 - s, 1 + s) (0: off)'),
+    'point_dropout': ('--point-dropout', 'drop a share U(0, p) of the points (0: off)'),
+    'ring_dropout': ('--ring-dropout', "drop a share U(0, r) of each sensor's rings (0: off)"),
+}
+"""Augmentation field -> its flag and help: the one place where flags (``--intensity-jitter``,
+``--intensity-log-jitter``, ``--scale-jitter``, documented and in scripts) and fields differ."""
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -87,27 +103,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                              '--epochs); continue later with --resume')
     parser.add_argument('--no-cache', action='store_true',
                         help='do not keep the loaded frames as .npz in the output folder')
-    parser.add_argument('--rotate-deg', type=float, default=AUGMENTATION.rotate_deg,
-                        help='augmentation: rotation about z within +-this (degrees)')
-    parser.add_argument('--mirror-p', type=float, default=AUGMENTATION.mirror_p,
-                        help='augmentation: probability of mirroring y -> -y')
-    parser.add_argument('--intensity-jitter', type=float,
-                        default=AUGMENTATION.intensity_scale,
-                        help='augmentation: frame-wide intensity factor within 1 +- this')
-    parser.add_argument('--intensity-noise', type=float,
-                        default=AUGMENTATION.intensity_noise,
-                        help='augmentation: per-point multiplicative intensity noise (std)')
-    parser.add_argument('--drop-sensor-p', type=float, default=AUGMENTATION.drop_sensor_p,
-                        help='augmentation: probability of dropping 1..n-1 sensors')
-    parser.add_argument('--intensity-log-jitter', type=float,
-                        default=AUGMENTATION.intensity_log_scale,
-                        help='augmentation: a further intensity factor exp(U(-a, a)) (0: off)')
-    parser.add_argument('--scale-jitter', type=float, default=AUGMENTATION.scale,
-                        help='augmentation: coordinates scaled by U(1 - s, 1 + s) (0: off)')
-    parser.add_argument('--point-dropout', type=float, default=AUGMENTATION.point_dropout,
-                        help='augmentation: drop a share U(0, p) of the points (0: off)')
-    parser.add_argument('--ring-dropout', type=float, default=AUGMENTATION.ring_dropout,
-                        help="augmentation: drop a share U(0, r) of each sensor's rings (0: off)")
+    for field, (flag, text) in AUGMENTATION_FLAGS.items():
+        parser.add_argument(flag, type=float, default=getattr(AUGMENTATION, field),
+                            help=f'augmentation: {text}')
     parser.add_argument('--select', choices=('objects', 'present'), default=DEFAULTS.select,
                         help='best epoch by the validation mean IoU over all object classes '
                              '(objects: a class absent from the validation truth counts 0 once '
@@ -159,6 +157,12 @@ def peer_options(entries: list[str]) -> dict[str, Any]:
     return options
 
 
+def augmentation_from_args(args: argparse.Namespace) -> Augmentation:
+    """The :class:`Augmentation` of the flags of :data:`AUGMENTATION_FLAGS`."""
+    return Augmentation(**{field: getattr(args, flag[2:].replace('-', '_'))
+                           for field, (flag, _) in AUGMENTATION_FLAGS.items()})
+
+
 def options_from_args(args: argparse.Namespace) -> TrainOptions:
     try:
         widths = tuple(int(w) for w in args.widths.split(','))
@@ -171,12 +175,7 @@ def options_from_args(args: argparse.Namespace) -> TrainOptions:
         momentum=args.momentum, weight_decay=args.weight_decay, schedule=args.schedule,
         widths=widths, seed=args.seed, loader_workers=args.loader_workers,
         threads=args.threads,
-        augmentation=dataclasses.replace(
-            AUGMENTATION, rotate_deg=args.rotate_deg, mirror_p=args.mirror_p,
-            intensity_scale=args.intensity_jitter, intensity_noise=args.intensity_noise,
-            drop_sensor_p=args.drop_sensor_p, intensity_log_scale=args.intensity_log_jitter,
-            scale=args.scale_jitter, point_dropout=args.point_dropout,
-            ring_dropout=args.ring_dropout),
+        augmentation=augmentation_from_args(args),
         output=args.output, resume=args.resume, init=args.init, max_minutes=args.max_minutes,
         stop_after=args.stop_after, device=args.device, checkpoint_every=args.checkpoint_every,
         trace=args.trace, select=args.select, model=args.model,
@@ -215,7 +214,8 @@ def _run(args: argparse.Namespace, config: VolMapConfig, options: TrainOptions,
     cache = None if args.no_cache else output / 'train_frames.npz'
     val_cache = None if args.no_cache else output / 'val_frames.npz'
     # Rank 0 validates: the other ranks need no validation frames.
-    train_frames = frames_for(args.data, config, cache, source_kwargs, args.preset, context)
+    train_frames = frames_for(args.data, config, cache, source_kwargs, args.preset,
+                              context.rank, context.world_size)
     val_frames = (frames_for(args.val, config, val_cache, source_kwargs, args.preset)
                   if args.val and context.is_main else [])
     sources = {'preset': args.preset, 'train': list(args.data), 'val': list(args.val),

@@ -12,8 +12,13 @@ with config, class names and rig only: what the package ships); ``--checkpoint-e
 one every K steps and SIGTERM / SIGINT one at the step in flight, holding the sampler position
 and the RNG states, so that ``--resume`` continues bit for bit. Under ``torchrun`` the same
 loop runs DistributedDataParallel, each rank on its part of every global batch
-(:mod:`volmap_ros.learning.distributed`); rank 0 alone writes. Example, the shipped cocoon
-model::
+(:mod:`volmap_ros.learning.distributed`); rank 0 alone writes.
+
+:func:`train` is a few named steps: :func:`set_up` (seeds, network, class weights, dataset,
+optimiser), :func:`resume_state` (a ``last.pt`` back into a :class:`RunState`, the run's
+position and history), :func:`run_epoch` (:func:`train_one_epoch` with the mid-epoch
+checkpoints), :func:`select_and_save` (validation, best epoch, checkpoints) and :func:`finish`.
+The frames come from :mod:`volmap_ros.data.run_frames`. Example, the shipped cocoon model::
 
     volmap train --preset cocoon --data sim:1000-1399:10 --val sim:5000-5019:5 \\
         --optimizer adam --lr 2e-3 --epochs 24 --output runs/cocoon
@@ -24,6 +29,7 @@ from __future__ import annotations
 import copy
 import dataclasses
 from dataclasses import asdict, dataclass, field
+from functools import partial
 import json
 import logging
 import math
@@ -42,11 +48,9 @@ from torch.utils.data import DataLoader
 
 from volmap_ros.config import config_to_dict, VolMapConfig
 from volmap_ros.data.augment import Augmentation
-from volmap_ros.data.cache import cached_frames
 from volmap_ros.data.dataset import (class_cell_counts, PeerDataset, position_class_counts,
                                      VolumeDataset)
 from volmap_ros.data.frames import LabelledFrame
-from volmap_ros.data.sources import load_sources, SourceOptions
 from volmap_ros.errors import VolmapError
 from volmap_ros.learning.distributed import (DistContext, DistributedError, setup,
                                              ShardedBatchSampler, steps_per_epoch)
@@ -58,8 +62,6 @@ from volmap_ros.peers import make_peer, MODEL_KINDS, PeerError, PeerNet, PEERS
 from volmap_ros.volume import UNLABELLED
 
 LOG = logging.getLogger(__name__)
-HELD_OUT_SEEDS_FROM = 9000
-"""Simulation seeds from here on are the held-out test set: never train or select on them."""
 
 
 class TrainingError(VolmapError, RuntimeError):
@@ -145,15 +147,19 @@ def make_network(config: VolMapConfig, options: TrainOptions) -> torch.nn.Module
         raise TrainingError(str(exc)) from None
 
 
-def network_weights_for(frames: Sequence[LabelledFrame], config: VolMapConfig,
-                        model: torch.nn.Module) -> tuple[np.ndarray, np.ndarray]:
-    """ENet weights of the training frames for this network: VolMapNet's labelled cells, a
-    peer's labelled output positions; -> counts (K,), weights (K,)."""
-    if not isinstance(model, PeerNet):
-        return class_weights_for(frames, config)
-    counts = position_class_counts(frames, model)
-    if counts.sum() == 0:
-        raise TrainingError(f'the training frames give {model.KIND} no labelled position')
+def network_class_weights(frames: Sequence[LabelledFrame], config: VolMapConfig,
+                          network: torch.nn.Module) -> tuple[np.ndarray, np.ndarray]:
+    """The ENet class weights of the loss from the training frames, counted where this network
+    is scored: VolMapNet's labelled cells in the ROI, a peer's labelled output positions;
+    -> counts (K,), weights (K,)."""
+    if isinstance(network, PeerNet):
+        counts = position_class_counts(frames, network)
+        if counts.sum() == 0:
+            raise TrainingError(f'the training frames give {network.KIND} no labelled position')
+    else:
+        counts = class_cell_counts(frames, config)
+        if counts.sum() == 0:
+            raise TrainingError('the training frames have no labelled cell in the ROI')
     return counts, enet_class_weights(counts)
 
 
@@ -179,16 +185,6 @@ def make_scheduler(optimizer: torch.optim.Optimizer, options: TrainOptions, tota
     if options.schedule == 'constant':
         return None
     raise TrainingError(f'schedule must be cosine, step or constant, got {options.schedule!r}')
-
-
-def class_weights_for(frames: Sequence[LabelledFrame], config: VolMapConfig
-                      ) -> tuple[np.ndarray, np.ndarray]:
-    """ENet weights from the labelled cells of the training frames; -> counts (K,), weights (K,).
-    """
-    counts = class_cell_counts(frames, config)
-    if counts.sum() == 0:
-        raise TrainingError('the training frames have no labelled cell in the ROI')
-    return counts, enet_class_weights(counts)
 
 
 def make_loader(dataset: VolumeDataset, options: TrainOptions, epoch: int,
@@ -265,6 +261,34 @@ def grad_checksum(model: torch.nn.Module) -> list[float]:
     return [float(flat.sum()), float((flat * flat).sum())]
 
 
+def _batch_on(device: torch.device, batch: Sequence[Any]
+              ) -> tuple[torch.Tensor, torch.Tensor, dict[str, torch.Tensor]]:
+    """A loader batch on the device: volume (N, C, H, W) or a peer's input, target, and a
+    peer's further inputs by name (empty for VolMapNet)."""
+    volume = batch[0].to(device, non_blocking=True)
+    if volume.dim() == 4:
+        volume = volume.contiguous(memory_format=torch.channels_last)  # the network's layout
+    target = batch[1].to(device, non_blocking=True)
+    extra = ({name: value.to(device, non_blocking=True) for name, value in batch[2].items()}
+             if len(batch) > 2 else {})
+    return volume, target, extra
+
+
+def _bar_figures(confusion: ConfusionMatrix, losses: Sequence[float],
+                 class_names: Sequence[str], optimizer: torch.optim.Optimizer
+                 ) -> dict[str, str]:
+    """The progress bar's figures: the loss of the last 20 steps, the training cells' mIoU over
+    the object classes and the IoU of car and truck (where the rig has them), the rate."""
+    iou = confusion.iou()
+    figures = {'loss': f'{np.mean(losses[-20:]):.3f}',
+               'mIoU': f'{100 * confusion.miou(range(1, len(class_names))):.1f}'}
+    for name in ('car', 'truck'):
+        if name in class_names:
+            figures[name] = f'{100 * np.nan_to_num(iou[class_names.index(name)]):.1f}'
+    figures['lr'] = f'{optimizer.param_groups[0]["lr"]:.1e}'
+    return figures
+
+
 def train_one_epoch(model: torch.nn.Module, loader: DataLoader, optimizer: torch.optim.Optimizer,
                     scheduler: torch.optim.lr_scheduler.LRScheduler | None,
                     class_weights: torch.Tensor, epoch: int, class_names: Sequence[str],
@@ -284,25 +308,17 @@ def train_one_epoch(model: torch.nn.Module, loader: DataLoader, optimizer: torch
     state = state or EpochProgress(len(class_names))
     confusion = state.confusion
     losses = state.losses
-    start = time.perf_counter() - state.seconds
+    start = time.perf_counter() - state.seconds  # a resumed epoch's clock goes on
     iterator = loader
     bar = None
     if progress:
         from volmap_ros.progress import progress_bar
         bar = progress_bar(loader, desc=f'epoch {epoch}', unit='batch', leave=False)
         iterator = bar
-    car = class_names.index('car') if 'car' in class_names else None
-    truck = class_names.index('truck') if 'truck' in class_names else None
     stopped = False
     device = torch.device(context.device)
     for step, batch in enumerate(iterator, start=start_step):
-        volume, target = batch[0], batch[1]
-        volume = volume.to(device, non_blocking=True)
-        if volume.dim() == 4:
-            volume = volume.contiguous(memory_format=torch.channels_last)
-        target = target.to(device, non_blocking=True)
-        extra = ({name: value.to(device, non_blocking=True) for name, value in batch[2].items()}
-                 if len(batch) > 2 else {})
+        volume, target, extra = _batch_on(device, batch)
         logits = model(volume, **extra)
         loss, shown = _step_loss(logits, target, class_weights, context)
         optimizer.zero_grad(set_to_none=True)
@@ -311,7 +327,7 @@ def train_one_epoch(model: torch.nn.Module, loader: DataLoader, optimizer: torch
             trace.append({'epoch': epoch, 'step': step, 'grad': grad_checksum(model)})
         optimizer.step()
         if scheduler is not None:
-            scheduler.step()
+            scheduler.step()  # per step: the schedule does not depend on the epoch length
         losses.append(shown)
         state.samples += volume.shape[0] * context.world_size
         labelled = target != UNLABELLED
@@ -319,15 +335,7 @@ def train_one_epoch(model: torch.nn.Module, loader: DataLoader, optimizer: torch
             prediction = logits.argmax(dim=1)
         confusion.update(target[labelled].cpu().numpy(), prediction[labelled].cpu().numpy())
         if bar is not None and (step % 5 == 0 or step == start_step + len(loader) - 1):
-            iou = confusion.iou()
-            postfix = {'loss': f'{np.mean(losses[-20:]):.3f}',
-                       'mIoU': f'{100 * confusion.miou(range(1, len(class_names))):.1f}'}
-            if car is not None:
-                postfix['car'] = f'{100 * np.nan_to_num(iou[car]):.1f}'
-            if truck is not None:
-                postfix['truck'] = f'{100 * np.nan_to_num(iou[truck]):.1f}'
-            postfix['lr'] = f'{optimizer.param_groups[0]["lr"]:.1e}'
-            bar.set_postfix(postfix)
+            bar.set_postfix(_bar_figures(confusion, losses, class_names, optimizer))
         state.seconds = time.perf_counter() - start
         if after_step is not None and after_step(step + 1, state):
             stopped = True
@@ -481,7 +489,334 @@ class StopRequest:
         return signal.Signals(self.signal).name if self.signal is not None else ''
 
 
-# --------------------------------------------------------------------------- the loop
+# --------------------------------------------------------------------------- the run
+
+@dataclass
+class Run:
+    """The parts of one training run, built by :func:`set_up` and fixed while it runs.
+
+    ``network`` is the bare network, what the checkpoints hold; ``model`` what the steps call:
+    the network, or its DistributedDataParallel wrapper under torchrun (:func:`distribute`).
+    ``counts`` and ``weights`` are the training frames' class counts and ENet class weights,
+    (K,) each, before a resume replaces them with the saved ones; ``steps`` the optimiser
+    steps per epoch; ``trace`` the records of ``--trace`` (None without it).
+    """
+
+    config: VolMapConfig
+    options: TrainOptions
+    context: DistContext
+    sources: dict[str, Any]
+    network: torch.nn.Module
+    dataset: VolumeDataset | PeerDataset
+    steps: int
+    optimizer: torch.optim.Optimizer
+    scheduler: torch.optim.lr_scheduler.LRScheduler | None
+    counts: np.ndarray
+    weights: np.ndarray
+    origin: dict[str, Any]
+    model: torch.nn.Module = field(init=False)
+    trace: list[dict[str, Any]] | None = field(init=False)
+
+    def __post_init__(self) -> None:
+        self.model = self.network
+        self.trace = [] if self.options.trace else None
+
+    @property
+    def output(self) -> Path:
+        return Path(self.options.output)
+
+    @property
+    def last_path(self) -> Path:
+        """The resumable state (weights, optimiser, schedule, RNG, history)."""
+        return self.output / 'last.pt'
+
+    @property
+    def best_path(self) -> Path:
+        """``last.pt`` of the best epoch."""
+        return self.output / 'best.pt'
+
+    @property
+    def export_path(self) -> Path:
+        """The best epoch's weights with config, class names and rig: what the package ships."""
+        return self.output / 'model.pt'
+
+    @property
+    def progress(self) -> bool:
+        """Whether this rank shows the progress bar (rank 0 alone)."""
+        return self.options.progress and self.context.is_main
+
+
+@dataclass
+class RunState:
+    """Where a run stands: what ``last.pt`` saves and ``--resume`` restores.
+
+    Attributes:
+        counts: labelled cells (a peer: output positions) per class, (K,).
+        weights: their ENet class weights, (K,): the loss's.
+        history: the figures of each completed epoch.
+        epoch: the epoch in flight.
+        step: optimiser steps done in it (the run's ``steps`` once it is complete).
+        epoch_progress: its running figures when a run resumes it mid-epoch, else None.
+        best_metric: the selection key of the best epoch so far (see :func:`select_and_save`).
+        elapsed_before: seconds spent in the sessions before this one.
+        started: ``time.perf_counter()`` when this session's first epoch began.
+        interrupted: the signal (SIGTERM, SIGINT) that stopped the run, '' while none came.
+    """
+
+    counts: np.ndarray
+    weights: np.ndarray
+    history: list[dict[str, Any]] = field(default_factory=list)
+    epoch: int = 0
+    step: int = 0
+    epoch_progress: EpochProgress | None = None
+    best_metric: list[float] = field(default_factory=lambda: [-1.0, -math.inf])
+    elapsed_before: float = 0.0
+    started: float = field(default_factory=time.perf_counter)
+    interrupted: str = ''
+
+    def elapsed_s(self) -> float:
+        """Training seconds of the whole run, the earlier sessions included."""
+        return self.elapsed_before + time.perf_counter() - self.started
+
+
+def set_up(config: VolMapConfig, train_frames: Sequence[LabelledFrame], options: TrainOptions,
+           sources: dict[str, Any], context: DistContext) -> Run:
+    """The run's parts: threads and seeds, the output folder, the network (from ``--init``
+    weights unless it resumes) on its device, its class weights and dataset, the optimiser and
+    the schedule."""
+    from volmap_ros.inference import set_threads
+    set_threads(options.threads)
+    # One seed for the initial weights and every global RNG: the same options, the same run.
+    torch.manual_seed(options.seed)
+    np.random.seed(options.seed)
+    random.seed(options.seed)
+    if context.is_main:
+        Path(options.output).mkdir(parents=True, exist_ok=True)
+    origin = provenance(context.world_size)
+    network = make_network(config, options)
+    if options.init and not options.resume:
+        network.load_state_dict(load_checkpoint(options.init)['state_dict'])
+    counts, weights = network_class_weights(train_frames, config, network)
+    if isinstance(network, PeerNet):
+        dataset = PeerDataset(train_frames, config, network, options.augmentation, options.seed)
+    else:
+        dataset = VolumeDataset(train_frames, config, options.augmentation, options.seed)
+    steps = steps_per_epoch(len(dataset), options.batch_size)
+    network.to(torch.device(context.device))
+    if context.distributed and context.device != 'cpu':
+        # BatchNorm over the global batch; gloo on CPU has no SyncBatchNorm (each rank its own).
+        network = torch.nn.SyncBatchNorm.convert_sync_batchnorm(network)
+    optimizer = make_optimizer(network, options)
+    # The schedule spans all epochs, also when --stop-after runs only some of them now.
+    scheduler = make_scheduler(optimizer, options, steps * options.epochs)
+    return Run(config, options, context, sources, network, dataset, steps, optimizer, scheduler,
+               counts, weights, origin)
+
+
+def resume_state(run: Run, checkpoint: dict[str, Any]) -> RunState:
+    """The state a ``last.pt`` (``run.options.resume``, loaded) saved, once it is checked to fit
+    the run; its weights, optimiser, schedule and RNG states go into ``run``. TrainingError
+    names what does not fit (another network, widths, or steps per epoch)."""
+    options, path = run.options, run.options.resume
+    extra = checkpoint.get('extra', {})
+    if 'optimizer' not in extra:
+        raise TrainingError(f'{path} holds no training state to resume '
+                            '(use --init to start from its weights)')
+    if checkpoint_kind(checkpoint) != options.model:
+        raise TrainingError(f'{path} holds a {checkpoint_kind(checkpoint)!r} network,'
+                            f' not --model {options.model}')
+    if isinstance(run.network, PeerNet):
+        section = network_section(run.network)
+        if checkpoint['model_config'] != section:
+            raise TrainingError(f'{path} has the {options.model} config '
+                                f'{checkpoint["model_config"]}, not {section}')
+    elif tuple(checkpoint['model_config']['widths']) != tuple(options.widths):
+        raise TrainingError(f'{path} has widths {checkpoint["model_config"]["widths"]}'
+                            f', not {list(options.widths)}')
+    saved_steps = int(extra.get('steps_per_epoch', run.steps))
+    # The sampler's position means nothing over other data or another batch.
+    if saved_steps != run.steps:
+        raise TrainingError(f'{path} ran {saved_steps} steps per epoch, this run '
+                            f'{run.steps} ({len(run.dataset)} frames, batch {options.batch_size}):'
+                            ' not the same data or batch')
+    run.network.load_state_dict(checkpoint['state_dict'])
+    run.optimizer.load_state_dict(extra['optimizer'])
+    if run.scheduler is not None and extra.get('scheduler'):
+        run.scheduler.load_state_dict(extra['scheduler'])
+    if extra.get('rng'):
+        set_rng_state(extra['rng'])  # the same augmentation and dropout draws as unbroken
+    # The class weights the run began with, not the ones of today's frames.
+    state = RunState(np.asarray(extra.get('class_cell_counts', run.counts), np.int64),
+                     np.asarray(extra.get('class_weights', run.weights), np.float32),
+                     history=list(extra.get('history', [])),
+                     best_metric=[float(v) for v in extra.get('best_metric', [-1.0, -math.inf])],
+                     elapsed_before=float(extra.get('elapsed_s', 0.0)))
+    done = int(extra.get('step', run.steps))
+    if done < run.steps:  # saved mid-epoch: that epoch goes on from the next step
+        state.epoch, state.step = int(extra['epoch']), done
+        state.epoch_progress = EpochProgress.from_dict(len(run.config.class_names),
+                                                       extra.get('epoch_progress', {}))
+    else:
+        state.epoch = int(extra['epoch']) + 1
+    return state
+
+
+def distribute(run: Run) -> None:
+    """Under torchrun, the steps call the network through DistributedDataParallel. After the
+    resume: DDP copies rank 0's weights to the other ranks when it is built."""
+    if run.context.distributed:
+        from torch.nn.parallel import DistributedDataParallel
+        run.model = DistributedDataParallel(
+            run.network, device_ids=[run.context.local_rank] if run.context.device != 'cpu'
+            else None)
+
+
+def checkpoint_extra(run: Run, state: RunState, running: EpochProgress | None
+                     ) -> dict[str, Any]:
+    """Everything ``--resume`` needs after ``state.step`` steps of ``state.epoch`` (``running``:
+    the figures of that epoch so far, None once it is complete)."""
+    elapsed = state.elapsed_s()
+    return {'epoch': state.epoch, 'step': state.step, 'steps_per_epoch': run.steps,
+            'optimizer': run.optimizer.state_dict(),
+            'scheduler': run.scheduler.state_dict() if run.scheduler is not None else {},
+            'history': state.history, 'best_metric': state.best_metric, 'elapsed_s': elapsed,
+            'epoch_progress': running.to_dict() if running else {},
+            'rng': rng_state(), 'class_cell_counts': state.counts.tolist(),
+            'class_weights': [float(w) for w in state.weights],
+            'training': _summary(run, state, elapsed)}
+
+
+def _summary(run: Run, state: RunState, elapsed: float) -> dict[str, Any]:
+    return training_summary(run.options, run.sources, state.counts, state.weights,
+                            state.history, elapsed, run.origin)
+
+
+def _save(run: Run, path: Path, extra: dict[str, Any]) -> None:
+    """A checkpoint of the network (rank 0 alone writes; atomic)."""
+    if run.context.is_main:
+        save_checkpoint(path, run.network, class_names=run.config.class_names,
+                        rig=config_to_dict(run.config), extra=extra)
+
+
+def _log_start(run: Run, state: RunState, train_count: int, val_count: int) -> None:
+    options, context = run.options, run.context
+    sampler = ShardedBatchSampler(len(run.dataset), options.batch_size, options.seed, 0,
+                                  context.rank, context.world_size)
+    LOG.info(f'{sampler.describe()}; device {context.device}'
+             + ('' if context.device != 'cpu' or not context.distributed else
+                ' (BatchNorm statistics per rank: SyncBatchNorm needs CUDA)'))
+    LOG.info(f'training on {train_count} frames ({run.steps} batches of '
+             f'{options.batch_size}), validating on {val_count}; {options.optimizer} lr '
+             f'{options.lr:g}, {options.epochs} epochs, {torch.get_num_threads()} threads; '
+             f'labelled cells per class {state.counts.tolist()}, ENet weights '
+             f'{[round(float(w), 2) for w in state.weights]}')
+    if state.step:
+        LOG.info(f'resuming epoch {state.epoch} at step {state.step} of {run.steps}')
+
+
+def _after_step(run: Run, state: RunState, stop: StopRequest, done: int,
+                running: EpochProgress) -> bool:
+    """The :data:`StepHook` of the run: ``last.pt`` every ``--checkpoint-every`` steps and at a
+    signal; True: stop the epoch. The ranks agree on the signal, so that all stop together."""
+    stopping = run.context.any_rank(stop.signal is not None)
+    state.step = done
+    every = run.options.checkpoint_every
+    due = bool(every) and (state.epoch * run.steps + done) % every == 0
+    # The epoch's last step is saved by select_and_save, with the validation.
+    if done < run.steps and (stopping or due):
+        _save(run, run.last_path, checkpoint_extra(run, state, running))
+    return stopping
+
+
+def run_epoch(run: Run, state: RunState, stop: StopRequest) -> dict[str, Any] | None:
+    """Epoch ``state.epoch`` from step ``state.step`` on, with its mid-epoch checkpoints; -> its
+    figures (:func:`train_one_epoch`), None when a signal stopped it before its last step."""
+    loader = make_loader(run.dataset, run.options, state.epoch, run.context, state.step)
+    if run.trace is not None:
+        run.trace.append({'epoch': state.epoch, 'frames': list(loader.batch_sampler)})
+    class_weights = torch.from_numpy(np.asarray(state.weights, np.float32)).to(
+        torch.device(run.context.device))
+    stats, stopped = train_one_epoch(
+        run.model, loader, run.optimizer, run.scheduler, class_weights, state.epoch,
+        run.config.class_names, run.progress, run.context, state.epoch_progress, state.step,
+        partial(_after_step, run, state, stop), run.trace)
+    if stopped:
+        state.interrupted = stop.name or 'signal'
+        if state.step < run.steps:
+            LOG.info(f'{state.interrupted}: stopped in epoch {state.epoch} after step '
+                     f'{state.step} of {run.steps}; state saved in {run.last_path}, '
+                     f'continue with --resume {run.last_path}')
+            return None
+    stats['epoch'] = state.epoch
+    return stats
+
+
+def select_and_save(run: Run, state: RunState, stats: dict[str, Any],
+                    val_frames: Sequence[LabelledFrame]) -> None:
+    """The end of a complete epoch: validation (rank 0), the history, ``last.pt``, and
+    ``best.pt`` and ``model.pt`` when the epoch is the best so far; logs the epoch."""
+    context = run.context
+    if val_frames and context.is_main:
+        stats.update(validate(run.network, val_frames, run.config))
+    context.barrier()
+    # Best: the validation IoU over object classes; ties (or no validation) by the loss.
+    metric = [stats.get(f'val_miou_{run.options.select}') or 0.0, -stats['loss']]
+    stats['elapsed_s'] = state.elapsed_s()
+    state.history.append(stats)
+    improved = metric > state.best_metric
+    state.best_metric = max(state.best_metric, metric)
+    state.step = run.steps
+    extra = checkpoint_extra(run, state, None)
+    _save(run, run.last_path, extra)
+    if improved:
+        _save(run, run.best_path, extra)
+        # The shipped file: weights and the model card, no optimiser state.
+        _save(run, run.export_path, {'training': extra['training'], 'epoch': state.epoch})
+    _log_epoch(stats, run.config.class_names, improved)
+
+
+def _stop_after_epoch(run: Run, state: RunState, stats: dict[str, Any], first_epoch: int
+                      ) -> bool:
+    """Whether the run ends after this epoch, and why (logged): a signal, ``--stop-after``
+    epochs done in this session, or ``--max-minutes`` passed on some rank."""
+    options, epoch = run.options, state.epoch
+    if state.interrupted:
+        LOG.info(f'{state.interrupted}: stopped after epoch {epoch}; continue with '
+                 f'--resume {run.last_path}')
+        return True
+    if options.stop_after and epoch + 1 - first_epoch >= options.stop_after:
+        LOG.info(f'stopping after epoch {epoch} (--stop-after {options.stop_after}); '
+                 f'resume with --resume {run.last_path}')
+        return True
+    over = bool(options.max_minutes and stats['elapsed_s'] > options.max_minutes * 60)
+    if run.context.any_rank(over):
+        LOG.info(f'stopping after epoch {epoch}: {stats["elapsed_s"] / 60:.1f} min > '
+                 f'--max-minutes {options.max_minutes}')
+        return True
+    return False
+
+
+def finish(run: Run, state: RunState) -> TrainResult:
+    """The trace, ``model.pt`` if no epoch was completed, and the result: rank 0's model is
+    read back from ``model.pt`` (the best epoch), the other ranks' is their last one."""
+    history = state.history
+    if state.interrupted and history and history[-1]['epoch'] == run.options.epochs - 1:
+        state.interrupted = ''  # the signal came with the last step: the run is complete
+    elapsed = state.elapsed_s()
+    if run.trace is not None:
+        _write_trace(Path(run.options.trace), run.context, run.trace, run.network)
+    if run.context.is_main and not run.export_path.exists():
+        _save(run, run.export_path, {'training': _summary(run, state, elapsed)})
+    run.context.barrier()
+    if run.context.is_main:
+        from volmap_ros.peers import load_network
+        best_model, _ = load_network(run.export_path)
+    else:
+        best_model = copy.deepcopy(run.network).cpu().eval()
+    return TrainResult(best_model, state.history,
+                       run.best_path if run.best_path.exists() else None, run.last_path,
+                       run.export_path, elapsed, state.interrupted)
+
 
 def train(config: VolMapConfig, train_frames: Sequence[LabelledFrame],
           val_frames: Sequence[LabelledFrame], options: TrainOptions,
@@ -498,199 +833,23 @@ def train(config: VolMapConfig, train_frames: Sequence[LabelledFrame],
         context = context or setup(options.device)
     except DistributedError as exc:
         raise TrainingError(str(exc)) from None
-    from volmap_ros.inference import set_threads
-    set_threads(options.threads)
-    torch.manual_seed(options.seed)
-    np.random.seed(options.seed)
-    random.seed(options.seed)
-    output = Path(options.output)
-    if context.is_main:
-        output.mkdir(parents=True, exist_ok=True)
-    last_path, best_path, export_path = output / 'last.pt', output / 'best.pt', output / 'model.pt'
-    sources = sources or {}
-    rig = config_to_dict(config)
-    origin = provenance(context.world_size)
-    progress = options.progress and context.is_main
-
-    model = make_network(config, options)
-    history: list[dict[str, Any]] = []
-    start_epoch, start_step = 0, 0
-    epoch_state: EpochProgress | None = None
-    best_metric = [-1.0, -math.inf]
-    elapsed_before = 0.0
-    resume = load_checkpoint(options.resume) if options.resume else None
-    if options.init and resume is None:
-        model.load_state_dict(load_checkpoint(options.init)['state_dict'])
-    counts, weights = network_weights_for(train_frames, config, model)
-    if isinstance(model, PeerNet):
-        dataset = PeerDataset(train_frames, config, model, options.augmentation, options.seed)
-    else:
-        dataset = VolumeDataset(train_frames, config, options.augmentation, options.seed)
-    steps = steps_per_epoch(len(dataset), options.batch_size)
-    if resume is not None:
-        extra = resume.get('extra', {})
-        if 'optimizer' not in extra:
-            raise TrainingError(f'{options.resume} holds no training state to resume '
-                                '(use --init to start from its weights)')
-        if checkpoint_kind(resume) != options.model:
-            raise TrainingError(f'{options.resume} holds a {checkpoint_kind(resume)!r} network,'
-                                f' not --model {options.model}')
-        if isinstance(model, PeerNet):
-            if resume['model_config'] != network_section(model):
-                raise TrainingError(f'{options.resume} has the {options.model} config '
-                                    f'{resume["model_config"]}, not {network_section(model)}')
-        elif tuple(resume['model_config']['widths']) != tuple(options.widths):
-            raise TrainingError(f'{options.resume} has widths {resume["model_config"]["widths"]}'
-                                f', not {list(options.widths)}')
-        saved_steps = int(extra.get('steps_per_epoch', steps))
-        if saved_steps != steps:
-            raise TrainingError(f'{options.resume} ran {saved_steps} steps per epoch, this run '
-                                f'{steps} ({len(dataset)} frames, batch {options.batch_size}): '
-                                'not the same data or batch')
-        model.load_state_dict(resume['state_dict'])
-        history = list(extra.get('history', []))
-        done = int(extra.get('step', steps))
-        if done < steps:
-            start_epoch, start_step = int(extra['epoch']), done
-            epoch_state = EpochProgress.from_dict(len(config.class_names),
-                                                  extra.get('epoch_progress', {}))
-        else:
-            start_epoch = int(extra['epoch']) + 1
-        best_metric = [float(v) for v in extra.get('best_metric', best_metric)]
-        elapsed_before = float(extra.get('elapsed_s', 0.0))
-        counts = np.asarray(extra.get('class_cell_counts', counts), np.int64)
-        weights = np.asarray(extra.get('class_weights', weights), np.float32)
-    device = torch.device(context.device)
-    class_weights = torch.from_numpy(np.asarray(weights, np.float32)).to(device)
-    model.to(device)
-    if context.distributed and context.device != 'cpu':
-        model = torch.nn.SyncBatchNorm.convert_sync_batchnorm(model)
-    net: torch.nn.Module = model
-    optimizer = make_optimizer(model, options)
-    scheduler = make_scheduler(optimizer, options, steps * options.epochs)
-    if resume is not None:
-        optimizer.load_state_dict(resume['extra']['optimizer'])
-        if scheduler is not None and resume['extra'].get('scheduler'):
-            scheduler.load_state_dict(resume['extra']['scheduler'])
-        if resume['extra'].get('rng'):
-            set_rng_state(resume['extra']['rng'])
-    if context.distributed:
-        from torch.nn.parallel import DistributedDataParallel
-        model = DistributedDataParallel(
-            model, device_ids=[context.local_rank] if context.device != 'cpu' else None)
-
-    sampler = ShardedBatchSampler(len(dataset), options.batch_size, options.seed, 0,
-                                  context.rank, context.world_size)
-    LOG.info(f'{sampler.describe()}; device {context.device}'
-             + ('' if context.device != 'cpu' or not context.distributed else
-                ' (BatchNorm statistics per rank: SyncBatchNorm needs CUDA)'))
-    LOG.info(f'training on {len(train_frames)} frames ({steps} batches of '
-             f'{options.batch_size}), validating on {len(val_frames)}; {options.optimizer} lr '
-             f'{options.lr:g}, {options.epochs} epochs, {torch.get_num_threads()} threads; '
-             f'labelled cells per class {counts.tolist()}, ENet weights '
-             f'{[round(float(w), 2) for w in weights]}')
-    if start_step:
-        LOG.info(f'resuming epoch {start_epoch} at step {start_step} of {steps}')
-
-    started = time.perf_counter()
-    trace: list[dict[str, Any]] | None = [] if options.trace else None
-
-    def state(epoch: int, step: int, epoch_progress: EpochProgress | None) -> dict[str, Any]:
-        """Everything ``--resume`` needs after ``step`` steps of ``epoch``."""
-        elapsed = elapsed_before + time.perf_counter() - started
-        return {'epoch': epoch, 'step': step, 'steps_per_epoch': steps,
-                'optimizer': optimizer.state_dict(),
-                'scheduler': scheduler.state_dict() if scheduler is not None else {},
-                'history': history, 'best_metric': best_metric, 'elapsed_s': elapsed,
-                'epoch_progress': epoch_progress.to_dict() if epoch_progress else {},
-                'rng': rng_state(), 'class_cell_counts': counts.tolist(),
-                'class_weights': [float(w) for w in weights],
-                'training': training_summary(options, sources, counts, weights, history,
-                                             elapsed, origin)}
-
-    def save_last(extra: dict[str, Any]) -> None:
-        """``last.pt`` (rank 0 only; atomic)."""
-        if context.is_main:
-            save_checkpoint(last_path, net, class_names=config.class_names, rig=rig,
-                            extra=extra)
-
-    interrupted = ''
-    stopped_at = [0]
+    run = set_up(config, train_frames, options, sources or {}, context)
+    state = (resume_state(run, load_checkpoint(options.resume)) if options.resume
+             else RunState(run.counts, run.weights))
+    distribute(run)
+    _log_start(run, state, len(train_frames), len(val_frames))
+    first_epoch = state.epoch
+    state.started = time.perf_counter()  # this session's clock; elapsed_s adds the earlier ones
     with StopRequest() as stop:
-        for epoch in range(start_epoch, options.epochs):
-            first = start_step if epoch == start_epoch else 0
-
-            def after_step(done: int, running: EpochProgress, epoch: int = epoch) -> bool:
-                """Checkpoint every K steps or at a signal (all ranks agree); True: stop."""
-                stopping = context.any_rank(stop.signal is not None)
-                every = options.checkpoint_every
-                if done < steps and (stopping or (every and (epoch * steps + done) % every == 0)):
-                    save_last(state(epoch, done, running))
-                stopped_at[0] = done
-                return stopping
-
-            loader = make_loader(dataset, options, epoch, context, first)
-            if trace is not None:
-                trace.append({'epoch': epoch, 'frames': list(loader.batch_sampler)})
-            stats, stopped = train_one_epoch(
-                model, loader, optimizer, scheduler, class_weights, epoch, config.class_names,
-                progress, context, epoch_state if epoch == start_epoch else None, first,
-                after_step, trace)
-            if stopped:
-                interrupted = stop.name or 'signal'
-                if stopped_at[0] < steps:
-                    LOG.info(f'{interrupted}: stopped in epoch {epoch} after step '
-                             f'{stopped_at[0]} of {steps}; state saved in {last_path}, '
-                             f'continue with --resume {last_path}')
-                    break
-            stats['epoch'] = epoch
-            if val_frames and context.is_main:
-                stats.update(validate(net, val_frames, config))
-            context.barrier()
-            # Best: the validation IoU over object classes; ties (or no validation) by the loss.
-            metric = [stats.get(f'val_miou_{options.select}') or 0.0, -stats['loss']]
-            stats['elapsed_s'] = elapsed_before + time.perf_counter() - started
-            history.append(stats)
-            improved = metric > best_metric
-            best_metric = max(best_metric, metric)
-            extra = state(epoch, steps, None)
-            save_last(extra)
-            if improved and context.is_main:
-                save_checkpoint(best_path, net, class_names=config.class_names, rig=rig,
-                                extra=extra)
-                save_checkpoint(export_path, net, class_names=config.class_names, rig=rig,
-                                extra={'training': extra['training'], 'epoch': epoch})
-            _log_epoch(stats, config.class_names, improved)
-            if interrupted:
-                LOG.info(f'{interrupted}: stopped after epoch {epoch}; continue with '
-                         f'--resume {last_path}')
+        while state.epoch < options.epochs:
+            stats = run_epoch(run, state, stop)
+            if stats is None:
+                break  # a signal mid-epoch: last.pt holds the step it stopped at
+            select_and_save(run, state, stats, val_frames)
+            if _stop_after_epoch(run, state, stats, first_epoch):
                 break
-            if options.stop_after and epoch + 1 - start_epoch >= options.stop_after:
-                LOG.info(f'stopping after epoch {epoch} (--stop-after {options.stop_after}); '
-                         f'resume with --resume {last_path}')
-                break
-            over = bool(options.max_minutes and stats['elapsed_s'] > options.max_minutes * 60)
-            if context.any_rank(over):
-                LOG.info(f'stopping after epoch {epoch}: {stats["elapsed_s"] / 60:.1f} min > '
-                         f'--max-minutes {options.max_minutes}')
-                break
-    if interrupted and history and history[-1]['epoch'] == options.epochs - 1:
-        interrupted = ''  # the signal came with the last step: the run is complete
-    elapsed = elapsed_before + time.perf_counter() - started
-    if trace is not None:
-        _write_trace(Path(options.trace), context, trace, net)
-    if context.is_main and not export_path.exists():
-        save_checkpoint(export_path, net, class_names=config.class_names, rig=rig,
-                        extra={'training': training_summary(options, sources, counts, weights,
-                                                            history, elapsed, origin)})
-    context.barrier()
-    if context.is_main:
-        from volmap_ros.peers import load_network
-        best_model, _ = load_network(export_path)
-    else:
-        best_model = copy.deepcopy(net).cpu().eval()
-    return TrainResult(best_model, history, best_path if best_path.exists() else None,
-                       last_path, export_path, elapsed, interrupted)
+            state.epoch, state.step, state.epoch_progress = state.epoch + 1, 0, None
+    return finish(run, state)
 
 
 def _write_trace(folder: Path, context: DistContext, steps: list[dict[str, Any]],
@@ -717,100 +876,3 @@ def _log_epoch(stats: dict[str, Any], class_names: Sequence[str], improved: bool
     if improved:
         parts.append('(best)')
     LOG.info('; '.join(parts))
-
-
-# --------------------------------------------------------------------------- data
-
-SHARD_SEEDS = 50
-"""Seeds per cache shard of a ``sim:`` spec (a shard is a few minutes of simulation)."""
-
-
-def _ids_text(ids: Sequence[int]) -> str:
-    """Seeds as a spec writes them: ``A-B`` for a run, else a comma list."""
-    ids = list(ids)
-    if ids == list(range(ids[0], ids[-1] + 1)):
-        return f'{ids[0]}-{ids[-1]}' if len(ids) > 1 else str(ids[0])
-    return ','.join(str(i) for i in ids)
-
-
-def shard_specs(specs: Sequence[str], seeds_per_shard: int = SHARD_SEEDS) -> list[str]:
-    """The specs cut into cache shards: a ``sim:`` spec of more than ``seeds_per_shard`` seeds
-    into runs of that many (a seed's frames do not depend on the others), any other spec whole.
-    The shards' frames, in order, are the specs' frames."""
-    from volmap_ros.data.frames import parse_ids
-    shards: list[str] = []
-    for spec in specs:
-        if spec.startswith('sim:'):
-            seeds_text, sep, frames = spec[4:].partition(':')
-            seeds = parse_ids(seeds_text)
-            if len(seeds) > seeds_per_shard:
-                shards.extend(f'sim:{_ids_text(seeds[i:i + seeds_per_shard])}{sep}{frames}'
-                              for i in range(0, len(seeds), seeds_per_shard))
-                continue
-        shards.append(spec)
-    return shards
-
-
-def frames_for(specs: Sequence[str], config: VolMapConfig, cache: Path | None,
-               options: SourceOptions, preset: str, context: DistContext = DistContext(),
-               seeds_per_shard: int = SHARD_SEEDS) -> list[LabelledFrame]:
-    """Load the frames of ``specs``, through a ``.npz`` cache keyed by the specs if given.
-
-    With a cache, the ranks of a torchrun job (or runs sharing the folder) load the sources
-    once: the first to take the cache's lock builds it, the others wait and read it. Specs
-    with more than ``seeds_per_shard`` simulated seeds are cached in shards instead
-    (``CACHE`` without ``.npz``, a folder of ``shard-NNNNN.npz``): rank r simulates shards r,
-    r + world, ... (its ``workers`` share of this machine's cores), then every rank reads all
-    shards, waiting on the lock of any still being built; shards that exist are kept, so an
-    interrupted simulation continues where it stopped.
-    """
-    settings = asdict(options)
-    settings.pop('workers')
-
-    def key_of(parts: Sequence[str]) -> str:
-        """The cache key of frames from ``parts``: specs, preset and source options."""
-        return json.dumps({'specs': list(parts), 'preset': preset, **settings}, sort_keys=True)
-
-    started = time.perf_counter()
-    shards = shard_specs(specs, seeds_per_shard)
-    if cache is None or shards == list(specs):
-        def build() -> list[LabelledFrame]:
-            return load_sources(specs, config, options, progress=context.is_main)
-
-        if cache is None:
-            frames, cached = build(), False
-        else:
-            frames, cached = cached_frames(cache, key_of(specs), build)
-        if cached:
-            LOG.info(f'{len(frames)} frames from the cache {cache}')
-        else:
-            LOG.info(f'{len(frames)} frames of {", ".join(specs)} in '
-                     f'{time.perf_counter() - started:.0f} s')
-        return frames
-    folder = cache.with_suffix('')
-    local = int(os.environ.get('LOCAL_WORLD_SIZE', '1') or 1)
-    mine = dataclasses.replace(options, workers=max(1, options.workers // max(local, 1)))
-    loaded: dict[int, list[LabelledFrame]] = {}
-    built = 0
-    order = [i for i in range(len(shards)) if i % context.world_size == context.rank]
-    order += [i for i in range(len(shards)) if i not in order]
-    for index in order:
-        shard = shards[index]
-        loaded[index], cached = cached_frames(
-            folder / f'shard-{index:05d}.npz', key_of([shard]),
-            lambda shard=shard: load_sources([shard], config, mine, progress=context.is_main))
-        built += not cached
-    frames = [frame for index in range(len(shards)) for frame in loaded[index]]
-    LOG.info(f'{len(frames)} frames of {", ".join(specs)} in {len(shards)} shards in {folder} '
-             f'({built} simulated here) in {time.perf_counter() - started:.0f} s')
-    return frames
-
-
-def warn_held_out(specs: Sequence[str]) -> None:
-    from volmap_ros.data.frames import parse_ids
-    for spec in specs:
-        if spec.startswith('sim:'):
-            seeds = parse_ids(spec[4:].split(':')[0])
-            if max(seeds) >= HELD_OUT_SEEDS_FROM:
-                LOG.warning(f'{spec} uses seeds >= {HELD_OUT_SEEDS_FROM}, the held-out test '
-                            'range; the test figures will not be honest')
