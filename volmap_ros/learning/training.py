@@ -495,11 +495,12 @@ class StopRequest:
 class Run:
     """The parts of one training run, built by :func:`set_up` and fixed while it runs.
 
-    ``network`` is the bare network, what the checkpoints hold; ``model`` what the steps call:
-    the network, or its DistributedDataParallel wrapper under torchrun (:func:`distribute`).
-    ``counts`` and ``weights`` are the training frames' class counts and ENet class weights,
-    (K,) each, before a resume replaces them with the saved ones; ``steps`` the optimiser
-    steps per epoch; ``trace`` the records of ``--trace`` (None without it).
+    ``network`` is the bare network (what the checkpoints hold), ``model`` what the steps call:
+    the network or, under torchrun, its DistributedDataParallel wrapper (:func:`distribute`);
+    ``counts`` and ``weights`` the training frames' class counts and ENet class weights (K,),
+    which a resume replaces with the saved ones; ``steps`` the optimiser steps per epoch;
+    ``trace`` the records of ``--trace`` (None without it); ``progress`` whether this rank
+    shows the progress bar (rank 0 alone).
     """
 
     config: VolMapConfig
@@ -516,34 +517,18 @@ class Run:
     origin: dict[str, Any]
     model: torch.nn.Module = field(init=False)
     trace: list[dict[str, Any]] | None = field(init=False)
+    progress: bool = field(init=False)
+    last_path: Path = field(init=False)
+    best_path: Path = field(init=False)
+    export_path: Path = field(init=False)
 
     def __post_init__(self) -> None:
         self.model = self.network
         self.trace = [] if self.options.trace else None
-
-    @property
-    def output(self) -> Path:
-        return Path(self.options.output)
-
-    @property
-    def last_path(self) -> Path:
-        """The resumable state (weights, optimiser, schedule, RNG, history)."""
-        return self.output / 'last.pt'
-
-    @property
-    def best_path(self) -> Path:
-        """``last.pt`` of the best epoch."""
-        return self.output / 'best.pt'
-
-    @property
-    def export_path(self) -> Path:
-        """The best epoch's weights with config, class names and rig: what the package ships."""
-        return self.output / 'model.pt'
-
-    @property
-    def progress(self) -> bool:
-        """Whether this rank shows the progress bar (rank 0 alone)."""
-        return self.options.progress and self.context.is_main
+        self.progress = self.options.progress and self.context.is_main
+        output = Path(self.options.output)
+        self.last_path, self.best_path, self.export_path = (
+            output / 'last.pt', output / 'best.pt', output / 'model.pt')
 
 
 @dataclass
