@@ -7,7 +7,7 @@ from __future__ import annotations
 import importlib.util
 
 import numpy as np
-from peer_fixtures import register, TinyBev
+from peer_fixtures import register, TinyBev, TinyBevConfig
 import pytest
 import torch
 
@@ -20,7 +20,7 @@ from volmap_ros.model import (checkpoint_kind, load_checkpoint, load_model, save
                               shipped_weights_path, WeightsError)
 from volmap_ros.peers import (load_network, load_network_weights, make_peer, MODEL_KINDS,
                               PeerError, PEERS)
-from volmap_ros.peers.base import gather_labels, position_majority
+from volmap_ros.peers.base import gather_labels, Projected
 from volmap_ros.peers.pipeline import PeerPipeline
 
 REAL_PEERS = {'squeezeseg': 'volmap_ros/peers/squeezeseg.py',
@@ -96,7 +96,11 @@ def test_checkpoint_round_trip_and_kind_dispatch(tmp_path, kitti, frames):
 def test_default_targets_and_backprojection():
     index = np.array([0, 0, 0, 2, -1, 2], np.int64)
     labels = np.array([1, 1, 3, 255, 4, 2], np.uint8)
-    np.testing.assert_array_equal(position_majority(index, labels, 4, 5), [1, 255, 2, 255])
+    # The default target is the package's majority vote (volume.cell_labels), as int64.
+    net = TinyBev(TinyBevConfig(num_classes=5))
+    target = net.position_targets(Projected(np.zeros((1, 4), np.float32), index), labels)
+    assert target.dtype == np.int64
+    np.testing.assert_array_equal(target, [1, 255, 2, 255])
     logits = np.array([[0.0, 5.0, 0.0, 0.0], [1.0, 0.0, 0.0, 3.0]], np.float32)
     got, confidence = gather_labels(index, logits)
     np.testing.assert_array_equal(got, [1, 1, 1, 0, 255, 0])

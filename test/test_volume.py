@@ -94,6 +94,42 @@ def test_cell_labels_majority_and_round_trip_to_points():
     assert back.tolist() == [1, 1, 1, 2, 2, UNLABELLED, UNLABELLED]
 
 
+
+def _majority_written_plainly(cell, labels, num_cells, num_classes):
+    """The vote one cell at a time: a bincount of its labelled points, the last maximum wins."""
+    out = np.full(num_cells, UNLABELLED, np.uint8)
+    for c in range(num_cells):
+        votes = np.bincount(labels[(cell == c) & (labels < num_classes)], minlength=num_classes)
+        if votes.any():
+            out[c] = np.flatnonzero(votes == votes.max())[-1]
+    return out
+
+
+def test_cell_labels_is_the_majority_vote_on_random_frames():
+    """Random frames (few classes, so ties are common): the vote of each cell, ties to the higher
+    id, UNLABELLED and any label >= K without a vote, OUTSIDE_ROI points in no cell; the same
+    whatever the order of the points or the integer type of the cell index."""
+    rng = np.random.default_rng(7)
+    ties = 0
+    for _ in range(60):
+        num_cells, k = int(rng.integers(1, 40)), int(rng.integers(1, 7))
+        n = int(rng.integers(0, 300))
+        cell = rng.integers(OUTSIDE_ROI, num_cells, n)
+        labels = rng.integers(0, k + 2, n).astype(np.uint8)
+        labels[rng.random(n) < 0.1] = UNLABELLED
+        got = cell_labels(cell, labels, num_cells, k)
+        assert got.dtype == np.uint8 and got.shape == (num_cells,)
+        np.testing.assert_array_equal(got, _majority_written_plainly(cell, labels, num_cells, k))
+        order = rng.permutation(n)
+        np.testing.assert_array_equal(cell_labels(cell[order], labels[order], num_cells, k), got)
+        np.testing.assert_array_equal(cell_labels(cell.astype(np.int32), labels, num_cells, k),
+                                      got)
+        for c in range(num_cells):
+            votes = np.bincount(labels[(cell == c) & (labels < k)], minlength=k)
+            ties += int(votes.any() and np.count_nonzero(votes == votes.max()) > 1)
+    assert ties > 20  # the tie rule was exercised, not only clear majorities
+
+
 def _reference_encode(grid, p):
     """The encoder written plainly: floor per point, arctan2 for the azimuth, an integer
     division per point for the channel, nan_to_num + clip, np.maximum.at."""

@@ -187,12 +187,15 @@ class VolumeEncoder:
 
 def cell_labels(cell_index: np.ndarray, point_labels: np.ndarray, num_cells: int,
                 num_classes: int) -> np.ndarray:
-    """Training target per cell: the most frequent labelled class among the cell's points.
+    """The package's one majority vote: per cell (or any output position of a peer network),
+    the most frequent labelled class among the cell's points; the training target.
 
     Args:
-        cell_index: (N,) int64 flat cell index, OUTSIDE_ROI for points outside.
-        point_labels: (N,) uint8 class per point, UNLABELLED for ignored points.
-        num_cells: H * W.
+        cell_index: (N,) integer flat cell index, OUTSIDE_ROI (any negative) for points in no
+            cell.
+        point_labels: (N,) uint8 class per point; UNLABELLED (any value >= num_classes) does
+            not vote.
+        num_cells: H * W (P positions).
         num_classes: K.
 
     Returns:
@@ -200,11 +203,16 @@ def cell_labels(cell_index: np.ndarray, point_labels: np.ndarray, num_cells: int
         tie the higher class id wins (an object over background).
     """
     keep = (cell_index >= 0) & (point_labels < num_classes)
-    votes = np.bincount(cell_index[keep] * num_classes + point_labels[keep].astype(np.int64),
-                        minlength=num_cells * num_classes).reshape(num_cells, num_classes)
+    key = cell_index[keep].astype(np.int64) * num_classes + point_labels[keep].astype(np.int64)
+    # Votes of the occupied cells only, (occupied, K): no (H * W, K) table for a sparse frame.
+    unique_keys, counts = np.unique(key, return_counts=True)
+    cells, classes = np.divmod(unique_keys, num_classes)
+    occupied, row = np.unique(cells, return_inverse=True)
+    votes = np.zeros((occupied.size, num_classes), np.int64)
+    votes[row, classes] = counts
+    winner = np.full(num_cells, UNLABELLED, np.uint8)
     # argmax returns the first maximum; reverse the class axis so the higher id wins ties.
-    winner = (num_classes - 1 - np.argmax(votes[:, ::-1], axis=1)).astype(np.uint8)
-    winner[votes.sum(axis=1) == 0] = UNLABELLED
+    winner[occupied] = num_classes - 1 - np.argmax(votes[:, ::-1], axis=1)
     return winner
 
 

@@ -18,7 +18,7 @@ from volmap_ros.config import VolMapConfig
 from volmap_ros.data.augment import Augmentation
 from volmap_ros.data.frames import LabelledFrame
 from volmap_ros.peers.base import PeerNet
-from volmap_ros.volume import UNLABELLED, VolumeEncoder
+from volmap_ros.volume import cell_labels, UNLABELLED, VolumeEncoder
 
 
 @dataclass
@@ -38,28 +38,11 @@ class Sample:
     cell_index: np.ndarray
 
 
-def occupied_cell_labels(cell_index: np.ndarray, point_labels: np.ndarray, num_cells: int,
-                         num_classes: int) -> np.ndarray:
-    """:func:`volmap_ros.volume.cell_labels` (majority class, ties to the higher id), computed
-    on the occupied cells only: the same (H * W,) uint8 result, several times faster."""
-    keep = (cell_index >= 0) & (point_labels < num_classes)
-    key = cell_index[keep] * num_classes + point_labels[keep].astype(np.int64)
-    unique_keys, counts = np.unique(key, return_counts=True)
-    cells, classes = np.divmod(unique_keys, num_classes)
-    occupied, row = np.unique(cells, return_inverse=True)
-    votes = np.zeros((occupied.size, num_classes), np.int64)
-    votes[row, classes] = counts
-    target = np.full(num_cells, UNLABELLED, np.uint8)
-    target[occupied] = (num_classes - 1 - np.argmax(votes[:, ::-1], axis=1)).astype(np.uint8)
-    return target
-
-
 def encode_frame(encoder: VolumeEncoder, frame: LabelledFrame, num_classes: int) -> Sample:
     """A frame -> its volume (a new array), per-cell target and per-point ground truth."""
     volume = np.empty(encoder.grid.shape, np.float32)
     encoded = encoder.encode(frame.points, out=volume)
-    target = occupied_cell_labels(encoded.cell_index, frame.labels, encoder.num_cells,
-                                  num_classes)
+    target = cell_labels(encoded.cell_index, frame.labels, encoder.num_cells, num_classes)
     return Sample(volume, target.reshape(encoder.rows, encoder.cols).astype(np.int64),
                   frame.labels, encoded.cell_index)
 
@@ -71,7 +54,7 @@ def class_cell_counts(frames: Iterable[LabelledFrame], config: VolMapConfig) -> 
     counts = np.zeros(k, np.int64)
     for frame in frames:
         cell = encoder.cell_index(frame.points.xyz)
-        target = occupied_cell_labels(cell, frame.labels, encoder.num_cells, k)
+        target = cell_labels(cell, frame.labels, encoder.num_cells, k)
         counts += np.bincount(target[target < k], minlength=k)[:k]
     return counts
 

@@ -13,7 +13,7 @@ from torch import nn
 from volmap_ros.errors import VolmapError
 from volmap_ros.fusion import Points
 from volmap_ros.inference import label_confidence_numpy
-from volmap_ros.volume import labels_to_points, UNLABELLED
+from volmap_ros.volume import cell_labels, labels_to_points, UNLABELLED
 """Label of a point no output position covers, and target of a position no label decides."""
 
 
@@ -36,32 +36,6 @@ class Projected:
     inputs: np.ndarray
     point_index: np.ndarray
     extra: dict[str, np.ndarray] = field(default_factory=dict)
-
-
-def position_majority(point_index: np.ndarray, point_labels: np.ndarray, positions: int,
-                      num_classes: int) -> np.ndarray:
-    """The majority class of the labelled points of each output position (ties to the higher
-    id, as :func:`volmap_ros.data.dataset.occupied_cell_labels`).
-
-    Args:
-        point_index: (N,) int64 output position of each point, -1 not covered.
-        point_labels: (N,) uint8 class per point, >= num_classes (255) unlabelled.
-        positions: P, the number of output positions.
-        num_classes: K.
-
-    Returns:
-        (P,) int64 class per position, UNLABELLED where no labelled point falls.
-    """
-    keep = (point_index >= 0) & (point_labels < num_classes)
-    key = point_index[keep].astype(np.int64) * num_classes + point_labels[keep].astype(np.int64)
-    unique_keys, counts = np.unique(key, return_counts=True)
-    cells, classes = np.divmod(unique_keys, num_classes)
-    occupied, row = np.unique(cells, return_inverse=True)
-    votes = np.zeros((occupied.size, num_classes), np.int64)
-    votes[row, classes] = counts
-    target = np.full(positions, UNLABELLED, np.int64)
-    target[occupied] = num_classes - 1 - np.argmax(votes[:, ::-1], axis=1)
-    return target
 
 
 def gather_labels(point_index: np.ndarray, logits: np.ndarray
@@ -119,8 +93,8 @@ class PeerNet(nn.Module):
     def position_targets(self, projected: Projected, point_labels: np.ndarray) -> np.ndarray:
         """(N,) uint8 point labels (255 unlabelled) -> (P,) int64 target per output position
         (255 where no labelled point decides it)."""
-        return position_majority(projected.point_index, point_labels,
-                                 self.num_positions(projected), self.num_classes)
+        return cell_labels(projected.point_index, point_labels, self.num_positions(projected),
+                           self.num_classes).astype(np.int64)
 
     def backproject(self, projected: Projected, logits: np.ndarray
                     ) -> tuple[np.ndarray, np.ndarray]:
