@@ -9,6 +9,7 @@ import pytest
 from helpers import REAL_DATA
 from volmap_ros.config import load_preset
 from volmap_ros.data.kitti import rings_from_scan_order
+from volmap_ros.errors import VolmapError
 from volmap_ros.fusion import rings_from_elevation_and_offsets
 from volmap_ros.learning.realism import (collect, format_report, real_scans, RealismError,
                                          sim_scans)
@@ -80,12 +81,22 @@ def test_kitti_model_is_opt_in():
                                      vertical_offsets_m=(0.1,))).validate()
 
 
-def test_bad_sources():
+def test_bad_sources(tmp_path):
     config = load_preset('kitti')
     with pytest.raises(RealismError, match='unknown real kind'):
         next(real_scans('nope:/tmp', config))
     with pytest.raises(RealismError, match='sim:SEEDS'):
         next(sim_scans('kitti:/tmp', config))
+    # A number that is not one names the source and the field, as a VolmapError (one line).
+    with pytest.raises(RealismError, match=r"'sim:1:x'.*FRAMES must be an integer"):
+        next(sim_scans('sim:1:x', config))
+    (tmp_path / 'velodyne' / '0000').mkdir(parents=True)
+    with pytest.raises(RealismError, match='the stride must be an integer'):
+        next(real_scans(f'tracking:{tmp_path}:0000::2x', config))
+    (tmp_path / 'velodyne' / '0000' / 'notes.bin').touch()
+    with pytest.raises(RealismError, match="a scan name must be an integer, got 'notes'"):
+        next(real_scans(f'tracking:{tmp_path}:0000', config))
+    assert issubclass(RealismError, VolmapError)
 
 
 def test_statistics_real_against_sim():

@@ -5,7 +5,9 @@ Each subcommand lives in its own module of this package with ``add_arguments(par
 stays fast. Every subcommand takes ``--quiet`` and ``--verbose`` (:mod:`.common`).
 
 Failures the user can fix (:class:`volmap_ros.errors.VolmapError`, and ``OSError`` of an output)
-print one line ``volmap COMMAND: what`` on stderr and exit 2; Ctrl-C exits 130.
+print one line ``volmap COMMAND: what`` on stderr, here and nowhere else: a subcommand raises, it
+does not print an error. The exit status is 2 (the error's ``exit_status``, 1 for a failed
+benchmark run); Ctrl-C exits 130.
 """
 
 from __future__ import annotations
@@ -63,7 +65,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             return int(module.run(args) or 0)
     except VolmapError as error:
         print(f'volmap {args.command}: {error}', file=sys.stderr)
-        return 2
+        return error.exit_status
     except OSError as error:  # an output that cannot be written, a full disk
         where = f'{error.filename}: ' if error.filename else ''
         print(f'volmap {args.command}: {where}{error.strerror or error}', file=sys.stderr)

@@ -41,7 +41,7 @@ DATA_RULES = {'frames_per_seed': 'count', 'workers': 'cores', 'threads': 'cores'
 def check_arguments(args: argparse.Namespace, rules: Mapping[str, str]) -> None:
     """ArgumentError naming the first option (attribute -> RULES key) whose value is impossible
     (and DataSourceError for a malformed ``--density``)."""
-    if getattr(args, 'density', None):
+    if isinstance(getattr(args, 'density', None), str):  # the data sources' D or LOW-HIGH
         from volmap_ros.data.sim import parse_density
 
         parse_density(args.density)

@@ -21,12 +21,12 @@ import argparse
 import json
 from pathlib import Path
 import shutil
-import sys
 import time
 from typing import Any
 
 import numpy as np
 
+from volmap_ros.cli.common import check_arguments
 from volmap_ros.errors import VolmapError
 
 DEFAULT_SEED = 9900
@@ -84,9 +84,7 @@ def run(args: argparse.Namespace) -> int:
     from volmap_ros.viz import bev_title, save_bev
     from volmap_ros.volume import UNLABELLED
 
-    if args.frames < 1:
-        print('volmap demo: --frames must be >= 1', file=sys.stderr)
-        return 2
+    check_arguments(args, {'frames': 'count', 'seed': 'natural'})
     config = load_preset(args.rig)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)

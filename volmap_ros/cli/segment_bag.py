@@ -26,7 +26,7 @@ from pathlib import Path
 import sys
 import time
 
-from volmap_ros.cli.common import ArgumentError
+from volmap_ros.cli.common import check_arguments
 from volmap_ros.config import apply_overrides, load_preset
 from volmap_ros.data.sources import expand_paths
 from volmap_ros.errors import VolmapError
@@ -120,8 +120,7 @@ def run(args: argparse.Namespace) -> int:
     assignments = list(args.param)
     if args.weights:
         assignments.append(f'model.weights:={args.weights}')
-    if args.workers < 1:
-        raise ArgumentError(f'--workers must be >= 1, got {args.workers}')
+    check_arguments(args, {'workers': 'count'})
     threads = args.threads
     if threads is None and args.workers > 1:
         threads = max(1, (os.cpu_count() or 1) // args.workers)

@@ -8,11 +8,10 @@ from __future__ import annotations
 import argparse
 import json
 from pathlib import Path
-import sys
 
+from volmap_ros.cli.common import ArgumentError
 from volmap_ros.config import load_preset
-from volmap_ros.learning.realism import (collect, format_report, real_scans, RealismError,
-                                         sim_scans)
+from volmap_ros.learning.realism import collect, format_report, real_scans, sim_scans
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -41,16 +40,10 @@ def scene_for(args: argparse.Namespace):
 def run(args: argparse.Namespace) -> int:
     config = load_preset(args.preset)
     if len(config.sensors) != 1:
-        print(f'sim-vs-real: preset {args.preset!r} has {len(config.sensors)} sensors; it needs '
-              'one (the real scans are single-LiDAR KITTI scans)', file=sys.stderr)
-        return 2
-    try:
-        real_stats = collect((s for spec in args.real for s in real_scans(spec, config)),
-                             config)
-        sim_stats = collect(sim_scans(args.sim, config, scene_for(args)), config)
-    except (RealismError, OSError, ValueError) as exc:
-        print(f'sim-vs-real: {exc}', file=sys.stderr)
-        return 2
+        raise ArgumentError(f'--preset {args.preset!r}: has {len(config.sensors)} sensors; it '
+                            'needs one (the real scans are single-LiDAR KITTI scans)')
+    real_stats = collect((s for spec in args.real for s in real_scans(spec, config)), config)
+    sim_stats = collect(sim_scans(args.sim, config, scene_for(args)), config)
     print(format_report(real_stats, sim_stats, config.sensors[0].vertical_angles_deg))
     if args.json:
         Path(args.json).write_text(json.dumps({'real': real_stats, 'sim': sim_stats,

@@ -11,12 +11,12 @@ the 3D boxes, ``/tf_static`` and ``/tf`` (see :mod:`volmap_ros.bagio` for the la
 from __future__ import annotations
 
 import argparse
-import sys
 import time
 
 import numpy as np
 
-from volmap_ros.config import ConfigError, load_preset
+from volmap_ros.cli.common import check_arguments
+from volmap_ros.config import load_preset
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -44,21 +44,15 @@ def run(args: argparse.Namespace) -> int:
     from volmap_ros.bagio import check_output
     from volmap_ros.progress import print_summary, progress_bar
     from volmap_ros.sim.bag import SimBagWriter
-    from volmap_ros.sim.scene import SceneConfig, SceneConfigError
+    from volmap_ros.sim.scene import SceneConfig
     from volmap_ros.sim.sequence import Simulator
     from volmap_ros.sim.stats import SequenceStats
 
-    if args.frames < 1:
-        print('volmap simulate: --frames must be >= 1', file=sys.stderr)
-        return 2
-    try:
-        config = load_preset(args.rig)
-        scene = SceneConfig(density=args.density, ego_speed=args.ego_speed,
-                            terrain=not args.flat, clutter=not args.no_clutter)
-        simulator = Simulator(config, scene, args.seed)
-    except (ConfigError, SceneConfigError, ValueError) as error:
-        print(f'volmap simulate: {error}', file=sys.stderr)
-        return 2
+    check_arguments(args, {'frames': 'count', 'seed': 'natural'})
+    config = load_preset(args.rig)
+    scene = SceneConfig(density=args.density, ego_speed=args.ego_speed, terrain=not args.flat,
+                        clutter=not args.no_clutter)
+    simulator = Simulator(config, scene, args.seed)
     out = check_output(args.out, args.overwrite)
     start = time.perf_counter()
     sim_seconds = 0.0

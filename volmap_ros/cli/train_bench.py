@@ -16,14 +16,19 @@ import subprocess
 import sys
 import tempfile
 
+from volmap_ros.cli.common import ArgumentError
+from volmap_ros.errors import VolmapError
 from volmap_ros.learning.distributed import DEVICES
 from volmap_ros.learning.training import TrainOptions
 
 DEFAULTS = TrainOptions()
 
 
-class BenchError(RuntimeError):
-    """A benchmark run failed (its command and the tail of its output are in the message)."""
+class BenchRunError(VolmapError, RuntimeError):
+    """A benchmark run failed (its command and the tail of its output are in the message); the
+    command exits 1, as for a failed measurement, not 2 as for a usage error."""
+
+    exit_status = 1
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -69,8 +74,8 @@ def bench_one(procs: int, args: argparse.Namespace, work: Path) -> dict[str, flo
     env = dict(os.environ, OMP_NUM_THREADS=str(args.threads), VOLMAP_PROGRESS='0')
     done = subprocess.run(command, capture_output=True, text=True, env=env)
     if done.returncode != 0:
-        raise BenchError(f'{" ".join(command)} failed ({done.returncode}):\n'
-                         f'{(done.stdout + done.stderr)[-3000:]}')
+        raise BenchRunError(f'{" ".join(command)} failed ({done.returncode}):\n'
+                            f'{(done.stdout + done.stderr)[-3000:]}')
     last = load_checkpoint(output / 'last.pt')['extra']['history'][-1]
     return {'samples_per_s': float(last['samples_per_s']), 'epoch_s': float(last['epoch_s'])}
 
@@ -80,13 +85,9 @@ def run(args: argparse.Namespace) -> int:
     try:
         counts = [int(p) for p in args.procs.split(',')]
     except ValueError:
-        print(f'volmap train-bench: --procs: expected integers, got {args.procs!r}',
-              file=sys.stderr)
-        return 2
+        raise ArgumentError(f'--procs: expected integers, got {args.procs!r}') from None
     if not counts or min(counts) < 1:
-        print(f'volmap train-bench: --procs: expected counts >= 1, got {args.procs!r}',
-              file=sys.stderr)
-        return 2
+        raise ArgumentError(f'--procs: expected counts >= 1, got {args.procs!r}')
     with tempfile.TemporaryDirectory(prefix='volmap-train-bench-') as scratch:
         work = Path(args.work or scratch)
         print(f'{args.data}, global batch {args.batch_size}, widths {args.widths}, '
@@ -94,11 +95,7 @@ def run(args: argparse.Namespace) -> int:
         print(f'{"procs":>5} {"samples/s":>10} {"epoch s":>8} {"speed-up":>9}')
         base = None
         for procs in counts:
-            try:
-                result = bench_one(procs, args, work)
-            except BenchError as error:
-                print(f'volmap train-bench: {error}', file=sys.stderr)
-                return 1
+            result = bench_one(procs, args, work)
             base = base or result['samples_per_s']
             print(f'{procs:>5} {result["samples_per_s"]:>10.1f} {result["epoch_s"]:>8.1f} '
                   f'{result["samples_per_s"] / base:>8.2f}x', flush=True)

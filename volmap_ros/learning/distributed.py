@@ -24,13 +24,15 @@ import torch
 import torch.distributed as dist
 from torch.utils.data import Sampler
 
+from volmap_ros.errors import VolmapError
+
 LOG = logging.getLogger(__name__)
 
 DEVICES = ('cpu', 'cuda')
 """What ``--device`` takes."""
 
 
-class DistributedError(RuntimeError):
+class DistributedError(VolmapError, RuntimeError):
     """The process group cannot be set up as asked (a device or environment that does not fit)."""
 
 

@@ -37,6 +37,7 @@ from volmap_ros.config import SensorConfig, VolMapConfig
 from volmap_ros.data.kitti import rings_from_scan_order
 from volmap_ros.data.kitti_tracking import read_tracking_labels
 from volmap_ros.data.semantickitti import read_semantickitti
+from volmap_ros.errors import VolmapError
 from volmap_ros.fusion import Extrinsic, rings_from_elevation, rings_from_elevation_and_offsets
 from volmap_ros.volume import UNLABELLED, VolumeEncoder
 
@@ -52,7 +53,7 @@ GROUND_HEIGHT = 0.25
 OBJECT_CLASSES = ('car', 'van', 'truck', 'pedestrian', 'cyclist')
 
 
-class RealismError(ValueError):
+class RealismError(VolmapError, ValueError):
     """A source spec or file for ``sim-vs-real`` is malformed; the message names it."""
 
 
@@ -108,6 +109,14 @@ def _split_spec(spec: str) -> tuple[str, str]:
     if not sep or not rest:
         raise RealismError(f'source {spec!r}: expected KIND:ARGS')
     return kind, rest
+
+
+def _integer(text: str, what: str, spec: str) -> int:
+    """``int(text)``, or a RealismError naming the source and what the integer is."""
+    try:
+        return int(text)
+    except ValueError:
+        raise RealismError(f'source {spec!r}: {what} must be an integer, got {text!r}') from None
 
 
 def _ids(text: str, spec: str) -> list[int]:
@@ -169,9 +178,9 @@ def real_scans(spec: str, config: VolMapConfig) -> Iterator[Scan]:
         folder = root / 'velodyne' / sequence
         if not folder.is_dir():
             raise RealismError(f'source {spec!r}: no folder {folder}')
-        frames = (_ids(parts[2], spec) if len(parts) > 2 and parts[2]
-                  else sorted(int(p.stem) for p in folder.glob('*.bin')))
-        stride = int(parts[3]) if len(parts) > 3 and parts[3] else 1
+        frames = (_ids(parts[2], spec) if len(parts) > 2 and parts[2] else
+                  sorted(_integer(p.stem, 'a scan name', spec) for p in folder.glob('*.bin')))
+        stride = _integer(parts[3], 'the stride', spec) if len(parts) > 3 and parts[3] else 1
         if stride < 1:
             raise RealismError(f'source {spec!r}: stride must be >= 1, got {stride}')
         calib = kitti.read_calib(root / 'calib' / f'{sequence}.txt')
@@ -195,7 +204,7 @@ def sim_scans(spec: str, config: VolMapConfig, scene=None) -> Iterator[Scan]:
     if kind != 'sim':
         raise RealismError(f'source {spec!r}: a simulated source is sim:SEEDS[:FRAMES]')
     seeds, _, count = rest.partition(':')
-    frames = int(count) if count else 2
+    frames = _integer(count, 'FRAMES', spec) if count else 2
     rig = simulation_rig(config)
     for seed in _ids(seeds, spec):
         simulator = Simulator(rig, scene, seed=seed)
