@@ -57,7 +57,12 @@ def main(argv: Sequence[str] | None = None) -> int:
         if argv[:1] == [name]:
             add_logging_arguments(sub)
             importlib.import_module(module_name).add_arguments(sub)
-    args = parser.parse_args(argv)
+    # A command that hands its arguments on to another parser (soak) sets ``forwarded``.
+    args, unknown = parser.parse_known_args(argv)
+    if 'forwarded' in vars(args):
+        args.forwarded = unknown
+    elif unknown:
+        parser.error(f'unrecognized arguments: {" ".join(unknown)}')
     configure_logging(args)
     module = importlib.import_module(args.module_name)
     try:

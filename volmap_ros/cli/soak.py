@@ -1,8 +1,10 @@
 """``volmap soak --minutes M --rate HZ``: the segmenter under a steady load over real DDS.
 
-Runs :mod:`volmap_ros.ros.soak` in a subprocess (this layer does not import rclpy): it starts the
-segmenter, publishes the rig's clouds at ``--rate`` for ``--minutes`` and prints outputs per
-cycle, latency percentiles, loss counters and the node's memory at start, middle and end.
+The soak is :mod:`volmap_ros.ros.soak` (it starts the segmenter, publishes the rig's clouds at
+``--rate`` for ``--minutes`` and prints outputs per cycle, latency percentiles, loss counters and
+the node's memory). This layer does not import rclpy, so the command runs that module's entry
+point in a subprocess and forwards its arguments, ``--help`` included, to the soak's own parser:
+the options are declared once, there.
 """
 
 from __future__ import annotations
@@ -10,34 +12,34 @@ from __future__ import annotations
 import argparse
 import subprocess
 import sys
+from typing import Any, NoReturn, Sequence
+
+ENTRY_POINT = ('import sys; from volmap_ros.ros.soak import main; '
+               "sys.exit(main(sys.argv[1:], prog='volmap soak'))")
+"""The soak's ``main`` under this command's name (so its usage and errors say volmap soak)."""
+
+
+def forward(argv: Sequence[str]) -> int:
+    """Run the soak with ``argv``; -> its exit status."""
+    return subprocess.call([sys.executable, '-c', ENTRY_POINT, *argv])
+
+
+class SoakHelp(argparse.Action):
+    """``-h``: the soak parser's help, with every option it takes."""
+
+    def __call__(self, parser: argparse.ArgumentParser, namespace: argparse.Namespace,
+                 values: Any, option_string: str | None = None) -> NoReturn:
+        parser.exit(forward(['--help']))
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument('--minutes', type=float, default=1.0, help='duration (default 1)')
-    parser.add_argument('--rate', type=float, default=10.0, help='cycles per second (10)')
-    parser.add_argument('--preset', default='kitti', help='rig preset or params file (kitti)')
-    parser.add_argument('--points', type=int, default=120_000,
-                        help='points per sensor cloud (default 120000, an HDL-64E scan)')
-    parser.add_argument('--weights', default='', help='checkpoint (default: shipped)')
-    parser.add_argument('-p', '--param', action='append', default=[], metavar='NAME:=VALUE',
-                        help='a parameter of the segmenter')
-    parser.add_argument('--no-profile', action='store_true',
-                        help="Fast DDS' built-in transports (to see what the profile fixes)")
-    parser.add_argument('--log', default='', help="file for the segmenter's log")
+    """No options of its own: ``forwarded`` asks ``volmap`` for the unparsed arguments."""
+    # The soak's help replaces argparse's -h (a group made after this takes 'resolve').
+    parser.conflict_handler = 'resolve'
+    parser.add_argument_group('soak').add_argument(
+        '-h', '--help', action=SoakHelp, nargs=0, help="show the soak's options and exit")
+    parser.set_defaults(forwarded=[])
 
 
 def run(args: argparse.Namespace) -> int:
-    from volmap_ros.cli.common import check_arguments
-
-    check_arguments(args, {'minutes': 'positive', 'rate': 'positive', 'points': 'count'})
-    command = [sys.executable, '-m', 'volmap_ros.ros.soak', '--minutes', str(args.minutes),
-               '--rate', str(args.rate), '--preset', args.preset, '--points', str(args.points)]
-    if args.weights:
-        command += ['--weights', args.weights]
-    for assignment in args.param:
-        command += ['-p', assignment]
-    if args.no_profile:
-        command.append('--no-profile')
-    if args.log:
-        command += ['--log', args.log]
-    return subprocess.call(command)
+    return forward(args.forwarded)

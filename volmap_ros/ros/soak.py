@@ -189,7 +189,7 @@ def _run(options: argparse.Namespace, config: Any, node: Any, process: subproces
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    """The options of the soak (shared with ``volmap soak``)."""
+    """The options of the soak (``volmap soak`` forwards its arguments to them)."""
     parser.add_argument('--minutes', type=float, default=1.0, help='duration (default 1)')
     parser.add_argument('--rate', type=float, default=10.0, help='cycles per second (10)')
     parser.add_argument('--preset', default='kitti', help='rig preset or params file (kitti)')
@@ -207,12 +207,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument('--log', default='', help="file for the segmenter's log")
 
 
-def main(args: Sequence[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog='soak', description=__doc__.splitlines()[0])
+def main(args: Sequence[str] | None = None, prog: str = 'soak') -> int:
+    """The soak's command line; ``prog`` names it in the usage and errors (``volmap soak``)."""
+    parser = argparse.ArgumentParser(prog=prog, description=__doc__.splitlines()[0])
     add_arguments(parser)
     options = parser.parse_args(list(sys.argv[1:] if args is None else args))
     if options.minutes <= 0 or options.rate <= 0 or options.points < 1:
-        print('soak: --minutes, --rate and --points must be > 0', file=sys.stderr)
+        print(f'{prog}: --minutes, --rate and --points must be > 0', file=sys.stderr)
         return 2
     try:
         return soak(options)
