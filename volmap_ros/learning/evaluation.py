@@ -20,8 +20,7 @@ import numpy as np
 from volmap_ros.config import VolMapConfig
 from volmap_ros.data.frames import LabelledFrame, select_sensors, split_by_sensor
 from volmap_ros.metrics import ConfusionMatrix
-from volmap_ros.peers.base import PeerNet
-from volmap_ros.peers.pipeline import PeerPipeline
+from volmap_ros.peers.pipeline import make_pipeline
 from volmap_ros.pipeline import SegmentationResult, VolMapPipeline
 from volmap_ros.volume import UNLABELLED
 
@@ -138,13 +137,8 @@ def evaluate_model(model, config: VolMapConfig, frames: Iterable[LabelledFrame],
     """Evaluate a network (eval mode; VolMapNet or a peer) on frames, for each sensor subset
     (default: all)."""
     sets = [tuple(s) for s in (sensor_sets or [config.sensor_names])]
-    if isinstance(model, PeerNet):
-        pipelines = {names: PeerPipeline(config.with_sensors(names), model, backend)
-                     for names in sets}
-    else:
-        pipelines = {names: VolMapPipeline.from_model(config.with_sensors(names), model,
-                                                      backend)
-                     for names in sets}
+    pipelines = {names: make_pipeline(config.with_sensors(names), model, backend)
+                 for names in sets}
     return evaluate_frames(pipelines, frames, config, progress=progress)
 
 

@@ -232,12 +232,21 @@ class PeerPipeline(VolMapPipeline):
                                   np.zeros(0, np.uint8), timings, missing)
 
 
-def make_pipeline(config: VolMapConfig, model: nn.Module, backend: str = 'eager',
+def make_pipeline(config: VolMapConfig, model: nn.Module, backend: str | None = None,
                   strict: bool = False) -> VolMapPipeline:
-    """The pipeline of any network: PeerPipeline for a peer, VolMapPipeline for VolMapNet
-    (``strict``: an unavailable backend raises EngineUnavailable instead of falling back)."""
+    """The pipeline of any network, the one place that tells the kinds apart: PeerPipeline for
+    a peer, VolMapPipeline for VolMapNet.
+
+    ``backend`` None is the configuration's: ``model.backend`` (for a peer :func:`peer_backend`
+    of it), VolMapNet at ``model.precision`` checked on its weights' assets
+    (:meth:`VolMapPipeline.from_model`, what segment-bag and the node run). A named backend
+    runs fp32, and with ``strict`` an unavailable one raises EngineUnavailable instead of
+    falling back to eager (the comparison's engines).
+    """
     if isinstance(model, PeerNet):
-        return PeerPipeline(config, model, backend, strict)
+        return PeerPipeline(config, model, backend or peer_backend(config.model.backend), strict)
+    if backend is None:
+        return VolMapPipeline.from_model(config, model)
     from volmap_ros.inference import make_engine
     return VolMapPipeline(config, make_engine(model, backend, config.grid.shape, strict=strict))
 
@@ -254,7 +263,7 @@ def pipeline_from_config(config: VolMapConfig, weights: str | None = None) -> Vo
     checkpoint gives a :class:`PeerPipeline` on ``model.backend`` (what segment-bag and the
     node run)."""
     from volmap_ros.inference import set_threads
-    from volmap_ros.model import checkpoint_kind, load_checkpoint, resolve_weights
+    from volmap_ros.model import load_checkpoint, resolve_weights
     from volmap_ros.peers.registry import check_network_fits, network_from_checkpoint
 
     path = resolve_weights(config, weights)
@@ -262,6 +271,4 @@ def pipeline_from_config(config: VolMapConfig, weights: str | None = None) -> Vo
     model = network_from_checkpoint(checkpoint, str(path))
     check_network_fits(model, checkpoint, config, str(path))
     set_threads(config.model.threads)
-    if checkpoint_kind(checkpoint) == 'volmap':
-        return VolMapPipeline.from_model(config, model)
-    return PeerPipeline(config, model, peer_backend(config.model.backend))
+    return make_pipeline(config, model)
