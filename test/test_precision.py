@@ -176,7 +176,7 @@ def test_eager_runs_fp32_and_says_so(caplog: pytest.LogCaptureFixture) -> None:
 @needs_openvino
 def test_missing_isa_falls_back_to_fp32(monkeypatch: pytest.MonkeyPatch, tmp_path: Path,
                                         cache: Path, caplog: pytest.LogCaptureFixture) -> None:
-    monkeypatch.setattr(precision, 'cpu_precisions', lambda: ('fp32',))
+    monkeypatch.setattr(inference, 'cpu_precisions', lambda: ('fp32',))  # as inference sees it
     assets = PrecisionAssets(check=write_check(tmp_path / 't.check.npz'))
     with caplog.at_level(logging.WARNING, logger='volmap_ros.inference'):
         engine = make_engine(tiny_model(), 'openvino', TINY, precision='bf16', assets=assets)
@@ -204,12 +204,12 @@ def test_auto_checks_on_the_frames_and_caches(monkeypatch: pytest.MonkeyPatch, t
     if 'bf16' in measured and not measured['bf16'].error:
         assert 0.0 <= measured['bf16'].agreement <= 1.0 and measured['bf16'].ms > 0
     # The second start reads the decision: nothing is measured again.
-    measure = precision.measure
-    monkeypatch.setattr(precision, 'measure', lambda *a, **k: pytest.fail('measured again'))
+    measure = inference.measure
+    monkeypatch.setattr(inference, 'measure', lambda *a, **k: pytest.fail('measured again'))
     again = make_engine(tiny_model(), 'openvino', TINY, precision='auto', assets=assets)
     assert again.decision.cached and again.precision == decision.precision
     # Other weights are another key.
-    monkeypatch.setattr(precision, 'measure', measure)
+    monkeypatch.setattr(inference, 'measure', measure)
     other = make_engine(tiny_model(seed=1), 'openvino', TINY, precision='auto', assets=assets)
     assert not other.decision.cached
 

@@ -39,10 +39,12 @@ import numpy as np
 import torch
 from torch import nn
 
-from volmap_ros import precision as choice
 from volmap_ros.config import BACKENDS, PRECISIONS, VolMapConfig
 from volmap_ros.errors import VolmapError
 from volmap_ros.model import resolve_weights, shipped_weights_path, VolMapNet
+from volmap_ros.precision import (cache_key, cache_path, candidates, check_frames_header,
+                                  cpu_flags, cpu_precisions, decide, Decision, load_check_frames,
+                                  measure, read_cached, Trial, write_cached)
 
 AUTO_ORDER = ('openvino', 'onnxruntime', 'eager')
 """What ``auto`` tries, fastest first as measured by ``volmap bench`` on a 2-core Xeon (AVX-512):
@@ -443,12 +445,11 @@ def _graph_cache(digest: str, shape: Sequence[int]) -> Path | None:
     head) for ``shape`` is cached: under
     the precision cache's folder, named by the weights, the shape and the versions of torch and
     OpenVINO. None where ``VOLMAP_CACHE_DIR`` is ``off``."""
-    path = choice.cache_path()
+    path = cache_path()
     if path is None:
         return None
-    key = choice.cache_key({'weights': digest, 'shape': list(shape),
-                            'torch': torch.__version__, 'openvino': _package_version('openvino'),
-                            'opset': ONNX_OPSET})
+    key = cache_key({'weights': digest, 'shape': list(shape), 'torch': torch.__version__,
+                     'openvino': _package_version('openvino'), 'opset': ONNX_OPSET})
     return path.parent / 'graphs' / f'{key[:32]}.xml'
 
 
@@ -483,11 +484,10 @@ def _openvino(model: nn.Module, shape: tuple[int, ...], requested: str,
     carries the :class:`~volmap_ros.precision.Decision` as ``decision``."""
     assets = assets or PrecisionAssets()
     int8_ir = assets.int8 if assets.int8 is not None and assets.int8.is_file() else None
-    wanted, notes = choice.candidates(requested, choice.cpu_precisions(),
-                                      int8_ir is not None)
+    wanted, notes = candidates(requested, cpu_precisions(), int8_ir is not None)
     header = None
     if len(wanted) > 1 and assets.check is not None:
-        header = choice.check_frames_header(assets.check)
+        header = check_frames_header(assets.check)
         if header[1] != shape:
             notes.append(f'the check frames are for grid {list(header[1])}, not {list(shape)}')
             header = None
@@ -495,12 +495,12 @@ def _openvino(model: nn.Module, shape: tuple[int, ...], requested: str,
         engine = _build(model, 'openvino', shape)
         if header is None and len(wanted) > 1:
             notes.append('no check frames for these weights')
-        decision = choice.decide(requested, [], notes)
+        decision = decide(requested, [], notes)
     elif header is None:  # a named reduced precision without check frames: run it, unchecked
         engine = OpenVinoEngine(model, shape, requested, int8_ir=int8_ir)
         _verify(engine, model, engine.name, shape)
-        decision = choice.Decision(requested, requested, 'as configured, NOT checked '
-                                   f'against fp32 ({"; ".join(notes) or "no check frames"})')
+        decision = Decision(requested, requested, 'as configured, NOT checked '
+                            f'against fp32 ({"; ".join(notes) or "no check frames"})')
     else:
         engine, decision = _measured(model, shape, requested, wanted, notes, assets.check,
                                      header[0], int8_ir)
@@ -513,18 +513,18 @@ def _openvino(model: nn.Module, shape: tuple[int, ...], requested: str,
 
 def _measured(model: nn.Module, shape: tuple[int, ...], requested: str,
               wanted: Sequence[str], notes: list[str], check: Path, check_digest: str,
-              int8_ir: Path | None) -> tuple[InferenceEngine, 'choice.Decision']:
+              int8_ir: Path | None) -> tuple[InferenceEngine, Decision]:
     """Measure (or read the cache for) the ``wanted`` precisions on the check frames at
     ``check``; the chosen engine and the decision."""
     digest = model_digest(model)
-    key = choice.cache_key({
+    key = cache_key({
         'weights': digest, 'check': check_digest, 'shape': list(shape),
         'int8': _file_digest(int8_ir, int8_ir.with_suffix('.bin')) if int8_ir else None,
-        'openvino': _package_version('openvino'), 'cpu': choice.cpu_flags(),
+        'openvino': _package_version('openvino'), 'cpu': cpu_flags(),
         'threads': torch.get_num_threads()})
-    cached = choice.read_cached(key, wanted)
+    cached = read_cached(key, wanted)
     if cached is not None:
-        decision = choice.decide(requested, cached, notes, cached=True)
+        decision = decide(requested, cached, notes, cached=True)
         try:
             chosen = OpenVinoEngine(model, shape, decision.precision, int8_ir=int8_ir,
                                     digest=digest)
@@ -543,12 +543,12 @@ def _measured(model: nn.Module, shape: tuple[int, ...], requested: str,
         except EngineUnavailable as exc:
             if name == 'fp32':
                 raise
-            failed.append(choice.Trial(name, error=str(exc)))
+            failed.append(Trial(name, error=str(exc)))
     _verify(engines['fp32'], model, 'openvino', shape)
-    frames = choice.load_check_frames(check)
-    trials = choice.measure(engines, frames, _num_classes(model)) + failed
-    choice.write_cached(key, trials)
-    decision = choice.decide(requested, trials, notes)
+    frames = load_check_frames(check)
+    trials = measure(engines, frames, _num_classes(model)) + failed
+    write_cached(key, trials)
+    decision = decide(requested, trials, notes)
     return engines[decision.precision], decision
 
 
@@ -576,7 +576,7 @@ class DeferredEngine:
         return self._engine
 
     @property
-    def decision(self) -> 'choice.Decision | None':
+    def decision(self) -> Decision | None:
         """The built engine's precision decision (None before the first call)."""
         return getattr(self._engine, 'decision', None)
 
@@ -644,9 +644,9 @@ def make_engine(model: VolMapNet | nn.Module, backend: str = 'auto',
     raise EngineUnavailable('; '.join(failures))  # unreachable: eager always builds
 
 
-def _fp32_decision(name: str, requested: str) -> 'choice.Decision':
+def _fp32_decision(name: str, requested: str) -> Decision:
     """Why an engine other than OpenVINO runs fp32."""
     if requested in ('auto', 'fp32'):
-        return choice.Decision('fp32', requested, f'the {name} engine runs fp32')
-    return choice.Decision('fp32', requested, f'{requested} applies to the openvino engine; '
-                           f'the {name} engine runs fp32', fallback=True)
+        return Decision('fp32', requested, f'the {name} engine runs fp32')
+    return Decision('fp32', requested, f'{requested} applies to the openvino engine; '
+                    f'the {name} engine runs fp32', fallback=True)
