@@ -94,7 +94,6 @@ def test_cell_labels_majority_and_round_trip_to_points():
     assert back.tolist() == [1, 1, 1, 2, 2, UNLABELLED, UNLABELLED]
 
 
-
 def _majority_written_plainly(cell, labels, num_cells, num_classes):
     """The vote one cell at a time: a bincount of its labelled points, the last maximum wins."""
     out = np.full(num_cells, UNLABELLED, np.uint8)

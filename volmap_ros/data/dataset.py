@@ -18,7 +18,7 @@ from volmap_ros.config import VolMapConfig
 from volmap_ros.data.augment import Augmentation
 from volmap_ros.data.frames import LabelledFrame
 from volmap_ros.peers.base import PeerNet
-from volmap_ros.volume import cell_labels, UNLABELLED, VolumeEncoder
+from volmap_ros.volume import cell_labels, VolumeEncoder
 
 
 @dataclass
