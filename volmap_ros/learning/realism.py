@@ -478,22 +478,22 @@ def format_report(real: dict[str, Any], sim: dict[str, Any], nominal: Sequence[f
         sim['occupied_cells_per_frame'], 0)
     row('ground share (< 0.25 m over road)', real['ground_share'], sim['ground_share'], 3)
     row('sensor height over road (m)', real['sensor_height_m'], sim['sensor_height_m'], 3)
-    lines.append('points per range bin / intensity mean / zero-intensity share')
-    for name in real['points_per_range_bin']:
-        row(f'{name} points', real['points_per_range_bin'][name],
-            sim['points_per_range_bin'][name], 0)
-        row(f'{name} intensity mean', real['intensity_mean_by_range'][name],
-            sim['intensity_mean_by_range'][name], 3)
-        row(f'{name} intensity <= 0.005', real['intensity_zero_share_by_range'][name],
-            sim['intensity_zero_share_by_range'][name], 3)
-    lines.append('ground (< 0.25 m) intensity; background above it: points, intensity')
-    for name in real['structure_points_by_range']:
-        row(f'{name} ground intensity', real['ground_intensity_by_range'][name],
-            sim['ground_intensity_by_range'][name], 3)
-        row(f'{name} structure points', real['structure_points_by_range'][name],
-            sim['structure_points_by_range'][name], 0)
-        row(f'{name} structure intensity', real['structure_intensity_by_range'][name],
-            sim['structure_intensity_by_range'][name], 3)
+
+    def rows_by_range(title: str, fields: Sequence[tuple[str, str, int]]) -> None:
+        """A row per range bin and (label, statistic, digits) field."""
+        lines.append(title)
+        for name in real['points_per_range_bin']:
+            for label, key, digits in fields:
+                row(f'{name} {label}', real[key][name], sim[key][name], digits)
+
+    rows_by_range('points per range bin / intensity mean / zero-intensity share',
+                  [('points', 'points_per_range_bin', 0),
+                   ('intensity mean', 'intensity_mean_by_range', 3),
+                   ('intensity <= 0.005', 'intensity_zero_share_by_range', 3)])
+    rows_by_range('ground (< 0.25 m) intensity; background above it: points, intensity',
+                  [('ground intensity', 'ground_intensity_by_range', 3),
+                   ('structure points', 'structure_points_by_range', 0),
+                   ('structure intensity', 'structure_intensity_by_range', 3)])
     lines.append('intensity histogram by range (share per 0.1 bin, real | sim)')
     for name in real['intensity_histogram_by_range']:
         a = ' '.join(f'{v * 100:3.0f}' for v in real['intensity_histogram_by_range'][name])
