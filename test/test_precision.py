@@ -176,7 +176,7 @@ def test_eager_runs_fp32_and_says_so(caplog: pytest.LogCaptureFixture) -> None:
 @needs_openvino
 def test_missing_isa_falls_back_to_fp32(monkeypatch: pytest.MonkeyPatch, tmp_path: Path,
                                         cache: Path, caplog: pytest.LogCaptureFixture) -> None:
-    monkeypatch.setattr(precision, 'cpu_precisions', lambda: ('fp32',))
+    monkeypatch.setattr(inference, 'cpu_precisions', lambda: ('fp32',))  # as inference sees it
     assets = PrecisionAssets(check=write_check(tmp_path / 't.check.npz'))
     with caplog.at_level(logging.WARNING, logger='volmap_ros.inference'):
         engine = make_engine(tiny_model(), 'openvino', TINY, precision='bf16', assets=assets)
@@ -197,7 +197,7 @@ def test_auto_on_this_cpu_with_its_own_kernels(tmp_path: Path, cache: Path) -> N
     engine = make_engine(tiny_model(), 'openvino', TINY, precision='auto', assets=assets)
     decision = engine.decision
     assert engine.precision == decision.precision and not decision.fallback
-    if precision.cpu_precisions() == ('fp32',):
+    if inference.cpu_precisions() == ('fp32',):
         # Nothing below fp32 runs fast here: nothing is measured, and the line says why.
         assert decision.precision == 'fp32' and decision.trials == ()
         assert 'no reduced precision to try' in decision.reason
@@ -218,6 +218,13 @@ class StandInEngine(inference.OpenVinoEngine):
         super().__init__(model, input_shape, 'fp32', threads, onnx=onnx, digest=digest)
         self.precision = precision
         self.name = 'openvino' if precision == 'fp32' else f'openvino-{precision}'
+
+
+def as_cpu(monkeypatch: pytest.MonkeyPatch, flags: tuple[str, ...]) -> None:
+    """Make the engine factory see a CPU with these /proc/cpuinfo flags."""
+    monkeypatch.setattr(inference, 'cpu_flags', lambda: flags)
+    monkeypatch.setattr(inference, 'cpu_precisions',
+                        lambda: precision.precisions_for_flags(flags))
 
 
 STAND_IN_MS = {'fp32': 4.0, 'bf16': 1.5, 'int8': 2.5}
@@ -242,9 +249,9 @@ def test_auto_decides_as_each_cpu_would(cpu: str, monkeypatch: pytest.MonkeyPatc
     """The decision logic under injected CPU flags (not the kernels: fp32 stand-ins with
     fixed timings), candidates, measurement, choice and cache included."""
     flags, measured, chosen = CPUS[cpu]
-    monkeypatch.setattr(precision, 'cpu_flags', lambda: flags)
+    as_cpu(monkeypatch, flags)
     monkeypatch.setattr(inference, 'OpenVinoEngine', StandInEngine)
-    real_measure = precision.measure
+    real_measure = inference.measure
 
     def timed(*args, **kwargs) -> list[Trial]:
         got = real_measure(*args, **kwargs)
@@ -252,7 +259,7 @@ def test_auto_decides_as_each_cpu_would(cpu: str, monkeypatch: pytest.MonkeyPatc
             trial.ms = STAND_IN_MS[trial.precision]
         return got
 
-    monkeypatch.setattr(precision, 'measure', timed)
+    monkeypatch.setattr(inference, 'measure', timed)
     int8 = tmp_path / 't.int8.xml'
     int8.write_text('stand-in')
     int8.with_suffix('.bin').write_bytes(b'stand-in')
@@ -273,14 +280,14 @@ def test_auto_decides_as_each_cpu_would(cpu: str, monkeypatch: pytest.MonkeyPatc
     if not cpu.startswith('amx'):
         return  # the cache once is enough (each start costs an export)
     # The second start reads the decision: nothing is measured again.
-    monkeypatch.setattr(precision, 'measure', lambda *a, **k: pytest.fail('measured again'))
+    monkeypatch.setattr(inference, 'measure', lambda *a, **k: pytest.fail('measured again'))
     again = make_engine(tiny_model(), 'openvino', TINY, precision='auto', assets=assets)
     assert again.decision.cached and again.precision == chosen
     # Other weights, or another CPU, are another key.
-    monkeypatch.setattr(precision, 'measure', timed)
+    monkeypatch.setattr(inference, 'measure', timed)
     other = make_engine(tiny_model(seed=1), 'openvino', TINY, precision='auto', assets=assets)
     assert not other.decision.cached
-    monkeypatch.setattr(precision, 'cpu_flags', lambda: flags + ('amx_fp16',))
+    as_cpu(monkeypatch, flags + ('amx_fp16',))
     moved = make_engine(tiny_model(), 'openvino', TINY, precision='auto', assets=assets)
     assert not moved.decision.cached and moved.precision == chosen
 
@@ -289,7 +296,7 @@ def test_auto_decides_as_each_cpu_would(cpu: str, monkeypatch: pytest.MonkeyPatc
 def test_named_precision_the_cpu_lacks_is_not_built(monkeypatch: pytest.MonkeyPatch,
                                                     tmp_path: Path, cache: Path) -> None:
     """bf16 asked for by name on an AVX2-only CPU: fp32 with the reason, no bf16 engine."""
-    monkeypatch.setattr(precision, 'cpu_flags', lambda: ('avx2',))
+    as_cpu(monkeypatch, ('avx2',))
     built = []
 
     class Recording(StandInEngine):
