@@ -26,8 +26,7 @@ from volmap_ros.cli.common import (add_data_arguments, ArgumentError, check_argu
 from volmap_ros.config import load_preset, VolMapConfig
 from volmap_ros.data.augment import Augmentation
 from volmap_ros.data.run_frames import frames_for, warn_held_out
-from volmap_ros.learning.distributed import (DEVICES, DistContext, DistributedError, setup,
-                                             teardown)
+from volmap_ros.learning.distributed import DEVICES, DistContext, setup, teardown
 from volmap_ros.learning.training import train, TrainingError, TrainOptions
 from volmap_ros.peers import PEERS
 from volmap_ros.progress import print_summary
@@ -192,10 +191,7 @@ def run(args: argparse.Namespace) -> int:
                             'pointnet2); VolMapNet takes --widths')
     if options.checkpoint_every < 0:
         raise TrainingError(f'--checkpoint-every must be >= 0, got {options.checkpoint_every}')
-    try:
-        context = setup(options.device)
-    except DistributedError as exc:
-        raise TrainingError(str(exc)) from None
+    context = setup(options.device)
     try:
         return _run(args, config, options, context)
     finally:

@@ -52,8 +52,8 @@ from volmap_ros.data.dataset import (class_cell_counts, PeerDataset, position_cl
                                      VolumeDataset)
 from volmap_ros.data.frames import LabelledFrame
 from volmap_ros.errors import VolmapError
-from volmap_ros.learning.distributed import (DistContext, DistributedError, setup,
-                                             ShardedBatchSampler, steps_per_epoch)
+from volmap_ros.learning.distributed import (DistContext, setup, ShardedBatchSampler,
+                                             steps_per_epoch)
 from volmap_ros.learning.evaluation import evaluate_model
 from volmap_ros.metrics import ConfusionMatrix, enet_class_weights, weighted_cross_entropy
 from volmap_ros.model import (checkpoint_kind, load_checkpoint, network_section, save_checkpoint,
@@ -814,10 +814,7 @@ def train(config: VolMapConfig, train_frames: Sequence[LabelledFrame],
     """
     if not train_frames:
         raise TrainingError('no training frames')
-    try:
-        context = context or setup(options.device)
-    except DistributedError as exc:
-        raise TrainingError(str(exc)) from None
+    context = context or setup(options.device)
     run = set_up(config, train_frames, options, sources or {}, context)
     state = (resume_state(run, load_checkpoint(options.resume)) if options.resume
              else RunState(run.counts, run.weights))
