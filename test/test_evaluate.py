@@ -144,3 +144,50 @@ def test_kitti_sources_imply_the_kitti_preset():
     assert preset(['kitti:x', 'sim:1-2']) == 'cocoon'
     assert preset(['sim:1-2']) == 'cocoon'
     assert preset(['kitti:x'], given='cocoon') == 'cocoon'
+
+
+def test_evaluate_scores_the_sources_one_after_another(cocoon):
+    from volmap_ros.learning.evaluation import (evaluate, EvaluateOptions, evaluate_frames,
+                                                sensor_pipelines)
+
+    options = EvaluateOptions(data=('toy:3:2', 'toy:4:1'), model='geometric', ablation=True,
+                              bev_frame=2, by_range=True)
+    report = evaluate(cocoon, options)
+    assert report.weights == 'geometric' and report.main_set == cocoon.sensor_names
+    assert list(report.results) == [cocoon.sensor_names, ('S5',), ('S1',), ('S1', 'S5')]
+    assert report.main.frames == 3 and report.damage == []
+    # The same counts as each source alone, added up; the BEV frame numbers run on.
+    pipelines = sensor_pipelines(cocoon, None, [cocoon.sensor_names], 'eager')
+    first, second = (evaluate_frames(pipelines, toy_frames(cocoon, count, seed=seed),
+                                     cocoon)[cocoon.sensor_names]
+                     for seed, count in ((3, 2), (4, 1)))
+    np.testing.assert_array_equal(report.main.confusion.matrix,
+                                  first.confusion.matrix + second.confusion.matrix)
+    frame, result = report.bev
+    np.testing.assert_array_equal(frame.points.xyz, toy_frames(cocoon, 1, seed=4)[0].points.xyz)
+    assert len(result.labels) == len(frame)
+    in_bins = sum(sum(b['points'].values()) for b in report.by_range.to_dict())
+    assert in_bins == report.main.confusion.points
+    document = report.document()
+    assert document['frames'] == 3 and document['data'] == ['toy:3:2', 'toy:4:1']
+    assert set(document['ablation']) == {'S1+S2+S3+S4+S5', 'S5', 'S1', 'S1+S5'}
+    assert 'iou_by_range' in document and document['weights'] == 'geometric'
+
+
+def test_compare_scores_with_the_evaluation_loop(cocoon):
+    from volmap_ros.learning.comparison import Contender, score
+
+    frames = toy_frames(cocoon, 2, seed=9, ground_points=300)
+    model = OracleNet(perfect_cells(cocoon, frames[0]), (150, 100)).eval()
+    scores = score([Contender('oracle', 'volmap', model)], {'toy': frames}, cocoon)
+    alone = evaluate_model(model, cocoon, frames)[cocoon.sensor_names]
+    np.testing.assert_array_equal(scores['toy']['oracle'].confusion.matrix,
+                                  alone.confusion.matrix)
+    assert scores['toy']['oracle'].frames == 2
+
+
+def test_a_range_class_the_rig_does_not_have(tmp_path, capsys):
+    code = cli.main(['evaluate', '--model', 'geometric', '--data', 'toy:3:1',
+                     '--iou-by-range-png', str(tmp_path / 'r.png'), '--range-class', 'tank'])
+    assert code == 2
+    assert "volmap evaluate: --range-class 'tank' is not a class of" in capsys.readouterr().err

@@ -1,6 +1,8 @@
 """``volmap evaluate``: per-class IoU on the raw points, confusion matrix, sensor ablation, BEV.
 
-See :mod:`volmap_ros.learning.evaluation` for how points are scored.
+The options become an :class:`~volmap_ros.learning.evaluation.EvaluateOptions`;
+:func:`~volmap_ros.learning.evaluation.evaluate` scores them (see that module for how points are
+scored), and this command prints the tables and writes the JSON and the pictures.
 """
 
 from __future__ import annotations
@@ -8,22 +10,18 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import json
-import os
 from pathlib import Path
 import sys
-import time
-from typing import Any, Iterable
 
 from volmap_ros.cli.common import (add_data_arguments, ArgumentError, check_arguments,
                                    check_writable_file, data_help, DATA_RULES, resolve_preset,
                                    source_options)
-from volmap_ros.config import apply_overrides, load_preset
-from volmap_ros.data import LabelledFrame, open_source
-from volmap_ros.learning.evaluation import (ablation_table, DEFAULT_TEST_DATA, evaluate_frames,
-                                            Evaluation, latency_line, scored_truth,
-                                            TABLE5_SENSOR_SETS)
-from volmap_ros.pipeline import SegmentationResult, VolMapPipeline
-from volmap_ros.progress import print_summary, show_progress
+from volmap_ros.cli.output import write_text
+from volmap_ros.config import apply_overrides, load_preset, VolMapConfig
+from volmap_ros.learning.evaluation import (ablation_table, DEFAULT_TEST_DATA, evaluate,
+                                            EvaluateOptions, EvaluationReport, latency_line,
+                                            scored_truth)
+from volmap_ros.progress import print_summary
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -68,159 +66,99 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                              '(exit status 3, naming the damage) instead of failing')
 
 
-def _limited(frames: Iterable[LabelledFrame], count: int) -> Iterable[LabelledFrame]:
-    for number, frame in enumerate(frames):
-        if count and number >= count:
-            return
-        yield frame
-
-
-def run(args: argparse.Namespace) -> int:
-    from volmap_ros.inference import set_threads
-    from volmap_ros.peers import load_network_weights
-
-    check_arguments(args, {**DATA_RULES, 'max_frames': 'natural', 'bev_frame': 'natural'})
-    check_writable_file('--json', args.json)
-    check_writable_file('--bev', args.bev)
-    specs = args.data or [DEFAULT_TEST_DATA]
+def rig_config(args: argparse.Namespace, specs: list[str]) -> VolMapConfig:
+    """The preset (``--preset``, else from the data) with ``--ground-filter`` and
+    ``--backend``."""
     config = load_preset(resolve_preset(args, specs))
     if args.ground_filter is not None:
         config = apply_overrides(config, [f'model.ground_filter:={args.ground_filter}'])
     if args.backend:
         config = apply_overrides(config, [f'model.backend:={args.backend}'])
+    return config
+
+
+def evaluate_options(args: argparse.Namespace, specs: list[str]) -> EvaluateOptions:
+    """The parsed options as :class:`EvaluateOptions`."""
+    return EvaluateOptions(
+        data=tuple(specs), model=args.model, weights=args.weights,
+        sensors=tuple(s.strip() for s in args.sensors.split(',') if s.strip()),
+        ablation=args.ablation, max_frames=args.max_frames,
+        bev_frame=args.bev_frame if args.bev else None, by_range=bool(args.iou_by_range_png),
+        source=dataclasses.replace(source_options(args), salvage=args.salvage))
+
+
+def run(args: argparse.Namespace) -> int:
+    from volmap_ros.inference import set_threads
+
+    check_arguments(args, {**DATA_RULES, 'max_frames': 'natural', 'bev_frame': 'natural'})
+    check_writable_file('--json', args.json)
+    check_writable_file('--bev', args.bev)
+    specs = args.data or [DEFAULT_TEST_DATA]
+    config = rig_config(args, specs)
+    if args.iou_by_range_png and args.range_class not in config.class_names:
+        raise ArgumentError(f'--range-class {args.range_class!r} is not a class of '
+                            f'{list(config.class_names)}')
     set_threads(args.threads)
-    geometric = args.model == 'geometric'
-    if geometric:
-        model, weights = None, 'geometric'
-    else:
-        model, _checkpoint, weights = load_network_weights(config, args.model, args.weights)
-    subset = tuple(s.strip() for s in args.sensors.split(',') if s.strip())
-    for name in subset:
-        config.sensor(name)  # ConfigError naming the unknown sensor
-    main_set = subset or config.sensor_names
-    sets = [main_set]
-    if args.ablation:
-        table5 = [s for s in TABLE5_SENSOR_SETS if all(n in config.sensor_names for n in s)]
-        if not table5:
-            table5 = [(name,) for name in config.sensor_names] + [config.sensor_names]
-        sets += [s for s in table5 if s not in sets]
-    if geometric:
-        from volmap_ros.geometric import GeometricPipeline
-        pipelines = {names: GeometricPipeline(config.with_sensors(names)) for names in sets}
-    elif args.model != 'volmap':
-        from volmap_ros.peers.pipeline import PeerPipeline
-        from volmap_ros.peers.pipeline import peer_backend
-        pipelines = {names: PeerPipeline(config.with_sensors(names), model,
-                                         peer_backend(config.model.backend))
-                     for names in sets}
-    else:
-        pipelines = {names: VolMapPipeline.from_model(config.with_sensors(names), model)
-                     for names in sets}
-    options = dataclasses.replace(source_options(args), salvage=args.salvage)
-    damage: list[str] = []
+    report = evaluate(config, evaluate_options(args, specs))
+    print_report(report)
+    if args.json:
+        write_text(args.json, json.dumps(report.document(), indent=2) + '\n')
+    if args.bev and report.bev is None:
+        print(f'no frame {args.bev_frame} to draw (only {report.main.frames} frames)',
+              file=sys.stderr)
+        return 1
+    write_pictures(args, report)
+    if report.damage:
+        print(f'volmap evaluate: salvaged: scored the {report.main.frames} frames that could be '
+              f'read; {"; ".join(report.damage)}', file=sys.stderr)
+        return 3
+    print_summary('evaluate', report.main.frames, 'frames', report.elapsed_s,
+                  f'{len(report.results)} sensor set(s), {report.main.confusion.points} points')
+    return 0
 
-    bev_frame: dict[str, Any] = {}
-    by_range = None
-    if args.iou_by_range_png:
-        from volmap_ros.range_metrics import RangeIoU
-        if args.range_class not in config.class_names:
-            print(f'volmap evaluate: --range-class {args.range_class!r} is not a class of '
-                  f'{list(config.class_names)}', file=sys.stderr)
-            return 2
-        by_range = RangeIoU(config.class_names, config.grid)
 
-    def keep_bev(number: int, names: tuple[str, ...], frame: LabelledFrame,
-                 result: SegmentationResult) -> None:
-        if names != main_set:
-            return
-        if args.bev and number == args.bev_frame:
-            bev_frame.update(frame=frame, result=result)
-        if by_range is not None:
-            by_range.update(frame.points.xyz, scored_truth(frame, result), result.labels)
-
-    start = time.perf_counter()
-    results: dict[tuple[str, ...], Evaluation] = {}
-    offset = 0
-    for spec in specs:
-        source = open_source(spec, config, options)
-        frames = _limited(source, args.max_frames)
-
-        def shifted(number, names, frame, result, offset=offset):
-            keep_bev(number + offset, names, frame, result)
-
-        part = evaluate_frames(pipelines, frames, config, on_frame=shifted,
-                               progress=show_progress())
-        for names, evaluation in part.items():
-            if names in results:
-                results[names].confusion.merge(evaluation.confusion)
-                results[names].frames += evaluation.frames
-                for stage, values in evaluation.timings_ms.items():
-                    results[names].timings_ms.setdefault(stage, []).extend(values)
-            else:
-                results[names] = evaluation
-        offset += part[main_set].frames
-        damage.extend(getattr(source, 'damage', ()))
-    elapsed = time.perf_counter() - start
-
-    main = results[main_set]
-    if not main.frames:
-        raise ArgumentError(f'no frame scored: the data {", ".join(specs)} gave no frames')
-    names = config.class_names
-    print(f'weights {weights}; data {", ".join(specs)}; sensors {" + ".join(main_set)}; '
-          f'{main.frames} frames, {main.confusion.points} points in the ROI, {elapsed:.0f} s')
+def print_report(report: EvaluationReport) -> None:
+    """What was scored, the confusion table, the latency and the ablation table."""
+    main, names = report.main, report.config.class_names
+    print(f'weights {report.weights}; data {", ".join(report.options.data)}; sensors '
+          f'{" + ".join(report.main_set)}; {main.frames} frames, {main.confusion.points} points '
+          f'in the ROI, {report.elapsed_s:.0f} s')
     print(main.confusion.table(names))
     print(latency_line(main))
-    if args.ablation:
+    if report.options.ablation:
         print('\nsensor ablation (IoU % on the points the used LiDARs see):')
-        print(ablation_table(results, names))
-    if args.json:
-        document = main.to_dict(names)
-        document['weights'] = str(weights)
-        document['data'] = list(specs)
-        document['ground_filter'] = config.model.ground_filter
-        if args.ablation:
-            document['ablation'] = {'+'.join(k): v.to_dict(names) for k, v in results.items()}
-        if by_range is not None:
-            document['iou_by_range'] = by_range.to_dict()
-        target = Path(args.json)
-        target.parent.mkdir(parents=True, exist_ok=True)
-        partial = target.with_name(f'.{target.name}.partial')
-        partial.write_text(json.dumps(document, indent=2) + '\n')
-        os.replace(partial, target)  # a full disk leaves the old file, not half a document
-        print(f'wrote {args.json}')
+        print(ablation_table(report.results, names))
+
+
+def write_pictures(args: argparse.Namespace, report: EvaluationReport) -> None:
+    """``--bev``, ``--confusion-png`` and ``--iou-by-range-png`` (with its numbers)."""
+    main, names, config = report.main, report.config.class_names, report.config
+    specs = ', '.join(report.options.data)
+    weights = Path(report.weights).name
     if args.bev:
-        if not bev_frame:
-            print(f'no frame {args.bev_frame} to draw (only {main.frames} frames)',
-                  file=sys.stderr)
-            return 1
         from volmap_ros.viz import bev_title, save_bev
-        frame, result = bev_frame['frame'], bev_frame['result']
+        frame, result = report.bev
         save_bev(args.bev, frame.points.xyz, result.labels, scored_truth(frame, result),
-                 config.grid, names, title=bev_title(', '.join(specs), frame.name, weights,
-                                                     ' + '.join(main_set)))
+                 config.grid, names, title=bev_title(specs, frame.name, report.weights,
+                                                     ' + '.join(report.main_set)))
         print(f'wrote {args.bev}')
     if args.confusion_png:
         from volmap_ros.viz import save_confusion_png
         save_confusion_png(args.confusion_png, main.confusion.matrix, names,
-                           title=f'{", ".join(specs)}: {main.frames} frames, '
-                                 f'{main.confusion.points:,} points; weights {Path(weights).name}')
+                           title=f'{specs}: {main.frames} frames, '
+                                 f'{main.confusion.points:,} points; weights {weights}')
         print(f'wrote {args.confusion_png}')
-    if by_range is not None:
+    if report.by_range is not None:
         from volmap_ros.viz import save_range_iou_png
-        bins = by_range.to_dict()
+        bins = report.by_range.to_dict()
         png = Path(args.iou_by_range_png)
         save_range_iou_png(png, bins, args.range_class,
-                           title=f'{args.range_class} IoU by range: {", ".join(specs)}, '
-                                 f'{main.frames} frames; weights {Path(weights).name}')
+                           title=f'{args.range_class} IoU by range: {specs}, '
+                                 f'{main.frames} frames; weights {weights}')
         numbers = png.with_suffix('.json')
-        numbers.write_text(json.dumps({'class': args.range_class, 'bin_m': by_range.bin_m,
-                                       'weights': str(weights), 'data': list(specs),
+        numbers.write_text(json.dumps({'class': args.range_class,
+                                       'bin_m': report.by_range.bin_m,
+                                       'weights': report.weights,
+                                       'data': list(report.options.data),
                                        'frames': main.frames, 'bins': bins}, indent=2) + '\n')
         print(f'wrote {png} and {numbers}')
-    if damage:
-        print(f'volmap evaluate: salvaged: scored the {main.frames} frames that could be read; '
-              f'{"; ".join(damage)}', file=sys.stderr)
-        return 3
-    print_summary('evaluate', main.frames, 'frames', elapsed,
-                  f'{len(sets)} sensor set(s), {main.confusion.points} points')
-    return 0

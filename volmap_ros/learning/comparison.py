@@ -25,12 +25,11 @@ import numpy as np
 from torch import nn
 
 from volmap_ros.config import VolMapConfig
-from volmap_ros.data.frames import LabelledFrame, split_by_sensor
+from volmap_ros.data.frames import LabelledFrame
 from volmap_ros.errors import VolmapError
 from volmap_ros.fusion import Points, SensorFrontend
 from volmap_ros.inference import EngineUnavailable
-from volmap_ros.learning.evaluation import Evaluation, scored_truth
-from volmap_ros.metrics import ConfusionMatrix
+from volmap_ros.learning.evaluation import evaluate_frames, Evaluation
 from volmap_ros.peers.pipeline import make_pipeline
 from volmap_ros.pipeline import SegmentationResult, VolMapPipeline
 
@@ -103,14 +102,7 @@ def score(contenders: Sequence[Contender], sources: Mapping[str, Sequence[Labell
     for source, frames in sources.items():
         if progress:
             progress(f'{source}: scoring {len(contenders)} models on {len(frames)} frames')
-        part = {name: Evaluation(ConfusionMatrix(len(config.class_names)), config.sensor_names)
-                for name in pipelines}
-        for frame in frames:
-            clouds = split_by_sensor(frame, config)
-            for name, pipeline in pipelines.items():
-                result = pipeline.segment(clouds)
-                part[name].add(scored_truth(frame, result), result)
-        results[source] = part
+        results[source] = evaluate_frames(pipelines, frames, config)
     return results
 
 

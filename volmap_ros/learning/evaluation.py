@@ -7,22 +7,32 @@ TP / (TP + FP + FN) accumulated over all frames.
 
 The sensor ablation (``--sensors S1,S5``, or ``--ablation`` for the paper's Table 5 set) runs the
 same model on the same frames with only some LiDARs; IoU then counts the points those LiDARs see.
+
+:func:`evaluate` is what ``volmap evaluate`` runs, in named steps: the model
+(:func:`load_evaluated_model`), the sensor sets (:func:`sensor_sets`), a pipeline per set
+(:func:`sensor_pipelines`), the sources scored one after another (:func:`score_sources`), and
+the report (:class:`EvaluationReport`, its JSON document).
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+import itertools
 import math
-from typing import Any, Callable, Iterable, Mapping, Sequence
+import time
+from typing import Any, Callable, Hashable, Iterable, Mapping, Sequence
 
 import numpy as np
 
 from volmap_ros.config import VolMapConfig
 from volmap_ros.data.frames import LabelledFrame, select_sensors, split_by_sensor
+from volmap_ros.data.sources import open_source, SourceOptions
+from volmap_ros.errors import VolmapError
 from volmap_ros.metrics import ConfusionMatrix
 from volmap_ros.peers.base import PeerNet
-from volmap_ros.peers.pipeline import PeerPipeline
+from volmap_ros.peers.pipeline import peer_backend, PeerPipeline
 from volmap_ros.pipeline import SegmentationResult, VolMapPipeline
+from volmap_ros.range_metrics import RangeIoU
 from volmap_ros.volume import UNLABELLED
 
 DEFAULT_TEST_DATA = 'sim:9000-9049:4'
@@ -30,6 +40,13 @@ DEFAULT_TEST_DATA = 'sim:9000-9049:4'
 
 TABLE5_SENSOR_SETS = (('S5',), ('S1',), ('S1', 'S5'), ('S1', 'S2', 'S3', 'S4', 'S5'))
 """The paper's Table 5 sensor ablation on the cocoon."""
+
+OnFrame = Callable[[int, Hashable, LabelledFrame, SegmentationResult], None]
+"""Called with (frame number, pipeline key, the frame it saw, its result) per evaluation."""
+
+
+class EvaluationError(VolmapError, ValueError):
+    """An evaluation that cannot score anything; the message names the data."""
 
 
 @dataclass
@@ -56,6 +73,13 @@ class Evaluation:
             self.timings_ms.setdefault(stage, []).append(value)
             total += value
         self.timings_ms.setdefault('total', []).append(total)
+
+    def merge(self, other: 'Evaluation') -> None:
+        """Add the counts of another Evaluation of the same sensors (the next data source)."""
+        self.confusion.merge(other.confusion)
+        self.frames += other.frames
+        for stage, values in other.timings_ms.items():
+            self.timings_ms.setdefault(stage, []).extend(values)
 
     def median_latency_ms(self) -> dict[str, float]:
         """Median milliseconds per stage (and ``total``)."""
@@ -101,35 +125,55 @@ def segment_frame(pipeline: VolMapPipeline, frame: LabelledFrame) -> Segmentatio
     return pipeline.segment(split_by_sensor(frame, pipeline.config))
 
 
-def evaluate_frames(pipelines: Mapping[tuple[str, ...], VolMapPipeline],
-                    frames: Iterable[LabelledFrame], full_config: VolMapConfig,
-                    on_frame: Callable[[int, tuple[str, ...], LabelledFrame,
-                                        SegmentationResult], None] | None = None,
-                    progress: bool = False) -> dict[tuple[str, ...], Evaluation]:
-    """Evaluate one or several sensor subsets over the same frames (read once).
+def evaluate_frames(pipelines: Mapping[Hashable, Any], frames: Iterable[LabelledFrame],
+                    full_config: VolMapConfig, on_frame: OnFrame | None = None,
+                    progress: bool = False) -> dict[Hashable, Evaluation]:
+    """Evaluate several pipelines over the same frames (read once), each on the sensors of its
+    own ``config``.
 
     Args:
-        pipelines: sensor-name tuple -> pipeline built on ``full_config.with_sensors(names)``.
+        pipelines: key (e.g. the sensor-name tuple, a model's name) -> pipeline built on
+            ``full_config`` or on ``full_config.with_sensors(names)``.
         frames: labelled frames of the full rig.
         full_config: the rig the frames were made with.
-        on_frame: called with (frame number, sensors, frame, result) for each evaluation.
+        on_frame: called with (frame number, key, frame, result) for each evaluation.
         progress: show a progress bar.
     """
-    results = {names: Evaluation(ConfusionMatrix(len(full_config.class_names)), names)
-               for names in pipelines}
+    results = {key: Evaluation(ConfusionMatrix(len(full_config.class_names)),
+                               tuple(pipeline.config.sensor_names))
+               for key, pipeline in pipelines.items()}
     iterator: Iterable[LabelledFrame] = frames
     if progress:
         from volmap_ros.progress import progress_bar
         iterator = progress_bar(frames, desc='evaluating', unit='frame')
     for number, frame in enumerate(iterator):
-        for names, pipeline in pipelines.items():
+        for key, pipeline in pipelines.items():
+            names = results[key].sensors
             subset = (frame if names == full_config.sensor_names
                       else select_sensors(frame, full_config, names))
             result = segment_frame(pipeline, subset)
-            results[names].add(scored_truth(subset, result), result)
+            results[key].add(scored_truth(subset, result), result)
             if on_frame is not None:
-                on_frame(number, names, subset, result)
+                on_frame(number, key, subset, result)
     return results
+
+
+def sensor_pipelines(config: VolMapConfig, model: Any, sets: Sequence[tuple[str, ...]],
+                     backend: str) -> dict[tuple[str, ...], Any]:
+    """One pipeline per sensor set: the geometric floor (``model`` None), a peer's (on
+    ``backend`` where a peer runs on it, else auto) or VolMapNet's on ``backend``."""
+    from volmap_ros.geometric import GeometricPipeline
+
+    pipelines: dict[tuple[str, ...], Any] = {}
+    for names in sets:
+        rig = config.with_sensors(names)
+        if model is None:
+            pipelines[names] = GeometricPipeline(rig)
+        elif isinstance(model, PeerNet):
+            pipelines[names] = PeerPipeline(rig, model, peer_backend(backend))
+        else:
+            pipelines[names] = VolMapPipeline.from_model(rig, model, backend)
+    return pipelines
 
 
 def evaluate_model(model, config: VolMapConfig, frames: Iterable[LabelledFrame],
@@ -138,14 +182,184 @@ def evaluate_model(model, config: VolMapConfig, frames: Iterable[LabelledFrame],
     """Evaluate a network (eval mode; VolMapNet or a peer) on frames, for each sensor subset
     (default: all)."""
     sets = [tuple(s) for s in (sensor_sets or [config.sensor_names])]
-    if isinstance(model, PeerNet):
-        pipelines = {names: PeerPipeline(config.with_sensors(names), model, backend)
-                     for names in sets}
-    else:
-        pipelines = {names: VolMapPipeline.from_model(config.with_sensors(names), model,
-                                                      backend)
-                     for names in sets}
-    return evaluate_frames(pipelines, frames, config, progress=progress)
+    return evaluate_frames(sensor_pipelines(config, model, sets, backend), frames, config,
+                           progress=progress)
+
+
+# --------------------------------------------------------------------------- volmap evaluate
+
+@dataclass(frozen=True)
+class EvaluateOptions:
+    """What ``volmap evaluate`` scores; the CLI flags are these names with dashes.
+
+    Attributes:
+        data: data specs, scored one after another (frame numbers run on across them).
+        model: volmap, geometric (the no-learning floor) or a peer kind.
+        weights: the checkpoint (empty: the weights shipped for the preset and kind).
+        sensors: evaluate with only these LiDARs (empty: all).
+        ablation: also the paper's Table 5 sensor sets that the rig has (else each sensor
+            alone and all).
+        max_frames: frames of each source at most (0: all).
+        bev_frame: the frame (0-based, over all sources) kept for a bird's-eye view (None:
+            none).
+        by_range: also the IoU per range bin of the main sensor set.
+        source: options of the data sources (``salvage`` included).
+    """
+
+    data: tuple[str, ...] = (DEFAULT_TEST_DATA,)
+    model: str = 'volmap'
+    weights: str = ''
+    sensors: tuple[str, ...] = ()
+    ablation: bool = False
+    max_frames: int = 0
+    bev_frame: int | None = None
+    by_range: bool = False
+    source: SourceOptions = field(default_factory=SourceOptions)
+
+
+@dataclass
+class EvaluationReport:
+    """What :func:`evaluate` scored.
+
+    Attributes:
+        config: the rig.
+        options: what was asked.
+        weights: the checkpoint's path (``geometric`` for the floor).
+        results: sensor set -> Evaluation; the first is the main set.
+        elapsed_s: seconds of the scoring.
+        damage: what salvaged bag sources read around, one line each.
+        bev: (frame, result) of ``options.bev_frame`` of the main set; None where not reached.
+        by_range: the IoU per range bin of the main set; None where not asked for.
+    """
+
+    config: VolMapConfig
+    options: EvaluateOptions
+    weights: str
+    results: dict[tuple[str, ...], Evaluation]
+    elapsed_s: float
+    damage: list[str]
+    bev: tuple[LabelledFrame, SegmentationResult] | None = None
+    by_range: RangeIoU | None = None
+
+    @property
+    def main_set(self) -> tuple[str, ...]:
+        return next(iter(self.results))
+
+    @property
+    def main(self) -> Evaluation:
+        return self.results[self.main_set]
+
+    def document(self) -> dict[str, Any]:
+        """The JSON-ready result: the main set's :meth:`Evaluation.to_dict`, what was scored,
+        and the ablation and the IoU by range where asked for."""
+        names = self.config.class_names
+        document = self.main.to_dict(names)
+        document['weights'] = self.weights
+        document['data'] = list(self.options.data)
+        document['ground_filter'] = self.config.model.ground_filter
+        if self.options.ablation:
+            document['ablation'] = {'+'.join(k): v.to_dict(names)
+                                    for k, v in self.results.items()}
+        if self.by_range is not None:
+            document['iou_by_range'] = self.by_range.to_dict()
+        return document
+
+
+def evaluate(config: VolMapConfig, options: EvaluateOptions) -> EvaluationReport:
+    """``volmap evaluate``: ``options.model`` on the frames of ``options.data``, for each sensor
+    set; EvaluationError where no frame was scored."""
+    model, weights = load_evaluated_model(config, options.model, options.weights)
+    sets = sensor_sets(config, options.sensors, options.ablation)
+    pipelines = sensor_pipelines(config, model, sets, config.model.backend)
+    keeper = MainSetFrames(sets[0], options.bev_frame,
+                           RangeIoU(config.class_names, config.grid) if options.by_range
+                           else None)
+    start = time.perf_counter()
+    results, damage = score_sources(pipelines, options.data, config, options.source,
+                                    options.max_frames, keeper)
+    elapsed = time.perf_counter() - start
+    if not results[sets[0]].frames:
+        raise EvaluationError(f'no frame scored: the data {", ".join(options.data)} gave no '
+                              'frames')
+    return EvaluationReport(config, options, weights, results, elapsed, damage, keeper.bev,
+                            keeper.by_range)
+
+
+def load_evaluated_model(config: VolMapConfig, kind: str, weights: str = ''
+                         ) -> tuple[Any, str]:
+    """(network in eval mode, its checkpoint's path) of ``kind``; (None, 'geometric') for the
+    no-learning floor."""
+    from volmap_ros.peers import load_network_weights
+
+    if kind == 'geometric':
+        return None, 'geometric'
+    model, _checkpoint, path = load_network_weights(config, kind, weights)
+    return model, str(path)
+
+
+def sensor_sets(config: VolMapConfig, sensors: Sequence[str] = (), ablation: bool = False
+                ) -> list[tuple[str, ...]]:
+    """The main set (``sensors``, else all; ConfigError naming an unknown one), then with
+    ``ablation`` the paper's Table 5 sets the rig has (else each sensor alone and all)."""
+    for name in sensors:
+        config.sensor(name)  # ConfigError naming the unknown sensor
+    sets = [tuple(sensors) or config.sensor_names]
+    if ablation:
+        table5 = [s for s in TABLE5_SENSOR_SETS if all(n in config.sensor_names for n in s)]
+        if not table5:
+            table5 = [(name,) for name in config.sensor_names] + [config.sensor_names]
+        sets += [s for s in table5 if s not in sets]
+    return sets
+
+
+class MainSetFrames:
+    """The :data:`OnFrame` hook of :func:`evaluate`: keeps the main set's frame ``bev_frame``
+    and adds every main-set frame to ``by_range``."""
+
+    def __init__(self, main_set: tuple[str, ...], bev_frame: int | None,
+                 by_range: RangeIoU | None) -> None:
+        self.main_set = main_set
+        self.bev_frame = bev_frame
+        self.by_range = by_range
+        self.bev: tuple[LabelledFrame, SegmentationResult] | None = None
+
+    def __call__(self, number: int, names: Hashable, frame: LabelledFrame,
+                 result: SegmentationResult) -> None:
+        if names != self.main_set:
+            return
+        if number == self.bev_frame:
+            self.bev = (frame, result)
+        if self.by_range is not None:
+            self.by_range.update(frame.points.xyz, scored_truth(frame, result), result.labels)
+
+
+def score_sources(pipelines: Mapping[Hashable, Any], specs: Sequence[str],
+                  config: VolMapConfig, options: SourceOptions, max_frames: int = 0,
+                  on_frame: OnFrame | None = None
+                  ) -> tuple[dict[Hashable, Evaluation], list[str]]:
+    """:func:`evaluate_frames` over each source in turn (at most ``max_frames`` each, 0: all),
+    merged, the frame numbers of ``on_frame`` running on across sources: (evaluations, what
+    salvaged sources read around)."""
+    from volmap_ros.progress import show_progress
+
+    results: dict[Hashable, Evaluation] = {}
+    damage: list[str] = []
+    offset = 0
+    for spec in specs:
+        source = open_source(spec, config, options)
+        frames = itertools.islice(source, max_frames or None)
+        hook = None if on_frame is None else (
+            lambda number, *rest, offset=offset: on_frame(number + offset, *rest))
+        part = evaluate_frames(pipelines, frames, config, on_frame=hook,
+                               progress=show_progress())
+        for key, evaluation in part.items():
+            if key in results:
+                results[key].merge(evaluation)
+            else:
+                results[key] = evaluation
+        offset += next(iter(part.values())).frames
+        damage.extend(getattr(source, 'damage', ()))
+    return results, damage
 
 
 def ablation_table(results: Mapping[tuple[str, ...], Evaluation],
