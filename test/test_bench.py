@@ -11,10 +11,12 @@ import numpy as np
 import pytest
 
 from helpers import REAL_DATA, REPO
-from volmap_ros.cli.bench import (_parse_weights, BenchError, load_peers, STAGES, summary,
-                                  synthetic_scan)
+from volmap_ros.benchmark import BenchError, latency_summary
+from volmap_ros.cli.bench import parse_weights
 from volmap_ros.config import load_preset
 from volmap_ros.inference import AUTO_ORDER
+from volmap_ros.learning.bench import load_peers, STAGES
+from volmap_ros.sim.scans import real_scan_paths, synthetic_scan
 
 pytestmark = [pytest.mark.slow]
 
@@ -114,18 +116,17 @@ def test_synthetic_scans_have_the_sensor_point_rate() -> None:
 
 
 def test_options() -> None:
-    assert _parse_weights(['a.pt'], ['cocoon', 'kitti']) == {'cocoon': 'a.pt', 'kitti': 'a.pt'}
-    assert _parse_weights(['kitti=k.pt', 'c.pt'], ['cocoon', 'kitti']) == {
+    assert parse_weights(['a.pt'], ['cocoon', 'kitti']) == {'cocoon': 'a.pt', 'kitti': 'a.pt'}
+    assert parse_weights(['kitti=k.pt', 'c.pt'], ['cocoon', 'kitti']) == {
         'kitti': 'k.pt', 'cocoon': 'c.pt'}
     with pytest.raises(BenchError, match='nuscenes'):
-        _parse_weights(['nuscenes=n.pt'], ['cocoon'])
-    assert summary([1.0, 2.0, 3.0, 4.0]) == {'median_ms': 2.5, 'p95_ms': pytest.approx(3.85)}
+        parse_weights(['nuscenes=n.pt'], ['cocoon'])
+    summary = latency_summary([1.0, 2.0, 3.0, 4.0])
+    assert summary == {'median_ms': 2.5, 'p95_ms': pytest.approx(3.85), 'cycles': 4}
 
 
 def test_real_kitti_scans(tmp_path: Path) -> None:
-    from volmap_ros.cli.bench import REAL_SCANS
-
-    if not any(REAL_DATA.glob(REAL_SCANS[0])):
+    if not real_scan_paths(REAL_DATA):
         pytest.skip(f'real KITTI scans not found under {REAL_DATA} (../shared/data/real)')
     result = run_bench(tmp_path, '--presets', 'kitti,cocoon', '--backend', 'eager', '--source',
                        'real')

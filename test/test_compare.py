@@ -10,8 +10,9 @@ import pytest
 import torch
 
 from volmap_ros import cli
+from volmap_ros.benchmark import time_interleaved
 from volmap_ros.config import config_to_dict, load_preset
-from volmap_ros.learning.comparison import PAPER_KITTI, time_interleaved
+from volmap_ros.learning.comparison import PAPER_KITTI
 from volmap_ros.model import save_checkpoint, VolMapNet, VolMapNetConfig
 from volmap_ros.peers import make_peer
 

@@ -137,9 +137,9 @@ def test_kernels_ground_filter_and_scaled_intensity() -> None:
 
 
 def test_kernels_on_a_real_kitti_scan() -> None:
-    from volmap_ros.cli.bench import REAL_SCANS
     from volmap_ros.data.kitti import read_velodyne
-    paths = sorted(p for pattern in REAL_SCANS for p in REAL_DATA.glob(pattern))
+    from volmap_ros.sim.scans import real_scan_paths
+    paths = real_scan_paths(REAL_DATA)
     if not paths:
         pytest.skip(f'no real KITTI scan under {REAL_DATA} (../shared/data/real beside the '
                     'checkout): the synthetic edge cases still ran')

@@ -141,7 +141,7 @@ def test_smoke_training_of_the_real_peers(tmp_path, kitti, frames, kind):
 
 def test_cli_train_evaluate_bench_with_model(tmp_path, kitti, capsys):
     from volmap_ros import cli
-    from volmap_ros.cli.bench import run_peer_bench
+    from volmap_ros.learning.bench import BenchOptions, run_peer_bench
 
     run = tmp_path / 'cli'
     assert cli.main(['train', '--preset', 'cocoon', '--model', 'tinybev', '--peer-option',
@@ -157,8 +157,10 @@ def test_cli_train_evaluate_bench_with_model(tmp_path, kitti, capsys):
     assert 'projection' in capsys.readouterr().out
     assert cli.main(['train', '--preset', 'cocoon', '--peer-option', 'hidden=3', '--data',
                      'toy:1:2', '--output', str(tmp_path / 'bad')]) == 2
-    results = run_peer_bench('tinybev', ['cocoon'], 2, 0, 1, 'eager',
-                             {'cocoon': str(run / 'model.pt')}, 'synthetic', 1, 0)
+    results = run_peer_bench(BenchOptions(
+        presets=('cocoon',), cycles=2, warmup=0, threads=1, backend='eager',
+        weights={'cocoon': str(run / 'model.pt')}, source='synthetic', frames=1, seed=0,
+        model='tinybev'))
     assert results['cocoon']['backend'] == 'eager' and results['cocoon']['total']['cycles'] == 2
     assert set(results['cocoon']['stages']) >= {'decode', 'projection', 'inference'}
 

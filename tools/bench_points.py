@@ -5,9 +5,10 @@ the vehicle frame with the ring assignment (``SensorFrontend.to_vehicle``), ``fu
 volume encoding, the back-projection, the ground filter (``VolMapPipeline.segment``'s own stage
 timings) and the output message as the node publishes it (``output_points`` + ``rclpy_cloud``).
 The network is replaced by fixed random cell classes. Per stage: the median and p95 over
-``--repeats`` cycles, and a memory-floor estimate: the bytes the stage must read and write at
-the least, over the single-thread copy bandwidth measured in the same run (2 MiB buffers, the
-size of the stages' working set; the 64 MiB figure is printed too).
+``--repeats`` cycles (:func:`volmap_ros.benchmark.time_interleaved`), and the memory floor of
+``volmap bench`` (:func:`volmap_ros.benchmark.point_stage_bytes`: the bytes the stage must read
+and write at the least, over the single-thread copy bandwidth of 2 MiB buffers measured in the
+same run; the 64 MiB figure is printed too).
 
     python tools/bench_points.py [--repeats 300] [--baseline CHECKOUT] [--kernels numba,numpy]
                                  [--json FILE]
@@ -53,18 +54,6 @@ STAGES = ('decode', 'to_vehicle', 'fusion', 'volume', 'backproject', 'ground_fil
 OUTPUTS = ('labels', 'confidence', 'cell_index', 'ring', 'xyz', 'volume', 'message')
 
 
-def copy_bandwidth(nbytes: int, repeats: int = 200) -> float:
-    """Single-thread memcpy bandwidth in GB/s (bytes read + written), best of ``repeats``."""
-    source = np.ones(nbytes // 8, np.float64)
-    target = np.empty_like(source)
-    best = np.inf
-    for _ in range(repeats):
-        start = time.perf_counter()
-        np.copyto(target, source)
-        best = min(best, time.perf_counter() - start)
-    return 2.0 * source.nbytes / best / 1e9
-
-
 class FixedEngine:
     """Stands in for the network: the same random classes and confidences every call."""
 
@@ -77,25 +66,6 @@ class FixedEngine:
 
     def __call__(self, volume: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         return self.classes, self.confidence
-
-
-def floor_bytes(n_points: int, grid: tuple[int, int, int], has_ring: bool,
-                ground: bool) -> dict[str, int]:
-    """The least each stage must read + write, in bytes, for N points.
-
-    decode: nothing (a view of the message). to_vehicle: read x, y, z, intensity (and a
-    uint16 ring), write xyz and intensity (float32) and the ring (uint16); the sensor and layer
-    columns are constants. fusion: nothing for one cloud (five clouds: a copy, counted as 0).
-    volume: read x, y, intensity, ring; write an int64 cell index and the volume. backproject:
-    read the cell index, write label (1 B) and confidence (4 B). ground_filter: read z, cell,
-    label; write label. encode: read the output's columns (22 B), write the 24-byte point.
-    """
-    cells = grid[0] * grid[1] * grid[2]
-    return {'decode': 0, 'to_vehicle': n_points * (16 + (2 if has_ring else 0) + 18),
-            'fusion': 0, 'volume': n_points * (8 + 4 + 2 + 8) + cells * 4,
-            'backproject': n_points * (8 + 5),
-            'ground_filter': n_points * (4 + 8 + 1 + 1) if ground else 0,
-            'encode': n_points * (22 + 24)}
 
 
 def load_tree(checkout: str | None) -> tuple[str, str]:
@@ -123,6 +93,9 @@ class Tree:
 
     def __init__(self, package: str, preset: str, clock: str = 'wall',
                  kernels: str | None = None) -> None:
+        from builtin_interfaces.msg import Time
+        from std_msgs.msg import Header
+
         def module(name: str) -> Any:
             return importlib.import_module(f'{package}.{name}')
 
@@ -142,10 +115,13 @@ class Tree:
         self.config = config
         self.pipeline = module('pipeline').VolMapPipeline(config,
                                                           FixedEngine(config.grid.shape))
+        self.header = Header(stamp=Time(sec=1), frame_id=config.vehicle_frame)
+        self.last: tuple[Any, Any] | None = None
 
-    def cycle(self, messages: dict[str, Any], header: Any) -> tuple[dict[str, float], Any, Any]:
+    def cycle(self, messages: dict[str, Any]) -> SimpleNamespace:
         """One cycle as the node runs it: decode and transform (in the node: on arrival),
-        ``segment``, the output message. -> (ms per stage and 'total', result, message)."""
+        ``segment``, the output message. -> its ``timings_ms`` (ms per stage, and a ``total``
+        without the stand-in network); ``last`` holds (result, message)."""
         clock = self.clock
         t0 = clock()
         clouds = {name: self.read_points(msg) for name, msg in messages.items()}
@@ -155,14 +131,15 @@ class Tree:
         t2 = clock()
         result = self.pipeline.segment(points)
         t3 = clock()
-        message = self.rclpy_cloud(self.output_points(result), header, is_dense=True)
+        message = self.rclpy_cloud(self.output_points(result), self.header, is_dense=True)
         t4 = clock()
         timings = {'decode': (t1 - t0) * 1e3, 'to_vehicle': (t2 - t1) * 1e3,
                    'encode': (t4 - t3) * 1e3}
         for stage in ('fusion', 'volume', 'backproject', 'ground_filter'):
             timings[stage] = result.timings_ms.get(stage, 0.0)
         timings['total'] = (t4 - t0) * 1e3 - result.timings_ms['inference']
-        return timings, result, message
+        self.last = (result, message)
+        return SimpleNamespace(timings_ms=timings)
 
     def outputs(self, result: Any, message: Any) -> dict[str, np.ndarray]:
         kernels = getattr(result, 'kernels', None)  # the volume as the cycle encoded it
@@ -178,13 +155,12 @@ class Tree:
 
 def make_inputs(config: Any, preset: str, real_data: Path | None) -> list[tuple[str, dict]]:
     """[(label, {sensor: structured cloud in the sensor frame})] for ``preset``."""
-    from volmap_ros.cli.bench import REAL_SCANS, synthetic_scan
     from volmap_ros.data.kitti import read_velodyne
+    from volmap_ros.sim.scans import real_scan_paths, synthetic_clouds
 
-    rng = np.random.default_rng(0)
-    inputs = [(f'{preset} synthetic', {s.name: synthetic_scan(s, rng) for s in config.sensors})]
+    inputs = [(f'{preset} synthetic', synthetic_clouds(config, 1, seed=0)[0])]
     if preset == 'kitti' and real_data is not None:
-        paths = sorted(p for pattern in REAL_SCANS for p in real_data.glob(pattern))
+        paths = real_scan_paths(real_data)
         if paths:
             inputs.insert(0, (f'kitti real {paths[0].name}',
                               {config.sensors[0].name: read_velodyne(paths[0])}))
@@ -196,7 +172,8 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
     from builtin_interfaces.msg import Time
     from std_msgs.msg import Header
 
-    from volmap_ros.cli.bench import summary
+    from volmap_ros.benchmark import (copy_bandwidth, latency_summary, memory_floor_ms,
+                                      point_stage_bytes, time_interleaved)
     from volmap_ros.config import load_preset
     from volmap_ros.pointcloud import rclpy_cloud
 
@@ -208,13 +185,14 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
     if real is not None and not real.is_dir():
         print(f'bench_points: no real data at {real}; synthetic inputs only', file=sys.stderr)
         real = None
-    bandwidth = copy_bandwidth(2 << 20)
+    bandwidth = copy_bandwidth()  # bytes/s of the floor's 2 MiB buffers
     results: dict[str, Any] = {'trees': {k: v[1] for k, v in trees.items()},
                                'repeats': args.repeats, 'clock': args.clock,
-                               'copy_gbps_2MiB': bandwidth,
-                               'copy_gbps_64MiB': copy_bandwidth(64 << 20, 20), 'inputs': {}}
+                               'copy_gbps_2MiB': bandwidth / 1e9,
+                               'copy_gbps_64MiB': copy_bandwidth(64 << 20, 20) / 1e9,
+                               'inputs': {}}
     print(f'trees: {results["trees"]}; 1 thread, {args.clock} clock; copy bandwidth (r + w) '
-          f'{bandwidth:.1f} GB/s at 2 MiB, {results["copy_gbps_64MiB"]:.1f} GB/s at 64 MiB; '
+          f'{bandwidth / 1e9:.1f} GB/s at 2 MiB, {results["copy_gbps_64MiB"]:.1f} GB/s at 64 MiB; '
           f'load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores')
     status = 0
     for preset in args.presets.split(','):
@@ -231,23 +209,18 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
             messages = {s.name: rclpy_cloud(clouds[s.name],
                                             Header(stamp=Time(sec=1), frame_id=s.frame_id))
                         for s in config.sensors}
-            header = Header(stamp=Time(sec=1), frame_id=config.vehicle_frame)
-            samples = {name: {s: [] for s in STAGES + ('total',)} for name in pipelines}
-            last: dict[str, Any] = {}
-            for repeat in range(args.warmup + args.repeats):
-                for name, tree in pipelines.items():  # alternately: the same load for both
-                    timings, result, message = tree.cycle(messages, header)
-                    last[name] = (result, message)
-                    if repeat >= args.warmup:
-                        for stage, value in timings.items():
-                            samples[name][stage].append(value)
+            samples = time_interleaved(pipelines, [messages], args.repeats, args.warmup,
+                                       call='cycle')  # alternately: the same load for all
+            last = {name: tree.last for name, tree in pipelines.items()}
             n = len(last[first][0].points)
             has_ring = 'ring' in next(iter(clouds.values())).dtype.names
-            floor = floor_bytes(n, config.grid.shape, has_ring, config.model.ground_filter > 0)
-            floor_ms = {s: b / (bandwidth * 1e9) * 1e3 for s, b in floor.items()}
+            floor = point_stage_bytes(n, len(clouds), config.grid.shape, has_ring,
+                                      config.model.ground_filter > 0)
+            floor_ms = memory_floor_ms(floor, bandwidth)
             floor_ms['total'] = sum(floor_ms.values())
             entry = {'points': n, 'clouds': len(clouds), 'floor_ms': floor_ms,
-                     'stages': {name: {s: summary(v) for s, v in tree_samples.items()}
+                     'stages': {name: {s: latency_summary(tree_samples[s])
+                                       for s in STAGES + ('total',)}
                                 for name, tree_samples in samples.items()}}
             print(f'\n{label}: {n} points in {len(clouds)} clouds, '
                   f'{int(np.count_nonzero(last[first][0].cell_index >= 0))} in the ROI; '

@@ -88,11 +88,11 @@ def main() -> int:
     sys.path.insert(0, str(Path(__file__).resolve().parent))
     from bench_points import FixedEngine
 
-    from volmap_ros.cli.bench import REAL_SCANS
     from volmap_ros.config import load_preset
     from volmap_ros.data.kitti import read_velodyne
     from volmap_ros.pipeline import output_points, VolMapPipeline
     from volmap_ros.pointcloud import rclpy_cloud, read_points
+    from volmap_ros.sim.scans import REAL_SCANS
 
     real = Path(__file__).resolve().parent.parent.parent / 'shared' / 'data' / 'real'
     paths = sorted(p for pattern in REAL_SCANS for p in real.glob(pattern))

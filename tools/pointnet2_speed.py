@@ -7,12 +7,12 @@ Usage (from the repository root, the real data beside it):
 
 import statistics
 import sys
-import time
 from typing import Callable
 
 import numpy as np
 import torch
 
+from volmap_ros.benchmark import time_interleaved
 from volmap_ros.config import load_preset
 from volmap_ros.data.sources import default_real_data, open_source
 from volmap_ros.model import VolMapNet, VolMapNetConfig
@@ -22,13 +22,27 @@ from volmap_ros.peers.pointnet2 import (farthest_point_sample, nearest_index, Po
 OBJECTS = default_real_data() / 'kitti_object' / 'training'
 
 
-def median_ms(function: Callable[[], object], repeats: int = 5) -> list[float]:
-    times = []
-    for _ in range(repeats):
-        start = time.perf_counter()
-        function()
-        times.append(1000.0 * (time.perf_counter() - start))
-    return times
+class Call:
+    """A function in the shape of a timed pipeline: ``run(input)`` calls it (the input unused)."""
+
+    def __init__(self, function: Callable[[], object]) -> None:
+        self.function = function
+
+    def run(self, _input: object) -> object:
+        return self.function()
+
+
+def times_ms(functions: dict[str, Callable[[], object]], repeats: int = 5, warmup: int = 0
+             ) -> dict[str, list[float]]:
+    """{name: (repeats,) ms} of each function, the functions taking turns (the bench's loop)."""
+    samples = time_interleaved({name: Call(f) for name, f in functions.items()}, [None],
+                               repeats, warmup, call='run')
+    return {name: values['total'] for name, values in samples.items()}
+
+
+def median_ms(function: Callable[[], object], repeats: int = 5) -> float:
+    """The median ms of ``repeats`` calls of ``function``."""
+    return statistics.median(times_ms({'f': function}, repeats)['f'])
 
 
 def speed(threads: int) -> None:
@@ -69,12 +83,7 @@ def speed(threads: int) -> None:
         'pn2_train_step_b2': lambda: step(net, two, target),
         'volmap_train_step_b8': lambda: step(volmap, volume, cells),
     }
-    times: dict[str, list[float]] = {name: [] for name in stages}
-    for function in stages.values():
-        function()  # warm-up
-    for _ in range(5):  # interleaved
-        for name, function in stages.items():
-            times[name] += median_ms(function, 1)
+    times = times_ms(stages, 5, warmup=1)
     med = {name: statistics.median(values) for name, values in times.items()}
     for name, values in times.items():
         print(f'{name:22s} median {med[name]:8.1f} ms  all {[round(v) for v in values]}')
@@ -93,19 +102,19 @@ def nearest() -> None:
     for count in (16384, 8192):
         for roi, overrides in (('kitti front 90', {}), ('360 +-64 m', full)):
             net = PointNet2(PointNet2Config.for_rig(rig, num_points=count, **overrides))
-            project = statistics.median(median_ms(lambda: net.project(frame.points)))
+            project = median_ms(lambda: net.project(frame.points))
             source = net.project(frame.points).source
             inside = np.flatnonzero(net.covered(frame.points))
             rest = np.setdiff1d(inside, source)
             query, reference = frame.points.xyz[rest], frame.points.xyz[source]
-            search = statistics.median(median_ms(lambda: nearest_index(query, reference)))
+            search = median_ms(lambda: nearest_index(query, reference))
             q, r = torch.from_numpy(query), torch.from_numpy(reference)
 
             def brute() -> None:
                 for a in range(0, len(q), 4096):
                     torch.cdist(q[a:a + 4096], r).argmin(1)
 
-            cdist = statistics.median(median_ms(brute, 2))
+            cdist = median_ms(brute, 2)
             print(f'P {count} ROI {roi}: {inside.size} covered, {rest.size} searched; project '
                   f'{project:.1f} ms; nearest_index {search:.1f} ms; cdist brute {cdist:.1f} ms')
 

@@ -12,16 +12,18 @@ engine) and the paper's KITTI numbers as a block of their own. See
 from __future__ import annotations
 
 import argparse
+import itertools
 import json
 import os
-from pathlib import Path
 import sys
 from typing import Any
 
 from volmap_ros.cli.common import (add_data_arguments, ArgumentError, check_arguments,
                                    check_readable_file, check_writable_file, data_help,
                                    DATA_RULES, resolve_preset, source_options)
+from volmap_ros.cli.output import write_text
 from volmap_ros.config import apply_overrides, load_preset, VolMapConfig
+from volmap_ros.learning.bench import SOURCES
 from volmap_ros.learning.comparison import (comparison_document, Contender, format_markdown,
                                             format_text, GEOMETRIC, score, time_contenders)
 from volmap_ros.learning.evaluation import DEFAULT_TEST_DATA
@@ -54,7 +56,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument('--pause-ms', type=float, default=50.0,
                         help='untimed pause before each timed call, so that the previous '
                              "engine's threads stop spinning (default %(default)s)")
-    parser.add_argument('--timing-source', choices=('synthetic', 'sim', 'real'),
+    parser.add_argument('--timing-source', choices=SOURCES,
                         default='synthetic',
                         help="clouds of the latency cycles, as volmap bench's --source "
                              '(default %(default)s: full-rate sensor messages)')
@@ -115,15 +117,6 @@ def load_contenders(entries: list[str], config: VolMapConfig, geometric: bool
     return contenders
 
 
-def _write(path: str, text: str) -> None:
-    target = Path(path)
-    target.parent.mkdir(parents=True, exist_ok=True)
-    partial = target.with_name(f'.{target.name}.partial')
-    partial.write_text(text)
-    os.replace(partial, target)
-    print(f'wrote {path}')
-
-
 def _log(text: str) -> None:
     print(text, file=sys.stderr, flush=True)
 
@@ -131,9 +124,9 @@ def _log(text: str) -> None:
 def run(args: argparse.Namespace) -> int:
     import time
 
-    from volmap_ros.cli.bench import make_frames
     from volmap_ros.data import open_source
     from volmap_ros.inference import set_threads
+    from volmap_ros.learning.bench import make_frames
 
     check_arguments(args, {**DATA_RULES, 'max_frames': 'natural', 'cycles': 'count',
                            'warmup': 'natural', 'timing_frames': 'count',
@@ -155,11 +148,8 @@ def run(args: argparse.Namespace) -> int:
     sources: dict[str, Any] = {}
     options = source_options(args)
     for spec in specs:
-        frames = []
-        for frame in open_source(spec, config, options):
-            if args.max_frames and len(frames) >= args.max_frames:
-                break
-            frames.append(frame)
+        source = open_source(spec, config, options)
+        frames = list(itertools.islice(source, args.max_frames or None))
         if not frames:
             raise ArgumentError(f'--data {spec}: no frames')
         sources[spec] = frames
@@ -177,9 +167,9 @@ def run(args: argparse.Namespace) -> int:
     document = comparison_document(config, contenders, scores, latency, meta)
     print(format_text(document))
     if args.json:
-        _write(args.json, json.dumps(document, indent=2) + '\n')
+        write_text(args.json, json.dumps(document, indent=2) + '\n')
     if args.markdown:
-        _write(args.markdown, format_markdown(document))
+        write_text(args.markdown, format_markdown(document))
     print_summary('compare', len(contenders), 'models', time.perf_counter() - started,
                   f'{len(specs)} source(s), {len(engines)} engine(s), {args.cycles} cycles')
     return 0

@@ -18,12 +18,12 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 import math
-import time
 from typing import Any, Callable, Mapping, Sequence
 
 import numpy as np
 from torch import nn
 
+from volmap_ros.benchmark import latency_summary, time_interleaved
 from volmap_ros.config import VolMapConfig
 from volmap_ros.data.frames import LabelledFrame
 from volmap_ros.errors import VolmapError
@@ -104,53 +104,6 @@ def score(contenders: Sequence[Contender], sources: Mapping[str, Sequence[Labell
             progress(f'{source}: scoring {len(contenders)} models on {len(frames)} frames')
         results[source] = evaluate_frames(pipelines, frames, config)
     return results
-
-
-def time_interleaved(pipelines: Mapping[str, Any], inputs: Sequence[Mapping[str, Any]],
-                     cycles: int, warmup: int = 0, call: str = 'segment_messages',
-                     pause_s: float = 0.0) -> dict[str, dict[str, list[float]]]:
-    """Full cycles of every pipeline on the same inputs, round-robin within each cycle.
-
-    Args:
-        pipelines: key -> pipeline (e.g. ``volmap@openvino``).
-        inputs: per frame, sensor name -> what ``call`` takes (PointCloud2 messages for
-            ``segment_messages``, decoded clouds for ``segment_arrays``), used in turn.
-        cycles: measured cycles, each pipeline once per cycle.
-        warmup: unmeasured cycles first.
-        call: the pipeline method that runs one cycle.
-        pause_s: an untimed pause before each call, so that the previous engine's thread pool
-            (OpenMP, OpenVINO's TBB) stops spinning before the next one runs.
-
-    Returns:
-        key -> {'total': (cycles,) wall ms of the call, stage: (cycles,) ms per stage}.
-    """
-    if cycles < 1 or warmup < 0 or not inputs:
-        raise ComparisonError(f'need cycles >= 1, warmup >= 0 and inputs; got {cycles}, '
-                              f'{warmup}, {len(inputs)} inputs')
-    names = list(pipelines)
-    samples: dict[str, dict[str, list[float]]] = {name: {'total': []} for name in names}
-    for cycle in range(warmup + cycles):
-        frame = inputs[cycle % len(inputs)]
-        shift = cycle % len(names)
-        for name in names[shift:] + names[:shift]:
-            run = getattr(pipelines[name], call)
-            if pause_s > 0:
-                time.sleep(pause_s)
-            start = time.perf_counter()
-            result = run(frame)
-            elapsed = (time.perf_counter() - start) * 1000.0
-            if cycle < warmup:
-                continue
-            samples[name]['total'].append(elapsed)
-            for stage, value in result.timings_ms.items():
-                samples[name].setdefault(stage, []).append(value)
-    return samples
-
-
-def latency_summary(samples: Sequence[float]) -> dict[str, float]:
-    values = np.asarray(samples, np.float64)
-    return {'median_ms': float(np.median(values)), 'p95_ms': float(np.percentile(values, 95)),
-            'cycles': int(values.size)}
 
 
 def time_contenders(contenders: Sequence[Contender], config: VolMapConfig,
