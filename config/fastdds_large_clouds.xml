@@ -6,7 +6,7 @@
   Why: with Fast DDS' built-in transports a cloud bigger than the 512 KiB shared-memory segment
   goes out as ~64 KB UDP fragments; best effort, one fragment dropped by a full socket buffer
   (212 KiB by default on Linux) loses the whole cloud. Measured on loopback, 120 k points at
-  10 Hz: 7 of 50 clouds arrived with the defaults (see the README, Large clouds over DDS).
+  10 Hz: 7 of 50 clouds arrived with the defaults (see docs/node.md, Large clouds over DDS).
 
   What: a shared-memory transport whose segment holds the biggest cloud the node accepts
   (volmap_ros.sync.MAX_CLOUD_POINTS = 2 M points x 22 bytes = 44 MB, plus room for a few in

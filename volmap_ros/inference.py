@@ -48,7 +48,7 @@ from volmap_ros.precision import (cache_key, cache_path, candidates, check_frame
 
 AUTO_ORDER = ('openvino', 'onnxruntime', 'eager')
 """What ``auto`` tries, fastest first as measured by ``volmap bench`` on a 2-core Xeon (AVX-512):
-OpenVINO fp32 3.7 ms, ONNX Runtime 5.8 ms, eager 5.7 ms for the cocoon grid (README, Performance).
+OpenVINO fp32 3.7 ms, ONNX Runtime 5.8 ms, eager 5.7 ms for the cocoon grid (docs/performance.md).
 OpenVINO then runs at ``model.precision`` (auto: bf16 or int8 only where they pass the check)."""
 
 ONNX_OPSET = 17
@@ -386,7 +386,7 @@ def agreement(engine: InferenceEngine, reference: InferenceEngine, volume: np.nd
 
 
 # fp32 engines must match eager almost everywhere; bf16 only within a coarse sanity bound (its
-# real check is the IoU on held-out data, see the README, Performance).
+# real check is the IoU on held-out data, see docs/performance.md).
 _CHECK_LIMITS = {'fp32': (0.9999, 1e-3), 'bf16': (0.98, 0.05), 'int8': (0.9, 0.5)}
 
 

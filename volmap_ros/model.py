@@ -32,8 +32,8 @@ class WeightsError(VolmapError, RuntimeError):
 class VolMapNetConfig:
     """Shape of the network: C input channels, K classes, the four level widths.
 
-    The default widths are those of the shipped weights (chosen by latency, see the README);
-    training and the benchmark take them from here.
+    The default widths are those of the shipped weights; training and the benchmark take them
+    from here.
     """
 
     in_channels: int = 4

@@ -56,8 +56,8 @@ class VolumeEncoder:
     (no boolean masks over N, no integer division: the channel comes from a table per layer
     count). The max per cell and channel is one ``np.maximum.at`` over the M points, which
     NumPy >= 1.25 runs as a sort-free indexed loop (faster here than a sort or than repeated
-    assignment; a bincount of quantised values would change the volume; see README,
-    Performance: point stages).
+    assignment; a bincount of quantised values would change the volume; see docs/performance.md,
+    the point stages).
     """
 
     def __init__(self, grid: GridConfig) -> None:

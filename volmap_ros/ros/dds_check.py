@@ -6,7 +6,7 @@ middleware reports lost (``message_lost``), then prints one JSON line. ``... sen
 --rate HZ --seconds S`` publishes HDL-64E-like clouds (x, y, z, intensity, ring, time: 22 bytes
 a point) best effort, stamped so the receiver can tell which ones it missed. Used by the DDS
 delivery test and ``volmap soak``; the Fast DDS profile in ``config/fastdds_large_clouds.xml``
-is what makes large clouds arrive (see the README, Large clouds over DDS).
+is what makes large clouds arrive (see docs/node.md, Large clouds over DDS).
 """
 
 from __future__ import annotations
