@@ -75,8 +75,8 @@ def kernels() -> Any:
         for i in range(x.shape[0]):
             b = 6 * i
             words[b], words[b + 1], words[b + 2], words[b + 3] = xb[i], yb[i], zb[i], ib[i]
-            words[b + 4] = np.uint32(label[i]) | (conf[i] << np.uint32(8))
-            words[b + 5] = ((conf[i] >> np.uint32(24)) | (np.uint32(sensor[i]) << np.uint32(8))
+            words[b + 4] = conf[i]
+            words[b + 5] = (np.uint32(label[i]) | (np.uint32(sensor[i]) << np.uint32(8))
                             | (np.uint32(ring[i]) << np.uint32(16)))
 
     return frontend, volume, output

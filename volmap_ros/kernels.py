@@ -255,17 +255,17 @@ def _backproject(index, cell, classes, confidence, want_ground, ground, threshol
 
 def _output(x, y, z, intensity, labels, confidence, sensor, ring, words
             ):  # pragma: no cover - compiled
-    """The packed 24-byte OUTPUT_DTYPE records (little-endian) as (6 N,) uint32 words; the
-    float32 columns come as their uint32 bit patterns (views)."""
+    """The 24-byte OUTPUT_DTYPE records (little-endian) as (6 N,) uint32 words: x, y, z,
+    intensity, confidence, then label | sensor << 8 | ring << 16; the float32 columns come as
+    their uint32 bit patterns (views)."""
     for i in range(x.shape[0]):
         b = 6 * i
         words[b] = x[i]
         words[b + 1] = y[i]
         words[b + 2] = z[i]
         words[b + 3] = intensity[i]
-        bits = confidence[i]
-        words[b + 4] = np.uint32(labels[i]) | (bits << np.uint32(8))
-        words[b + 5] = ((bits >> np.uint32(24)) | (np.uint32(sensor[i]) << np.uint32(8))
+        words[b + 4] = confidence[i]
+        words[b + 5] = (np.uint32(labels[i]) | (np.uint32(sensor[i]) << np.uint32(8))
                         | (np.uint32(ring[i]) << np.uint32(16)))
 
 

@@ -17,15 +17,16 @@ from volmap_ros.inference import (InferenceEngine, make_engine, precision_assets
                                   set_threads)
 from volmap_ros.kernels import KernelChoice, select as select_kernels
 from volmap_ros.model import load_weights, VolMapNet
-from volmap_ros.pointcloud import cloud_buffer, read_points
+from volmap_ros.pointcloud import aligned_dtype, cloud_buffer, read_points
 from volmap_ros.volume import (GROUND_WINDOW_M, labels_to_points, low_points, roi_to_points,
                                UNLABELLED, VolumeEncoder)
 
-OUTPUT_DTYPE = np.dtype([
-    ('x', '<f4'), ('y', '<f4'), ('z', '<f4'), ('intensity', '<f4'), ('label', 'u1'),
-    ('confidence', '<f4'), ('sensor', 'u1'), ('ring', '<u2'),
+OUTPUT_DTYPE = aligned_dtype([
+    ('x', '<f4'), ('y', '<f4'), ('z', '<f4'), ('intensity', '<f4'), ('confidence', '<f4'),
+    ('label', 'u1'), ('sensor', 'u1'), ('ring', '<u2'),
 ])
-"""Fields of the labelled output cloud on /volmap/labels (label indexes class_names)."""
+"""Fields of the labelled output cloud on /volmap/labels (label indexes class_names), naturally
+aligned: the float32s at bytes 0-19, label 20, sensor 21, ring 22-23, point_step 24."""
 
 STAGES = ('decode', 'fusion', 'volume', 'inference', 'backproject')
 """Stages timed per cycle (``ground_filter`` too where ``model.ground_filter`` is on)."""

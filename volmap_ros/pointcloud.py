@@ -6,9 +6,11 @@ data``), such as an rclpy message (``data`` an ``array.array('B')``), a rosbags 
 a numpy uint8 array) or a ``types.SimpleNamespace``. Every malformed cloud raises
 :class:`CloudFormatError`, never an ``IndexError`` or a numpy error.
 
-Encoding builds a little-endian, tightly packed layout (:func:`encode_points`) and from it a
-message of the caller's classes (:func:`make_cloud_msg`), rclpy's or a rosbags typestore's;
-rclpy is only imported inside :func:`rclpy_cloud`.
+Encoding builds a little-endian layout (:func:`encode_points`), tightly packed, or, for a dtype
+of :func:`aligned_dtype`, naturally aligned (every field at a multiple of its type's size, the
+point_step a multiple of the largest, as PCL, RViz and C++ ``PointCloud2Iterator`` readers
+expect), and from it a message of the caller's classes (:func:`make_cloud_msg`), rclpy's or a
+rosbags typestore's; rclpy is only imported inside :func:`rclpy_cloud`.
 """
 
 from __future__ import annotations
@@ -271,38 +273,52 @@ def _field_spec(name: str, field_dtype: np.dtype, offset: int) -> FieldSpec:
     return FieldSpec(name, offset, datatype, count)
 
 
+def aligned_dtype(fields: list[tuple[Any, ...]]) -> np.dtype:
+    """The structured dtype of ``fields`` (numpy's ``[(name, type), ...]`` form) laid out as a C
+    struct: each field at the next multiple of its type's size, the itemsize a multiple of the
+    largest field type's size (tail padding). :func:`encode_points` keeps this layout as the
+    cloud's offsets and point_step, where any other dtype is packed tightly."""
+    return np.dtype(fields, align=True)
+
+
 def _packed_layout(dtype: np.dtype) -> tuple[list[FieldSpec], np.dtype, int]:
-    """(PointFields, packed little-endian dtype, point_step) of a structured dtype."""
-    cached = _LAYOUT_CACHE.get(dtype)
+    """(PointFields, little-endian dtype, point_step) of a structured dtype: the dtype's own
+    offsets and itemsize for an aligned one (:func:`aligned_dtype`), else tightly packed."""
+    key = (dtype, dtype.isalignedstruct)  # equal dtypes may differ in alignment alone
+    cached = _LAYOUT_CACHE.get(key)
     if cached is not None:
         return cached
     specs: list[FieldSpec] = []
     formats: list[np.dtype] = []
     offset = 0
     for name in dtype.names:
-        field_dtype = dtype.fields[name][0]
-        spec = _field_spec(name, field_dtype, offset)
+        field_dtype, field_offset = dtype.fields[name][:2]
+        spec = _field_spec(name, field_dtype, field_offset if dtype.isalignedstruct else offset)
         base = np.dtype(DATATYPE_CODES[spec.datatype]).newbyteorder('<')
         formats.append(base if spec.count == 1 else np.dtype((base, (spec.count,))))
         specs.append(spec)
         offset += base.itemsize * spec.count
+    point_step = dtype.itemsize if dtype.isalignedstruct else offset
     packed = np.dtype({'names': list(dtype.names), 'formats': formats,
-                       'offsets': [spec.offset for spec in specs], 'itemsize': offset})
+                       'offsets': [spec.offset for spec in specs], 'itemsize': point_step})
     if len(_LAYOUT_CACHE) >= _DTYPE_CACHE_SIZE:
         _LAYOUT_CACHE.clear()
-    _LAYOUT_CACHE[dtype] = (specs, packed, offset)
-    return specs, packed, offset
+    _LAYOUT_CACHE[key] = (specs, packed, point_step)
+    return specs, packed, point_step
 
 
-_LAYOUT_CACHE: dict[np.dtype, tuple[list[FieldSpec], np.dtype, int]] = {}
+_LAYOUT_CACHE: dict[tuple[np.dtype, bool], tuple[list[FieldSpec], np.dtype, int]] = {}
 
 
 def encode_points(points: np.ndarray) -> CloudLayout:
-    """A (N,) structured array -> its little-endian, tightly packed PointCloud2 layout.
+    """A (N,) structured array -> its little-endian PointCloud2 layout.
 
-    Fields follow the dtype's order, each at the sum of the sizes before it; a (count,) subarray
-    field becomes a PointField with that count. Raises CloudFormatError for a non-structured or
-    non-1-D array and for fields of any other type than the eight PointField datatypes.
+    Fields follow the dtype's order, each at the sum of the sizes before it (tightly packed),
+    or, for a dtype of :func:`aligned_dtype`, at the dtype's own aligned offsets with its
+    itemsize as point_step (padding bytes zero where the points are converted); a (count,)
+    subarray field becomes a PointField with that count. Raises CloudFormatError for a
+    non-structured or non-1-D array and for fields of any other type than the eight PointField
+    datatypes.
     """
     if not isinstance(points, np.ndarray) or points.dtype.names is None:
         raise CloudFormatError('points must be a numpy structured array')
@@ -311,7 +327,12 @@ def encode_points(points: np.ndarray) -> CloudLayout:
     if not points.dtype.names:
         raise CloudFormatError('points have no fields')
     specs, packed, point_step = _packed_layout(points.dtype)
-    encoded = np.ascontiguousarray(points.astype(packed, copy=False))
+    padded = point_step > sum(packed.fields[spec.name][0].itemsize for spec in specs)
+    if padded and points.dtype != packed:
+        encoded = np.zeros(points.shape, packed)  # no stray bytes in the padding
+        encoded[...] = points
+    else:
+        encoded = np.ascontiguousarray(points.astype(packed, copy=False))
     return CloudLayout(list(specs), point_step, encoded.view(np.uint8).reshape(-1))
 
 

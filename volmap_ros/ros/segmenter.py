@@ -39,7 +39,7 @@ from volmap_ros.errors import MAX_TEXT, VolmapError
 from volmap_ros.model import resolve_weights
 from volmap_ros.peers.pipeline import pipeline_from_config
 from volmap_ros.pipeline import output_points, SegmentationResult, STAGES, VolMapPipeline
-from volmap_ros.pointcloud import rclpy_cloud
+from volmap_ros.pointcloud import aligned_dtype, cloud_buffer, rclpy_cloud
 from volmap_ros.progress import NodeRunStats
 from volmap_ros.ros.parameters import command_line_overrides, declare_config, NODE_OPTIONS
 from volmap_ros.stamps import NS_PER_S, stamp_to_ns
@@ -59,16 +59,17 @@ WARMUP_CYCLES = 2
 POLL_PERIOD_MAX = 0.01
 """Seconds: the sync timer period is timeout / 4, at most this."""
 
-COLOURED_DTYPE = np.dtype([('x', '<f4'), ('y', '<f4'), ('z', '<f4'), ('rgb', '<f4'),
-                           ('label', 'u1')])
-"""Fields of the RViz copy on output.colored_topic: ``rgb`` packed as in PCL."""
+COLOURED_DTYPE = aligned_dtype([('x', '<f4'), ('y', '<f4'), ('z', '<f4'), ('rgb', '<f4'),
+                                ('label', 'u1')])
+"""Fields of the RViz copy on output.colored_topic: ``rgb`` packed as in PCL; naturally
+aligned (label at byte 16, 3 bytes of zero padding, point_step 20)."""
 
 
 # --------------------------------------------------------------------------- ROS-free helpers
 
 def colorize(points: np.ndarray, colours: np.ndarray) -> np.ndarray:
     """Labelled points (N,) OUTPUT_DTYPE -> (N,) COLOURED_DTYPE with ``rgb`` from the label."""
-    out = np.empty(points.shape[0], COLOURED_DTYPE)
+    out = cloud_buffer(points.shape[0], COLOURED_DTYPE)  # zero padding; published uncopied
     for axis in 'xyz':
         out[axis] = points[axis]
     out['label'] = points['label']
