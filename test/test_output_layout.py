@@ -199,9 +199,9 @@ def test_aligned_dtype_keeps_its_offsets_and_zeroes_converted_padding() -> None:
     msg = make_msg(layout)
     aligned_reader(msg)
     np.testing.assert_array_equal(read_points(msg, require_xyz=False), points)
-    twin = np.dtype({'names': aligned.names, 'formats': [aligned.fields[n][0]
-                                                          for n in aligned.names],
-                     'offsets': [aligned.fields[n][1] for n in aligned.names],
+    names = list(aligned.names)
+    twin = np.dtype({'names': names, 'formats': [aligned.fields[n][0] for n in names],
+                     'offsets': [aligned.fields[n][1] for n in names],
                      'itemsize': aligned.itemsize})
     assert twin == aligned and not twin.isalignedstruct
     assert encode_points(np.zeros(5, twin)).point_step == 1 + 8 + 2 + 3 + 4 + 2
@@ -217,8 +217,8 @@ def make_msg(layout: Any) -> Any:
 
 
 @pytest.mark.parametrize('dtype', [OUTPUT_DTYPE, OLD_LABELS_DTYPE], ids=['aligned', 'old'])
-def test_labelled_bags_of_either_layout_are_read_by_field_name(tmp_path: Path,
-                                                                dtype: np.dtype) -> None:
+def test_labelled_bags_of_either_layout_are_read_by_name(tmp_path: Path,
+                                                         dtype: np.dtype) -> None:
     """A /volmap/labels bag recorded before the aligned layout (confidence at byte 17) is
     training and evaluation data as before: the labelled source reads fields by name."""
     result = random_result(400, seed=11)

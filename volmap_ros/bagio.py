@@ -60,6 +60,10 @@ class BagFormatError(VolmapError, ValueError):
     match its clouds; names the file (and offset) and what was wrong."""
 
 
+class BagPathError(BagFormatError, FileNotFoundError):
+    """A path names no bag (:func:`check_bag_path`); names what is missing there."""
+
+
 class OutputExistsError(OutputError, FileExistsError):
     """The output exists and replacing it was not asked for."""
 
@@ -342,16 +346,47 @@ class IntegrityReport:
     crc: str = 'ok'
 
 
+BAG_FILE_SUFFIX = '.mcap'
+"""A bag may also be one bare file of this kind: an MCAP file carries its topics and types."""
+
+
+def check_bag_path(path: str | os.PathLike) -> Path:
+    """The one rule for what a bag path may be, for every bag tool and ``replay``: a rosbag2 bag
+    folder with its ``metadata.yaml``, or a bare MCAP file (``.mcap``: rosbags reads its topics
+    and types from the file itself). Checks the path alone (nothing is read) and returns it.
+
+    Raises:
+        BagPathError: nothing at ``path``; a folder without ``metadata.yaml`` (named); a file
+            that is not ``.mcap``.
+    """
+    path = Path(path)
+    if not path.exists():
+        raise BagPathError(f'{path}: no such bag')
+    if not path.is_dir():
+        if path.suffix != BAG_FILE_SUFFIX:
+            raise BagPathError(f'{path}: not a bag (a bag is a rosbag2 folder with '
+                               f'metadata.yaml or a bare {BAG_FILE_SUFFIX} file)')
+        return path
+    metadata = path / 'metadata.yaml'
+    if not metadata.is_file():
+        raise BagPathError(f'{path}: no metadata.yaml: {metadata} is missing (not a rosbag2 '
+                           f'bag, or an unfinished one; a bare {BAG_FILE_SUFFIX} file needs '
+                           'none)')
+    return path
+
+
 def bag_files(path: str | os.PathLike) -> list[Path]:
-    """The storage files of a bag folder as its ``metadata.yaml`` lists them.
+    """The storage files of a bag: those its ``metadata.yaml`` lists, or the bare MCAP file.
 
     Reads the metadata alone (not the files), so it works on a bag whose MCAP is damaged.
-    Raises BagFormatError for a missing folder, a missing or malformed ``metadata.yaml``.
+    Raises BagFormatError for a path that is not a bag (:func:`check_bag_path`) and for a
+    malformed ``metadata.yaml``.
     """
     import yaml
 
-    path = Path(path)
-    _check_folder(path)
+    path = check_bag_path(path)
+    if not path.is_dir():
+        return [path]
     try:
         document = yaml.safe_load((path / 'metadata.yaml').read_text())
         names = document['rosbag2_bagfile_information']['relative_file_paths']
@@ -577,17 +612,6 @@ def _one_line(error: BaseException) -> str:
     return text if len(text) <= 300 else text[:300] + '...'
 
 
-def _check_folder(path: Path) -> None:
-    if not path.exists():
-        raise BagFormatError(f'{path}: no such bag')
-    if not path.is_dir():
-        raise BagFormatError(f'{path}: not a bag folder (a rosbag2 bag is a folder with '
-                             'metadata.yaml)')
-    if not (path / 'metadata.yaml').is_file():
-        raise BagFormatError(f'{path}: no metadata.yaml (not a rosbag2 bag, or an unfinished '
-                             'one)')
-
-
 def _damage(path: Path, error: BaseException) -> str:
     """What is wrong with a bag rosbags cannot open: the first damage a scan finds (file and
     offset), else rosbags' own message."""
@@ -602,9 +626,9 @@ def _damage(path: Path, error: BaseException) -> str:
 
 @contextmanager
 def open_reader(path: str | os.PathLike) -> Iterator[Reader]:
-    """A rosbags Reader of bag folder ``path``; every failure to open it is a BagFormatError."""
+    """A rosbags Reader of bag ``path``; every failure to open it is a BagFormatError."""
     path = Path(path)
-    bag_files(path)  # a missing folder or metadata.yaml, a malformed one: say so plainly
+    bag_files(path)  # not a bag, a malformed metadata.yaml: say so plainly
     try:
         reader = Reader(path)
         reader.open()

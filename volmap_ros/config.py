@@ -496,8 +496,13 @@ def preset_path(name: str) -> Path:
 
 
 def load_preset(name: str = 'cocoon') -> VolMapConfig:
-    """Load a shipped preset by name (``cocoon``, ``kitti``) or a YAML path."""
-    return load_config(preset_path(name))
+    """Load a shipped preset by name (``cocoon``, ``kitti``) or a YAML path; a name that is
+    neither is a ConfigError that lists the presets."""
+    path = preset_path(name)
+    if name not in PRESETS and not path.exists():
+        raise ConfigError(f'config file not found: {name}; the presets are '
+                          f'{", ".join(PRESETS)}')
+    return load_config(path)
 
 
 # --------------------------------------------------------------------------- ROS parameters

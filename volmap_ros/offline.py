@@ -141,7 +141,8 @@ def segment_bag(in_path: str | os.PathLike, out_path: str | os.PathLike,
     is written; OUT appears only when complete (:class:`volmap_ros.bagio.BagWriter`).
 
     Args:
-        in_path: a rosbag2 bag folder.
+        in_path: a bag: a rosbag2 bag folder or a bare .mcap file
+            (:func:`volmap_ros.bagio.check_bag_path`).
         out_path: the new bag folder (must not exist unless ``overwrite``; never the input).
         pipeline: the pipeline to run (its config gives the rig, sync and output topic).
         labels_topic: the topic to add (default ``output.topic``); an existing topic of that

@@ -1,4 +1,4 @@
-"""The ``volmap`` command: one entry point, a subcommand per tool.
+"""The volmap command: one entry point, a subcommand per tool.
 
 Each subcommand lives in its own module of this package with ``add_arguments(parser)`` and
 ``run(args) -> int``; modules are imported only when their subcommand runs, so ``volmap --help``
@@ -46,6 +46,7 @@ class OneLineParser(argparse.ArgumentParser):
 
 def main(argv: Sequence[str] | None = None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
+    # The docstring's first line is plain text (no reST markup): it is the --help description.
     parser = OneLineParser(prog='volmap', description=__doc__.splitlines()[0])
     subparsers = parser.add_subparsers(dest='command', metavar='COMMAND')
     subparsers.required = True

@@ -38,8 +38,8 @@ from volmap_ros.progress import print_summary
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument('inputs', metavar='IN', nargs='+',
-                        help='rosbag2 bag folder to segment; several, a quoted glob or @LIST '
-                             'for many')
+                        help='bag to segment (a rosbag2 bag folder or a bare .mcap file); '
+                             'several, a quoted glob or @LIST for many')
     parser.add_argument('output', metavar='OUT',
                         help='new bag folder: IN + /volmap/labels (a folder of them for many)')
     parser.add_argument('--rig', default='cocoon',
@@ -79,7 +79,8 @@ def _is_many(inputs: list[str]) -> bool:
 
 
 def plan_jobs(inputs: list[str], output: str) -> list[BagJob]:
-    """The bags of ``inputs`` (paths, globs, @lists) and their outputs below ``output``."""
+    """The bags of ``inputs`` (paths, globs, @lists) and their outputs below ``output`` (a bare
+    ``drive.mcap`` goes to the bag folder ``drive``)."""
     paths: list[Path] = []
     for text in inputs:
         for path in expand_paths(text, f'segment-bag IN {text!r}'):
@@ -87,8 +88,9 @@ def plan_jobs(inputs: list[str], output: str) -> list[BagJob]:
                 paths.append(path)
     absolute = [p.resolve() for p in paths]
     common = Path(os.path.commonpath(absolute)) if len(absolute) > 1 else absolute[0].parent
-    return [BagJob(str(path), str(Path(output) / a.relative_to(common)))
-            for path, a in zip(paths, absolute)]
+    targets = [a.relative_to(common).with_suffix('') if a.is_file() else a.relative_to(common)
+               for a in absolute]
+    return [BagJob(str(path), str(Path(output) / target)) for path, target in zip(paths, targets)]
 
 
 def _segment_one(job: BagJob, rig: str, assignments: list[str], overwrite: bool,
@@ -131,7 +133,7 @@ def run(args: argparse.Namespace) -> int:
         from volmap_ros.bagio import bag_files, check_output
 
         # Errors (VolmapError) are printed by ``volmap`` as one line; nothing is written first.
-        bag_files(args.inputs[0])
+        bag_files(args.inputs[0])  # a bag folder or a bare .mcap (bagio.check_bag_path)
         check_output(args.output, args.overwrite, inputs=[args.inputs[0]])
         pipeline = pipeline_from_config(apply_overrides(load_preset(args.rig), assignments))
         job = _segment_one(BagJob(args.inputs[0], args.output), args.rig, assignments,

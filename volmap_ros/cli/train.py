@@ -30,7 +30,7 @@ from volmap_ros.learning.distributed import (DEVICES, DistContext, DistributedEr
 from volmap_ros.learning.training import (frames_for, train, TrainingError, TrainOptions,
                                           warn_held_out)
 from volmap_ros.peers import PEERS
-from volmap_ros.progress import print_summary
+from volmap_ros.progress import print_summary, quiet
 
 DEFAULTS = TrainOptions()
 AUGMENTATION = Augmentation()
@@ -112,6 +112,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help='best epoch by the validation mean IoU over all object classes '
                              '(objects: a class absent from the validation truth counts 0 once '
                              'predicted) or over those present in its truth (present)')
+    parser.add_argument('--no-progress', action='store_true',
+                        help='deprecated (use --quiet, which also hides the info logs): no '
+                             'progress bars')
 
 
 TRAIN_RULES = {
@@ -183,8 +186,20 @@ def options_from_args(args: argparse.Namespace) -> TrainOptions:
         peer=peer_options(args.peer_option))
 
 
+NO_PROGRESS_DEPRECATED = ('--no-progress is deprecated and will be removed; use --quiet (no '
+                          'progress bars, no info logs) or VOLMAP_PROGRESS=0 (no bars)')
+"""The warning of the flag that scripts from before ``--quiet`` still pass."""
+
+
 def run(args: argparse.Namespace) -> int:
     """``volmap train``: join the process group (under torchrun), train, leave it."""
+    if args.no_progress:
+        LOG.warning(NO_PROGRESS_DEPRECATED)
+    with quiet(args.no_progress):
+        return _train(args)
+
+
+def _train(args: argparse.Namespace) -> int:
     check_train_arguments(args)
     config = load_preset(resolve_preset(args, list(args.data) + list(args.val)))
     options = options_from_args(args)

@@ -32,6 +32,7 @@ from rclpy.utilities import remove_ros_args
 from rosbags.rosbag2 import Reader, ReaderError
 from rosgraph_msgs.msg import Clock
 
+from volmap_ros.bagio import check_bag_path
 from volmap_ros.errors import VolmapError
 
 NODE_NAME = 'volmap_replay'
@@ -104,7 +105,8 @@ class PlaybackStats:
 def _parse_args(argv: Sequence[str]) -> argparse.Namespace:
     parser = argparse.ArgumentParser(
         prog='replay', description='Play a rosbag2 bag (MCAP or sqlite3) with /clock.')
-    parser.add_argument('bag', type=Path, help='bag folder (with metadata.yaml)')
+    parser.add_argument('bag', type=Path,
+                        help='bag folder (with metadata.yaml) or a bare .mcap file')
     parser.add_argument('--rate', type=float, default=1.0,
                         help='playback speed factor (default 1.0 = recorded timing)')
     parser.add_argument('--loop', action='store_true', help='start over at the end, forever')
@@ -296,7 +298,7 @@ def main(args: Sequence[str] | None = None) -> int:
     log = node.get_logger()
     player = None
     try:
-        with Reader(options.bag) as reader:
+        with Reader(check_bag_path(options.bag)) as reader:
             player = BagPlayer(node, reader, options)
             log.info(f'{options.bag}: {len(player.topics)} topics, '
                      f'{reader.duration / NS_PER_S:.2f} s, rate {options.rate}, '
