@@ -186,13 +186,13 @@ def options_from_args(args: argparse.Namespace) -> TrainOptions:
         peer=peer_options(args.peer_option))
 
 
-NO_PROGRESS_DEPRECATED = ('--no-progress is deprecated and will be removed; use --quiet (no '
-                          'progress bars, no info logs) or VOLMAP_PROGRESS=0 (no bars)')
+NO_PROGRESS_DEPRECATED = ('--no-progress is deprecated; use --quiet (no progress bars, no info '
+                          'logs) or VOLMAP_PROGRESS=0 (no bars)')
 """The warning of the flag that scripts from before ``--quiet`` still pass."""
 
 
 def run(args: argparse.Namespace) -> int:
-    """``volmap train``: join the process group (under torchrun), train, leave it."""
+    """``volmap train``; the deprecated ``--no-progress`` still hides the bars, with a warning."""
     if args.no_progress:
         LOG.warning(NO_PROGRESS_DEPRECATED)
     with quiet(args.no_progress):
@@ -200,6 +200,7 @@ def run(args: argparse.Namespace) -> int:
 
 
 def _train(args: argparse.Namespace) -> int:
+    """Join the process group (under torchrun), train, leave it."""
     check_train_arguments(args)
     config = load_preset(resolve_preset(args, list(args.data) + list(args.val)))
     options = options_from_args(args)
