@@ -6,12 +6,17 @@
     ros2 launch volmap_ros segmenter.launch.xml rig:=kitti use_sim_time:=true
     ros2 launch volmap_ros segmenter.launch.xml rig:=/path/to/my_rig.yaml weights:=/path/to.pt
     ros2 launch volmap_ros segmenter.launch.xml s1_topic:=/my_car/lidar_fl/points
+    ros2 launch volmap_ros segmenter.launch.xml rig:=kitti overrides:=/path/to/threads.yaml
 
-  rig: a preset shipped in share/volmap_ros/config (cocoon, kitti) or a params file path.
+  rig: a preset shipped in share/volmap_ros/config (cocoon, kitti) or a params file path; any
+  other value stops the launch (exit status 1) with one line naming the presets.
 -->
 <launch>
   <arg name="rig" default="cocoon"
        description="preset (cocoon, kitti) or the path of a params file"/>
+  <arg name="overrides" default=""
+       description="a params file applied after the rig's (e.g. model.threads,
+                    pipeline.kernels); empty: none"/>
   <arg name="use_sim_time" default="false"
        description="true: follow /clock (a replayed bag)"/>
   <arg name="weights" default=""
@@ -31,13 +36,19 @@
   <set_env name="FASTDDS_DEFAULT_PROFILES_FILE" value="$(var dds_profile)"/>
   <set_env name="FASTRTPS_DEFAULT_PROFILES_FILE" value="$(var dds_profile)"/>
 
+  <!-- the params files; a rig that is neither a preset nor a file stops the launch -->
   <let name="params_file"
-       value="$(eval '\'$(find-pkg-share volmap_ros)/config/$(var rig).yaml\'
-                     if \'$(var rig)\' in (\'cocoon\', \'kitti\') else \'$(var rig)\'')"/>
+       value="$(eval 'volmap_ros.ros.launch_args.rig_file(
+                     \'$(var rig)\')' 'volmap_ros, volmap_ros.ros.launch_args')"/>
+  <let name="overrides_file"
+       value="$(eval 'volmap_ros.ros.launch_args.overrides_file(\'$(var overrides)\',
+                     \'$(var params_file)\')' 'volmap_ros, volmap_ros.ros.launch_args')"/>
 
   <node pkg="volmap_ros" exec="segmenter" name="volmap_segmenter"
         namespace="$(var namespace)" output="screen">
     <param from="$(var params_file)"/>
+    <!-- after the rig's file, so that it wins; without overrides, the rig's file again -->
+    <param from="$(var overrides_file)"/>
     <param name="use_sim_time" value="$(var use_sim_time)"/>
     <!-- quoted, so that an empty path stays a string parameter -->
     <param name="model.weights" value="'$(var weights)'"/>

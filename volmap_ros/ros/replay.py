@@ -33,11 +33,16 @@ from rosbags.rosbag2 import Reader, ReaderError
 from rosgraph_msgs.msg import Clock
 
 from volmap_ros.errors import VolmapError
+from volmap_ros.ros.shutdown import ignore_further_sigint
 
 NODE_NAME = 'volmap_replay'
 NS_PER_S = 1_000_000_000
 LATCHED_TOPICS = ('/tf_static',)
 """Topics published transient-local when the bag recorded no QoS for them."""
+SETTLE_S = 0.5
+"""After the wait for subscribers, the time their side of the discovery may still take: a
+subscriber learns of the publisher after the publisher learns of it, and DDS drops what reaches
+it before (a best-effort node lost the first frame of a bag without this)."""
 
 
 class ReplayError(VolmapError, RuntimeError):
@@ -124,10 +129,12 @@ def _parse_args(argv: Sequence[str]) -> argparse.Namespace:
                         help='/clock messages per second between messages (default 100)')
     parser.add_argument('--wait-for-subscribers', type=float, default=0.0, metavar='S',
                         help='before playing, wait up to S seconds until every topic of '
-                             '--wait-topics has a subscriber')
+                             '--wait-topics has a subscriber; if one has none by then, play '
+                             'nothing and exit with status 1')
     parser.add_argument('--wait-topics', nargs='+', metavar='TOPIC',
                         help='the topics --wait-for-subscribers waits for (default: every '
-                             'played topic, and /clock)')
+                             'played topic, and /clock); an argument may hold several, '
+                             'separated by spaces (as a launch substitution gives them)')
     parser.add_argument('--delay', type=float, default=0.0, metavar='S',
                         help='sleep S seconds before playing (after the wait)')
     parser.add_argument('--linger', type=float, default=0.5, metavar='S',
@@ -137,6 +144,8 @@ def _parse_args(argv: Sequence[str]) -> argparse.Namespace:
                              '0.5)')
     parser.add_argument('--qos-depth', type=int, default=10, help='publisher history depth')
     options = parser.parse_args(list(argv))
+    if options.wait_topics:
+        options.wait_topics = [topic for item in options.wait_topics for topic in item.split()]
     if options.rate <= 0.0:
         parser.error('--rate must be > 0')
     if options.clock_rate <= 0.0:
@@ -192,9 +201,13 @@ class BagPlayer:
         self._last_message_ns: int | None = None
 
     def wait_for_subscribers(self, timeout: float, topics: Sequence[str] | None = None
-                             ) -> bool:
+                             ) -> list[str]:
         """Wait until each of ``topics`` (default: every played topic and /clock) has a
-        subscriber; False on timeout (logged)."""
+        subscriber, then SETTLE_S; the topics still without one after ``timeout`` (empty: none).
+
+        A topic of ``topics`` that is not played is left out, with a warning; ReplayError if
+        none of them is played (nothing to wait for: a bag of another rig).
+        """
         deadline = time.monotonic() + timeout
         publishers = dict(self.topics)
         if self.clock_pub is not None:
@@ -203,17 +216,19 @@ class BagPlayer:
             unknown = sorted(set(topics) - set(publishers))
             if unknown:
                 self.node.get_logger().warning(f'--wait-topics {unknown}: not played')
+            inputs = set(topics) - {'/clock'}
+            if inputs and inputs <= set(unknown):
+                raise ReplayError(f'--wait-topics {sorted(inputs)}: none is played (played: '
+                                  f'{sorted(self.topics)})')
             publishers = {t: p for t, p in publishers.items() if t in topics}
-        while rclpy.ok():
+        while True:
             missing = [t for t, pub in publishers.items() if pub.get_subscription_count() == 0]
             if not missing:
-                return True
+                time.sleep(SETTLE_S)
+                return missing
             if time.monotonic() >= deadline:
-                self.node.get_logger().warning(f'no subscriber after {timeout:.1f} s on '
-                                               f'{missing}; playing anyway')
-                return False
+                return missing
             time.sleep(0.02)
-        return False
 
     def _publish_clock(self, bag_ns: int) -> None:
         if self.clock_pub is None:
@@ -303,7 +318,12 @@ def main(args: Sequence[str] | None = None) -> int:
                      f'{"loop" if options.loop else f"{options.loops} pass(es)"}, clock '
                      f'{"off" if options.no_clock else f"{options.clock_rate:g} Hz"}')
             if options.wait_for_subscribers > 0.0:
-                player.wait_for_subscribers(options.wait_for_subscribers, options.wait_topics)
+                missing = player.wait_for_subscribers(options.wait_for_subscribers,
+                                                      options.wait_topics)
+                if missing:
+                    log.error(f'no subscriber on {missing} after '
+                              f'{options.wait_for_subscribers:g} s: nothing played')
+                    return 1
             if options.delay > 0.0:
                 time.sleep(options.delay)
             stats = player.play()
@@ -313,6 +333,7 @@ def main(args: Sequence[str] | None = None) -> int:
         log.fatal(f'cannot play {options.bag}: {exc}')
         return 1
     except KeyboardInterrupt:
+        ignore_further_sigint()  # the second one, which ros2 launch forwards
         if player is not None:
             log.info(f'interrupted: {player.stats.summary()}')
         return 0

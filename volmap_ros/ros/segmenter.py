@@ -42,6 +42,7 @@ from volmap_ros.pipeline import output_points, SegmentationResult, STAGES, VolMa
 from volmap_ros.pointcloud import rclpy_cloud
 from volmap_ros.progress import NodeRunStats
 from volmap_ros.ros.parameters import command_line_overrides, declare_config, NODE_OPTIONS
+from volmap_ros.ros.shutdown import ignore_further_sigint
 from volmap_ros.stamps import NS_PER_S, stamp_to_ns
 from volmap_ros.sync import admit_cloud, ArrivalMonitor, CloudGrouper, Group, INPUT_COUNTERS
 from volmap_ros.viz import packed_rgb
@@ -512,7 +513,7 @@ def main(args: Sequence[str] | None = None) -> int:
         get_logger(NODE_NAME).fatal(f'cannot start: {_one_line(exc)}')
         return 1
     except (KeyboardInterrupt, ExternalShutdownException):
-        pass
+        ignore_further_sigint()  # the second one, which ros2 launch forwards
     finally:
         summary = (node.run_stats.line(node.counters(), time.monotonic() - node.started_monotonic)
                    if isinstance(node, SegmenterNode) else None)
