@@ -2,13 +2,15 @@
 they name checked against the package (entry points, the node's declared parameters, the topics
 it subscribes to and advertises, the colcon-installed share folder).
 
-No ``ros2 launch`` here (no launch wheels on the index): the XML is read with ElementTree and
-the substitutions the files use (``$(var)``, ``$(find-pkg-share)``, ``$(eval)``) are resolved by
+Without ``ros2 launch`` (no launch wheels on the index; test_launch_real.py launches them where
+``../shared/ros2-cli`` provides it): the XML is read with ElementTree and the substitutions the
+files use (``$(var)``, ``$(find-pkg-share)``, ``$(eval)`` with its modules) are resolved by
 :func:`resolve`, which fails on any other.
 """
 
 from __future__ import annotations
 
+import importlib
 import os
 from pathlib import Path
 import re
@@ -21,7 +23,8 @@ import pytest
 import yaml
 
 from helpers import REPO
-from volmap_ros.config import load_preset, parameter_defaults
+from volmap_ros.config import ConfigError, load_preset, parameter_defaults, preset_path
+from volmap_ros.ros.launch_args import input_topics
 from volmap_ros.sim.bag import BOXES_TOPIC
 
 pytestmark = [pytest.mark.ros, pytest.mark.slow]
@@ -31,12 +34,13 @@ LAUNCH_FILES = ('segmenter.launch.xml', 'replay_and_segment.launch.xml')
 RVIZ_FILE = 'volmap.rviz'
 EXTERNAL_EXECUTABLES = {('rviz2', 'rviz2')}
 """Executables of other packages the launch files may start (optional: ``rviz:=true``)."""
-SEGMENTER_ARGS = {'rig', 'use_sim_time', 'weights', 'namespace', 's1_topic', 's2_topic',
-                  's3_topic', 's4_topic', 's5_topic', 'velodyne_topic', 'dds_profile'}
+SEGMENTER_ARGS = {'rig', 'overrides', 'use_sim_time', 'weights', 'namespace', 's1_topic',
+                  's2_topic', 's3_topic', 's4_topic', 's5_topic', 'velodyne_topic', 'dds_profile'}
 ROS_PARAMETERS = {'use_sim_time'}
 """Parameters every rclpy node has besides its declared ones."""
 _SIMPLE = re.compile(r'\$\((var|find-pkg-share) ([A-Za-z0-9_\-]+)\)')
-_EVAL = re.compile(r"^\$\(eval '(.*)'\)$", re.DOTALL)
+_EVAL = re.compile(r"^\$\(eval '((?:[^'\\]|\\.)*)'(?: '([^']*)')?\)$", re.DOTALL)
+"""``$(eval 'EXPRESSION')`` or ``$(eval 'EXPRESSION' 'MODULE, MODULE')``."""
 
 
 def setup_kwargs() -> dict[str, Any]:
@@ -77,7 +81,12 @@ def resolve(text: str, args: dict[str, str], share: Path) -> str:
         value = _SIMPLE.sub(simple, value)
     evaluated = _EVAL.match(value.strip())
     if evaluated:
-        value = str(eval(evaluated.group(1).replace("\\'", "'"), {'__builtins__': {}}, {}))
+        expression, modules = evaluated.groups()
+        # as launch's PythonExpression: each module under its full name
+        names = {module.__name__: module for module in (
+            importlib.import_module(name.strip()) for name in (modules or '').split(',')
+            if name.strip())}
+        value = str(eval(expression.replace("\\'", "'"), {'__builtins__': {}}, names))
     if '$(' in value:
         raise ValueError(f'unresolved substitution in {text!r} -> {value!r}')
     return value
@@ -151,15 +160,36 @@ def test_segmenter_launch_names_real_parameters_topics_and_files(
     parameters = set(parameter_defaults(cocoon)) | ROS_PARAMETERS
     rig_file = tmp_path / 'my_rig.yaml'
     rig_file.write_text((REPO / 'config' / 'kitti.yaml').read_text())
-    for rig, expected in (('cocoon', installed_share / 'config' / 'cocoon.yaml'),
-                          ('kitti', installed_share / 'config' / 'kitti.yaml'),
+    overrides = tmp_path / 'threads.yaml'
+    overrides.write_text('/**:\n  ros__parameters:\n    model:\n      threads: 2\n')
+
+    def params_files(args: dict[str, str]) -> list[str]:
+        values = lets(root, defaults(root, args), installed_share)
+        return [resolve(p.get('from'), values, installed_share)
+                for p in node.findall('param') if p.get('from')]
+
+    for rig in ('cocoon', 'kitti'):
+        # the preset the package loads is the one colcon installs
+        assert preset_path(rig).read_bytes() == (
+            installed_share / 'config' / f'{rig}.yaml').read_bytes()
+    for rig, expected in (('cocoon', preset_path('cocoon')), ('kitti', preset_path('kitti')),
                           (str(rig_file), rig_file)):
-        values = lets(root, defaults(root, {'rig': rig}), installed_share)
-        files = [resolve(p.get('from'), values, installed_share)
-                 for p in node.findall('param') if p.get('from')]
-        assert files == [str(expected)] and expected.is_file()
+        # no overrides: the rig's file twice, which changes nothing
+        assert params_files({'rig': rig}) == [str(expected)] * 2
+        assert params_files({'rig': rig, 'overrides': str(overrides)}) == [str(expected),
+                                                                           str(overrides)]
         document = yaml.safe_load(expected.read_text())
         assert set(document) == {'/**'}  # applies to the node whatever its name or namespace
+    # a partial params file: the topics the node reads (the cocoon preset's where it sets none)
+    partial = tmp_path / 'partial.yaml'
+    partial.write_text('/**:\n  ros__parameters:\n    sensors:\n      names: [S1, S2, lidar]\n'
+                       '      lidar:\n        topic: /roof/points\n')
+    assert input_topics(str(partial)) == '/lidar/s1/points /lidar/s2/points /roof/points'
+    assert input_topics('kitti') == '/velodyne_points'
+    with pytest.raises(ConfigError, match=r"^rig 'cocon': neither a preset \(cocoon, kitti\)"):
+        params_files({'rig': 'cocon'})
+    with pytest.raises(ConfigError, match=r"^overrides '/no/such.yaml': no such file$"):
+        params_files({'overrides': '/no/such.yaml'})
     for param in node.findall('param'):
         if param.get('name'):
             assert param.get('name') in parameters, param.get('name')
@@ -195,8 +225,15 @@ def test_replay_launch_plays_into_the_segmenter(installed_share: Path) -> None:
     nodes = {node.get('exec'): node for node in root.iter('node')}
     argv = resolve(nodes['replay'].get('args'), values, installed_share).split()
     assert argv[0] == '/data/drive7'
-    waits = argv[argv.index('--wait-topics') + 1:argv.index('--linger')]
-    assert set(waits) == {load_preset('cocoon').sensors[0].topic, '/clock'}
+    for rig, extra in (('cocoon', ''), ('kitti', ''), ('kitti', '/volmap/recorder/points')):
+        # the rig's input topics, /clock and the wait_topic, if any
+        rig_values = lets(root, defaults(root, {'bag': '/data/drive7', 'rig': rig,
+                                                'wait_topic': extra}), installed_share)
+        rig_argv = resolve(nodes['replay'].get('args'), rig_values, installed_share).split()
+        waits = rig_argv[rig_argv.index('--wait-topics') + 1:rig_argv.index('--linger')]
+        expected = [*(sensor.topic for sensor in load_preset(rig).sensors), '/clock',
+                    *extra.split()]
+        assert sorted(waits) == sorted(expected), (rig, waits)
     rviz = resolve(nodes['rviz2'].get('args'), values, installed_share).split()
     assert rviz[0] == '-d' and Path(rviz[1]) == installed_share / 'rviz' / RVIZ_FILE
     assert nodes['rviz2'].get('if') == '$(var rviz)' and values['rviz'] == 'false'
