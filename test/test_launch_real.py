@@ -220,28 +220,28 @@ def test_a_typo_in_rig_stops_the_launch(launch_file: str, ros2: str, tmp_path: P
 
 # --------------------------------------------------------------------------- without launch
 
-def replay(bag: Path, *args: str) -> subprocess.CompletedProcess:
-    return subprocess.run([sys.executable, '-m', 'volmap_ros.ros.replay', str(bag), *args],
+def failed_replay(bag: Path, *args: str) -> str:
+    """The output of ``replay BAG ARGS``, which must exit with status 1."""
+    done = subprocess.run([sys.executable, '-m', 'volmap_ros.ros.replay', str(bag), *args],
                           capture_output=True, text=True, timeout=60)
+    assert done.returncode == 1, done.stdout + done.stderr
+    return done.stdout + done.stderr
 
 
 def test_a_replay_that_waits_in_vain_plays_nothing_and_fails(
         rig_bags: Callable[[str], Path], ros_environment: dict[str, str]) -> None:
-    done = replay(rig_bags('cocoon'), '--wait-for-subscribers', '0.5', '--wait-topics',
-                  '/volmap/ground_truth/boxes /lidar/s1/points', '--no-clock')
-    output = done.stdout + done.stderr
-    assert done.returncode == 1, output
-    assert ("no subscriber on ['/lidar/s1/points', '/volmap/ground_truth/boxes'] after 0.5 s: "
-            'nothing played') in output, output
+    # two topics in one argument, as a launch substitution gives them; nobody subscribes
+    output = failed_replay(rig_bags('cocoon'), '--wait-for-subscribers', '0.5', '--wait-topics',
+                           '/volmap/ground_truth/boxes /volmap/ground_truth/S1', '--no-clock')
+    assert ("no subscriber on ['/volmap/ground_truth/S1', '/volmap/ground_truth/boxes'] after "
+            '0.5 s: nothing played') in output, output
     assert 'published' not in output, output
 
 
 def test_a_replay_that_waits_for_another_rigs_topics_fails_at_once(
         rig_bags: Callable[[str], Path], ros_environment: dict[str, str]) -> None:
-    done = replay(rig_bags('cocoon'), '--wait-for-subscribers', '30', '--wait-topics',
-                  '/velodyne_points', '/clock')
-    output = done.stdout + done.stderr
-    assert done.returncode == 1, output
+    output = failed_replay(rig_bags('cocoon'), '--wait-for-subscribers', '30', '--wait-topics',
+                           '/velodyne_points', '/clock')
     assert "--wait-topics ['/velodyne_points']: none is played" in output, output
 
 
