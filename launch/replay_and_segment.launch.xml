@@ -21,8 +21,7 @@
        description="checkpoint path; empty: the weights shipped for the rig's model.preset"/>
   <arg name="rate" default="1.0" description="playback speed factor"/>
   <arg name="wait_topic" default=""
-       description="a further topic that must have a subscriber before the replay starts
-                    (besides the rig's input topics and /clock)"/>
+       description="one more topic to wait for (besides the rig's inputs and /clock)"/>
   <arg name="rviz" default="false" description="true: also start RViz with volmap.rviz"/>
 
   <include file="$(find-pkg-share volmap_ros)/launch/segmenter.launch.xml">

@@ -15,8 +15,7 @@
   <arg name="rig" default="cocoon"
        description="preset (cocoon, kitti) or the path of a params file"/>
   <arg name="overrides" default=""
-       description="a params file applied after the rig's (e.g. model.threads,
-                    pipeline.kernels); empty: none"/>
+       description="a params file applied after the rig's (e.g. model.threads); empty: none"/>
   <arg name="use_sim_time" default="false"
        description="true: follow /clock (a replayed bag)"/>
   <arg name="weights" default=""
@@ -28,10 +27,10 @@
   <arg name="s4_topic" default="/lidar/s4/points" description="cocoon S4 input"/>
   <arg name="s5_topic" default="/lidar/s5/points" description="cocoon S5 input"/>
   <arg name="velodyne_topic" default="/velodyne_points" description="kitti HDL-64E input"/>
+  <!-- shared memory sized for large clouds; the drivers of the rig need the profile too -->
   <arg name="dds_profile"
        default="$(find-pkg-share volmap_ros)/config/fastdds_large_clouds.xml"
-       description="Fast DDS profile of the processes this file starts (shared memory sized for
-                    large clouds, README: Large clouds over DDS); the drivers need it too"/>
+       description="Fast DDS profile of what this file starts (README: Large clouds over DDS)"/>
 
   <set_env name="FASTDDS_DEFAULT_PROFILES_FILE" value="$(var dds_profile)"/>
   <set_env name="FASTRTPS_DEFAULT_PROFILES_FILE" value="$(var dds_profile)"/>

@@ -77,7 +77,8 @@ def rig_bags(tmp_path_factory: pytest.TempPathFactory) -> Callable[[str], Path]:
     def bag(rig: str) -> Path:
         if rig not in bags:
             config = load_preset(rig)
-            scene = SceneConfig(density=0.5, ego_speed=0.0, terrain=True, clutter=True)
+            # a sparse flat scene: the HDL-64E's rays cost 1.2 s a frame over terrain and clutter
+            scene = SceneConfig(density=0.2, ego_speed=0.0, terrain=False, clutter=False)
             bags[rig] = root / rig
             write_sim_bag(bags[rig], config, Simulator(config, scene, seed=7).frames(FRAMES))
         return bags[rig]
