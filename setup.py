@@ -64,8 +64,8 @@ setup(
     tests_require=['pytest'],
     entry_points={
         'console_scripts': [
-            'segmenter = volmap_ros.ros.segmenter:main',
-            'replay = volmap_ros.ros.replay:main',
+            'segmenter = volmap_ros.ros.shutdown:segmenter',
+            'replay = volmap_ros.ros.shutdown:replay',
             'volmap = volmap_ros.cli:main',
         ],
     },

@@ -5,6 +5,9 @@ type next to a params file that sets the same parameter, nonsense values, unusab
 from __future__ import annotations
 
 from pathlib import Path
+import signal
+import subprocess
+import time
 
 import pytest
 import torch
@@ -70,3 +73,17 @@ def test_non_finite_weights_fail_in_one_line(files, capfd):
     fatal = [line for line in lines if 'FATAL' in line]
     assert status == 1 and len(fatal) == 1 and 'NaN/Inf' in fatal[0], lines
     assert not any('Traceback' in line for line in lines)
+
+
+def test_ctrl_c_during_the_imports_is_quiet() -> None:
+    """SIGINT while the segmenter still imports torch and rclpy (launch's Ctrl-C right after
+    start): exit status 0 and no traceback, as after start-up."""
+    from helpers import VENV
+
+    process = subprocess.Popen([str(VENV / 'bin' / 'segmenter')], stdout=subprocess.PIPE,
+                               stderr=subprocess.STDOUT, text=True)
+    time.sleep(0.4)  # the imports take seconds; the interpreter is up within 0.1 s
+    process.send_signal(signal.SIGINT)
+    output, _ = process.communicate(timeout=60)
+    assert process.returncode == 0, output
+    assert 'Traceback' not in output and 'KeyboardInterrupt' not in output

@@ -1,7 +1,11 @@
-"""Shutting a node's process down quietly after Ctrl-C."""
+"""Shutting a node's process down quietly after Ctrl-C; the executables' entry points.
+
+This module imports nothing heavy, so that a Ctrl-C during the nodes' own imports is caught.
+"""
 
 from __future__ import annotations
 
+import importlib
 import signal
 
 
@@ -15,3 +19,28 @@ def ignore_further_sigint() -> None:
     main thread (where Python handles signals).
     """
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+def run_main(module: str) -> int:
+    """Import ``module`` and return its ``main()``: the executables' entry point.
+
+    The nodes' imports take seconds (torch, OpenVINO, rclpy); a Ctrl-C in that time ends the
+    process as one after start-up does, quietly with status 0, instead of a KeyboardInterrupt
+    traceback from deep inside an import.
+    """
+    try:
+        main = importlib.import_module(module).main
+    except KeyboardInterrupt:
+        ignore_further_sigint()
+        return 0
+    return main()
+
+
+def segmenter() -> int:
+    """``ros2 run volmap_ros segmenter``: :func:`volmap_ros.ros.segmenter.main`."""
+    return run_main('volmap_ros.ros.segmenter')
+
+
+def replay() -> int:
+    """``ros2 run volmap_ros replay``: :func:`volmap_ros.ros.replay.main`."""
+    return run_main('volmap_ros.ros.replay')
