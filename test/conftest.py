@@ -86,7 +86,7 @@ def sim_bag(tmp_path_factory: pytest.TempPathFactory) -> Path:
 @pytest.fixture(scope='session')
 def workspace(tmp_path_factory: pytest.TempPathFactory) -> Path:
     """A colcon workspace with volmap_ros built and installed (no network, no symlinks); one per
-    session, shared by test_colcon.py and test_launch_files.py."""
+    session, shared by test_colcon.py and ros/test_launch_files.py."""
     colcon = shutil.which('colcon', path=str(VENV / 'bin')) or shutil.which('colcon')
     if colcon is None:
         pytest.fail('colcon is not installed (pip install colcon-common-extensions)')

@@ -25,7 +25,7 @@ PIPELINE_PARAMS = ('-p', 'model.threads:=1', '-p', 'model.backend:=eager',
 """How the nodes under test and the offline reference run the network: one thread, eager
 PyTorch, so that both compute the same floats (the default ``auto`` backend is covered by the
 colcon test of the installed node); the numpy point stages, so that no node subprocess pays
-numba's import and cache load (~1 s each; the kernels' bytes are numpy's: test_kernels.py)."""
+numba's import and cache load (~1 s each; the kernels' bytes are numpy's: core/test_kernels.py)."""
 
 
 # --------------------------------------------------------------------------- processes

@@ -41,7 +41,7 @@ def test_shipped_weights_are_small_and_describe_themselves(preset):
             first, _, last = spec.split(':')[1].partition('-')
             assert int(last or first) < 9000
     # The node's loader accepts them for the preset (channels, classes); fp32: the precision
-    # decision is test_precision.py's.
+    # decision is core/test_precision.py's.
     VolMapPipeline.from_config(apply_overrides(config, ['model.precision:=fp32']))
 
 

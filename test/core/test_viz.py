@@ -22,7 +22,7 @@ from volmap_ros.viz import (bev_comparison, CLASS_COLOURS, class_palette, class_
                             range_iou_image, UNLABELLED_COLOUR)
 from volmap_ros.volume import UNLABELLED
 
-REPO = Path(__file__).resolve().parent.parent
+REPO = Path(__file__).resolve().parents[2]
 NAMES = ('background', 'car', 'van', 'truck', 'pedestrian', 'cyclist')
 
 

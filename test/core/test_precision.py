@@ -17,7 +17,7 @@ from volmap_ros.inference import EngineUnavailable, make_engine, PrecisionAssets
 from volmap_ros.model import load_weights, shipped_weights_path, VolMapNet, VolMapNetConfig
 from volmap_ros.precision import decide, Decision, Trial
 
-REPO = Path(__file__).resolve().parents[1]
+REPO = Path(__file__).resolve().parents[2]
 TINY = (2, 16, 12)
 """(C, H, W) of the tiny model's grid: a few ms to export and compile."""
 

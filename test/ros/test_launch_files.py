@@ -2,7 +2,7 @@
 they name checked against the package (entry points, the node's declared parameters, the topics
 it subscribes to and advertises, the colcon-installed share folder).
 
-Without ``ros2 launch`` (no launch wheels on the index; test_launch_real.py launches them where
+Without ``ros2 launch`` (no launch wheels on the index; ros/test_launch_real.py launches them where
 ``../shared/ros2-cli`` provides it): the XML is read with ElementTree and the substitutions the
 files use (``$(var)``, ``$(find-pkg-share)``, ``$(eval)`` with its modules) are resolved by
 :func:`resolve`, which fails on any other.

@@ -11,7 +11,7 @@ import pytest
 
 from volmap_ros.progress import interactive, NodeRunStats, show_progress, summary_line
 
-REPO = Path(__file__).resolve().parent.parent
+REPO = Path(__file__).resolve().parents[2]
 
 
 class Tty(io.StringIO):
