@@ -102,16 +102,44 @@ GAP_FACTOR = 1.5
 """A stamp interval above this many sensor periods means clouds were lost in between."""
 MAX_GAP_S = 5.0
 """Longer gaps are an outage (a stopped sensor, a paused bag), counted once, not as losses."""
+PERIOD_WINDOW = 256
+"""Stamp intervals of a sensor kept for its period estimate (25 s at 10 Hz)."""
+MIN_PERIOD_INTERVALS = 4
+"""Intervals needed before the period is estimated (and the losses before it counted)."""
+
+
+def estimate_period(intervals: Sequence[int]) -> int:
+    """The sensor period (ns) behind positive stamp intervals (ns) of which some span lost
+    clouds: the median of the intervals shorter than GAP_FACTOR times a low (3 %) quantile.
+
+    A median of all intervals drifts to two periods or more under steady loss (half the clouds
+    lost: most intervals span two); the shortest intervals are the single periods as long as
+    one in 32 is (random loss up to ~95 %; loss of exactly every other cloud, forever, looks
+    like a sensor at half the rate).
+    """
+    ordered = sorted(intervals)
+    shortest = ordered[len(ordered) // 32]
+    single = [interval for interval in ordered if interval < GAP_FACTOR * shortest]
+    return int(single[len(single) // 2])
+
+
+def lost_between(interval_ns: int, period_ns: int) -> int:
+    """Clouds missing in one stamp interval: ``round(interval / period) - 1`` from GAP_FACTOR
+    periods on, else 0."""
+    if interval_ns < GAP_FACTOR * period_ns:
+        return 0
+    return int(round(interval_ns / period_ns)) - 1
 
 
 class ArrivalMonitor:
     """Per sensor: clouds that arrived, clouds lost as the header stamps show them, and the
     arrival rate; free of ROS.
 
-    The sensor period is the median of the last 16 stamp intervals; an interval of ``k`` periods
-    (``k >= GAP_FACTOR``) counts ``round(k) - 1`` lost clouds: whatever lost them (DDS, a full
-    subscription queue, the publisher), they never reached the node. Time going backwards (a
-    bag loop) restarts the estimate.
+    The sensor period is :func:`estimate_period` of the last PERIOD_WINDOW stamp intervals; an
+    interval of ``k`` periods (``k >= GAP_FACTOR``) counts ``round(k) - 1`` lost clouds:
+    whatever lost them (DDS, a full subscription queue, the publisher), they never reached the
+    node. The first intervals are counted once the period is known. Time going backwards (a bag
+    loop) restarts the estimate; a gap over MAX_GAP_S is an outage, not a loss.
     """
 
     def __init__(self, names: Sequence[str]) -> None:
@@ -120,17 +148,18 @@ class ArrivalMonitor:
         self.outages = dict.fromkeys(names, 0)
         self._last: dict[str, int] = {}
         self._intervals: dict[str, list[int]] = {name: [] for name in names}
+        self._period: dict[str, int] = {}
         self._window_start = time.monotonic()
         self._window_counts = dict.fromkeys(names, 0)
 
     def period_ns(self, name: str) -> int | None:
-        """The sensor's estimated period (None until 4 intervals were seen)."""
-        intervals = self._intervals.get(name) or []
-        return int(sorted(intervals)[len(intervals) // 2]) if len(intervals) >= 4 else None
+        """The sensor's estimated period (None until MIN_PERIOD_INTERVALS intervals were
+        seen)."""
+        return self._period.get(name)
 
     def add(self, name: str, stamp_ns: int) -> int:
         """One cloud of ``name`` arrived with header stamp ``stamp_ns``; returns the clouds lost
-        just before it (0 mostly)."""
+        just before it (0 mostly; the first period's worth when the period becomes known)."""
         if name not in self.arrived:
             return 0
         self.arrived[name] += 1
@@ -140,22 +169,27 @@ class ArrivalMonitor:
         if last is None:
             return 0
         interval = stamp_ns - last
+        window = self._intervals[name]
         if interval <= 0:
             if interval < 0:
-                self._intervals[name].clear()
+                window.clear()
+                self._period.pop(name, None)
             return 0
-        period = self.period_ns(name)
-        lost = 0
-        if period is not None and interval >= GAP_FACTOR * period:
-            if interval > MAX_GAP_S * NS_PER_S:
-                self.outages[name] += 1
-                return 0
-            lost = int(round(interval / period)) - 1
-            self.lost[name] += lost
+        period = self._period.get(name)
+        if interval > MAX_GAP_S * NS_PER_S:  # never part of the period estimate
+            self.outages[name] += period is not None
+            return 0
+        window.append(interval)
+        del window[:-PERIOD_WINDOW]
+        if period is not None:
+            lost = lost_between(interval, period)
+        elif len(window) >= MIN_PERIOD_INTERVALS:  # the losses since the start, now visible
+            period = estimate_period(window)
+            lost = sum(lost_between(gap, period) for gap in window)
         else:
-            window = self._intervals[name]
-            window.append(interval)
-            del window[:-16]
+            return 0
+        self._period[name] = estimate_period(window)
+        self.lost[name] += lost
         return lost
 
     def rates(self) -> dict[str, float]:
@@ -171,3 +205,76 @@ class ArrivalMonitor:
         """The rate the stamps say the sensor publishes at."""
         period = self.period_ns(name)
         return NS_PER_S / period if period else None
+
+
+MAX_SENSOR_HZ = 1000.0
+"""No sensor topic carries more clouds a second than this: a middleware loss report above what
+could have been sent since the subscription started is a counter artefact, not a loss."""
+
+
+class MiddlewareLoss:
+    """Per sensor: the samples the middleware reports lost (the rmw ``message_lost`` event:
+    ``total_count``, cumulative, and ``total_count_change``, since the last event); free of ROS.
+
+    The loss of an event is its change in the cumulative total (``total_count_change`` where
+    the total cannot tell: the first event, a total that went down). Fast DDS has reported
+    INT32_MAX (2,147,483,647) there; a change larger than the clouds that could have been sent
+    since the start (MAX_SENSOR_HZ) is not counted but kept apart in ``implausible``.
+    """
+
+    def __init__(self, names: Sequence[str], clock: Any = time.monotonic) -> None:
+        self.lost = dict.fromkeys(names, 0)
+        self.implausible = dict.fromkeys(names, 0)
+        self._total: dict[str, int] = {}
+        self._clock = clock
+        self._start = clock()
+
+    def add(self, name: str, total_count: Any, total_count_change: Any) -> int:
+        """One message_lost event of ``name``; returns the samples it counts as lost."""
+        if name not in self.lost:
+            return 0
+        total = _count(total_count)
+        change = _count(total_count_change)
+        previous = self._total.get(name)
+        if total is not None:
+            self._total[name] = total
+            if previous is not None and total >= previous:
+                change = total - previous
+        if change is None or change <= 0:
+            return 0
+        if change > MAX_SENSOR_HZ * (self._clock() - self._start + 1.0):
+            self.implausible[name] += 1
+            return 0
+        self.lost[name] += change
+        return change
+
+
+def _count(value: Any) -> int | None:
+    """An event's count field as an int (None where it is not one)."""
+    try:
+        return int(value)
+    except (TypeError, ValueError, OverflowError):
+        return None
+
+
+LOSS_WARN_SHARE = 0.01
+"""The node warns once per sensor when its lost clouds exceed this share of its arrivals."""
+LOSS_WARN_MIN_SENT = 20
+"""... judged from this many clouds sent (arrived + lost) on."""
+
+
+class LossAlarm:
+    """Once per sensor: the loss counters grew faster than LOSS_WARN_SHARE of the arrivals."""
+
+    def __init__(self, names: Sequence[str]) -> None:
+        self._raised = dict.fromkeys(names, False)
+
+    def check(self, name: str, arrived: int, lost: int) -> bool:
+        """True the first time ``lost`` (the larger of the two loss counters) of ``name``
+        exceeds LOSS_WARN_SHARE of ``arrived``, once LOSS_WARN_MIN_SENT clouds were sent."""
+        if self._raised.get(name, True) or arrived + lost < LOSS_WARN_MIN_SENT:
+            return False
+        if lost <= LOSS_WARN_SHARE * arrived:
+            return False
+        self._raised[name] = True
+        return True

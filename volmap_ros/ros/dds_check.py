@@ -25,6 +25,7 @@ from rclpy.qos import HistoryPolicy, qos_profile_sensor_data, QoSProfile
 from sensor_msgs.msg import PointCloud2
 from std_msgs.msg import Header
 
+from volmap_ros.arrivals import MiddlewareLoss
 from volmap_ros.pointcloud import rclpy_cloud
 from volmap_ros.stamps import ns_to_sec_nanosec, stamp_to_ns
 
@@ -56,12 +57,14 @@ def receive(topic: str, seconds: float, depth: int) -> dict[str, int | float]:
     node = rclpy.create_node('volmap_dds_check_receiver')
     stamps: list[int] = []
     lost = [0]
+    loss = MiddlewareLoss(['topic'])
 
     def on_cloud(msg: PointCloud2) -> None:
         stamps.append(stamp_to_ns(msg.header.stamp))
 
     def on_lost(info: object) -> None:
-        lost[0] += int(getattr(info, 'total_count_change', 0) or 0)
+        lost[0] += loss.add('topic', getattr(info, 'total_count', None),
+                            getattr(info, 'total_count_change', None))
 
     node.create_subscription(PointCloud2, topic, on_cloud, input_qos(depth),
                              event_callbacks=SubscriptionEventCallbacks(message_lost=on_lost))

@@ -34,9 +34,10 @@ from sensor_msgs.msg import PointCloud2
 from std_msgs.msg import Header
 import yaml
 
-from volmap_ros.arrivals import admit_cloud, ArrivalMonitor, INPUT_COUNTERS
+from volmap_ros.arrivals import (admit_cloud, ArrivalMonitor, INPUT_COUNTERS, LOSS_WARN_SHARE,
+                                 LossAlarm, MiddlewareLoss)
 from volmap_ros.config import config_to_dict, load_preset, ROS_PARAMETERS_KEY, VolMapConfig
-from volmap_ros.errors import MAX_TEXT, VolmapError
+from volmap_ros.errors import clip_text, MAX_TEXT, VolmapError
 from volmap_ros.model import resolve_weights
 from volmap_ros.peers.pipeline import pipeline_from_config
 from volmap_ros.pipeline import output_points, SegmentationResult, STAGES, VolMapPipeline
@@ -202,8 +203,9 @@ class SegmenterNode(Node):
         self.invalid: dict[str, int] = dict.fromkeys(
             (*INPUT_COUNTERS, 'callback_errors', 'cycle_errors'), 0)
         self.arrivals = ArrivalMonitor(config.sensor_names)
-        self.dds_lost = dict.fromkeys(config.sensor_names, 0)
+        self.middleware_loss = MiddlewareLoss(config.sensor_names)
         """Per sensor: samples the middleware reported lost (the message_lost QoS event)."""
+        self._loss_alarm = LossAlarm(config.sensor_names)
         self._warn_throttle = Throttle(max(config.output.log_period, 1.0))
         self._latencies: list[float] = []
         self._stage_sums: dict[str, float] = {}
@@ -283,11 +285,34 @@ class SegmenterNode(Node):
 
     def _on_message_lost(self, name: str, info: Any) -> None:
         """The middleware lost samples of a sensor's topic (rmw message_lost event)."""
-        count = int(getattr(info, 'total_count_change', 0) or 0)
-        self.dds_lost[name] += count
-        self._warn(self.topic_of[name], 'dds_lost', f'{count} clouds lost by the middleware '
-                   f'({self.dds_lost[name]} in all; large clouds best-effort: see the README, '
-                   'Large clouds over DDS)')
+        loss = self.middleware_loss
+        total = getattr(info, 'total_count', None)
+        change = getattr(info, 'total_count_change', None)
+        count = loss.add(name, total, change)
+        topic = self.topic_of[name]
+        if count:
+            self._warn(topic, 'dds_lost', f'{count} clouds lost by the middleware '
+                       f'({loss.lost[name]} in all)')
+            self._check_loss(name)
+        elif loss.implausible[name]:
+            self._warn(topic, 'dds_implausible', f'message_lost event with total_count '
+                       f'{clip_text(total)}, total_count_change {clip_text(change)}: more '
+                       'than could have been sent; not counted')
+
+    def _check_loss(self, name: str) -> None:
+        """Warn once per sensor when its clouds are lost faster than LOSS_WARN_SHARE of its
+        arrivals: best-effort large clouds need the sender's transport configured too."""
+        arrived = self.arrivals.arrived[name]
+        lost = max(self.arrivals.lost[name], self.middleware_loss.lost[name])
+        if self._loss_alarm.check(name, arrived, lost):
+            self.get_logger().warning(
+                f'{self.topic_of[name]}: {lost} clouds lost for {arrived} that arrived (over '
+                f'{LOSS_WARN_SHARE:.0%}; lost_clouds {self.arrivals.lost[name]}, dds_lost '
+                f'{self.middleware_loss.lost[name]}). Large clouds over DDS need the sender to '
+                'use a profile with a large shared-memory segment and socket buffers: set '
+                'FASTDDS_DEFAULT_PROFILES_FILE to share/volmap_ros/config/'
+                "fastdds_large_clouds.xml in the driver's environment too (docs/node.md, "
+                'Large clouds over DDS)')
 
     def _on_cloud(self, name: str, topic: str, msg: Any) -> None:
         try:
@@ -307,6 +332,7 @@ class SegmenterNode(Node):
             self._warn(topic, 'lost', f'{lost} clouds missing before stamp '
                        f'{stamp_to_ns(msg.header.stamp) / NS_PER_S:.3f} (stamp gap; '
                        f'{self.arrivals.lost[name]} in all): they never reached the node')
+        self._check_loss(name)
         admission = admit_cloud(self.pipeline, name, msg)
         for kind, text in admission.problems:
             self._warn(topic, kind, text)
@@ -387,7 +413,7 @@ class SegmenterNode(Node):
         return {'cycles': self.cycles, 'colored_cycles': self.colored_cycles,
                 **self.grouper.counters, **self.invalid,
                 'lost_clouds': sum(self.arrivals.lost.values()),
-                'dds_lost': sum(self.dds_lost.values()), **lost,
+                'dds_lost': sum(self.middleware_loss.lost.values()), **lost,
                 **{f'arrived.{name}': count for name, count in self.arrivals.arrived.items()}}
 
     def _publish_diagnostics(self, report: CycleReport) -> None:
