@@ -126,9 +126,9 @@ def test_dds_lost_refuses_saturated_counts():
 
 def test_loss_alarm_once_per_sensor_above_one_percent():
     alarm = LossAlarm(['S1', 'S2'])
-    assert not alarm.check('S1', 40, 10)                       # too few clouds to judge
-    assert not alarm.check('S1', LOSS_WARN_MIN_SENT, 1)        # 1 %: not above
-    assert alarm.check('S1', LOSS_WARN_MIN_SENT, 2)
+    assert not alarm.check('S1', LOSS_WARN_MIN_SENT // 2, 5)     # too few clouds to judge
+    assert not alarm.check('S1', 100 * LOSS_WARN_MIN_SENT, LOSS_WARN_MIN_SENT)   # 1 %: not above
+    assert alarm.check('S1', 100 * LOSS_WARN_MIN_SENT, LOSS_WARN_MIN_SENT + 1)
     assert not alarm.check('S1', 1000, 500)                    # once
     assert alarm.check('S2', 300, 200)
     assert not alarm.check('S3', 300, 200)                     # not a sensor of the rig

@@ -1,10 +1,10 @@
 """What happens to each cloud as it arrives, before grouping; free of ROS.
 
 The same for the segmenter node and ``volmap segment-bag``: :func:`admit_cloud` checks and
-decodes one PointCloud2 (wrong frame, too large, malformed: dropped and counted; NaN points and
-empty clouds: kept and counted). The node also counts, per sensor, the clouds that its header
-stamps show were lost on the way (:class:`ArrivalMonitor`). Grouping the admitted clouds into
-cycles is :mod:`volmap_ros.sync`.
+decodes one PointCloud2 (wrong frame, too large, malformed: dropped and counted; NaN and far
+points, empty clouds: kept and counted). The node also counts, per sensor, the clouds that its
+header stamps (:class:`ArrivalMonitor`) and the middleware (:class:`MiddlewareLoss`) show were
+lost on the way. Grouping the admitted clouds into cycles is :mod:`volmap_ros.sync`.
 """
 
 from __future__ import annotations
@@ -20,7 +20,8 @@ from volmap_ros.stamps import NS_PER_S
 
 MAX_CLOUD_POINTS = 2_000_000
 """A cloud with more points than this is dropped (a 128-layer LiDAR gives ~260 k per scan)."""
-INPUT_COUNTERS = ('wrong_frame', 'too_large', 'invalid_cloud', 'empty_cloud', 'nonfinite_points')
+INPUT_COUNTERS = ('wrong_frame', 'too_large', 'invalid_cloud', 'empty_cloud', 'nonfinite_points',
+                  'far_points')
 """What :func:`admit_cloud` counts: dropped clouds per reason, and filtered points."""
 
 
@@ -64,7 +65,8 @@ def admit_cloud(pipeline: Any, sensor_name: str, msg: Any) -> Admission:
 
     Dropped: a ``header.frame_id`` other than the sensor's ``frame_id``, more than
     MAX_CLOUD_POINTS points, a malformed cloud (CloudFormatError, no x/y/z). Kept with a problem
-    noted: an empty cloud (the sensor is alive and saw nothing) and NaN/Inf points (filtered).
+    noted: an empty cloud (the sensor is alive and saw nothing), NaN/Inf points and points
+    beyond the sensor's ``range_limit`` (filtered).
     ``pipeline`` is a :class:`volmap_ros.pipeline.VolMapPipeline`.
     """
     sensor = pipeline.config.sensor(sensor_name)
@@ -91,6 +93,10 @@ def admit_cloud(pipeline: Any, sensor_name: str, msg: Any) -> Admission:
     if transformed.dropped_nonfinite:
         admission.problem('nonfinite_points', f'{transformed.dropped_nonfinite} points with '
                           f'NaN/Inf coordinates filtered out', transformed.dropped_nonfinite)
+    if transformed.dropped_far:
+        admission.problem('far_points', f'{transformed.dropped_far} points farther than '
+                          f'sensors.{sensor_name}.range_limit {sensor.range_limit:g} m filtered '
+                          'out', transformed.dropped_far)
     if not len(transformed.points):
         admission.problem('empty_cloud', 'empty cloud (no valid points)')
     return admission

@@ -72,6 +72,9 @@ class SensorConfig:
     range_noise_std: float = param(0.02, 'metres (simulator)')
     dropout: float = param(0.0, 'fraction of lost returns (simulator)')
     stamp_offset: float = param(0.0, 's; header stamp offset of this sensor (simulator)')
+    range_limit: float = param(
+        250.0, 'm; points farther than this from the sensor are dropped and counted (far_points)'
+        ' like NaN points: a finite float up to 3.4e38 is no LiDAR return')
 
     @property
     def layers(self) -> int:
@@ -318,6 +321,7 @@ def _validate_sensor(s: SensorConfig, key: str) -> None:
     _bounded(f'{key}.max_range', s.max_range, 0.0, 10000.0, low_open=True, unit=' m')
     _bounded(f'{key}.range_noise_std', s.range_noise_std, 0.0, 10.0, unit=' m')
     _bounded(f'{key}.stamp_offset', s.stamp_offset, -1.0, 1.0, unit=' s')
+    _bounded(f'{key}.range_limit', s.range_limit, 0.0, 100000.0, low_open=True, unit=' m')
     if s.layers > 1024:
         raise ConfigError(f'{key}.vertical_angles_deg: at most 1024 layers, got {s.layers}')
     if s.layers == 0:
@@ -417,8 +421,21 @@ def _validate(config: VolMapConfig) -> None:
     topics = [sensor.topic for sensor in config.sensors]
     if len(set(topics)) != len(topics):
         raise ConfigError(f'sensors: two sensors share a topic in {topics}')
+    inputs = {_absolute_topic(sensor.topic): sensor.name for sensor in config.sensors}
+    for key in ('output.topic', 'output.colored_topic'):
+        topic = getattr(o, key.split('.')[1])
+        name = inputs.get(_absolute_topic(topic))
+        if name is not None:
+            raise ConfigError(f'{key}: {topic} is the input of sensor {name} '
+                              f'(sensors.{name}.topic): the node would publish onto its own '
+                              'input')
     for sensor in config.sensors:
         _validate_sensor(sensor, f'sensors.{sensor.name}')
+
+
+def _absolute_topic(topic: str) -> str:
+    """A topic name as it resolves in the root namespace (``points`` is ``/points``)."""
+    return topic if topic.startswith(('/', '~')) else f'/{topic}'
 
 
 def config_from_dict(data: Mapping[str, Any]) -> VolMapConfig:
@@ -475,15 +492,29 @@ def parameters_section(document: Any, source: str = '<yaml>') -> Mapping[str, An
     return document
 
 
+def parse_yaml(text: str, source: str) -> Any:
+    """``yaml.safe_load(text)``, every way it can fail as one ConfigError naming ``source``:
+    bad syntax, a value PyYAML cannot build (the date 2020-13-45), nesting deeper than Python's
+    recursion limit (PyYAML composes recursively: ~300 levels)."""
+    try:
+        return yaml.safe_load(text)
+    except yaml.YAMLError as exc:
+        raise ConfigError(f'{source}: not valid YAML: {" ".join(str(exc).split())}') from None
+    except RecursionError:
+        raise ConfigError(f'{source}: not valid YAML: nested too deeply') from None
+    except (ValueError, TypeError, OverflowError) as exc:
+        raise ConfigError(f'{source}: not valid YAML: a value cannot be read: '
+                          f'{clip_text(str(exc))}') from None
+
+
 def load_config(path: str | os.PathLike) -> VolMapConfig:
     """Load a rig YAML (a ROS 2 parameters file or the bare sections)."""
     path = Path(path)
     try:
-        document = yaml.safe_load(path.read_text())
+        text = path.read_text()
     except FileNotFoundError:
         raise ConfigError(f'config file not found: {path}') from None
-    except yaml.YAMLError as exc:
-        raise ConfigError(f'{path}: not valid YAML: {exc}') from None
+    document = parse_yaml(text, str(path))
     try:
         return config_from_dict(parameters_section(document, str(path)))
     except ConfigError as exc:
@@ -681,8 +712,8 @@ def parse_parameter_value(name: str, text: str) -> Any:
     """The value of ``-p NAME:=TEXT`` as ROS parses it: YAML, with ``1e9`` a number (as rcl's
     parser has it, unlike PyYAML's YAML 1.1). ConfigError if ``text`` is not YAML."""
     try:
-        value = yaml.safe_load(text)
-    except yaml.YAMLError:
+        value = parse_yaml(text, f'-p {name}')
+    except ConfigError:
         raise ConfigError(f'-p {name}: {clip_text(text)} is not a YAML value') from None
     if isinstance(value, str) and value.strip().lower().lstrip('+-') not in ('nan', 'inf'):
         try:

@@ -319,6 +319,26 @@ class SensorTransformResult:
 
     points: Points
     dropped_nonfinite: int
+    dropped_far: int = 0
+
+
+def drop_far(result: SensorTransformResult, origin: np.ndarray, limit: float
+             ) -> SensorTransformResult:
+    """``result`` without its points farther than ``limit`` metres from ``origin`` ((3,), the
+    sensor's position in the vehicle frame), counted in ``dropped_far``. The test per point
+    runs only when the points' bounding box reaches past ``limit`` (most clouds: two
+    reductions)."""
+    xyz = result.points.xyz
+    if not len(xyz):
+        return result
+    corner = np.maximum(np.abs(xyz.min(axis=0) - origin), np.abs(xyz.max(axis=0) - origin))
+    if float(np.sqrt(np.sum(corner.astype(np.float64) ** 2))) <= limit:
+        return result
+    offsets = xyz.astype(np.float64) - origin
+    near = np.einsum('ij,ij->i', offsets, offsets) <= limit * limit
+    far = int(near.size - np.count_nonzero(near))
+    return SensorTransformResult(result.points.select(near), result.dropped_nonfinite,
+                                 result.dropped_far + far)
 
 
 class SensorFrontend:

@@ -12,7 +12,7 @@ from typing import Any, Mapping
 import numpy as np
 
 from volmap_ros.config import VolMapConfig
-from volmap_ros.fusion import fuse, Points, SensorFrontend, SensorTransformResult
+from volmap_ros.fusion import drop_far, fuse, Points, SensorFrontend, SensorTransformResult
 from volmap_ros.inference import (InferenceEngine, make_engine, precision_assets,
                                   set_threads)
 from volmap_ros.kernels import KernelChoice, select as select_kernels
@@ -102,7 +102,8 @@ class VolMapPipeline:
                            f'{list(self.frontends)}') from None
         kernels = self.kernel_choice.kernels
         result = kernels.to_vehicle(frontend, cloud) if kernels is not None else None
-        return frontend.to_vehicle(cloud) if result is None else result
+        result = frontend.to_vehicle(cloud) if result is None else result
+        return drop_far(result, frontend.extrinsic.translation32, frontend.sensor.range_limit)
 
     @property
     def kernel_choice(self) -> KernelChoice:

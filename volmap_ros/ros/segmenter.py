@@ -36,7 +36,8 @@ import yaml
 
 from volmap_ros.arrivals import (admit_cloud, ArrivalMonitor, INPUT_COUNTERS, LOSS_WARN_SHARE,
                                  LossAlarm, MiddlewareLoss)
-from volmap_ros.config import config_to_dict, load_preset, ROS_PARAMETERS_KEY, VolMapConfig
+from volmap_ros.config import (config_to_dict, ConfigError, load_preset, parse_yaml,
+                               ROS_PARAMETERS_KEY, VolMapConfig)
 from volmap_ros.errors import clip_text, MAX_TEXT, VolmapError
 from volmap_ros.model import resolve_weights
 from volmap_ros.peers.pipeline import pipeline_from_config
@@ -498,11 +499,15 @@ def check_params_files(argv: Sequence[str]) -> str:
         path = items[index + 1]
         try:
             with open(path) as stream:
-                document = yaml.safe_load(stream)
+                text = stream.read()
         except OSError as error:
             return f'--params-file {path}: cannot be read ({error.strerror or error})'
-        except (yaml.YAMLError, UnicodeDecodeError) as error:
+        except UnicodeDecodeError as error:
             return f'--params-file {path}: not valid YAML: {_one_line(error)}'
+        try:
+            document = parse_yaml(text, f'--params-file {path}')
+        except ConfigError as error:
+            return _one_line(error)
         if not isinstance(document, dict) or not document or not all(
                 isinstance(section, dict) and ROS_PARAMETERS_KEY in section
                 for section in document.values()):
