@@ -289,13 +289,14 @@ class SegmenterNode(Node):
         loss = self.middleware_loss
         total = getattr(info, 'total_count', None)
         change = getattr(info, 'total_count_change', None)
+        implausible = loss.implausible[name]
         count = loss.add(name, total, change)
         topic = self.topic_of[name]
         if count:
             self._warn(topic, 'dds_lost', f'{count} clouds lost by the middleware '
                        f'({loss.lost[name]} in all)')
             self._check_loss(name)
-        elif loss.implausible[name]:
+        elif loss.implausible[name] != implausible:
             self._warn(topic, 'dds_implausible', f'message_lost event with total_count '
                        f'{clip_text(total)}, total_count_change {clip_text(change)}: more '
                        'than could have been sent; not counted')
