@@ -185,29 +185,66 @@ class BagWriter:
             self.abort()
 
 
+PathOption = tuple[str, 'str | os.PathLike[str]']
+"""A path a command reads or writes and what names it there (``--json``, ``IN``, ``--data
+bag:e2``; '' for none): the words of :func:`check_paths`' message."""
+
+
+def check_paths(outputs: Iterable[PathOption], inputs: Iterable[PathOption]) -> None:
+    """The one output rule of every command that writes, checked before any work.
+
+    An output may never be, contain or lie inside any input of the same command (all paths
+    resolved through symlinks), lie inside a bag folder (one with ``metadata.yaml``) or be a
+    bare bag file (``.mcap``), and no two outputs may be the same path. Changes nothing.
+
+    Raises:
+        OutputError: naming the first output that breaks the rule, and the input or bag it
+            would overwrite.
+    """
+    sources = [(label, Path(path), Path(path).resolve()) for label, path in inputs]
+    seen: dict[Path, str] = {}
+    for label, path in outputs:
+        where = f'{label} {path}' if label else str(path)
+        target = Path(path).resolve()
+        for source_label, source, resolved in sources:
+            relation = ('is that path' if target == resolved
+                        else 'lies inside it' if resolved in target.parents
+                        else 'contains it' if target in resolved.parents else '')
+            if relation:
+                named = f'{source_label} {source}' if source_label else str(source)
+                raise OutputError(f'{where}: would overwrite the input {named}: the output '
+                                  f'{relation}; nothing was written, choose another path')
+        bag = next((folder for folder in target.parents
+                    if (folder / 'metadata.yaml').is_file()), None)
+        if bag is not None:
+            raise OutputError(f'{where}: lies inside the bag {bag}; nothing was written, '
+                              'choose a path outside it')
+        if target.suffix == BAG_FILE_SUFFIX and target.is_file():
+            raise OutputError(f'{where}: is a bag file; nothing was written, choose another '
+                              'path')
+        if target in seen:
+            raise OutputError(f'{where}: is also the output {seen[target]}; choose two paths')
+        seen[target] = where
+
+
 def check_output(path: str | os.PathLike, overwrite: bool,
                  inputs: Iterable[str | os.PathLike] = ()) -> Path:
     """Check that a new bag can go to ``path``, changing nothing; returns ``path``.
 
     Raises:
         OutputExistsError: ``path`` exists and not ``overwrite``.
-        OutputError: ``path`` exists and is not a bag folder (a file), its nearest existing
-            parent is not a writable folder, or it is (or contains, or lies inside) one of
-            ``inputs``.
+        OutputError: ``path`` breaks the output rule (:func:`check_paths`) against ``inputs``,
+            exists and is not a bag folder (a file), or its nearest existing parent is not a
+            writable folder.
     """
     path = Path(path)
-    target = path.resolve()
-    for source in inputs:
-        source = Path(source).resolve()
-        if target == source or source in target.parents or target in source.parents:
-            raise OutputError(f'{path}: the output would overwrite the input {source}; choose '
-                              'another output folder')
+    check_paths([('', path)], [('', source) for source in inputs])
     if path.exists() or path.is_symlink():
         if not overwrite:
             raise OutputExistsError(f'{path} exists (use --overwrite to replace it)')
         if not path.is_dir():
             raise OutputError(f'{path} exists and is not a folder; not replaced')
-    parent = target.parent
+    parent = path.resolve().parent
     while not parent.exists() and parent != parent.parent:
         parent = parent.parent  # missing folders are created
     if not parent.is_dir():

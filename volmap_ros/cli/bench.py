@@ -15,6 +15,7 @@ import sys
 from typing import Any, Sequence
 
 from volmap_ros.benchmark import BenchError
+from volmap_ros.cli.common import check_output_rule, file_inputs, spec_inputs
 from volmap_ros.data.sources import default_real_data
 from volmap_ros.learning.bench import BenchOptions, PAPER_MS, SOURCES, STAGES
 
@@ -123,6 +124,11 @@ def run(args: argparse.Namespace) -> int:
     from volmap_ros.learning.bench import run_bench, run_peer_bench
 
     options = bench_options(args)
+    check_output_rule({'--json': args.json}, spec_inputs(
+        '--iou-check', [options.iou_check] if options.iou_check else []) + file_inputs(
+        weights=list(options.weights.values()), peers=list(options.peers),
+        presets=list(options.presets),
+        real_data=options.real_data if options.source == 'real' else None))
     if options.model != 'volmap':
         results = run_peer_bench(options)
         print(format_peer_table(results))

@@ -7,10 +7,13 @@ import logging
 import math
 import os
 from pathlib import Path
-from typing import Any, Callable, Mapping
+from typing import Any, Callable, Iterable, Mapping, TYPE_CHECKING
 
 from volmap_ros.data import DATA_HELP, SourceOptions
 from volmap_ros.errors import clip_text, VolmapError
+
+if TYPE_CHECKING:
+    from volmap_ros.bagio import PathOption
 
 DEFAULTS = SourceOptions()
 
@@ -75,6 +78,54 @@ def check_readable_file(option: str, path: str | None) -> None:
     """ArgumentError unless ``path`` is empty or an existing file."""
     if path and not Path(path).is_file():
         raise ArgumentError(f'{option} {path}: no such file')
+
+
+PATH_FREE_KINDS = ('sim', 'toy')
+"""Source kinds whose ARGS name no file (seeds)."""
+DATASET_KINDS = ('kitti', 'semantickitti', 'kitti-rings', 'semantickitti-rings',
+                 'kitti-tracking')
+"""Source kinds whose ARGS are one dataset folder followed by ``:`` and frame ids."""
+
+
+def spec_inputs(option: str, specs: Iterable[str]) -> list[PathOption]:
+    """The files and folders that data source specs read, each named ``OPTION SPEC``, for the
+    output rule (:func:`volmap_ros.bagio.check_paths`)."""
+    from volmap_ros.data.sources import expand_paths, path_and_ids
+
+    found: list[PathOption] = []
+    for spec in specs:
+        kind, _, rest = spec.partition(':')
+        if kind in PATH_FREE_KINDS or not rest:
+            continue
+        if kind in DATASET_KINDS:
+            paths = [Path(path_and_ids(rest)[0] if kind != 'kitti-tracking'
+                          else rest.split(':')[0])]
+        else:
+            paths = expand_paths(rest, f'data source {spec!r}')
+        found.extend((f'{option} {spec}', path) for path in paths)
+    return found
+
+
+def file_inputs(**options: str | Iterable[str] | None) -> list[PathOption]:
+    """``--option`` -> path(s) it reads (empty ones and preset names, which name no file, left
+    out), for the output rule."""
+    found: list[PathOption] = []
+    for name, values in options.items():
+        for value in [values] if isinstance(values, str) or values is None else values:
+            if value and (Path(value).exists() or os.sep in value):
+                found.append(('--' + name.replace('_', '-'), value))
+    return found
+
+
+def check_output_rule(outputs: Mapping[str, str | Iterable[str] | None],
+                      inputs: Iterable[PathOption]) -> None:
+    """The output rule (:func:`volmap_ros.bagio.check_paths`) of a command: ``outputs`` maps an
+    option (``--json``) to the path(s) it writes (None or '' when not given)."""
+    from volmap_ros.bagio import check_paths
+
+    pairs = [(option, path) for option, paths in outputs.items()
+             for path in ([paths] if isinstance(paths, str) or paths is None else paths) if path]
+    check_paths(pairs, inputs)
 
 
 def add_data_arguments(parser: argparse.ArgumentParser) -> None:

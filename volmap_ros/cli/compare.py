@@ -19,8 +19,9 @@ import sys
 from typing import Any
 
 from volmap_ros.cli.common import (add_data_arguments, ArgumentError, check_arguments,
-                                   check_readable_file, check_writable_file, data_help,
-                                   DATA_RULES, resolve_preset, source_options)
+                                   check_output_rule, check_readable_file, check_writable_file,
+                                   data_help, DATA_RULES, file_inputs, resolve_preset,
+                                   source_options, spec_inputs)
 from volmap_ros.cli.output import write_text
 from volmap_ros.config import apply_overrides, load_preset, VolMapConfig
 from volmap_ros.learning.bench import SOURCES
@@ -135,6 +136,11 @@ def run(args: argparse.Namespace) -> int:
     check_writable_file('--markdown', args.markdown)
     engines = parse_engines(args.engines)
     specs = args.data or [DEFAULT_TEST_DATA]
+    check_output_rule({'--json': args.json, '--markdown': args.markdown},
+                      spec_inputs('--data', specs) + file_inputs(
+                          checkpoint=[e.partition('=')[2] or e for e in args.checkpoint],
+                          preset=args.preset,
+                          real_data=args.real_data if args.timing_source == 'real' else None))
     config = load_preset(resolve_preset(args, specs))
     if args.ground_filter is not None:
         config = apply_overrides(config, [f'model.ground_filter:={args.ground_filter}'])

@@ -26,11 +26,13 @@ from typing import Any
 
 import numpy as np
 
-from volmap_ros.cli.common import check_arguments
+from volmap_ros.cli.common import check_arguments, check_output_rule, file_inputs
 from volmap_ros.errors import VolmapError
 
 DEFAULT_SEED = 9900
 DEFAULT_OUT = 'volmap_demo'
+DEMO_OUTPUTS = ('drive', 'drive_labelled', 'bev.png', 'demo.json')
+"""What the demo writes (and replaces) in ``--out``; nothing else there is touched."""
 
 
 class DemoError(VolmapError, RuntimeError):
@@ -59,14 +61,14 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def _clear(out: Path) -> None:
     """Remove the demo's own outputs in ``out`` (never anything else)."""
-    for name in ('drive', 'drive_labelled'):
+    for name in DEMO_OUTPUTS[:2]:
         path = out / name
         if path.is_dir():
             if not (path / 'metadata.yaml').exists() and any(path.iterdir()):
                 raise DemoError(f'{path} is in the way and is not a bag; remove it or pick '
                                 'another --out')
             shutil.rmtree(path)
-    for name in ('bev.png', 'demo.json'):
+    for name in DEMO_OUTPUTS[2:]:
         (out / name).unlink(missing_ok=True)
 
 
@@ -85,8 +87,10 @@ def run(args: argparse.Namespace) -> int:
     from volmap_ros.volume import UNLABELLED
 
     check_arguments(args, {'frames': 'count', 'seed': 'natural'})
-    config = load_preset(args.rig)
     out = Path(args.out)
+    check_output_rule({'--out': [str(out / name) for name in DEMO_OUTPUTS]},
+                      file_inputs(rig=args.rig, weights=args.weights))
+    config = load_preset(args.rig)
     out.mkdir(parents=True, exist_ok=True)
     _clear(out)
     model, _checkpoint, weights = load_weights(config, args.weights)

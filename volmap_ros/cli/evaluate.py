@@ -14,8 +14,8 @@ from pathlib import Path
 import sys
 
 from volmap_ros.cli.common import (add_data_arguments, ArgumentError, check_arguments,
-                                   check_writable_file, data_help, DATA_RULES, resolve_preset,
-                                   source_options)
+                                   check_output_rule, check_writable_file, data_help, DATA_RULES,
+                                   file_inputs, resolve_preset, source_options, spec_inputs)
 from volmap_ros.cli.output import write_text
 from volmap_ros.config import apply_overrides, load_preset, VolMapConfig
 from volmap_ros.learning.evaluation import (ablation_table, DEFAULT_TEST_DATA, evaluate,
@@ -94,6 +94,12 @@ def run(args: argparse.Namespace) -> int:
     check_writable_file('--json', args.json)
     check_writable_file('--bev', args.bev)
     specs = args.data or [DEFAULT_TEST_DATA]
+    range_png = args.iou_by_range_png
+    check_output_rule(
+        {'--json': args.json, '--bev': args.bev, '--confusion-png': args.confusion_png,
+         '--iou-by-range-png': [range_png, range_png and str(Path(range_png).with_suffix(
+             '.json'))]},
+        spec_inputs('--data', specs) + file_inputs(weights=args.weights, preset=args.preset))
     config = rig_config(args, specs)
     if args.iou_by_range_png and args.range_class not in config.class_names:
         raise ArgumentError(f'--range-class {args.range_class!r} is not a class of '

@@ -26,7 +26,7 @@ from pathlib import Path
 import sys
 import time
 
-from volmap_ros.cli.common import check_arguments
+from volmap_ros.cli.common import check_arguments, check_output_rule, file_inputs
 from volmap_ros.config import apply_overrides, load_preset
 from volmap_ros.data.sources import expand_paths
 from volmap_ros.errors import VolmapError
@@ -128,7 +128,13 @@ def run(args: argparse.Namespace) -> int:
         threads = max(1, (os.cpu_count() or 1) // args.workers)
     if threads is not None:
         assignments.append(f'model.threads:={threads}')
-    if not _is_many(args.inputs):
+    many = _is_many(args.inputs)
+    jobs = plan_jobs(args.inputs, args.output) if many else [BagJob(args.inputs[0], args.output)]
+    # Every output (OUT, and each bag below it) against every input, before any bag is read.
+    check_output_rule({'OUT': [args.output] + [j.target for j in jobs if many]},
+                      [('IN', j.source) for j in jobs]
+                      + file_inputs(rig=args.rig, weights=args.weights))
+    if not many:
         from volmap_ros.bagio import bag_files, check_output
 
         # Errors (VolmapError) are printed by ``volmap`` as one line; nothing is written first.
@@ -145,7 +151,7 @@ def run(args: argparse.Namespace) -> int:
             return 3
         return 0
     apply_overrides(load_preset(args.rig), assignments)  # a bad -p fails before any bag
-    return _run_many(plan_jobs(args.inputs, args.output), args, assignments)
+    return _run_many(jobs, args, assignments)
 
 
 def _run_many(jobs: list[BagJob], args: argparse.Namespace, assignments: list[str]) -> int:

@@ -15,7 +15,7 @@ import time
 
 import numpy as np
 
-from volmap_ros.cli.common import check_arguments
+from volmap_ros.cli.common import check_arguments, check_output_rule, file_inputs
 from volmap_ros.config import load_preset
 
 
@@ -49,6 +49,7 @@ def run(args: argparse.Namespace) -> int:
     from volmap_ros.sim.stats import SequenceStats
 
     check_arguments(args, {'frames': 'count', 'seed': 'natural'})
+    check_output_rule({'--out': args.out}, file_inputs(rig=args.rig))
     config = load_preset(args.rig)
     scene = SceneConfig(density=args.density, ego_speed=args.ego_speed, terrain=not args.flat,
                         clutter=not args.no_clutter)

@@ -21,13 +21,14 @@ import signal
 from typing import Any
 
 from volmap_ros.cli.common import (add_data_arguments, ArgumentError, check_arguments,
-                                   check_readable_file, data_help, DATA_RULES, resolve_preset,
-                                   source_options)
+                                   check_output_rule, check_readable_file, data_help, DATA_RULES,
+                                   file_inputs, resolve_preset, source_options, spec_inputs)
 from volmap_ros.config import load_preset, VolMapConfig
 from volmap_ros.data.augment import Augmentation
 from volmap_ros.data.run_frames import frames_for, warn_held_out
 from volmap_ros.learning.distributed import DEVICES, DistContext, setup, teardown
-from volmap_ros.learning.training import train, TrainingError, TrainOptions
+from volmap_ros.learning.training import (checkpoint_paths, train, TrainingError,
+                                          TrainOptions)
 from volmap_ros.peers import PEERS
 from volmap_ros.progress import print_summary, quiet
 
@@ -139,6 +140,28 @@ def check_train_arguments(args: argparse.Namespace) -> None:
     if not parent.is_dir() or not os.access(parent, os.W_OK | os.X_OK):
         raise ArgumentError(f'--output {args.output}: cannot be written ({parent} is not a '
                             'writable folder)')
+    check_output_rule({'--output': written_paths(args), '--trace': args.trace},
+                      spec_inputs('--data', args.data) + spec_inputs('--val', args.val)
+                      + file_inputs(init=args.init, preset=args.preset, resume=resumed_from(args)))
+
+
+def written_paths(args: argparse.Namespace) -> list[str]:
+    """What train writes into ``--output``: the checkpoints and (unless ``--no-cache``) the
+    frame caches with their keys and shard folders."""
+    output = Path(args.output)
+    caches = [] if args.no_cache else [
+        output / f'{name}{suffix}' for name in ('train_frames', 'val_frames')
+        for suffix in ('.npz', '.json', '')]
+    return [str(path) for path in (*checkpoint_paths(output), *caches)]
+
+
+def resumed_from(args: argparse.Namespace) -> str:
+    """``--resume`` as an input of the output rule: not when it is the run's own ``last.pt``
+    in ``--output``, which resuming continues and replaces by design."""
+    last = checkpoint_paths(args.output)[0]
+    if args.resume and Path(args.resume).resolve() == last.resolve():
+        return ''
+    return args.resume
 
 
 def peer_options(entries: list[str]) -> dict[str, Any]:

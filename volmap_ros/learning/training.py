@@ -526,9 +526,14 @@ class Run:
         self.model = self.network
         self.trace = [] if self.options.trace else None
         self.progress = self.options.progress and self.context.is_main
-        output = Path(self.options.output)
-        self.last_path, self.best_path, self.export_path = (
-            output / 'last.pt', output / 'best.pt', output / 'model.pt')
+        self.last_path, self.best_path, self.export_path = checkpoint_paths(self.options.output)
+
+
+def checkpoint_paths(output: str | os.PathLike) -> tuple[Path, Path, Path]:
+    """``last.pt``, ``best.pt`` and ``model.pt`` of the folder ``output``: the checkpoints a run
+    writes there."""
+    output = Path(output)
+    return output / 'last.pt', output / 'best.pt', output / 'model.pt'
 
 
 @dataclass
@@ -814,6 +819,11 @@ def train(config: VolMapConfig, train_frames: Sequence[LabelledFrame],
     """
     if not train_frames:
         raise TrainingError('no training frames')
+    written = {path.resolve() for path in checkpoint_paths(options.output)}
+    if options.init and Path(options.init).resolve() in written:
+        raise TrainingError(f'--init {options.init}: the run would overwrite the checkpoint it '
+                            f'starts from (it writes {options.output}/last.pt, best.pt, model.pt);'
+                            ' copy it elsewhere or choose another --output')
     context = context or setup(options.device)
     run = set_up(config, train_frames, options, sources or {}, context)
     state = (resume_state(run, load_checkpoint(options.resume)) if options.resume
