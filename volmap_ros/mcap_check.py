@@ -60,6 +60,21 @@ CHUNK_CRC_AT = 8 + 8 + 8
 MESSAGE_DATA_AT = 2 + 4 + 8 + 8
 """Offset of the data in a message's body (after channel, sequence, log and publish time)."""
 
+FIELDS = {
+    Opcode.HEADER: 'ss', Opcode.FOOTER: 'QQI', Opcode.SCHEMA: 'Hsss', Opcode.CHANNEL: 'HHsss',
+    Opcode.MESSAGE: 'HIQQ', Opcode.CHUNK: 'QQQIsS', Opcode.MESSAGE_INDEX: 'Hs',
+    Opcode.CHUNK_INDEX: 'QQQQsQsQQ', Opcode.ATTACHMENT: 'QQssSI',
+    Opcode.ATTACHMENT_INDEX: 'QQQQQss', Opcode.STATISTICS: 'QHIIIIQQs', Opcode.METADATA: 'ss',
+    Opcode.METADATA_INDEX: 'QQs', Opcode.SUMMARY_OFFSET: 'BQQ', Opcode.DATA_END: 'I'}
+"""The fields of each record's body (the MCAP spec): B, H, I, Q little-endian integers; s a
+string, map or array after its u32 byte length; S bytes after their u64 length. A message's data
+is the rest of its body."""
+_SIZES = {'B': 1, 'H': 2, 'I': 4, 'Q': 8}
+SUMMARY_OPCODES = frozenset({Opcode.SCHEMA, Opcode.CHANNEL, Opcode.CHUNK_INDEX,
+                             Opcode.ATTACHMENT_INDEX, Opcode.METADATA_INDEX, Opcode.STATISTICS,
+                             Opcode.SUMMARY_OFFSET})
+"""The records the summary section may hold (before the footer)."""
+
 
 class BagFormatError(VolmapError, ValueError):
     """A bag is unreadable or corrupt, lacks what is asked of it, or its ground truth does not
@@ -99,6 +114,29 @@ def _chunk_records(body: bytes, where: str) -> tuple[int, bytes]:
     if len(raw) != size:
         raise BagFormatError(f'{where}: chunk has {len(raw)} bytes, expected {size}')
     return crc, raw
+
+
+def check_fields(opcode: int, body: bytes, where: str) -> None:
+    """BagFormatError unless the fields of a record (:data:`FIELDS`; an unknown opcode has none
+    to check) fit in its ``body``: a damaged length field is found here, where the record's
+    own CRC (if any) does not reach. A body may be longer (fields a later MCAP version adds)."""
+    layout = FIELDS.get(opcode)
+    if layout is None:
+        return
+    position = 0
+    for kind in layout:
+        if kind in _SIZES:
+            position += _SIZES[kind]
+        else:
+            prefix = 4 if kind == 's' else 8
+            if position + prefix > len(body):
+                position += prefix
+                break
+            position += prefix + int.from_bytes(body[position:position + prefix], 'little')
+    if position > len(body):
+        name = ''.join(word.capitalize() for word in Opcode(opcode).name.split('_'))
+        raise BagFormatError(f'{where}: {name} record of {len(body)} bytes, its fields need '
+                             f'{position} (a damaged length)')
 
 
 def _read_record(stream: BinaryIO, offset: int, path: Path) -> tuple[int, bytes]:
@@ -198,6 +236,7 @@ def scan_mcap(path: str | os.PathLike, report: IntegrityReport | None = None,
             opcode, length = struct.unpack_from('<BQ', raw, position)
             body = raw[position + RECORD_HEAD:position + RECORD_HEAD + length]
             position += RECORD_HEAD + length
+            check_fields(opcode, body, where)
             if opcode == Opcode.SCHEMA:   # id, name
                 (ident, name_length) = struct.unpack_from('<HI', body, 0)
                 schemas[ident] = body[6:6 + name_length].decode(errors='replace')
@@ -235,6 +274,7 @@ def scan_mcap(path: str | os.PathLike, report: IntegrityReport | None = None,
         return report
     with stream:
         data_crc = zlib.crc32(MCAP_MAGIC)
+        structure = ''
         try:
             if stream.read(8) != MCAP_MAGIC:
                 raise BagFormatError(f'{path}: not an MCAP file (bad magic at byte 0)')
@@ -243,14 +283,23 @@ def scan_mcap(path: str | os.PathLike, report: IntegrityReport | None = None,
                 opcode, body = _read_record(stream, offset, path)
                 where = f'{path} record 0x{opcode:02x} at byte {offset}'
                 if opcode == Opcode.DATA_END:
+                    check_fields(opcode, body, where)
                     (stored,) = struct.unpack_from('<I', body, 0)
                     if stored and stored != data_crc:
                         report.problems.append(f'{where}: data section CRC mismatch (stored '
                                                f'{stored:08x}, computed {data_crc:08x})')
                     elif not stored:
                         report.crc = 'absent' if report.crc == 'ok' else report.crc
-                    _summary_channels(stream, offset + RECORD_HEAD + len(body), records, path)
+                    try:
+                        _check_summary_records(stream, offset + RECORD_HEAD + len(body),
+                                               records, path)
+                    except (BagFormatError, struct.error) as error:
+                        structure = str(error) or f'{path}: malformed summary'
                     break
+                try:
+                    check_fields(opcode, body, where)
+                except BagFormatError as error:
+                    report.problems.append(str(error))
                 data_crc = zlib.crc32(body, zlib.crc32(struct.pack('<BQ', opcode, len(body)),
                                                        data_crc))
                 offset += RECORD_HEAD + len(body)
@@ -270,7 +319,8 @@ def scan_mcap(path: str | os.PathLike, report: IntegrityReport | None = None,
                         report.problems.append(str(error))
                 elif opcode in (Opcode.SCHEMA, Opcode.CHANNEL, Opcode.MESSAGE):
                     records(struct.pack('<BQ', opcode, len(body)) + body, where)
-            summary = check_summary(stream, path)
+            # A summary CRC mismatch says more than the structure it breaks.
+            summary = check_summary(stream, path) or structure
             if summary:
                 report.problems.append(summary)
         except (BagFormatError, struct.error) as error:
@@ -284,39 +334,64 @@ def scan_mcap(path: str | os.PathLike, report: IntegrityReport | None = None,
     return report
 
 
-def _summary_channels(stream: BinaryIO, offset: int, records: Any, path: Path) -> None:
-    """Feed the schema and channel records of the summary section (from ``offset``, after
-    DataEnd) to ``records``; stops quietly at the footer or at anything unreadable."""
-    stream.seek(offset)
-    try:
-        while True:
-            head = stream.read(RECORD_HEAD)
-            if len(head) < RECORD_HEAD:
-                return
-            opcode, length = struct.unpack('<BQ', head)
-            if opcode == Opcode.FOOTER or length > 1 << 24:
-                return
-            body = stream.read(length)
-            if opcode in (Opcode.SCHEMA, Opcode.CHANNEL):
-                records(head + body, f'{path} summary at byte {offset}')
-            offset += RECORD_HEAD + length
-    except (BagFormatError, struct.error, UnicodeDecodeError):
+def _footer(stream: BinaryIO, path: Path) -> tuple[int, int, int, int, bytes]:
+    """(footer offset, summary start, summary offset start, summary CRC, footer record) of an
+    MCAP file; BagFormatError when it has no footer where one must be."""
+    size = stream.seek(0, os.SEEK_END)
+    footer_at = size - len(MCAP_MAGIC) - FOOTER_SIZE
+    if footer_at < 8:
+        raise BagFormatError(f'{path}: too short for an MCAP file ({size} bytes)')
+    stream.seek(footer_at)
+    footer = stream.read(FOOTER_SIZE + len(MCAP_MAGIC))
+    if (footer[FOOTER_SIZE:] != MCAP_MAGIC or footer[0] != Opcode.FOOTER
+            or footer[1:RECORD_HEAD] != struct.pack('<Q', FOOTER_SIZE - RECORD_HEAD)):
+        raise BagFormatError(f'{path}: no footer at byte {footer_at} (truncated or '
+                             'overwritten)')
+    summary_start, offsets_start, crc = struct.unpack_from('<QQI', footer, RECORD_HEAD)
+    return footer_at, summary_start, offsets_start, crc, footer[:FOOTER_SIZE]
+
+
+def _check_summary_records(stream: BinaryIO, offset: int, records: Any, path: Path) -> None:
+    """Check the records between the DataEnd record (ending at ``offset``) and the footer: the
+    footer's summary start is where DataEnd ends, every record is one the summary holds and its
+    fields fit, the summary offsets point into the summary and the last record ends at the
+    footer; feeds the schema and channel records to ``records``. BagFormatError says what is
+    wrong (the DataEnd record is the one structure that no CRC covers)."""
+    footer_at, summary_start, offsets_start, _crc, _record = _footer(stream, path)
+    if summary_start not in (0, offset) or offset > footer_at:
+        raise BagFormatError(f'{path}: the DataEnd record ends at byte {offset}, the footer puts'
+                             f' the summary at byte {summary_start} (a damaged DataEnd length)')
+    if offsets_start and not summary_start <= offsets_start < footer_at:
+        raise BagFormatError(f'{path}: the footer puts the summary offsets at byte '
+                             f'{offsets_start}, outside the summary')
+    if not summary_start:
+        if offset != footer_at:
+            raise BagFormatError(f'{path}: {footer_at - offset} bytes between the DataEnd '
+                                 'record and the footer, which lists no summary')
         return
-    finally:
-        stream.seek(offset)
+    stream.seek(offset)
+    while offset < footer_at:
+        head = stream.read(RECORD_HEAD)
+        opcode, length = struct.unpack('<BQ', head)
+        where = f'{path} summary record 0x{opcode:02x} at byte {offset}'
+        if opcode not in SUMMARY_OPCODES:
+            raise BagFormatError(f'{where}: not a summary record')
+        if offset + RECORD_HEAD + length > footer_at:
+            raise BagFormatError(f'{where}: {length} bytes overrun the footer at byte '
+                                 f'{footer_at}')
+        body = stream.read(length)
+        check_fields(opcode, body, where)
+        if opcode in (Opcode.SCHEMA, Opcode.CHANNEL):
+            records(head + body, where)
+        offset += RECORD_HEAD + length
 
 
 def check_summary(stream: BinaryIO, path: Path) -> str:
     """'' if the footer's summary CRC holds (or is absent), else what is wrong."""
-    size = stream.seek(0, os.SEEK_END)
-    footer_at = size - len(MCAP_MAGIC) - FOOTER_SIZE
-    if footer_at < 8:
-        return f'{path}: too short for an MCAP file ({size} bytes)'
-    stream.seek(footer_at)
-    footer = stream.read(FOOTER_SIZE + len(MCAP_MAGIC))
-    if footer[FOOTER_SIZE:] != MCAP_MAGIC or footer[0] != Opcode.FOOTER:
-        return f'{path}: no footer at byte {footer_at} (truncated or overwritten)'
-    summary_start, _summary_offsets, stored = struct.unpack_from('<QQI', footer, RECORD_HEAD)
+    try:
+        footer_at, summary_start, _offsets, stored, footer = _footer(stream, path)
+    except BagFormatError as error:
+        return str(error)
     if not stored:
         return ''
     if not 8 <= summary_start <= footer_at:
@@ -348,6 +423,9 @@ def check_crcs(mcap: Path) -> None:
             record = stream.read(DATA_END_SIZE)
             if len(record) != DATA_END_SIZE or record[0] != Opcode.DATA_END:
                 return  # another writer's layout: the chunk CRCs still protect it
+            if record[1:RECORD_HEAD] != struct.pack('<Q', DATA_END_SIZE - RECORD_HEAD):
+                raise BagFormatError(f'{mcap}: the DataEnd record at byte {data_end} has a '
+                                     'damaged length; volmap check-bag says more')
             (stored,) = struct.unpack_from('<I', record, RECORD_HEAD)
             if not stored:
                 return
