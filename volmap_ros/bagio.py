@@ -29,6 +29,7 @@ import functools
 import logging
 import os
 from pathlib import Path
+import re
 import shutil
 import tempfile
 from typing import Any, Iterable, Iterator
@@ -40,8 +41,8 @@ from rosbags.rosbag2.enums import CompressionFormat, CompressionMode
 from rosbags.typesys import get_typestore, Stores
 
 from volmap_ros.errors import OutputError
-from volmap_ros.mcap_check import (add_crcs, BagFormatError, check_crcs, IntegrityReport,
-                                   scan_mcap)
+from volmap_ros.mcap_check import (add_crcs, BagFormatError, check_crcs, DamagedBagError,
+                                   IntegrityReport, scan_mcap)
 from volmap_ros.stamps import ns_to_sec_nanosec
 
 BAG_VERSION = 9
@@ -49,7 +50,8 @@ BAG_VERSION = 9
 POINTCLOUD2 = 'sensor_msgs/msg/PointCloud2'
 _INFINITE = QosTime(9223372036, 854775807)
 STAGING_PREFIX = '.volmap-partial-'
-"""Prefix of the hidden folder a bag is written into before it is moved into place."""
+"""Prefix of the hidden folder a bag is written into before it is moved into place: its full
+name is ``PREFIX<bag name>-<pid of the writer>-<8 random characters>``."""
 LOG = logging.getLogger(__name__)
 
 
@@ -102,8 +104,9 @@ class BagWriter:
         check_output(self.path, overwrite)
         try:
             self.path.parent.mkdir(parents=True, exist_ok=True)
-            self._staging = Path(tempfile.mkdtemp(prefix=STAGING_PREFIX + self.path.name + '-',
-                                                  dir=self.path.parent))
+            remove_leftover_staging(self.path)
+            self._staging = Path(tempfile.mkdtemp(
+                prefix=f'{STAGING_PREFIX}{self.path.name}-{os.getpid()}-', dir=self.path.parent))
         except OSError as error:
             raise OutputError(f'{self.path}: cannot write here: {error.strerror or error}'
                               ) from None
@@ -225,6 +228,34 @@ def check_paths(outputs: Iterable[PathOption], inputs: Iterable[PathOption]) -> 
         if target in seen:
             raise OutputError(f'{where}: is also the output {seen[target]}; choose two paths')
         seen[target] = where
+
+
+def _process_alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:  # another user's process
+        return True
+    return True
+
+
+def remove_leftover_staging(path: str | os.PathLike) -> list[Path]:
+    """Remove the staging folders of bag ``path`` whose writer's process is gone (a run killed
+    before its bag was complete: SIGKILL, SIGTERM, a power cut), saying so in one log line each;
+    those of live processes (another run writing the same bag now) are kept. -> the removed."""
+    path = Path(path)
+    pattern = re.compile(rf'{re.escape(STAGING_PREFIX + path.name)}-(\d+)-[a-z0-9_]{{8}}')
+    removed = []
+    for folder in sorted(path.parent.glob(f'{STAGING_PREFIX}*')):
+        match = pattern.fullmatch(folder.name)
+        if match is None or not folder.is_dir() or _process_alive(int(match.group(1))):
+            continue
+        shutil.rmtree(folder, ignore_errors=True)
+        removed.append(folder)
+        LOG.warning(f'{path}: removed {folder.name}, the unfinished bag of an earlier run that '
+                    f'ended before completing it (process {match.group(1)} is gone)')
+    return removed
 
 
 def check_output(path: str | os.PathLike, overwrite: bool,
@@ -368,8 +399,7 @@ def open_reader(path: str | os.PathLike) -> Iterator[Reader]:
         reader = Reader(path)
         reader.open()
     except Exception as error:  # noqa: BLE001 - rosbags raises many types for a bad bag
-        raise BagFormatError(f'{path}: cannot be opened: {_damage(path, error)}; --salvage '
-                             'reads what is left') from None
+        raise DamagedBagError(f'{path}: cannot be opened: {_damage(path, error)}') from None
     try:
         yield reader
     finally:
@@ -437,7 +467,7 @@ def iter_messages(path: str | os.PathLike, topics: Iterable[str] | None = None,
         verify_integrity(path)
     except BagFormatError as error:
         if not salvage:
-            raise BagFormatError(f'{error} (--salvage reads what is left)') from None
+            raise DamagedBagError(str(error)) from None
         yield from _salvage(path, files, set(topics) if topics is not None else None, status,
                             store)
         return
@@ -464,8 +494,7 @@ def iter_messages(path: str | os.PathLike, topics: Iterable[str] | None = None,
         problem = f'{path}: unreadable {where}: {_one_line(error)}'
         if not salvage or emitted:
             # A partial read was already handed out; say so rather than repeat it.
-            raise BagFormatError(problem + ('' if salvage else
-                                            ' (--salvage reads what is left)')) from None
+            raise (BagFormatError if salvage else DamagedBagError)(problem) from None
         yield from _salvage(path, files, wanted, status, store)
 
 

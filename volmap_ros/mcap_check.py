@@ -81,6 +81,15 @@ class BagFormatError(VolmapError, ValueError):
     match its clouds; names the file (and offset) and what was wrong."""
 
 
+class DamagedBagError(BagFormatError):
+    """A bag that a salvaging read can read around (a truncation, a CRC mismatch, a record that
+    does not parse). The message names the damage; the ``volmap`` commands that take
+    ``--salvage`` add :data:`SALVAGE_HINT` to it, the others (``train``) do not."""
+
+
+SALVAGE_HINT = '--salvage reads what is left'
+
+
 def _decompress(data: bytes, compression: str, size: int, where: str) -> bytes:
     try:
         if compression == 'zstd':

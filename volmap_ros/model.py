@@ -16,6 +16,7 @@ import torch
 from torch import nn
 import torch.nn.functional as F  # noqa: N812
 
+from volmap_ros.atomic import replacing
 from volmap_ros.errors import VolmapError
 
 if TYPE_CHECKING:
@@ -153,9 +154,8 @@ def save_checkpoint(path: str | os.PathLike, model: nn.Module, *, class_names: t
     }
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_suffix(path.suffix + '.tmp')
-    torch.save(checkpoint, tmp)
-    os.replace(tmp, path)
+    with replacing(path, path.with_suffix(path.suffix + '.tmp')) as tmp:
+        torch.save(checkpoint, tmp)
 
 
 def load_checkpoint(path: str | os.PathLike) -> dict[str, Any]:

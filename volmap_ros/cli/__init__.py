@@ -17,7 +17,7 @@ import importlib
 import sys
 from typing import NoReturn, Sequence
 
-from volmap_ros.cli.common import add_logging_arguments, configure_logging
+from volmap_ros.cli.common import add_logging_arguments, configure_logging, error_line
 from volmap_ros.errors import VolmapError
 from volmap_ros.progress import quiet
 
@@ -70,7 +70,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         with quiet(args.quiet):
             return int(module.run(args) or 0)
     except VolmapError as error:
-        print(f'volmap {args.command}: {error}', file=sys.stderr)
+        line = error_line(error, getattr(args, 'salvage', None))
+        print(f'volmap {args.command}: {line}', file=sys.stderr)
         return error.exit_status
     except OSError as error:  # an output that cannot be written, a full disk
         where = f'{error.filename}: ' if error.filename else ''

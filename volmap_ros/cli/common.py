@@ -41,6 +41,15 @@ DATA_RULES = {'frames_per_seed': 'count', 'workers': 'cores', 'threads': 'cores'
 """The checks of :func:`add_data_arguments`' options."""
 
 
+def error_line(error: BaseException, salvage: bool | None) -> str:
+    """``str(error)``, and for a damaged bag the hint of ``--salvage`` when the command has the
+    option and it was not given (``salvage`` False; None: the command lacks it, as train)."""
+    from volmap_ros.mcap_check import DamagedBagError, SALVAGE_HINT
+
+    hint = isinstance(error, DamagedBagError) and salvage is False
+    return f'{error} ({SALVAGE_HINT})' if hint else str(error)
+
+
 def check_arguments(args: argparse.Namespace, rules: Mapping[str, str]) -> None:
     """ArgumentError naming the first option (attribute -> RULES key) whose value is impossible
     (and DataSourceError for a malformed ``--density``)."""

@@ -26,7 +26,7 @@ from pathlib import Path
 import sys
 import time
 
-from volmap_ros.cli.common import check_arguments, check_output_rule, file_inputs
+from volmap_ros.cli.common import check_arguments, check_output_rule, error_line, file_inputs
 from volmap_ros.config import apply_overrides, load_preset
 from volmap_ros.data.sources import expand_paths
 from volmap_ros.errors import VolmapError
@@ -107,7 +107,7 @@ def _segment_one(job: BagJob, rig: str, assignments: list[str], overwrite: bool,
     except (VolmapError, OSError) as error:
         if not catch:
             raise
-        job.error = str(error)
+        job.error = error_line(error, salvage)
         return job
     skipped = (f' (not copied, message types unknown here: {report.skipped_topics})'
                if report.skipped_topics else '')

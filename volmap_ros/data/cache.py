@@ -4,7 +4,8 @@
 two runs sharing an output folder) may ask for the same cache at once; a lock file
 (``PATH.lock``, ``flock``) lets the first build it while the others wait, then read it. The
 ``.npz`` and its key (``PATH`` with ``.json``) are written atomically (temporary file, then
-``os.replace``), key last, so a reader never sees a half-written cache as valid.
+``os.replace``; the temporary file removed on failure), key last, so a reader never sees a
+half-written cache as valid.
 """
 
 from __future__ import annotations
@@ -17,6 +18,7 @@ from typing import Callable, Iterator, Sequence
 
 import numpy as np
 
+from volmap_ros.atomic import replacing
 from volmap_ros.data.frames import DataSourceError, LabelledFrame
 from volmap_ros.fusion import Points
 
@@ -34,9 +36,8 @@ def save_frames(path: str | os.PathLike, frames: Sequence[LabelledFrame]) -> Non
                         else np.zeros(0, np.uint8))
     arrays['offsets'] = offsets
     arrays['names'] = np.array([f.name for f in frames], dtype=np.str_)
-    tmp = path.with_name(path.name + '.tmp.npz')
-    np.savez(tmp, **arrays)
-    os.replace(tmp, path)
+    with replacing(path, path.with_name(path.name + '.tmp.npz')) as tmp:
+        np.savez(tmp, **arrays)
 
 
 @contextlib.contextmanager
@@ -54,9 +55,8 @@ def file_lock(path: str | os.PathLike) -> Iterator[None]:
 
 def _write_text_atomic(path: Path, text: str) -> None:
     """Write ``text`` to a temporary file beside ``path``, then rename it over ``path``."""
-    tmp = path.with_name(path.name + '.tmp')
-    tmp.write_text(text)
-    os.replace(tmp, path)
+    with replacing(path, path.with_name(path.name + '.tmp')) as tmp:
+        tmp.write_text(text)
 
 
 def cached_frames(path: str | os.PathLike, key: str,

@@ -46,6 +46,7 @@ import torch
 import torch.nn.functional as F  # noqa: N812
 from torch.utils.data import DataLoader
 
+from volmap_ros.atomic import replacing
 from volmap_ros.config import config_to_dict, VolMapConfig
 from volmap_ros.data.augment import Augmentation
 from volmap_ros.data.dataset import (class_cell_counts, PeerDataset, position_class_counts,
@@ -853,9 +854,8 @@ def _write_trace(folder: Path, context: DistContext, steps: list[dict[str, Any]]
     record = {'rank': context.rank, 'world_size': context.world_size, 'steps': steps,
               'weights': [float(weights.sum()), float((weights * weights).sum())]}
     path = folder / f'rank{context.rank}.json'
-    tmp = path.with_name(path.name + '.tmp')
-    tmp.write_text(json.dumps(record))
-    os.replace(tmp, path)
+    with replacing(path, path.with_name(path.name + '.tmp')) as tmp:
+        tmp.write_text(json.dumps(record))
 
 
 def _log_epoch(stats: dict[str, Any], class_names: Sequence[str], improved: bool) -> None:
