@@ -244,3 +244,12 @@ def test_demo(bag, tmp_path, capsys):
     refused(capsys, ['demo', '--out', str(out), '--weights', str(weights)], 'input --weights',
             old)
     assert os.path.exists(weights)
+
+
+def test_sim_vs_real(tmp_path, capsys):
+    scans = tmp_path / 'kitti'
+    (scans / 'velodyne').mkdir(parents=True)
+    refused(capsys, ['sim-vs-real', '--real', f'kitti:{scans}:0-3', '--json',
+                     str(scans / 'stats.json')], 'input --real kitti:', scans)
+    refused(capsys, ['sim-vs-real', '--real', f'tracking:{scans}:0001', '--json',
+                     str(scans)], 'the output is that path', scans)

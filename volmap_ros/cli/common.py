@@ -91,9 +91,11 @@ def check_readable_file(option: str, path: str | None) -> None:
 
 PATH_FREE_KINDS = ('sim', 'toy')
 """Source kinds whose ARGS name no file (seeds)."""
-DATASET_KINDS = ('kitti', 'semantickitti', 'kitti-rings', 'semantickitti-rings',
-                 'kitti-tracking')
-"""Source kinds whose ARGS are one dataset folder followed by ``:`` and frame ids."""
+DATASET_KINDS = ('kitti', 'semantickitti', 'kitti-rings', 'semantickitti-rings')
+"""Source kinds whose ARGS are one dataset folder and, after ``:``, frame ids."""
+TRACKING_KINDS = ('kitti-tracking', 'tracking')
+"""Source kinds whose ARGS are a folder, then ``:``-separated sequence and frames
+(``tracking:`` is sim-vs-real's name)."""
 
 
 def spec_inputs(option: str, specs: Iterable[str]) -> list[PathOption]:
@@ -107,8 +109,9 @@ def spec_inputs(option: str, specs: Iterable[str]) -> list[PathOption]:
         if kind in PATH_FREE_KINDS or not rest:
             continue
         if kind in DATASET_KINDS:
-            paths = [Path(path_and_ids(rest)[0] if kind != 'kitti-tracking'
-                          else rest.split(':')[0])]
+            paths = [Path(path_and_ids(rest)[0])]
+        elif kind in TRACKING_KINDS:
+            paths = [Path(rest.split(':')[0])]
         else:
             paths = expand_paths(rest, f'data source {spec!r}')
         found.extend((f'{option} {spec}', path) for path in paths)

@@ -9,7 +9,7 @@ import argparse
 import json
 from pathlib import Path
 
-from volmap_ros.cli.common import ArgumentError
+from volmap_ros.cli.common import ArgumentError, check_output_rule, file_inputs, spec_inputs
 from volmap_ros.config import load_preset
 from volmap_ros.learning.realism import collect, format_report, real_scans, sim_scans
 
@@ -38,6 +38,8 @@ def scene_for(args: argparse.Namespace):
 
 
 def run(args: argparse.Namespace) -> int:
+    check_output_rule({'--json': args.json},
+                      spec_inputs('--real', args.real) + file_inputs(preset=args.preset))
     config = load_preset(args.preset)
     if len(config.sensors) != 1:
         raise ArgumentError(f'--preset {args.preset!r}: has {len(config.sensors)} sensors; it '
