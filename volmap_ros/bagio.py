@@ -29,6 +29,7 @@ import functools
 import logging
 import os
 from pathlib import Path
+import re
 import shutil
 import tempfile
 from typing import Any, Iterable, Iterator
@@ -40,8 +41,8 @@ from rosbags.rosbag2.enums import CompressionFormat, CompressionMode
 from rosbags.typesys import get_typestore, Stores
 
 from volmap_ros.errors import OutputError
-from volmap_ros.mcap_check import (add_crcs, BagFormatError, check_crcs, IntegrityReport,
-                                   scan_mcap)
+from volmap_ros.mcap_check import (add_crcs, BagFormatError, check_crcs, DamagedBagError,
+                                   IntegrityReport, scan_mcap)
 from volmap_ros.stamps import ns_to_sec_nanosec
 
 BAG_VERSION = 9
@@ -49,7 +50,8 @@ BAG_VERSION = 9
 POINTCLOUD2 = 'sensor_msgs/msg/PointCloud2'
 _INFINITE = QosTime(9223372036, 854775807)
 STAGING_PREFIX = '.volmap-partial-'
-"""Prefix of the hidden folder a bag is written into before it is moved into place."""
+"""Prefix of the hidden folder a bag is written into before it is moved into place: its full
+name is ``PREFIX<bag name>-<pid of the writer>-<8 random characters>``."""
 LOG = logging.getLogger(__name__)
 
 
@@ -102,8 +104,9 @@ class BagWriter:
         check_output(self.path, overwrite)
         try:
             self.path.parent.mkdir(parents=True, exist_ok=True)
-            self._staging = Path(tempfile.mkdtemp(prefix=STAGING_PREFIX + self.path.name + '-',
-                                                  dir=self.path.parent))
+            remove_leftover_staging(self.path)
+            self._staging = Path(tempfile.mkdtemp(
+                prefix=f'{STAGING_PREFIX}{self.path.name}-{os.getpid()}-', dir=self.path.parent))
         except OSError as error:
             raise OutputError(f'{self.path}: cannot write here: {error.strerror or error}'
                               ) from None
@@ -185,29 +188,94 @@ class BagWriter:
             self.abort()
 
 
+PathOption = tuple[str, 'str | os.PathLike[str]']
+"""A path a command reads or writes and what names it there (``--json``, ``IN``, ``--data
+bag:e2``; '' for none): the words of :func:`check_paths`' message."""
+
+
+def check_paths(outputs: Iterable[PathOption], inputs: Iterable[PathOption]) -> None:
+    """The one output rule of every command that writes, checked before any work.
+
+    An output may never be, contain or lie inside any input of the same command (all paths
+    resolved through symlinks), lie inside a bag folder (one with ``metadata.yaml``) or be a
+    bare bag file (``.mcap``), and no two outputs may be the same path. Changes nothing.
+
+    Raises:
+        OutputError: naming the first output that breaks the rule, and the input or bag it
+            would overwrite.
+    """
+    sources = [(label, Path(path), Path(path).resolve()) for label, path in inputs]
+    seen: dict[Path, str] = {}
+    for label, path in outputs:
+        where = f'{label} {path}' if label else str(path)
+        target = Path(path).resolve()
+        for source_label, source, resolved in sources:
+            relation = ('is that path' if target == resolved
+                        else 'lies inside it' if resolved in target.parents
+                        else 'contains it' if target in resolved.parents else '')
+            if relation:
+                named = f'{source_label} {source}' if source_label else str(source)
+                raise OutputError(f'{where}: would overwrite the input {named}: the output '
+                                  f'{relation}; nothing was written, choose another path')
+        bag = next((folder for folder in target.parents
+                    if (folder / 'metadata.yaml').is_file()), None)
+        if bag is not None:
+            raise OutputError(f'{where}: lies inside the bag {bag}; nothing was written, '
+                              'choose a path outside it')
+        if target.suffix == BAG_FILE_SUFFIX and target.is_file():
+            raise OutputError(f'{where}: is a bag file; nothing was written, choose another '
+                              'path')
+        if target in seen:
+            raise OutputError(f'{where}: is also the output {seen[target]}; choose two paths')
+        seen[target] = where
+
+
+def _process_alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:  # another user's process
+        return True
+    return True
+
+
+def remove_leftover_staging(path: str | os.PathLike) -> list[Path]:
+    """Remove the staging folders of bag ``path`` whose writer's process is gone (a run killed
+    before its bag was complete: SIGKILL, SIGTERM, a power cut), saying so in one log line each;
+    those of live processes (another run writing the same bag now) are kept. -> the removed."""
+    path = Path(path)
+    pattern = re.compile(rf'{re.escape(STAGING_PREFIX + path.name)}-(\d+)-[a-z0-9_]{{8}}')
+    removed = []
+    for folder in sorted(path.parent.glob(f'{STAGING_PREFIX}*')):
+        match = pattern.fullmatch(folder.name)
+        if match is None or not folder.is_dir() or _process_alive(int(match.group(1))):
+            continue
+        shutil.rmtree(folder, ignore_errors=True)
+        removed.append(folder)
+        LOG.warning(f'{path}: removed {folder.name}, the unfinished bag of an earlier run that '
+                    f'ended before completing it (process {match.group(1)} is gone)')
+    return removed
+
+
 def check_output(path: str | os.PathLike, overwrite: bool,
                  inputs: Iterable[str | os.PathLike] = ()) -> Path:
     """Check that a new bag can go to ``path``, changing nothing; returns ``path``.
 
     Raises:
         OutputExistsError: ``path`` exists and not ``overwrite``.
-        OutputError: ``path`` exists and is not a bag folder (a file), its nearest existing
-            parent is not a writable folder, or it is (or contains, or lies inside) one of
-            ``inputs``.
+        OutputError: ``path`` breaks the output rule (:func:`check_paths`) against ``inputs``,
+            exists and is not a bag folder (a file), or its nearest existing parent is not a
+            writable folder.
     """
     path = Path(path)
-    target = path.resolve()
-    for source in inputs:
-        source = Path(source).resolve()
-        if target == source or source in target.parents or target in source.parents:
-            raise OutputError(f'{path}: the output would overwrite the input {source}; choose '
-                              'another output folder')
+    check_paths([('', path)], [('', source) for source in inputs])
     if path.exists() or path.is_symlink():
         if not overwrite:
             raise OutputExistsError(f'{path} exists (use --overwrite to replace it)')
         if not path.is_dir():
             raise OutputError(f'{path} exists and is not a folder; not replaced')
-    parent = target.parent
+    parent = path.resolve().parent
     while not parent.exists() and parent != parent.parent:
         parent = parent.parent  # missing folders are created
     if not parent.is_dir():
@@ -331,8 +399,7 @@ def open_reader(path: str | os.PathLike) -> Iterator[Reader]:
         reader = Reader(path)
         reader.open()
     except Exception as error:  # noqa: BLE001 - rosbags raises many types for a bad bag
-        raise BagFormatError(f'{path}: cannot be opened: {_damage(path, error)}; --salvage '
-                             'reads what is left') from None
+        raise DamagedBagError(f'{path}: cannot be opened: {_damage(path, error)}') from None
     try:
         yield reader
     finally:
@@ -400,7 +467,7 @@ def iter_messages(path: str | os.PathLike, topics: Iterable[str] | None = None,
         verify_integrity(path)
     except BagFormatError as error:
         if not salvage:
-            raise BagFormatError(f'{error} (--salvage reads what is left)') from None
+            raise DamagedBagError(str(error)) from None
         yield from _salvage(path, files, set(topics) if topics is not None else None, status,
                             store)
         return
@@ -427,8 +494,7 @@ def iter_messages(path: str | os.PathLike, topics: Iterable[str] | None = None,
         problem = f'{path}: unreadable {where}: {_one_line(error)}'
         if not salvage or emitted:
             # A partial read was already handed out; say so rather than repeat it.
-            raise BagFormatError(problem + ('' if salvage else
-                                            ' (--salvage reads what is left)')) from None
+            raise (BagFormatError if salvage else DamagedBagError)(problem) from None
         yield from _salvage(path, files, wanted, status, store)
 
 
