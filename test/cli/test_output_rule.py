@@ -163,7 +163,7 @@ def test_simulate(bag, tmp_path, capsys):
     out = tmp_path / 'out'
     out.mkdir()
     rig = out / 'rig.yaml'
-    shutil.copy(Path(__file__).resolve().parent.parent / 'config' / 'kitti.yaml', rig)
+    shutil.copy(Path(__file__).resolve().parents[2] / 'config' / 'kitti.yaml', rig)
     refused(capsys, ['simulate', '--rig', str(rig), '--frames', '1', '--out', str(out),
                      '--overwrite'], 'input --rig', rig)
 
