@@ -11,12 +11,11 @@ files use (``$(var)``, ``$(find-pkg-share)``, ``$(eval)`` with its modules) are 
 from __future__ import annotations
 
 import importlib
+import importlib.util
 import os
 from pathlib import Path
 import re
-import runpy
 from typing import Any
-from unittest import mock
 import xml.etree.ElementTree as ElementTree
 
 import pytest
@@ -44,18 +43,13 @@ _EVAL = re.compile(r"^\$\(eval '((?:[^'\\]|\\.)*)'(?: '([^']*)')?\)$", re.DOTALL
 
 
 def setup_kwargs() -> dict[str, Any]:
-    """The keyword arguments ``setup.py`` passes to ``setuptools.setup`` (run from the repo)."""
-    import setuptools
-
-    captured: dict[str, Any] = {}
-    cwd = os.getcwd()
-    os.chdir(REPO)
-    try:
-        with mock.patch.object(setuptools, 'setup', lambda **kwargs: captured.update(kwargs)):
-            runpy.run_path(str(REPO / 'setup.py'), run_name='__main__')
-    finally:
-        os.chdir(cwd)
-    return captured
+    """The keyword arguments ``setup.py`` passes to ``setuptools.setup``: tools/register_venv.py's
+    reading of them (one reader for the registration and these checks)."""
+    spec = importlib.util.spec_from_file_location('register_venv',
+                                                  REPO / 'tools' / 'register_venv.py')
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module.setup_kwargs(REPO)
 
 
 def entry_points() -> set[str]:
