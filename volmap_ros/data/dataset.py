@@ -84,14 +84,19 @@ class VolumeDataset(Dataset):
     def __len__(self) -> int:
         return len(self.frames)
 
-    def __getitem__(self, index: int) -> tuple[torch.Tensor, torch.Tensor]:
+    def augmented_frame(self, index: int) -> LabelledFrame:
+        """Frame ``index`` through the transform and this epoch's augmentation (its random draw
+        fixed by the seed, the epoch and the index, so every rank and resume sees the same)."""
         frame = self.frames[index]
         if self.transform is not None:
             frame = self.transform(frame)
         if self.augmentation is not None:
             rng = np.random.default_rng((self.seed, self.epoch, index))
             frame = self.augmentation(frame, rng)
-        sample = encode_frame(self.encoder, frame, self.num_classes)
+        return frame
+
+    def __getitem__(self, index: int) -> tuple[torch.Tensor, torch.Tensor]:
+        sample = encode_frame(self.encoder, self.augmented_frame(index), self.num_classes)
         return torch.from_numpy(sample.volume), torch.from_numpy(sample.target)
 
 
@@ -120,12 +125,7 @@ class PeerDataset(VolumeDataset):
 
     def __getitem__(self, index: int) -> tuple[torch.Tensor, torch.Tensor,
                                                dict[str, Any]]:
-        frame = self.frames[index]
-        if self.transform is not None:
-            frame = self.transform(frame)
-        if self.augmentation is not None:
-            rng = np.random.default_rng((self.seed, self.epoch, index))
-            frame = self.augmentation(frame, rng)
+        frame = self.augmented_frame(index)
         projected = self.model.project(frame.points,
                                        np.random.default_rng((self.seed, self.epoch, index, 1)))
         target = self.model.position_targets(projected, frame.labels)
