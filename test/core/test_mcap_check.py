@@ -4,18 +4,16 @@ the one structure no CRC covers, included."""
 
 from __future__ import annotations
 
-import io
 from pathlib import Path
 import struct
 
-from mcap.stream_reader import StreamReader
 import numpy as np
 import pytest
 
 from volmap_ros.bagio import bag_files, open_writer, typestore
 from volmap_ros.cli import main as volmap
-from volmap_ros.mcap_check import (check_crcs, FOOTER_SIZE, MCAP_MAGIC, Opcode, RECORD_HEAD,
-                                   scan_mcap)
+from volmap_ros.learning.faults import data_end_offset, reader_rejects
+from volmap_ros.mcap_check import check_crcs, MCAP_MAGIC, Opcode, RECORD_HEAD, scan_mcap
 
 FLIPS = (0x01, 0xFF)
 """Each byte is XORed with these: a length one off, and every bit of it changed."""
@@ -30,16 +28,6 @@ def tiny_bag(tmp_path_factory: pytest.TempPathFactory) -> Path:
         writer.add_topic('/t', 'std_msgs/msg/String')
         writer.write('/t', 1000, types['std_msgs/msg/String'](data='m'))
     return path
-
-
-def reader_rejects(data: bytes) -> bool:
-    """Whether the mcap library's stream reader (CRCs checked) fails on ``data``."""
-    try:
-        for _record in StreamReader(io.BytesIO(data), validate_crcs=True).records:
-            pass
-    except Exception:  # noqa: BLE001 - any failure of the reference reader is a rejection
-        return True
-    return False
 
 
 def structure_bytes(data: bytes) -> np.ndarray:
@@ -58,13 +46,6 @@ def structure_bytes(data: bytes) -> np.ndarray:
             break
         offset = body + length
     return np.flatnonzero(keep)
-
-
-def data_end_offset(data: bytes) -> int:
-    """Where the DataEnd record starts (the footer's summary start, less its 13 bytes)."""
-    footer_at = len(data) - len(MCAP_MAGIC) - FOOTER_SIZE
-    (summary_start,) = struct.unpack_from('<Q', data, footer_at + RECORD_HEAD)
-    return summary_start - RECORD_HEAD - 4
 
 
 def test_every_corruption_the_reader_rejects_is_flagged(tiny_bag, tmp_path):

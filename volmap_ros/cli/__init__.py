@@ -32,6 +32,8 @@ SUBCOMMANDS = {
                 'VolMap against its peers: IoU on raw points and full-cycle latency'),
     'check-bag': ('volmap_ros.cli.check_bag', 'message counts, time range and CRCs of a bag'),
     'soak': ('volmap_ros.cli.soak', 'the segmenter under a steady load over DDS, for minutes'),
+    'faults': ('volmap_ros.cli.faults',
+               'the fault cases of issue 22, one line each: held or FAILED'),
     'sim-vs-real': ('volmap_ros.cli.sim_vs_real',
                     'hold real scans against simulated ones of the same sensor'),
     'train-bench': ('volmap_ros.cli.train_bench', 'training samples/s for 1, 2, ... processes'),
