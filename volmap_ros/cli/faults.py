@@ -34,7 +34,7 @@ def run(args: argparse.Namespace) -> int:
 
     if args.json:
         check_output_rule({'--json': args.json}, [])
-    names = args.case or list(CASES)
+    names = list(dict.fromkeys(args.case or CASES))  # each case once, in the order given
     root = Path(tempfile.mkdtemp(prefix='volmap-faults-'))
     print(f'volmap faults: {len(names)} case(s) of issue 22 in {root}', flush=True)
     start = time.perf_counter()

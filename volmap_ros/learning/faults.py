@@ -190,6 +190,8 @@ def refused(argv: Sequence[str], cwd: Path, match: str, *kept: Path, status: int
 # --------------------------------------------------------------------------- command cases
 
 def evaluate_output_into_its_bag(space: Workspace) -> str:
+    """``evaluate --json`` onto its input bag's .mcap and metadata.yaml: refused, the bag
+    kept (the issue: a 2.3 MB recording replaced by a 1.3 kB JSON)."""
     folder = space.folder('evaluate')
     bag = space.copy_bag(folder / 'e2')
     (mcap,) = bag_files(bag)
@@ -203,6 +205,8 @@ def evaluate_output_into_its_bag(space: Workspace) -> str:
 
 
 def segment_bag_many_output_holds_an_input(space: Workspace) -> str:
+    """Many-bag ``segment-bag`` whose OUT holds one of its inputs: refused before any bag is
+    segmented (the issue: the input q/lab/d1 replaced)."""
     folder = space.folder('segment_bag')
     space.copy_bag(folder / 'q' / 'd1')
     space.copy_bag(folder / 'q' / 'lab' / 'd1')
@@ -213,6 +217,7 @@ def segment_bag_many_output_holds_an_input(space: Workspace) -> str:
 
 
 def train_output_holds_its_init(space: Workspace) -> str:
+    """``train --init T/model.pt --output T`` (a random-init checkpoint): refused, kept."""
     folder = space.folder('train_init')
     run = folder / 'T'
     run.mkdir()
@@ -224,6 +229,7 @@ def train_output_holds_its_init(space: Workspace) -> str:
 
 
 def check_bag_data_end_length(space: Workspace) -> str:
+    """The DataEnd record's length field, outside every CRC, damaged: check-bag exits 1."""
     folder = space.folder('check_bag')
     lengths = (0, 5, 260)
     rejected = 0
@@ -281,6 +287,8 @@ KILLED_WRITER = ('import os, sys\n'
 
 
 def killed_writer_staging_removed(space: Workspace) -> str:
+    """A writer killed as by SIGKILL leaves its staging folder; the next run on the same
+    output removes it and says so in one line."""
     folder = space.folder('leftovers')
     done = subprocess.run([sys.executable, '-c', KILLED_WRITER, 'drive'], cwd=folder,
                           capture_output=True, text=True, timeout=COMMAND_TIMEOUT_S)
@@ -305,6 +313,7 @@ FULL_DISK = ('import resource, signal\n'
 
 
 def train_full_disk_leaves_no_temporary(space: Workspace) -> str:
+    """``train`` on a full disk: one line, exit 2, no ``train_frames.npz.tmp.npz``."""
     folder = space.folder('full_disk')
     refused(['train', '--data', 'toy:1:2', '--epochs', '1', '--widths', '2,2,2,2', '--output',
              'T', '-q'], folder, 'train', preamble=FULL_DISK)
@@ -314,6 +323,7 @@ def train_full_disk_leaves_no_temporary(space: Workspace) -> str:
 
 
 def damaged_bag_hint_only_where_salvage_exists(space: Workspace) -> str:
+    """A damaged bag: ``train`` (no ``--salvage``) does not suggest it, ``evaluate`` does."""
     folder = space.folder('salvage_hint')
     bag = space.copy_bag(folder / 'bag')
     (mcap,) = bag_files(bag)
@@ -333,6 +343,7 @@ PARAMS_DEPTH = 5_000
 
 
 def params_file_nested_too_deep(space: Workspace) -> str:
+    """A params file nested 5,000 levels deep: one line, exit 2, no RecursionError traceback."""
     folder = space.folder('params')
     head = '/**:\n  ros__parameters:\n'
     (folder / 'deep.yaml').write_text(f'{head}    a: {"[" * PARAMS_DEPTH}{"]" * PARAMS_DEPTH}\n')
@@ -344,6 +355,7 @@ def params_file_nested_too_deep(space: Workspace) -> str:
 # --------------------------------------------------------------------------- counter cases
 
 def output_topic_onto_an_input(space: Workspace) -> str:
+    """``-p output.topic:=`` one of the sensors' own topics: refused, naming that sensor."""
     for assignment, sensor in (('output.topic:=/lidar/s1/points', 'S1'),
                                ('output.colored_topic:=lidar/s5/points', 'S5')):
         try:
@@ -391,6 +403,7 @@ def lost_clouds_under_steady_loss(space: Workspace) -> str:
 
 
 def loss_alarm_once_above_one_percent(space: Workspace) -> str:
+    """The node's loss warning: not at 1 % of arrivals, once above it, never twice."""
     alarm = LossAlarm(['S1'])
     arrived = 100 * LOSS_WARN_MIN_SENT
     expect(not alarm.check('S1', arrived, LOSS_WARN_MIN_SENT), 'warned at exactly 1 %')
@@ -400,6 +413,7 @@ def loss_alarm_once_above_one_percent(space: Workspace) -> str:
 
 
 def far_points_dropped_and_counted(space: Workspace) -> str:
+    """Finite points up to 3.4e38 m past the sensor's range limit: dropped and counted."""
     xyz = np.random.default_rng(0).uniform(-20.0, 20.0, (400, 3)).astype(np.float32)
     far = np.array([0, 7, 99, 250, 399])
     xyz[far, 0] = [3.4e38, -1e30, 150.0, 1e6, 101.0]
