@@ -30,6 +30,7 @@ import numpy as np
 from volmap_ros.arrivals import ArrivalMonitor, LOSS_WARN_MIN_SENT, LossAlarm, MiddlewareLoss
 from volmap_ros.bagio import bag_files, open_writer, STAGING_PREFIX, typestore
 from volmap_ros.config import apply_overrides, ConfigError, load_preset
+from volmap_ros.errors import VolmapError
 from volmap_ros.fusion import drop_far, Points, SensorTransformResult
 from volmap_ros.mcap_check import FOOTER_SIZE, MCAP_MAGIC, Opcode, RECORD_HEAD, scan_mcap
 from volmap_ros.stamps import NS_PER_S
@@ -41,8 +42,9 @@ PERIOD_NS = 100_000_000
 """10 Hz, the rigs' sensor rate."""
 
 
-class CaseFailed(Exception):
-    """A fault case did not hold; the message says what was seen instead."""
+class CaseFailed(VolmapError):
+    """A fault case did not hold; the message says what was seen instead (a result of the
+    suite, caught by :func:`run_case`, never the command's own error)."""
 
 
 def one_line(text: str, limit: int = 300) -> str:
