@@ -1,4 +1,4 @@
-"""``volmap faults``: the fault cases of issue 22 against the installed package, in one command.
+"""``volmap faults``: the fault cases against the installed package, in one command.
 
 Runs every case of :mod:`volmap_ros.learning.faults` (or those named by ``--case``) in a
 temporary folder and prints one line per case, ``held`` or ``FAILED`` with its seconds and what
@@ -36,7 +36,7 @@ def run(args: argparse.Namespace) -> int:
         check_output_rule({'--json': args.json}, [])
     names = list(dict.fromkeys(args.case or CASES))  # each case once, in the order given
     root = Path(tempfile.mkdtemp(prefix='volmap-faults-'))
-    print(f'volmap faults: {len(names)} case(s) of issue 22 in {root}', flush=True)
+    print(f'volmap faults: {len(names)} fault case(s) in {root}', flush=True)
     start = time.perf_counter()
     results = []
     try:

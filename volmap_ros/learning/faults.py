@@ -1,11 +1,12 @@
-"""What ``volmap faults`` runs: the cases of issue 22 against the installed package.
+"""What ``volmap faults`` runs: the fault cases against the installed package.
 
 Each case makes what it needs in a folder of its own (tiny simulated bags, a random-init
 checkpoint, a params file) and checks that the fault is refused or counted as it should be.
 Command cases run ``volmap`` as a user would, a subprocess of this interpreter
 (``python -m volmap_ros.cli``), and hold when the command refuses in one line with its exit
 status and every input is byte for byte as it was; counter cases call the core functions with
-the events the issue saw. No DDS: the node's cases are the tests'.
+the events that were seen to break them (INT32_MAX-sized, steady loss). No DDS: the node's
+cases are the tests'.
 
 A case returns a short account of what it saw, or raises :class:`CaseFailed` (any other
 exception fails the case too, with its message).
@@ -64,7 +65,7 @@ class CaseResult:
     """One case's outcome, as ``--json`` writes it."""
 
     name: str
-    item: str
+    area: str
     held: bool
     seconds: float
     detail: str
@@ -193,7 +194,7 @@ def refused(argv: Sequence[str], cwd: Path, match: str, *kept: Path, status: int
 
 def evaluate_output_into_its_bag(space: Workspace) -> str:
     """``evaluate --json`` onto its input bag's .mcap and metadata.yaml: refused, the bag
-    kept (the issue: a 2.3 MB recording replaced by a 1.3 kB JSON)."""
+    kept (as reported once: a 2.3 MB recording replaced by a 1.3 kB JSON)."""
     folder = space.folder('evaluate')
     bag = space.copy_bag(folder / 'e2')
     (mcap,) = bag_files(bag)
@@ -208,7 +209,7 @@ def evaluate_output_into_its_bag(space: Workspace) -> str:
 
 def segment_bag_many_output_holds_an_input(space: Workspace) -> str:
     """Many-bag ``segment-bag`` whose OUT holds one of its inputs: refused before any bag is
-    segmented (the issue: the input q/lab/d1 replaced)."""
+    segmented (as reported once: the input q/lab/d1 replaced)."""
     folder = space.folder('segment_bag')
     space.copy_bag(folder / 'q' / 'd1')
     space.copy_bag(folder / 'q' / 'lab' / 'd1')
@@ -370,7 +371,7 @@ def output_topic_onto_an_input(space: Workspace) -> str:
 
 
 def dds_lost_ignores_saturated_events(space: Workspace) -> str:
-    """The issue's run: five events carrying INT32_MAX among real losses."""
+    """The reported run: five events carrying INT32_MAX among real losses."""
     clock = {'now': 0.0}
     loss = MiddlewareLoss(['S1'], lambda: clock['now'])
     total = measured = 0
@@ -389,7 +390,7 @@ def dds_lost_ignores_saturated_events(space: Workspace) -> str:
 
 
 def lost_clouds_under_steady_loss(space: Workspace) -> str:
-    """600 clouds at 10 Hz, about every other one lost (the issue: 295 lost, 18 reported)."""
+    """600 clouds at 10 Hz, about every other one lost (as reported once: 295 lost, 18 counted)."""
     rng = np.random.default_rng(7)
     stamps = (1_000 * NS_PER_S + np.arange(600, dtype=np.int64) * PERIOD_NS
               + rng.integers(-3_000_000, 3_000_001, 600))
@@ -432,22 +433,23 @@ def far_points_dropped_and_counted(space: Workspace) -> str:
 
 CaseFunction = Callable[[Workspace], str]
 CASES: dict[str, tuple[str, CaseFunction]] = {
-    'evaluate-output-in-its-bag': ('1', evaluate_output_into_its_bag),
-    'segment-bag-output-holds-an-input': ('2', segment_bag_many_output_holds_an_input),
-    'train-output-holds-its-init': ('3', train_output_holds_its_init),
-    'dds-lost-saturated-events': ('4', dds_lost_ignores_saturated_events),
-    'lost-clouds-steady-loss': ('4', lost_clouds_under_steady_loss),
-    'check-bag-data-end-length': ('5', check_bag_data_end_length),
-    'check-bag-agrees-with-reader': ('5', check_bag_agrees_with_the_reader),
-    'params-file-nested-5000-deep': ('6', params_file_nested_too_deep),
-    'output-topic-onto-an-input': ('6', output_topic_onto_an_input),
-    'killed-run-staging-removed': ('6', killed_writer_staging_removed),
-    'train-full-disk-no-temporary': ('6', train_full_disk_leaves_no_temporary),
-    'salvage-hint-only-where-it-exists': ('6', damaged_bag_hint_only_where_salvage_exists),
-    'far-points-dropped-and-counted': ('6', far_points_dropped_and_counted),
-    'loss-alarm-above-one-percent': ('7', loss_alarm_once_above_one_percent),
+    'evaluate-output-in-its-bag': ('outputs', evaluate_output_into_its_bag),
+    'segment-bag-output-holds-an-input': ('outputs', segment_bag_many_output_holds_an_input),
+    'train-output-holds-its-init': ('outputs', train_output_holds_its_init),
+    'dds-lost-saturated-events': ('counters', dds_lost_ignores_saturated_events),
+    'lost-clouds-steady-loss': ('counters', lost_clouds_under_steady_loss),
+    'check-bag-data-end-length': ('check-bag', check_bag_data_end_length),
+    'check-bag-agrees-with-reader': ('check-bag', check_bag_agrees_with_the_reader),
+    'params-file-nested-5000-deep': ('start-up', params_file_nested_too_deep),
+    'output-topic-onto-an-input': ('start-up', output_topic_onto_an_input),
+    'killed-run-staging-removed': ('leftovers', killed_writer_staging_removed),
+    'train-full-disk-no-temporary': ('leftovers', train_full_disk_leaves_no_temporary),
+    'salvage-hint-only-where-it-exists': ('messages', damaged_bag_hint_only_where_salvage_exists),
+    'far-points-dropped-and-counted': ('input', far_points_dropped_and_counted),
+    'loss-alarm-above-one-percent': ('counters', loss_alarm_once_above_one_percent),
 }
-"""Case name -> (the item of issue 22 it checks, the function)."""
+"""Case name -> (what it guards: outputs, counters, check-bag, start-up, leftovers,
+messages or input; the function)."""
 BAG_CASES = frozenset({'evaluate-output-in-its-bag', 'segment-bag-output-holds-an-input',
                        'salvage-hint-only-where-it-exists'})
 """The cases that use :meth:`Workspace.sim_bag` (made before them, timed apart)."""
@@ -455,7 +457,7 @@ BAG_CASES = frozenset({'evaluate-output-in-its-bag', 'segment-bag-output-holds-a
 
 def run_case(name: str, space: Workspace) -> CaseResult:
     """Run case ``name`` in ``space``; a failure of any kind is a result, never raised."""
-    item, function = CASES[name]
+    area, function = CASES[name]
     start = time.perf_counter()
     try:
         detail, held = function(space), True
@@ -463,4 +465,4 @@ def run_case(name: str, space: Workspace) -> CaseResult:
         detail, held = str(failure), False
     except Exception as error:  # noqa: BLE001 - a case that breaks has not held
         detail, held = f'{type(error).__name__}: {one_line(str(error))}', False
-    return CaseResult(name, item, held, round(time.perf_counter() - start, 2), detail)
+    return CaseResult(name, area, held, round(time.perf_counter() - start, 2), detail)
