@@ -1,4 +1,4 @@
-"""``volmap faults`` (issue 22): every case holds against the installed package, exit status 0;
+"""``volmap faults``: every case holds against the installed package, exit status 0;
 a case that does not hold is a FAILED line and exit status 1, and the suite goes on."""
 
 from __future__ import annotations
@@ -24,23 +24,39 @@ def case_lines(out: str) -> dict[str, str]:
     return verdicts
 
 
-def test_every_case_holds(tmp_path):
-    """The whole suite as a user runs it: one line per case, all held, exit 0, no folder left."""
+SMOKE_CASES = ('segment-bag-output-holds-an-input', 'lost-clouds-steady-loss',
+               'check-bag-agrees-with-reader', 'params-file-nested-5000-deep',
+               'output-topic-onto-an-input', 'killed-run-staging-removed')
+"""One case or two of each kind, the fast ones: the whole suite is the command (about 35 s, as
+docs/node.md shows), and each case's fault has its own tests."""
+
+
+def test_the_cases_hold_as_a_user_runs_them(tmp_path):
+    """``volmap faults --case ...`` as a subprocess: one line per case, all held, exit 0, the
+    JSON agrees, no folder left."""
     results = tmp_path / 'faults.json'
-    done = subprocess.run([sys.executable, '-m', 'volmap_ros.cli', 'faults', '--json',
+    chosen = [argument for name in SMOKE_CASES for argument in ('--case', name)]
+    done = subprocess.run([sys.executable, '-m', 'volmap_ros.cli', 'faults', *chosen, '--json',
                            str(results)], cwd=tmp_path, capture_output=True, text=True,
                           timeout=300)
     assert done.returncode == 0, done.stdout + done.stderr
-    assert case_lines(done.stdout) == dict.fromkeys(faults.CASES, 'held'), done.stdout
+    assert case_lines(done.stdout) == dict.fromkeys(SMOKE_CASES, 'held'), done.stdout
     total = done.stdout.strip().splitlines()[-1]
-    assert total.startswith(f'{len(faults.CASES)} of {len(faults.CASES)} held in '), total
+    assert total.startswith(f'{len(SMOKE_CASES)} of {len(SMOKE_CASES)} held in '), total
     summary = json.loads(results.read_text())
-    assert summary['held'] == summary['cases'] == len(faults.CASES)
-    assert [r['name'] for r in summary['results']] == list(faults.CASES)
+    assert summary['held'] == summary['cases'] == len(SMOKE_CASES)
+    assert [r['name'] for r in summary['results']] == list(SMOKE_CASES)
     assert all(r['held'] and r['seconds'] >= 0 and r['detail'] for r in summary['results'])
     folder = Path(done.stdout.split(' in ', 1)[1].split()[0])
     assert folder.name.startswith('volmap-faults-') and not folder.exists()
     assert sorted(p.name for p in tmp_path.iterdir()) == ['faults.json']
+
+
+def test_every_case_is_listed_and_grouped() -> None:
+    """The command's cases: each has a kind and a function; the smoke set is a subset."""
+    assert set(SMOKE_CASES) <= set(faults.CASES)
+    assert {area for area, _function in faults.CASES.values()} == {
+        'outputs', 'counters', 'check-bag', 'start-up', 'leftovers', 'messages', 'input'}
 
 
 def keep_everything(result, origin, limit):
