@@ -24,11 +24,11 @@ def case_lines(out: str) -> dict[str, str]:
     return verdicts
 
 
-SMOKE_CASES = ('segment-bag-output-holds-an-input', 'lost-clouds-steady-loss',
-               'check-bag-agrees-with-reader', 'params-file-nested-5000-deep',
-               'output-topic-onto-an-input', 'killed-run-staging-removed')
-"""One case or two of each kind, the fast ones: the whole suite is the command (about 35 s, as
-docs/node.md shows), and each case's fault has its own tests."""
+SMOKE_CASES = ('lost-clouds-steady-loss', 'check-bag-agrees-with-reader',
+               'params-file-nested-5000-deep', 'output-topic-onto-an-input')
+"""The fast cases, one command case among them: the whole suite is the command (about 35 s, as
+docs/node.md shows), and each case's fault has its own tests (test/cli/test_output_rule.py,
+test/cli/test_leftovers.py, test/core/test_mcap_check.py, test/core/test_arrivals.py)."""
 
 
 def test_the_cases_hold_as_a_user_runs_them(tmp_path):
