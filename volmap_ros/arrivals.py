@@ -189,12 +189,13 @@ class ArrivalMonitor:
         del window[:-PERIOD_WINDOW]
         if period is not None:
             lost = lost_between(interval, period)
+            period = estimate_period(window)
         elif len(window) >= MIN_PERIOD_INTERVALS:  # the losses since the start, now visible
             period = estimate_period(window)
             lost = sum(lost_between(gap, period) for gap in window)
         else:
             return 0
-        self._period[name] = estimate_period(window)
+        self._period[name] = period
         self.lost[name] += lost
         return lost
 
