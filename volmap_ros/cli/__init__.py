@@ -25,6 +25,7 @@ SUBCOMMANDS = {
     'simulate': ('volmap_ros.cli.simulate', 'simulate a drive of a rig, record it as an MCAP bag'),
     'segment-bag': ('volmap_ros.cli.segment_bag', 'run the pipeline over a bag, add the labels'),
     'train': ('volmap_ros.cli.train', 'train VolMapNet on simulated bags, KITTI or labelled bags'),
+    'bank': ('volmap_ros.cli.bank', 'cut labelled instances out of data sources for --paste'),
     'evaluate': ('volmap_ros.cli.evaluate', 'per-class IoU on raw points, confusion matrix'),
     'demo': ('volmap_ros.cli.demo', 'simulate, segment and score a short cocoon drive'),
     'bench': ('volmap_ros.cli.bench', 'measure the segmentation cycle stage by stage'),

@@ -18,13 +18,14 @@ import logging
 import os
 from pathlib import Path
 import signal
-from typing import Any
+from typing import Any, Sequence
 
 from volmap_ros.cli.common import (add_data_arguments, ArgumentError, check_arguments,
                                    check_output_rule, check_readable_file, data_help, DATA_RULES,
                                    file_inputs, resolve_preset, source_options, spec_inputs)
-from volmap_ros.config import load_preset, VolMapConfig
+from volmap_ros.config import DEFAULT_CLASS_NAMES, load_preset, VolMapConfig
 from volmap_ros.data.augment import Augmentation
+from volmap_ros.data.paste import make_paste, parse_paste_counts, PasteOptions
 from volmap_ros.data.run_frames import frames_for, warn_held_out
 from volmap_ros.learning.distributed import DEVICES, DistContext, setup, teardown
 from volmap_ros.learning.training import (checkpoint_paths, train, TrainingError,
@@ -106,6 +107,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     for field, (flag, text) in AUGMENTATION_FLAGS.items():
         parser.add_argument(flag, type=float, default=getattr(AUGMENTATION, field),
                             help=f'augmentation: {text}')
+    parser.add_argument('--paste-bank', default=DEFAULTS.paste.bank, metavar='FILE',
+                        help='paste augmentation: the object bank (volmap bank --output)')
+    parser.add_argument('--paste', default='', metavar='CLASS=N[,CLASS=N...]',
+                        help='paste augmentation: at most N bank instances of CLASS per scan, '
+                             'e.g. pedestrian=6,cyclist=4,car=2 (default: off)')
+    parser.add_argument('--paste-p', type=float, default=DEFAULTS.paste.probability,
+                        help='paste augmentation: the probability that a scan gets pastes')
     parser.add_argument('--select', choices=('objects', 'present'), default=DEFAULTS.select,
                         help='best epoch by the validation mean IoU over all object classes '
                              '(objects: a class absent from the validation truth counts 0 once '
@@ -122,7 +130,8 @@ TRAIN_RULES = {
     'mirror_p': 'probability', 'intensity_jitter': 'fraction',
     'intensity_noise': 'non_negative', 'drop_sensor_p': 'probability',
     'intensity_log_jitter': 'non_negative', 'scale_jitter': 'fraction',
-    'point_dropout': 'fraction', 'ring_dropout': 'fraction', 'checkpoint_every': 'natural'}
+    'point_dropout': 'fraction', 'ring_dropout': 'fraction', 'checkpoint_every': 'natural',
+    'paste_p': 'probability'}
 """Option -> the check of :func:`volmap_ros.cli.common.check_arguments`."""
 
 
@@ -131,6 +140,10 @@ def check_train_arguments(args: argparse.Namespace) -> None:
     check_arguments(args, TRAIN_RULES)
     check_readable_file('--resume', args.resume)
     check_readable_file('--init', args.init)
+    check_readable_file('--paste-bank', args.paste_bank)
+    if bool(args.paste) != bool(args.paste_bank):
+        raise ArgumentError('--paste and --paste-bank go together: the counts per class and '
+                            'the object bank they are drawn from')
     output = Path(args.output)
     if output.exists() and not output.is_dir():
         raise ArgumentError(f'--output {args.output}: exists and is not a folder')
@@ -142,7 +155,8 @@ def check_train_arguments(args: argparse.Namespace) -> None:
                             'writable folder)')
     check_output_rule({'--output': written_paths(args), '--trace': args.trace},
                       spec_inputs('--data', args.data) + spec_inputs('--val', args.val)
-                      + file_inputs(init=args.init, preset=args.preset, resume=resumed_from(args)))
+                      + file_inputs(init=args.init, preset=args.preset, resume=resumed_from(args),
+                                    paste_bank=args.paste_bank))
 
 
 def written_paths(args: argparse.Namespace) -> list[str]:
@@ -188,7 +202,19 @@ def augmentation_from_args(args: argparse.Namespace) -> Augmentation:
                            for field, (flag, _) in AUGMENTATION_FLAGS.items()})
 
 
-def options_from_args(args: argparse.Namespace) -> TrainOptions:
+def paste_from_args(args: argparse.Namespace, class_names: Sequence[str]) -> PasteOptions:
+    """The :class:`PasteOptions` of ``--paste``, ``--paste-bank`` and ``--paste-p`` (off
+    without ``--paste``); PasteError names a malformed entry or a class not in
+    ``class_names``."""
+    if not args.paste:
+        return PasteOptions()
+    return PasteOptions(bank=args.paste_bank,
+                        counts=parse_paste_counts(args.paste, class_names),
+                        probability=args.paste_p)
+
+
+def options_from_args(args: argparse.Namespace, config: VolMapConfig | None = None
+                      ) -> TrainOptions:
     try:
         widths = tuple(int(w) for w in args.widths.split(','))
     except ValueError:
@@ -201,6 +227,7 @@ def options_from_args(args: argparse.Namespace) -> TrainOptions:
         widths=widths, seed=args.seed, loader_workers=args.loader_workers,
         threads=args.threads,
         augmentation=augmentation_from_args(args),
+        paste=paste_from_args(args, config.class_names if config else DEFAULT_CLASS_NAMES),
         output=args.output, resume=args.resume, init=args.init, max_minutes=args.max_minutes,
         stop_after=args.stop_after, device=args.device, checkpoint_every=args.checkpoint_every,
         trace=args.trace, select=args.select, model=args.model,
@@ -224,10 +251,12 @@ def _train(args: argparse.Namespace) -> int:
     """Join the process group (under torchrun), train, leave it."""
     check_train_arguments(args)
     config = load_preset(resolve_preset(args, list(args.data) + list(args.val)))
-    options = options_from_args(args)
+    options = options_from_args(args, config)
     if options.peer and options.model == 'volmap':
         raise TrainingError('--peer-option is for a peer network (--model squeezeseg or '
                             'pointnet2); VolMapNet takes --widths')
+    if options.paste.enabled:
+        make_paste(options.paste, config)  # a class the bank lacks fails now, not after loading
     if options.checkpoint_every < 0:
         raise TrainingError(f'--checkpoint-every must be >= 0, got {options.checkpoint_every}')
     context = setup(options.device)

@@ -63,13 +63,17 @@ class VolumeDataset(Dataset):
     """In-memory frames -> (volume (C, H, W), target (H, W)) tensors, augmented per epoch.
 
     The augmentation of item ``i`` in epoch ``e`` is drawn from ``seed``, ``e`` and ``i`` only, so
-    a run is repeatable whatever the number of workers.
+    a run is repeatable whatever the number of workers; so is the paste augmentation
+    (``paste(frame, rng)``, :mod:`volmap_ros.data.paste`), applied before it.
     """
 
     def __init__(self, frames: Sequence[LabelledFrame], config: VolMapConfig,
                  augmentation: Augmentation | None = None, seed: int = 0,
-                 transform: Callable[[LabelledFrame], LabelledFrame] | None = None) -> None:
+                 transform: Callable[[LabelledFrame], LabelledFrame] | None = None,
+                 paste: Callable[[LabelledFrame, np.random.Generator], LabelledFrame] | None
+                 = None) -> None:
         self.frames = frames
+        self.paste = paste
         self.config = config
         self.augmentation = augmentation
         self.seed = seed
@@ -85,11 +89,14 @@ class VolumeDataset(Dataset):
         return len(self.frames)
 
     def augmented_frame(self, index: int) -> LabelledFrame:
-        """Frame ``index`` through the transform and this epoch's augmentation (its random draw
-        fixed by the seed, the epoch and the index, so every rank and resume sees the same)."""
+        """Frame ``index`` through the transform, the pastes and this epoch's augmentation (their
+        random draws fixed by the seed, the epoch and the index, so every rank and resume sees
+        the same)."""
         frame = self.frames[index]
         if self.transform is not None:
             frame = self.transform(frame)
+        if self.paste is not None:
+            frame = self.paste(frame, np.random.default_rng((self.seed, self.epoch, index, 2)))
         if self.augmentation is not None:
             rng = np.random.default_rng((self.seed, self.epoch, index))
             frame = self.augmentation(frame, rng)
@@ -119,8 +126,10 @@ class PeerDataset(VolumeDataset):
 
     def __init__(self, frames: Sequence[LabelledFrame], config: VolMapConfig, model: PeerNet,
                  augmentation: Augmentation | None = None, seed: int = 0,
-                 transform: Callable[[LabelledFrame], LabelledFrame] | None = None) -> None:
-        super().__init__(frames, config, augmentation, seed, transform)
+                 transform: Callable[[LabelledFrame], LabelledFrame] | None = None,
+                 paste: Callable[[LabelledFrame, np.random.Generator], LabelledFrame] | None
+                 = None) -> None:
+        super().__init__(frames, config, augmentation, seed, transform, paste)
         self.model = model
 
     def __getitem__(self, index: int) -> tuple[torch.Tensor, torch.Tensor,

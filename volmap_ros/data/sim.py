@@ -26,9 +26,20 @@ def _simulate_seed(args: tuple[VolMapConfig, int, int, tuple[float, float] | Non
                    ) -> list[LabelledFrame]:
     """All frames of one simulated drive (a worker function: picklable arguments)."""
     config, seed, frames, density, ego_body, profile = args
+    simulator = simulator_for(config, seed, density, ego_body, profile)
+    return [frame_from_scans(config, frame, f'sim:{seed}/{number}')
+            for number, frame in enumerate(simulator.frames(frames))]
+
+
+def simulator_for(config: VolMapConfig, seed: int, density: tuple[float, float] | None,
+                  ego_body: bool, profile: str):
+    """The :class:`~volmap_ros.sim.Simulator` of one ``sim:`` seed (the drive its frames come
+    from; the object bank reads its boxes and instances too)."""
     from volmap_ros.sim import SceneConfig, Simulator
     from volmap_ros.sim.scene import kitti_scene
 
+    if profile not in PROFILES:
+        raise DataSourceError(f'simulation profile {profile!r}: expected kitti or nothing')
     value = SceneConfig().density
     if density is not None:
         low, high = density
@@ -39,9 +50,7 @@ def _simulate_seed(args: tuple[VolMapConfig, int, int, tuple[float, float] | Non
         scene = kitti_scene(density=value)
     elif density is not None or not ego_body:
         scene = SceneConfig(density=value, ego_body=ego_body)
-    simulator = Simulator(simulation_rig(config), scene, seed=seed)
-    return [frame_from_scans(config, frame, f'sim:{seed}/{number}')
-            for number, frame in enumerate(simulator.frames(frames))]
+    return Simulator(simulation_rig(config), scene, seed=seed)
 
 
 def simulation_rig(config: VolMapConfig, margin_deg: float = 8.0) -> VolMapConfig:

@@ -52,6 +52,7 @@ from volmap_ros.data.augment import Augmentation
 from volmap_ros.data.dataset import (class_cell_counts, PeerDataset, position_class_counts,
                                      VolumeDataset)
 from volmap_ros.data.frames import LabelledFrame
+from volmap_ros.data.paste import make_paste, PasteOptions
 from volmap_ros.errors import VolmapError
 from volmap_ros.learning.distributed import (DistContext, setup, ShardedBatchSampler,
                                              steps_per_epoch)
@@ -93,6 +94,7 @@ class TrainOptions:
     loader_workers: int = 0
     threads: int = 0
     augmentation: Augmentation = field(default_factory=Augmentation)
+    paste: PasteOptions = field(default_factory=PasteOptions)
     output: str = 'runs/train'
     resume: str = ''
     init: str = ''
@@ -588,10 +590,13 @@ def set_up(config: VolMapConfig, train_frames: Sequence[LabelledFrame], options:
     if options.init and not options.resume:
         network.load_state_dict(load_checkpoint(options.init)['state_dict'])
     counts, weights = network_class_weights(train_frames, config, network)
+    paste = make_paste(options.paste, config)  # None unless --paste
     if isinstance(network, PeerNet):
-        dataset = PeerDataset(train_frames, config, network, options.augmentation, options.seed)
+        dataset = PeerDataset(train_frames, config, network, options.augmentation, options.seed,
+                              paste=paste)
     else:
-        dataset = VolumeDataset(train_frames, config, options.augmentation, options.seed)
+        dataset = VolumeDataset(train_frames, config, options.augmentation, options.seed,
+                                paste=paste)
     steps = steps_per_epoch(len(dataset), options.batch_size)
     network.to(torch.device(context.device))
     if context.distributed and context.device != 'cpu':
