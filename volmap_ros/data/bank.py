@@ -244,6 +244,7 @@ class ObjectBank:
     def save(self, path: str | os.PathLike) -> None:
         """Write the bank to one ``.npz`` atomically (a temporary file renamed over ``path``)."""
         path = Path(path)
+        path.parent.mkdir(parents=True, exist_ok=True)
         arrays = {name: getattr(self, name) for name in (*_POINT_ARRAYS, *_INSTANCE_ARRAYS)}
         arrays['class_names'] = np.array(self.class_names, dtype=np.str_)
         arrays['metadata'] = np.array(json.dumps({**self.metadata, 'version': BANK_VERSION}))
