@@ -154,11 +154,12 @@ def test_occlusion_a_wall_behind_the_pedestrian_loses_its_hidden_points(bank):
     out = result.frame
     pasted = out.labels == CLASS['pedestrian']
     key, distance = bins(out.points)
-    hidden_by = {k: d for k, d in zip(key[pasted], distance[pasted])}
+    nearest_pasted = {}
+    for k, d in zip(key[pasted], distance[pasted]):
+        nearest_pasted[k] = min(d, nearest_pasted.get(k, np.inf))
     # No scan point is left behind a pasted point in its bin ...
-    behind = [k in hidden_by and d > hidden_by[k] for k, d in zip(key[~pasted],
-                                                                   distance[~pasted])]
-    assert not any(behind)
+    assert all(d <= nearest_pasted.get(k, np.inf) for k, d in zip(key[~pasted],
+                                                                  distance[~pasted]))
     # ... and the wall lost exactly its points in the pasted bins.
     wall_key, _ = bins(frame.points.select(hit == 0))
     lost = np.count_nonzero(np.isin(wall_key, key[pasted]))
