@@ -174,6 +174,12 @@ class ScanGrid:
             self.ground_cell = lowest - ground < tall_m
         self.box_of_cell = np.full(self.rows * self.cols, -1, np.int32)
 
+    def blocked_at(self, x: float, y: float) -> bool:
+        """Whether the cell of a vehicle-frame point (x, y) in the grid is blocked."""
+        row, col = int((x - self.x0) / GRID_M), int((y - self.y0) / GRID_M)
+        return bool(self.blocked[row * self.cols + col]) \
+            if 0 <= row < self.rows and 0 <= col < self.cols else True
+
     def footprint(self, box: np.ndarray, margin: float) -> np.ndarray | None:
         """Flat cells whose centres lie in the box's footprint grown by ``margin``; None when
         it reaches out of the grid. ``box``: (7,) vehicle frame."""
@@ -199,7 +205,7 @@ class ScanGrid:
 
     def ground_near(self, box: np.ndarray, window: float) -> float | None:
         """The median lowest z of the ground cells within ``window`` of the box's footprint;
-        None without any."""
+        None with fewer than three."""
         cx, cy, _, length, width, _, yaw = box
         reach = math.hypot(length, width) / 2 + window
         r0 = max(int((cx - reach - self.x0) / GRID_M), 0)
@@ -212,7 +218,9 @@ class ScanGrid:
         ground = self.ground_cell.reshape(shape)[r0:r1, c0:c1]
         if np.count_nonzero(ground) < 3:
             return None
-        return float(np.median(self.lowest.reshape(shape)[r0:r1, c0:c1][ground]))
+        heights = self.lowest.reshape(shape)[r0:r1, c0:c1][ground]
+        middle = len(heights) // 2
+        return float(np.partition(heights, middle)[middle])  # the median (upper for even)
 
 
 class PasteAugmentation:
@@ -321,6 +329,8 @@ class PasteAugmentation:
             moved[6] += turn
             if not all(self._in_roi(x, y) for x, y in _corners(moved)):
                 continue
+            if grid.blocked_at(moved[0], moved[1]):
+                continue  # the centre's cell: the cheap test of most misses
             cells = grid.footprint(moved, options.margin_m)
             if cells is None or grid.blocked[cells].any():
                 continue
