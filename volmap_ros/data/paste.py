@@ -159,19 +159,19 @@ class ScanGrid:
         z = z[inside]
         lowest = np.full(self.rows * self.cols, np.inf, np.float32)
         np.minimum.at(lowest, cell, z)
-        coarse = lowest.reshape(self.rows // 2, 2, self.cols // 2, 2).min(axis=(1, 3))
-        ground = local_ground(coarse.reshape(-1), self.rows // 2, self.cols // 2, 2 * GRID_M,
-                              GROUND_WINDOW_M).astype(np.float32)
-        ground = np.repeat(np.repeat(ground.reshape(self.rows // 2, self.cols // 2), 2, axis=0),
-                           2, axis=1).reshape(-1)
+        highest = np.full(self.rows * self.cols, -np.inf, np.float32)
+        np.maximum.at(highest, cell, z)
+        blocks = (self.rows // 2, 2, self.cols // 2, 2)  # fine cells in the coarse ones
+        coarse = lowest.reshape(blocks).min(axis=(1, 3))
+        ground = local_ground(coarse.reshape(-1), blocks[0], blocks[2], 2 * GRID_M,
+                              GROUND_WINDOW_M).astype(np.float32).reshape(blocks[0], 1,
+                                                                          blocks[2], 1)
+        self.blocked = (highest.reshape(blocks) - ground > tall_m).reshape(-1)
         object_point = labels[inside]
-        blocking = (((object_point > 0) & (object_point != UNLABELLED))
-                    | (z - ground[cell] > tall_m))
-        self.blocked = np.zeros(self.rows * self.cols, bool)
-        self.blocked[cell[blocking]] = True
+        self.blocked[cell[(object_point > 0) & (object_point != UNLABELLED)]] = True
         self.lowest = lowest
         with np.errstate(invalid='ignore'):  # inf - inf in empty windows: not ground
-            self.ground_cell = lowest - ground < tall_m
+            self.ground_cell = (lowest.reshape(blocks) - ground < tall_m).reshape(-1)
         self.box_of_cell = np.full(self.rows * self.cols, -1, np.int32)
 
     def blocked_at(self, x: float, y: float) -> bool:
