@@ -190,6 +190,16 @@ def test_occlusion_a_pasted_instance_behind_a_near_object_loses_its_hidden_point
     assert out.points.xyz[pasted, 2].min() > sight - 0.2
 
 
+def test_an_instance_hidden_whole_is_not_pasted_and_the_scan_stays(bank):
+    pole = (6.0, 6.5, -0.6, 0.6, 0.0, 3.0, 0)  # tall and narrow: ground beside its shadow
+    frame, _ = cast([pole])
+    paste = PasteAugmentation(bank, narrow(KITTI, 6.0), PasteOptions(counts={'pedestrian': 1}))
+    result = paste.paste(frame, np.random.default_rng(2))
+    assert len(result.boxes) == 0 and result.pasted_points == 0
+    assert np.array_equal(result.frame.points.xyz, frame.points.xyz)
+    assert np.array_equal(result.frame.labels, frame.labels)
+
+
 def test_the_same_seed_gives_the_same_scan_another_seed_another(bank):
     frame, _ = cast([CAR])
     paste = PasteAugmentation(bank, KITTI, PasteOptions(counts={'pedestrian': 3, 'car': 1}))

@@ -17,8 +17,9 @@ sweeps):
   azimuths per instance, then it is given up.
 * **Occlusion both ways.** Scan points inside a pasted box go (the bank's instance brings its
   own ground contact); then, per (sensor, ring, azimuth bin) as seen from the sensor, pasted
-  points behind the nearest scan point are dropped, and scan points behind the nearest kept
-  pasted point are removed.
+  points behind the nearest scan point are dropped (an instance left with fewer than
+  ``min_points`` is not pasted at all), and scan points behind the nearest kept pasted point are
+  removed.
 
 Pasted points carry the instance's class, its intensity and ring; their sensor is the rig's
 sensor of the bank's index (a multi-sensor rig takes only instances whose sensor index it has,
@@ -66,6 +67,7 @@ class PasteOptions:
         tall_m: scan points higher than this above the local ground block a footprint.
         occlusion_bin_deg: azimuth bin of the occlusion test (at least the sensor's
             horizontal resolution).
+        min_points: an instance left with fewer visible points is not pasted.
     """
 
     bank: str = ''
@@ -76,6 +78,7 @@ class PasteOptions:
     max_shift_m: float = 0.3
     tall_m: float = 0.3
     occlusion_bin_deg: float = 0.2
+    min_points: int = 5
 
     @property
     def enabled(self) -> bool:
@@ -374,8 +377,8 @@ class PasteAugmentation:
                         sensor.astype(np.uint8), self.layers[sensor])
         pasted_labels = self.class_map[bank.class_index[index_of]][owner].astype(np.uint8)
         scan = frame.points
-        keep_scan = ~_in_boxes(scan.xyz, grid.point_cell, grid.box_of_cell, boxes)
-        keep_pasted = self._occlude(scan, keep_scan, pasted)
+        holder = _box_of_points(scan.xyz, grid.point_cell, grid.box_of_cell, boxes)
+        keep_scan, keep_pasted, shown = self._occlude(scan, holder, pasted, owner, len(placed))
         removed = len(scan) - int(np.count_nonzero(keep_scan))
         kept = np.flatnonzero(keep_pasted)
         points = Points(*(np.concatenate([getattr(scan, f)[keep_scan], getattr(pasted, f)[kept]])
@@ -383,8 +386,8 @@ class PasteAugmentation:
         points, labels = sort_by_sensor(points, np.concatenate([frame.labels[keep_scan],
                                                                 pasted_labels[kept]]))
         classes = self.class_map[bank.class_index[index_of]]
-        return PasteResult(LabelledFrame(points, labels, frame.name), boxes, classes, index_of,
-                           len(kept), removed)
+        return PasteResult(LabelledFrame(points, labels, frame.name), boxes[shown],
+                           classes[shown], index_of[shown], len(kept), removed)
 
     def _columns(self, xyz: np.ndarray, sensor: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(n,) int64 azimuth bin and (n, 3) float32 offset of points (n, 3) from their
@@ -396,18 +399,24 @@ class PasteAugmentation:
         azimuth /= self.bin_rad[sensor].astype(np.float32)
         return azimuth.astype(np.int64), offset
 
-    def _occlude(self, scan: Points, keep_scan: np.ndarray, pasted: Points) -> np.ndarray:
-        """Occlusion both ways, per (sensor, ring, azimuth bin): pasted points behind the
-        nearest scan point of their bin are dropped (-> (P,) bool kept), then scan points
-        behind the nearest kept pasted point are removed from ``keep_scan`` (in place)."""
+    def _occlude(self, scan: Points, holder: np.ndarray, pasted: Points, owner: np.ndarray,
+                 count: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Occlusion both ways, per (sensor, ring, azimuth bin), given the pasted box that holds
+        each scan point (``holder`` (N,), -1: none) and the instance of each pasted point
+        (``owner`` (P,), of ``count``): scan points in a pasted box go; pasted points behind the
+        nearest scan point of their bin are dropped; an instance left with fewer than
+        ``min_points`` is dropped whole (its box keeps its scan points); then scan points
+        behind the nearest kept pasted point go. -> (N,) scan points kept, (P,) pasted points
+        kept, (count,) instances shown."""
+        keep_scan = holder < 0
         pasted_column, pasted_offset = self._columns(pasted.xyz, pasted.sensor)
         pasted_key = (pasted.sensor.astype(np.int64) * 65536 + pasted.ring) * 65536 \
             + pasted_column
         pasted_range = np.sqrt(np.einsum('ij,ij->i', pasted_offset, pasted_offset))
         bins, pasted_bin = np.unique(pasted_key, return_inverse=True)
         # Only the scan points in a pasted instance's azimuth bins can share a bin with it.
-        candidates = np.flatnonzero(keep_scan & np.isin(scan.sensor, np.unique(pasted.sensor))
-                                    if len(self.origin) > 1 else keep_scan)
+        candidates = (np.flatnonzero(np.isin(scan.sensor, np.unique(pasted.sensor)))
+                      if len(self.origin) > 1 else np.arange(len(scan)))
         column, offset = self._columns(scan.xyz[candidates], scan.sensor[candidates])
         used = np.zeros((len(self.origin), int(column.max(initial=0)) + 2), bool)
         used[pasted.sensor, np.minimum(pasted_column, used.shape[1] - 1)] = True
@@ -418,14 +427,18 @@ class PasteAugmentation:
         scan_range = np.sqrt(np.einsum('ij,ij->i', offset, offset))
         position = np.minimum(np.searchsorted(bins, scan_key), len(bins) - 1)
         shared = bins[position] == scan_key
+        occluder = shared & keep_scan[candidates]
         nearest_scan = np.full(len(bins), np.inf, np.float32)
-        np.minimum.at(nearest_scan, position[shared], scan_range[shared])
+        np.minimum.at(nearest_scan, position[occluder], scan_range[occluder])
         keep_pasted = pasted_range <= nearest_scan[pasted_bin]
+        shown = np.bincount(owner[keep_pasted], minlength=count) >= self.options.min_points
+        keep_pasted &= shown[owner]
+        keep_scan |= (holder >= 0) & ~shown[np.maximum(holder, 0)]
         nearest_pasted = np.full(len(bins), np.inf, np.float32)
         np.minimum.at(nearest_pasted, pasted_bin[keep_pasted], pasted_range[keep_pasted])
         hidden = shared & (scan_range > nearest_pasted[position])
         keep_scan[candidates[hidden]] = False
-        return keep_pasted
+        return keep_scan, keep_pasted, shown
 
 
 def _corners(box: np.ndarray) -> list[tuple[float, float]]:
@@ -437,22 +450,24 @@ def _corners(box: np.ndarray) -> list[tuple[float, float]]:
                          (-length / 2, -width / 2), (-length / 2, width / 2))]
 
 
-def _in_boxes(xyz: np.ndarray, point_cell: np.ndarray, box_of_cell: np.ndarray,
-              boxes: np.ndarray) -> np.ndarray:
-    """(N,) bool: the points inside one of the pasted boxes (K, 7); a point's candidate box is
-    the one whose grown footprint holds its cell (footprints do not overlap)."""
+def _box_of_points(xyz: np.ndarray, point_cell: np.ndarray, box_of_cell: np.ndarray,
+                   boxes: np.ndarray) -> np.ndarray:
+    """(N,) int64: the pasted box (of K, (K, 7)) that holds each point, -1 for none; a point's
+    candidate box is the one whose grown footprint holds its cell (footprints do not
+    overlap)."""
     candidate = np.where(point_cell >= 0, box_of_cell[np.maximum(point_cell, 0)], -1)
     near = np.flatnonzero(candidate >= 0)
-    inside = np.zeros(len(xyz), bool)
+    holder = np.full(len(xyz), -1, np.int64)
     if near.size == 0:
-        return inside
+        return holder
     box = boxes[candidate[near]]
     d = xyz[near].astype(np.float64) - box[:, :3]
     cos, sin = np.cos(box[:, 6]), np.sin(box[:, 6])
-    inside[near] = ((np.abs(cos * d[:, 0] + sin * d[:, 1]) <= box[:, 3] / 2)
-                    & (np.abs(-sin * d[:, 0] + cos * d[:, 1]) <= box[:, 4] / 2)
-                    & (np.abs(d[:, 2]) <= box[:, 5] / 2))
-    return inside
+    inside = ((np.abs(cos * d[:, 0] + sin * d[:, 1]) <= box[:, 3] / 2)
+              & (np.abs(-sin * d[:, 0] + cos * d[:, 1]) <= box[:, 4] / 2)
+              & (np.abs(d[:, 2]) <= box[:, 5] / 2))
+    holder[near[inside]] = candidate[near[inside]]
+    return holder
 
 
 def make_paste(options: PasteOptions, config: VolMapConfig) -> PasteAugmentation | None:
