@@ -27,6 +27,7 @@ from volmap_ros.config import load_preset, VolMapConfig
 from volmap_ros.data.augment import Augmentation
 from volmap_ros.data.run_frames import frames_for, warn_held_out
 from volmap_ros.learning.distributed import DEVICES, DistContext, setup, teardown
+from volmap_ros.learning.losses import CLASS_WEIGHTINGS, LOSSES
 from volmap_ros.learning.training import (checkpoint_paths, train, TrainingError,
                                           TrainOptions)
 from volmap_ros.peers import PEERS
@@ -110,9 +111,30 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help='best epoch by the validation mean IoU over all object classes '
                              '(objects: a class absent from the validation truth counts 0 once '
                              'predicted) or over those present in its truth (present)')
+    add_rare_class_arguments(parser)
     parser.add_argument('--no-progress', action='store_true',
                         help='deprecated (use --quiet, which also hides the info logs): no '
                              'progress bars')
+
+
+def add_rare_class_arguments(parser: argparse.ArgumentParser) -> None:
+    """The loss and sampling options for rare classes (volmap_ros.learning.losses, .balance);
+    their defaults train as before."""
+    parser.add_argument('--loss', choices=LOSSES, default=DEFAULTS.loss,
+                        help='ce: weighted cross-entropy (default); focal: ce x (1 - p_t)^gamma; '
+                             'lovasz: Lovasz-softmax (a mean-IoU surrogate); ce+lovasz: the sum')
+    parser.add_argument('--focal-gamma', type=float, default=DEFAULTS.focal_gamma,
+                        help="focal loss's exponent (default %(default)s; 0: ce)")
+    parser.add_argument('--class-weights', choices=CLASS_WEIGHTINGS,
+                        default=DEFAULTS.class_weights,
+                        help='class weights of the cross-entropy: enet 1/ln(1.02 + p) (default),'
+                             ' sqrt-inverse 1/sqrt(p) (mean 1 over the cells), none')
+    parser.add_argument('--class-weight-cap', type=float, default=DEFAULTS.class_weight_cap,
+                        metavar='C', help='cap the class weights at C (default 0: no cap)')
+    parser.add_argument('--balance-frames', type=float, default=DEFAULTS.balance_frames,
+                        metavar='T', help='repeat-factor sampling: a frame holding a class '
+                        'found in a share f < T of the frames is seen sqrt(T / f) times per '
+                        'epoch on average (default 0: off; e.g. 0.3)')
 
 
 TRAIN_RULES = {
@@ -122,7 +144,9 @@ TRAIN_RULES = {
     'mirror_p': 'probability', 'intensity_jitter': 'fraction',
     'intensity_noise': 'non_negative', 'drop_sensor_p': 'probability',
     'intensity_log_jitter': 'non_negative', 'scale_jitter': 'fraction',
-    'point_dropout': 'fraction', 'ring_dropout': 'fraction', 'checkpoint_every': 'natural'}
+    'point_dropout': 'fraction', 'ring_dropout': 'fraction', 'checkpoint_every': 'natural',
+    'focal_gamma': 'non_negative', 'class_weight_cap': 'non_negative',
+    'balance_frames': 'probability'}
 """Option -> the check of :func:`volmap_ros.cli.common.check_arguments`."""
 
 
@@ -204,7 +228,9 @@ def options_from_args(args: argparse.Namespace) -> TrainOptions:
         output=args.output, resume=args.resume, init=args.init, max_minutes=args.max_minutes,
         stop_after=args.stop_after, device=args.device, checkpoint_every=args.checkpoint_every,
         trace=args.trace, select=args.select, model=args.model,
-        peer=peer_options(args.peer_option))
+        peer=peer_options(args.peer_option), loss=args.loss, focal_gamma=args.focal_gamma,
+        class_weights=args.class_weights, class_weight_cap=args.class_weight_cap,
+        balance_frames=args.balance_frames)
 
 
 NO_PROGRESS_DEPRECATED = ('--no-progress is deprecated; use --quiet (no progress bars, no info '

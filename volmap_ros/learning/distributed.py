@@ -10,6 +10,11 @@ epoch), cut into global batches of ``batch_size``; each global batch is split in
 When the batch does not divide by the world size (or for the last, short batch of an epoch),
 the batch is filled up to a multiple of the world size with the first frames of the epoch's
 order, so every rank runs the same number of steps with the same batch size.
+
+With repeat factors (``--balance-frames``, :mod:`volmap_ros.learning.balance`) the epoch's
+order holds each frame as often as the stochastic rounding of its factor says, drawn from the
+seed and the epoch too (:func:`epoch_order`): the epochs' lengths then vary, each known from
+the seed (:func:`epoch_steps`).
 """
 
 from __future__ import annotations
@@ -20,6 +25,7 @@ import math
 import os
 from typing import Iterator, Sequence
 
+import numpy as np
 import torch
 import torch.distributed as dist
 from torch.utils.data import Sampler
@@ -137,16 +143,54 @@ def steps_per_epoch(frames: int, batch_size: int) -> int:
     return math.ceil(frames / batch_size)
 
 
+def epoch_order(frames: int, seed: int, epoch: int,
+                repeat_factors: np.ndarray | None = None) -> list[int]:
+    """The epoch's order of the frames, from ``seed`` and ``epoch`` only.
+
+    Without ``repeat_factors``: ``torch.randperm`` of the frames, the order of the shuffled
+    one-process DataLoader used before this module, so seeds keep their order. With them
+    (F,), each >= 1: frame f appears ``floor(r_f)`` times, once more with probability
+    ``r_f - floor(r_f)`` (stochastic rounding), copy c as the index ``c * frames + f``
+    (:class:`volmap_ros.learning.balance.RepeatedFrames` gives each copy its own augmentation),
+    shuffled.
+    """
+    generator = torch.Generator().manual_seed(seed * 100_003 + epoch)
+    # The draw a shuffled DataLoader makes for its workers' base seed, then its sampler's
+    # permutation: the order one process had before this sampler.
+    torch.empty((), dtype=torch.int64).random_(generator=generator)
+    if repeat_factors is None:
+        return torch.randperm(frames, generator=generator).tolist()
+    factors = torch.as_tensor(np.asarray(repeat_factors, np.float64))
+    whole = torch.floor(factors)
+    copies = (whole + (torch.rand(frames, generator=generator, dtype=torch.float64)
+                       < factors - whole)).long()
+    frame = torch.repeat_interleave(torch.arange(frames), copies)
+    # The copy number of each entry: its rank among the entries of its frame.
+    starts = torch.cumsum(copies, 0) - copies
+    copy = torch.arange(frame.numel()) - torch.repeat_interleave(starts, copies)
+    entries = copy * frames + frame
+    return entries[torch.randperm(entries.numel(), generator=generator)].tolist()
+
+
+def epoch_steps(frames: int, batch_size: int, seed: int, epoch: int,
+                repeat_factors: np.ndarray | None = None) -> int:
+    """Global batches of epoch ``epoch`` (:func:`steps_per_epoch` of its order's length)."""
+    if repeat_factors is None:
+        return steps_per_epoch(frames, batch_size)
+    return steps_per_epoch(len(epoch_order(frames, seed, epoch, repeat_factors)), batch_size)
+
+
 class ShardedBatchSampler(Sampler[list[int]]):
     """This rank's part of each global batch of one epoch, from step ``start_step`` on.
 
-    The epoch's order is ``torch.randperm`` of the frames with a generator seeded from
-    ``seed`` and ``epoch`` only (the order of the shuffled one-process DataLoader used before),
-    so every rank computes the same order and a resumed run the same batches.
+    The epoch's order is :func:`epoch_order` (``torch.randperm`` of the frames with a generator
+    seeded from ``seed`` and ``epoch`` only; with ``repeat_factors``, repeated frames), so every
+    rank computes the same order and a resumed run the same batches.
     """
 
     def __init__(self, frames: int, batch_size: int, seed: int, epoch: int,
-                 rank: int = 0, world_size: int = 1, start_step: int = 0) -> None:
+                 rank: int = 0, world_size: int = 1, start_step: int = 0,
+                 repeat_factors: np.ndarray | None = None) -> None:
         if frames < 1:
             raise DistributedError(f'no frames to sample from (got {frames})')
         self.frames = frames
@@ -154,23 +198,19 @@ class ShardedBatchSampler(Sampler[list[int]]):
         self.rank = rank
         self.world_size = world_size
         self.part = per_rank_batch(batch_size, world_size)
-        self.steps = steps_per_epoch(frames, batch_size)
+        self.order = epoch_order(frames, seed, epoch, repeat_factors)
+        self.steps = steps_per_epoch(len(self.order), batch_size)
         if not 0 <= start_step <= self.steps:
             raise DistributedError(f'start step {start_step} outside the epoch of '
                                    f'{self.steps} steps')
         self.start_step = start_step
-        generator = torch.Generator().manual_seed(seed * 100_003 + epoch)
-        # The draw a shuffled DataLoader makes for its workers' base seed, then its sampler's
-        # permutation: the order one process had before this sampler, so seeds keep their order.
-        torch.empty((), dtype=torch.int64).random_(generator=generator)
-        self.order = torch.randperm(frames, generator=generator).tolist()
 
     def global_batch(self, step: int) -> list[int]:
         """The frames of global batch ``step``, filled up to ``world_size`` equal parts."""
         batch = self.order[step * self.batch_size:(step + 1) * self.batch_size]
         need = self.part * self.world_size - len(batch)
         if need > 0 and self.world_size > 1:
-            batch = batch + [self.order[i % self.frames] for i in range(need)]
+            batch = batch + [self.order[i % len(self.order)] for i in range(need)]
         return batch
 
     def __iter__(self) -> Iterator[list[int]]:

@@ -53,9 +53,12 @@ from volmap_ros.data.dataset import (class_cell_counts, PeerDataset, position_cl
                                      VolumeDataset)
 from volmap_ros.data.frames import LabelledFrame
 from volmap_ros.errors import VolmapError
-from volmap_ros.learning.distributed import (DistContext, setup, ShardedBatchSampler,
-                                             steps_per_epoch)
+from volmap_ros.learning.balance import frame_balance, FrameBalance, RepeatedFrames
+from volmap_ros.learning.distributed import (DistContext, epoch_steps, setup,
+                                             ShardedBatchSampler)
 from volmap_ros.learning.evaluation import evaluate_model
+from volmap_ros.learning.losses import (class_weights as loss_class_weights, describe_loss,
+                                        global_weighted_mean, make_criterion, StepLoss)
 from volmap_ros.metrics import ConfusionMatrix, enet_class_weights, weighted_cross_entropy
 from volmap_ros.model import (checkpoint_kind, load_checkpoint, network_section, save_checkpoint,
                               VolMapNet, VolMapNetConfig)
@@ -78,7 +81,10 @@ class TrainOptions:
     end of each epoch only); ``trace`` a folder for each rank's frames and gradient checksums
     (tests, debugging); ``model`` the network (volmap, or a peer of
     :data:`volmap_ros.peers.PEERS`), ``peer`` overrides of the peer's preset config
-    (``widths`` is VolMapNet's).
+    (``widths`` is VolMapNet's). For rare classes (:mod:`.losses`, :mod:`.balance`; the
+    defaults train as before): ``loss`` ce, focal, lovasz or ce+lovasz, ``focal_gamma``,
+    ``class_weights`` enet, sqrt-inverse or none, ``class_weight_cap`` (0: none),
+    ``balance_frames`` T of repeat-factor sampling (0: off).
     """
 
     epochs: int = 20
@@ -105,6 +111,11 @@ class TrainOptions:
     select: str = 'objects'
     model: str = 'volmap'
     peer: dict[str, Any] = field(default_factory=dict)
+    loss: str = 'ce'
+    focal_gamma: float = 2.0
+    class_weights: str = 'enet'
+    class_weight_cap: float = 0.0
+    balance_frames: float = 0.0
 
     def to_dict(self) -> dict[str, Any]:
         data = asdict(self)
@@ -164,6 +175,15 @@ def network_class_weights(frames: Sequence[LabelledFrame], config: VolMapConfig,
     return counts, enet_class_weights(counts)
 
 
+def network_frame_counts(frames: Sequence[LabelledFrame], config: VolMapConfig,
+                         network: torch.nn.Module) -> np.ndarray:
+    """Labelled cells (a peer: output positions) per class of each frame, counted where
+    :func:`network_class_weights` counts them, for ``--balance-frames``; -> (F, K)."""
+    if isinstance(network, PeerNet):
+        return np.stack([position_class_counts([frame], network) for frame in frames])
+    return np.stack([class_cell_counts([frame], config) for frame in frames])
+
+
 def make_optimizer(model: torch.nn.Module, options: TrainOptions) -> torch.optim.Optimizer:
     if options.optimizer == 'sgd':
         return torch.optim.SGD(model.parameters(), lr=options.lr, momentum=options.momentum,
@@ -189,12 +209,15 @@ def make_scheduler(optimizer: torch.optim.Optimizer, options: TrainOptions, tota
 
 
 def make_loader(dataset: VolumeDataset, options: TrainOptions, epoch: int,
-                context: DistContext = DistContext(), start_step: int = 0) -> DataLoader:
+                context: DistContext = DistContext(), start_step: int = 0,
+                balance: FrameBalance | None = None) -> DataLoader:
     """This rank's batches of an epoch from ``start_step`` on; the order depends on the seed
-    and the epoch only (resumable), the split on the rank (see :mod:`.distributed`)."""
+    and the epoch only (resumable), the split on the rank (see :mod:`.distributed`), the
+    repeats on ``balance`` (``--balance-frames``)."""
     dataset.set_epoch(epoch)
     sampler = ShardedBatchSampler(len(dataset), options.batch_size, options.seed, epoch,
-                                  context.rank, context.world_size, start_step)
+                                  context.rank, context.world_size, start_step,
+                                  balance.frame_factors if balance is not None else None)
     return DataLoader(dataset, batch_sampler=sampler, num_workers=options.loader_workers,
                       pin_memory=context.device != 'cpu')
 
@@ -247,11 +270,8 @@ def _step_loss(logits: torch.Tensor, target: torch.Tensor, class_weights: torch.
     labelled = target != UNLABELLED
     total = F.cross_entropy(logits, target, weight=class_weights, ignore_index=UNLABELLED,
                             reduction='sum')
-    weight, loss_sum = context.all_sum([float(class_weights[target[labelled]].sum()),
-                                        float(total.detach())])
-    if weight <= 0:
-        return logits.sum() * 0.0, 0.0
-    return total * (context.world_size / weight), loss_sum / weight
+    return global_weighted_mean(total, float(class_weights[target[labelled]].sum()), context,
+                                logits)
 
 
 def grad_checksum(model: torch.nn.Module) -> list[float]:
@@ -295,10 +315,11 @@ def train_one_epoch(model: torch.nn.Module, loader: DataLoader, optimizer: torch
                     class_weights: torch.Tensor, epoch: int, class_names: Sequence[str],
                     progress: bool = True, context: DistContext = DistContext(),
                     state: EpochProgress | None = None, start_step: int = 0,
-                    after_step: StepHook | None = None, trace: list | None = None
-                    ) -> tuple[dict[str, Any], bool]:
+                    after_step: StepHook | None = None, trace: list | None = None,
+                    criterion: StepLoss | None = None) -> tuple[dict[str, Any], bool]:
     """One pass over the loader (from ``start_step``); -> (mean loss, cell-level IoU and the
-    throughput; whether ``after_step`` stopped the epoch early).
+    throughput; whether ``after_step`` stopped the epoch early). ``criterion``: the step's
+    loss (:func:`.losses.make_criterion`; None: the weighted cross-entropy).
 
     The progress bar shows the running loss and the running IoU on the training cells
     (augmented, before back-projection) of car, truck and the mean over object classes; under
@@ -321,7 +342,7 @@ def train_one_epoch(model: torch.nn.Module, loader: DataLoader, optimizer: torch
     for step, batch in enumerate(iterator, start=start_step):
         volume, target, extra = _batch_on(device, batch)
         logits = model(volume, **extra)
-        loss, shown = _step_loss(logits, target, class_weights, context)
+        loss, shown = (criterion or _step_loss)(logits, target, class_weights, context)
         optimizer.zero_grad(set_to_none=True)
         loss.backward()
         if trace is not None:
@@ -499,9 +520,10 @@ class Run:
     ``network`` is the bare network (what the checkpoints hold), ``model`` what the steps call:
     the network or, under torchrun, its DistributedDataParallel wrapper (:func:`distribute`);
     ``counts`` and ``weights`` the training frames' class counts and ENet class weights (K,),
-    which a resume replaces with the saved ones; ``steps`` the optimiser steps per epoch;
-    ``trace`` the records of ``--trace`` (None without it); ``progress`` whether this rank
-    shows the progress bar (rank 0 alone).
+    which a resume replaces with the saved ones; ``steps`` the optimiser steps per epoch (with
+    ``balance``, the repeat factors of ``--balance-frames``, those of epoch 0: the epochs'
+    lengths vary, :meth:`steps_of`); ``trace`` the records of ``--trace`` (None without it);
+    ``progress`` whether this rank shows the progress bar (rank 0 alone).
     """
 
     config: VolMapConfig
@@ -516,6 +538,7 @@ class Run:
     counts: np.ndarray
     weights: np.ndarray
     origin: dict[str, Any]
+    balance: FrameBalance | None = None
     model: torch.nn.Module = field(init=False)
     trace: list[dict[str, Any]] | None = field(init=False)
     progress: bool = field(init=False)
@@ -528,6 +551,19 @@ class Run:
         self.trace = [] if self.options.trace else None
         self.progress = self.options.progress and self.context.is_main
         self.last_path, self.best_path, self.export_path = checkpoint_paths(self.options.output)
+
+    def steps_of(self, epoch: int) -> int:
+        """Optimiser steps of epoch ``epoch``: ``steps``, unless ``balance`` varies them."""
+        if self.balance is None:
+            return self.steps
+        return epoch_steps(len(self.dataset), self.options.batch_size, self.options.seed, epoch,
+                           self.balance.frame_factors)
+
+    def steps_before(self, epoch: int) -> int:
+        """Optimiser steps of the epochs before ``epoch`` (the run's step count at its start)."""
+        if self.balance is None:
+            return epoch * self.steps
+        return sum(self.steps_of(e) for e in range(epoch))
 
 
 def checkpoint_paths(output: str | os.PathLike) -> tuple[Path, Path, Path]:
@@ -588,20 +624,31 @@ def set_up(config: VolMapConfig, train_frames: Sequence[LabelledFrame], options:
     if options.init and not options.resume:
         network.load_state_dict(load_checkpoint(options.init)['state_dict'])
     counts, weights = network_class_weights(train_frames, config, network)
+    weights = loss_class_weights(counts, options.class_weights, options.class_weight_cap)
+    make_criterion(options.loss, options.focal_gamma)  # a bad loss fails before training
     if isinstance(network, PeerNet):
         dataset = PeerDataset(train_frames, config, network, options.augmentation, options.seed)
     else:
         dataset = VolumeDataset(train_frames, config, options.augmentation, options.seed)
-    steps = steps_per_epoch(len(dataset), options.batch_size)
+    balance = None
+    if options.balance_frames:
+        balance = frame_balance(network_frame_counts(train_frames, config, network),
+                                options.balance_frames)
+        dataset = RepeatedFrames(dataset)
+    repeats = balance.frame_factors if balance is not None else None
+    steps = epoch_steps(len(dataset), options.batch_size, options.seed, 0, repeats)
     network.to(torch.device(context.device))
     if context.distributed and context.device != 'cpu':
         # BatchNorm over the global batch; gloo on CPU has no SyncBatchNorm (each rank its own).
         network = torch.nn.SyncBatchNorm.convert_sync_batchnorm(network)
     optimizer = make_optimizer(network, options)
     # The schedule spans all epochs, also when --stop-after runs only some of them now.
-    scheduler = make_scheduler(optimizer, options, steps * options.epochs)
+    total_steps = (steps * options.epochs if balance is None else
+                   sum(epoch_steps(len(dataset), options.batch_size, options.seed, epoch,
+                                   repeats) for epoch in range(options.epochs)))
+    scheduler = make_scheduler(optimizer, options, total_steps)
     return Run(config, options, context, sources, network, dataset, steps, optimizer, scheduler,
-               counts, weights, origin)
+               counts, weights, origin, balance)
 
 
 def resume_state(run: Run, checkpoint: dict[str, Any]) -> RunState:
@@ -624,12 +671,15 @@ def resume_state(run: Run, checkpoint: dict[str, Any]) -> RunState:
     elif tuple(checkpoint['model_config']['widths']) != tuple(options.widths):
         raise TrainingError(f'{path} has widths {checkpoint["model_config"]["widths"]}'
                             f', not {list(options.widths)}')
-    saved_steps = int(extra.get('steps_per_epoch', run.steps))
+    # The steps of the saved epoch: with --balance-frames each epoch has its own.
+    steps = run.steps_of(int(extra.get('epoch', 0)))
+    saved_steps = int(extra.get('steps_per_epoch', steps))
     # The sampler's position means nothing over other data or another batch.
-    if saved_steps != run.steps:
+    if saved_steps != steps:
         raise TrainingError(f'{path} ran {saved_steps} steps per epoch, this run '
-                            f'{run.steps} ({len(run.dataset)} frames, batch {options.batch_size}):'
-                            ' not the same data or batch')
+                            f'{steps} ({len(run.dataset)} frames, batch {options.batch_size}, '
+                            f'--balance-frames {options.balance_frames:g}):'
+                            ' not the same data, batch or balance')
     run.network.load_state_dict(checkpoint['state_dict'])
     run.optimizer.load_state_dict(extra['optimizer'])
     if run.scheduler is not None and extra.get('scheduler'):
@@ -642,8 +692,8 @@ def resume_state(run: Run, checkpoint: dict[str, Any]) -> RunState:
                      history=list(extra.get('history', [])),
                      best_metric=[float(v) for v in extra.get('best_metric', [-1.0, -math.inf])],
                      elapsed_before=float(extra.get('elapsed_s', 0.0)))
-    done = int(extra.get('step', run.steps))
-    if done < run.steps:  # saved mid-epoch: that epoch goes on from the next step
+    done = int(extra.get('step', steps))
+    if done < steps:  # saved mid-epoch: that epoch goes on from the next step
         state.epoch, state.step = int(extra['epoch']), done
         state.epoch_progress = EpochProgress.from_dict(len(run.config.class_names),
                                                        extra.get('epoch_progress', {}))
@@ -667,7 +717,8 @@ def checkpoint_extra(run: Run, state: RunState, running: EpochProgress | None
     """Everything ``--resume`` needs after ``state.step`` steps of ``state.epoch`` (``running``:
     the figures of that epoch so far, None once it is complete)."""
     elapsed = state.elapsed_s()
-    return {'epoch': state.epoch, 'step': state.step, 'steps_per_epoch': run.steps,
+    return {'epoch': state.epoch, 'step': state.step,
+            'steps_per_epoch': run.steps_of(state.epoch),
             'optimizer': run.optimizer.state_dict(),
             'scheduler': run.scheduler.state_dict() if run.scheduler is not None else {},
             'history': state.history, 'best_metric': state.best_metric, 'elapsed_s': elapsed,
@@ -701,8 +752,14 @@ def _log_start(run: Run, state: RunState, train_count: int, val_count: int) -> N
              f'{options.lr:g}, {options.epochs} epochs, {torch.get_num_threads()} threads; '
              f'labelled cells per class {state.counts.tolist()}, ENet weights '
              f'{[round(float(w), 2) for w in state.weights]}')
+    if options.loss != 'ce' or options.class_weights != 'enet' or options.class_weight_cap:
+        LOG.info(describe_loss(options.loss, options.focal_gamma, options.class_weights,
+                               options.class_weight_cap))
+    if run.balance is not None:
+        LOG.info(run.balance.describe(run.config.class_names))
     if state.step:
-        LOG.info(f'resuming epoch {state.epoch} at step {state.step} of {run.steps}')
+        LOG.info(f'resuming epoch {state.epoch} at step {state.step} of '
+                 f'{run.steps_of(state.epoch)}')
 
 
 def _after_step(run: Run, state: RunState, stop: StopRequest, done: int,
@@ -712,9 +769,9 @@ def _after_step(run: Run, state: RunState, stop: StopRequest, done: int,
     stopping = run.context.any_rank(stop.signal is not None)
     state.step = done
     every = run.options.checkpoint_every
-    due = bool(every) and (state.epoch * run.steps + done) % every == 0
+    due = bool(every) and (run.steps_before(state.epoch) + done) % every == 0
     # The epoch's last step is saved by select_and_save, with the validation.
-    if done < run.steps and (stopping or due):
+    if done < run.steps_of(state.epoch) and (stopping or due):
         _save(run, run.last_path, checkpoint_extra(run, state, running))
     return stopping
 
@@ -722,7 +779,8 @@ def _after_step(run: Run, state: RunState, stop: StopRequest, done: int,
 def run_epoch(run: Run, state: RunState, stop: StopRequest) -> dict[str, Any] | None:
     """Epoch ``state.epoch`` from step ``state.step`` on, with its mid-epoch checkpoints; -> its
     figures (:func:`train_one_epoch`), None when a signal stopped it before its last step."""
-    loader = make_loader(run.dataset, run.options, state.epoch, run.context, state.step)
+    loader = make_loader(run.dataset, run.options, state.epoch, run.context, state.step,
+                         run.balance)
     if run.trace is not None:
         run.trace.append({'epoch': state.epoch, 'frames': list(loader.batch_sampler)})
     class_weights = torch.from_numpy(np.asarray(state.weights, np.float32)).to(
@@ -730,12 +788,14 @@ def run_epoch(run: Run, state: RunState, stop: StopRequest) -> dict[str, Any] | 
     stats, stopped = train_one_epoch(
         run.model, loader, run.optimizer, run.scheduler, class_weights, state.epoch,
         run.config.class_names, run.progress, run.context, state.epoch_progress, state.step,
-        partial(_after_step, run, state, stop), run.trace)
+        partial(_after_step, run, state, stop), run.trace,
+        make_criterion(run.options.loss, run.options.focal_gamma))
     if stopped:
         state.interrupted = stop.name or 'signal'
-        if state.step < run.steps:
+        if state.step < run.steps_of(state.epoch):
             LOG.info(f'{state.interrupted}: stopped in epoch {state.epoch} after step '
-                     f'{state.step} of {run.steps}; state saved in {run.last_path}, '
+                     f'{state.step} of {run.steps_of(state.epoch)}; state saved in '
+                     f'{run.last_path}, '
                      f'continue with --resume {run.last_path}')
             return None
     stats['epoch'] = state.epoch
@@ -756,7 +816,7 @@ def select_and_save(run: Run, state: RunState, stats: dict[str, Any],
     state.history.append(stats)
     improved = metric > state.best_metric
     state.best_metric = max(state.best_metric, metric)
-    state.step = run.steps
+    state.step = run.steps_of(state.epoch)
     extra = checkpoint_extra(run, state, None)
     _save(run, run.last_path, extra)
     if improved:
