@@ -161,9 +161,12 @@ def epoch_order(frames: int, seed: int, epoch: int,
     if repeat_factors is None:
         return torch.randperm(frames, generator=generator).tolist()
     factors = torch.as_tensor(np.asarray(repeat_factors, np.float64))
-    whole = torch.floor(factors)
-    copies = (whole + (torch.rand(frames, generator=generator, dtype=torch.float64)
-                       < factors - whole)).long()
+    copies = torch.floor(factors)
+    fraction = factors - copies
+    if bool((fraction > 0).any()):  # integer factors draw nothing: all 1 is the plain order
+        copies = copies + (torch.rand(frames, generator=generator, dtype=torch.float64)
+                           < fraction)
+    copies = copies.long()
     frame = torch.repeat_interleave(torch.arange(frames), copies)
     # The copy number of each entry: its rank among the entries of its frame.
     starts = torch.cumsum(copies, 0) - copies

@@ -671,6 +671,10 @@ def resume_state(run: Run, checkpoint: dict[str, Any]) -> RunState:
     elif tuple(checkpoint['model_config']['widths']) != tuple(options.widths):
         raise TrainingError(f'{path} has widths {checkpoint["model_config"]["widths"]}'
                             f', not {list(options.widths)}')
+    saved_balance = float(extra.get('training', {}).get('options', {}).get('balance_frames', 0))
+    if saved_balance != options.balance_frames:
+        raise TrainingError(f'{path} ran with --balance-frames {saved_balance:g}, this run '
+                            f'{options.balance_frames:g}: not the same epoch order')
     # The steps of the saved epoch: with --balance-frames each epoch has its own.
     steps = run.steps_of(int(extra.get('epoch', 0)))
     saved_steps = int(extra.get('steps_per_epoch', steps))
@@ -750,7 +754,8 @@ def _log_start(run: Run, state: RunState, train_count: int, val_count: int) -> N
     LOG.info(f'training on {train_count} frames ({run.steps} batches of '
              f'{options.batch_size}), validating on {val_count}; {options.optimizer} lr '
              f'{options.lr:g}, {options.epochs} epochs, {torch.get_num_threads()} threads; '
-             f'labelled cells per class {state.counts.tolist()}, ENet weights '
+             f'labelled cells per class {state.counts.tolist()}, '
+             f'{"ENet" if options.class_weights == "enet" else options.class_weights} weights '
              f'{[round(float(w), 2) for w in state.weights]}')
     if options.loss != 'ce' or options.class_weights != 'enet' or options.class_weight_cap:
         LOG.info(describe_loss(options.loss, options.focal_gamma, options.class_weights,
