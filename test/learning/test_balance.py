@@ -98,8 +98,8 @@ def options(tmp_path, name, **overrides):
     return TrainOptions(**values)
 
 
-def test_a_balanced_run_stopped_mid_epoch_resumes_bit_for_bit(tmp_path, cocoon, frames,
-                                                             monkeypatch, caplog):
+def test_a_balanced_run_stopped_mid_epoch_resumes_bit_for_bit(
+        tmp_path, cocoon, frames, monkeypatch, caplog):
     with caplog.at_level(logging.INFO, logger='volmap_ros.learning.training'):
         straight = train(cocoon, frames, [], options(tmp_path, 'straight'))
     assert 'frames per epoch expected (of 12)' in caplog.text
