@@ -643,9 +643,8 @@ def set_up(config: VolMapConfig, train_frames: Sequence[LabelledFrame], options:
         network = torch.nn.SyncBatchNorm.convert_sync_batchnorm(network)
     optimizer = make_optimizer(network, options)
     # The schedule spans all epochs, also when --stop-after runs only some of them now.
-    total_steps = (steps * options.epochs if balance is None else
-                   sum(epoch_steps(len(dataset), options.batch_size, options.seed, epoch,
-                                   repeats) for epoch in range(options.epochs)))
+    total_steps = sum(epoch_steps(len(dataset), options.batch_size, options.seed, epoch,
+                                  repeats) for epoch in range(options.epochs))
     scheduler = make_scheduler(optimizer, options, total_steps)
     return Run(config, options, context, sources, network, dataset, steps, optimizer, scheduler,
                counts, weights, origin, balance)
