@@ -37,6 +37,7 @@
       precision: auto       # auto | fp32 | bf16 | int8 (OpenVINO; auto: fastest within fp32's IoU)
       check_rig: true       # refuse weights trained on another grid
       ground_filter: 0.0    # m above the local ground below which labels become background
+      point_head: false     # weights with a point head run it; true: require one
     sync:
       tolerance: 0.04       # clouds whose stamps lie within this of a group's first are one cycle
       timeout: 0.06         # run with what came this long after a group's first cloud

@@ -30,6 +30,7 @@
       precision: auto
       check_rig: true
       ground_filter: 0.25   # m: labelled points this near the local ground become background
+      point_head: false     # weights with a point head run it; true: require one
     sync:
       tolerance: 0.04
       timeout: 0.06

@@ -140,6 +140,9 @@ class ModelConfig:
     # under a car's edge is car. The local ground: the lowest point within GROUND_WINDOW_M.
     ground_filter: float = param(0.0, 'm; labelled points lower than this above the local ground '
                                  'become background (0: off)')
+    # Weights with a point head always run it; true refuses weights without one.
+    point_head: bool = param(False, 'require a point head (labels per point, not per cell) in '
+                             'the weights; weights with one run it either way')
 
 
 @dataclass(frozen=True)

@@ -30,6 +30,7 @@ import importlib
 import importlib.util
 import io
 import logging
+import math
 import os
 from pathlib import Path
 from typing import Any, Callable, Protocol, Sequence
@@ -42,6 +43,7 @@ from torch import nn
 from volmap_ros.config import BACKENDS, PRECISIONS, VolMapConfig
 from volmap_ros.errors import VolmapError
 from volmap_ros.model import resolve_weights, shipped_weights_path, VolMapNet
+from volmap_ros.point_head import HeadWeights
 from volmap_ros.precision import (cache_key, cache_path, candidates, check_frames_header,
                                   cpu_flags, cpu_precisions, decide, Decision, load_check_frames,
                                   measure, read_cached, Trial, write_cached)
@@ -65,12 +67,38 @@ class EngineUnavailable(VolmapError, RuntimeError):
 
 
 class InferenceEngine(Protocol):
-    """What the pipeline calls once per cycle."""
+    """What the pipeline calls once per cycle.
+
+    ``point_head`` is the network's point head as numpy arrays (None: cells only); with one,
+    the pipeline calls :meth:`point_inputs` instead, which also returns the head's cell term.
+    """
 
     name: str
+    point_head: HeadWeights | None
 
     def __call__(self, volume: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(C, H, W) float32 -> (class (H, W) uint8, softmax probability (H, W) float32)."""
+
+    def point_inputs(self, volume: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(C, H, W) -> class (H, W), probability (H, W) and the point head's cell term
+        (H * W, hidden) float32, one contiguous row per cell."""
+
+
+def head_weights(model: nn.Module) -> HeadWeights | None:
+    """The per-point part of ``model``'s point head as float32 arrays; None without one."""
+    head = getattr(model, 'point_head', None)
+    if head is None:
+        return None
+    with torch.no_grad():
+        return HeadWeights(
+            np.ascontiguousarray(head.point.weight.detach().float().cpu().numpy().T),
+            np.ascontiguousarray(head.out.weight.detach().float().cpu().numpy().T),
+            np.ascontiguousarray(head.out.bias.detach().float().cpu().numpy()))
+
+
+def _cell_rows(cell_term: np.ndarray) -> np.ndarray:
+    """A (H, W, hidden) cell term (a batch axis of 1 allowed) -> (H * W, hidden) contiguous."""
+    return np.ascontiguousarray(cell_term.reshape(-1, cell_term.shape[-1]), np.float32)
 
 
 def set_threads(threads: int) -> int:
@@ -153,27 +181,53 @@ class EagerEngine:
         if fold_bn:
             model = fold_batchnorm(model)
         self.model = model.eval().to(memory_format=torch.channels_last)
+        self.point_head = head_weights(self.model)
+
+    @staticmethod
+    def _input(volume: np.ndarray) -> torch.Tensor:
+        return torch.from_numpy(volume).unsqueeze(0).contiguous(memory_format=torch.channels_last)
 
     def logits(self, volume: np.ndarray) -> torch.Tensor:
         """(C, H, W) float32 -> (K, H, W) logits."""
-        x = torch.from_numpy(volume).unsqueeze(0).contiguous(memory_format=torch.channels_last)
         with torch.inference_mode():
-            return self.model(x)[0]
+            return self.model(self._input(volume))[0]
 
     def __call__(self, volume: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         return label_confidence(self.logits(volume))
 
+    def point_inputs(self, volume: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        with torch.inference_mode():
+            logits, cell_term = self.model.head_inputs(self._input(volume))
+        return (*label_confidence(logits[0]), _cell_rows(cell_term.numpy()))
+
 
 class _LabelHead(nn.Module):
-    """Network + softmax + max over classes, for graphs that return (label, probability)."""
+    """Network + softmax + max over classes, for graphs that return (label, probability) and,
+    for a network with a point head, its cell term (1, H, W, hidden) third."""
+
+    def __init__(self, model: nn.Module) -> None:
+        super().__init__()
+        self.model = model
+
+    def forward(self, x: torch.Tensor) -> tuple[torch.Tensor, ...]:
+        if getattr(self.model, 'point_head', None) is None:
+            probability, label = torch.softmax(self.model(x), dim=1).max(dim=1)
+            return label.to(torch.uint8), probability
+        logits, cell_term = self.model.head_inputs(x)
+        probability, label = torch.softmax(logits, dim=1).max(dim=1)
+        return label.to(torch.uint8), probability, cell_term
+
+
+class _WithCellTerm(nn.Module):
+    """Network -> (logits, cell term): the graph of a network with a point head that returns
+    logits (ONNX Runtime)."""
 
     def __init__(self, model: nn.Module) -> None:
         super().__init__()
         self.model = model
 
     def forward(self, x: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
-        probability, label = torch.softmax(self.model(x), dim=1).max(dim=1)
-        return label.to(torch.uint8), probability
+        return self.model.head_inputs(x)
 
 
 def _require(backend: str) -> None:
@@ -195,7 +249,8 @@ def _import(backend: str, package: str) -> Any:
 
 def export_onnx(model: nn.Module, input_shape: Sequence[int], with_head: bool = False) -> bytes:
     """The network as an ONNX model (bytes) for input (1, C, H, W); ``with_head`` makes it return
-    (label (1, H, W) uint8, probability (1, H, W) float32) instead of logits (1, K, H, W).
+    (label (1, H, W) uint8, probability (1, H, W) float32) instead of logits (1, K, H, W). A
+    network with a point head returns its cell term (1, H, W, hidden) as a further output.
 
     Exports a frozen eval-mode copy (the exporter restores the training flags of what it is
     given, recursively, so the caller's model is never handed to it).
@@ -203,10 +258,13 @@ def export_onnx(model: nn.Module, input_shape: Sequence[int], with_head: bool = 
     if importlib.util.find_spec('onnx') is None:
         raise EngineUnavailable('ONNX export needs the Python package onnx (pip install onnx)')
     network = fold_batchnorm(model)
-    module = (_LabelHead(network) if with_head else network).eval()
+    point = getattr(network, 'point_head', None) is not None
+    module = (_LabelHead(network) if with_head else _WithCellTerm(network) if point
+              else network).eval()
     example = torch.zeros((1, *input_shape), dtype=torch.float32)
     buffer = io.BytesIO()
-    names = ['label', 'probability'] if with_head else ['logits']
+    names = (['label', 'probability'] if with_head else ['logits']) + (
+        ['cell_term'] if point else [])
     try:
         with warnings.catch_warnings(), torch.no_grad():
             warnings.simplefilter('ignore')
@@ -241,14 +299,22 @@ class OnnxRuntimeEngine:
         except Exception as exc:  # noqa: BLE001 - ORT's errors derive from Exception only
             raise EngineUnavailable(f'ONNX Runtime could not load the graph: {exc}') from None
         self._input = self.session.get_inputs()[0].name
+        self.point_head = head_weights(model)
+
+    def _run(self, volume: np.ndarray) -> list[np.ndarray]:
+        x = np.ascontiguousarray(volume, dtype=np.float32)[None]
+        return self.session.run(None, {self._input: x})
 
     def logits(self, volume: np.ndarray) -> np.ndarray:
         """(C, H, W) float32 -> (K, H, W) logits."""
-        x = np.ascontiguousarray(volume, dtype=np.float32)[None]
-        return self.session.run(None, {self._input: x})[0][0]
+        return self._run(volume)[0][0]
 
     def __call__(self, volume: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         return label_confidence_numpy(self.logits(volume))
+
+    def point_inputs(self, volume: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        logits, cell_term = self._run(volume)[:2]
+        return (*label_confidence_numpy(logits[0]), _cell_rows(cell_term))
 
 
 class OpenVinoEngine:
@@ -298,6 +364,10 @@ class OpenVinoEngine:
         if actual != (ov.Type.bf16 if precision == 'bf16' else ov.Type.f32):
             raise EngineUnavailable(f'{self.name}: OpenVINO runs at {actual}, not {hint}')
         self._request = self._compiled.create_infer_request()
+        self.point_head = head_weights(model)
+        if self.point_head is not None and len(self._compiled.outputs) < 3:
+            raise EngineUnavailable(f'{self.name}: the graph has no point-head output (an IR '
+                                    'exported without the head)')
 
     def _graph(self, ov: Any, core: Any, model: nn.Module, onnx: bytes | None,
                digest: str | None) -> Any:
@@ -351,6 +421,11 @@ class OpenVinoEngine:
         outputs = self._request.infer(x, share_inputs=True, share_outputs=False)
         return outputs[0][0], outputs[1][0]
 
+    def point_inputs(self, volume: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        x = np.ascontiguousarray(volume, dtype=np.float32)[None]
+        outputs = self._request.infer(x, share_inputs=True, share_outputs=False)
+        return outputs[0][0], outputs[1][0], _cell_rows(outputs[2])
+
 
 INT8_RT_KEY = ['volmap', 'weights_sha256']
 """Where an int8 IR records the :func:`model_digest` of the weights it was quantised from."""
@@ -394,11 +469,21 @@ def _verify(engine: InferenceEngine, model: nn.Module, backend: str,
             input_shape: Sequence[int]) -> None:
     """EngineUnavailable unless ``engine`` agrees with eager on :func:`check_volume`."""
     min_same, max_diff = _CHECK_LIMITS[getattr(engine, 'precision', 'fp32')]
-    same, diff = agreement(engine, EagerEngine(model, fold_bn=True), check_volume(input_shape))
+    reference = EagerEngine(model, fold_bn=True)
+    volume = check_volume(input_shape)
+    same, diff = agreement(engine, reference, volume)
     if same < min_same or not diff <= max_diff:
         raise EngineUnavailable(f'{backend}: disagrees with eager on the check volume '
                                 f'({same:.4%} same class, max probability difference '
                                 f'{diff:.2g})')
+    if reference.point_head is not None:
+        term, ref_term = engine.point_inputs(volume)[2], reference.point_inputs(volume)[2]
+        scale = max(float(np.abs(ref_term).max()), 1.0)
+        gap = float(np.abs(term - ref_term).max()) / scale if term.shape == ref_term.shape \
+            else math.inf
+        if not gap <= max_diff:
+            raise EngineUnavailable(f'{backend}: its point-head cell term disagrees with '
+                                    f"eager's on the check volume (relative gap {gap:.2g})")
 
 
 def _build(model: nn.Module, backend: str, input_shape: Sequence[int]) -> InferenceEngine:
@@ -565,6 +650,7 @@ class DeferredEngine:
         self._assets = assets
         self._engine: InferenceEngine | None = None
         self._shape: tuple[int, ...] | None = None
+        self.point_head = head_weights(self._model)
 
     @property
     def name(self) -> str:
@@ -580,13 +666,19 @@ class DeferredEngine:
         """The built engine's precision decision (None before the first call)."""
         return getattr(self._engine, 'decision', None)
 
-    def __call__(self, volume: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    def _built(self, volume: np.ndarray) -> InferenceEngine:
         if self._engine is None or volume.shape != self._shape:
             self._engine = make_engine(self._model, self._backend, volume.shape,
                                        strict=self._strict, precision=self._precision,
                                        assets=self._assets)
             self._shape = tuple(volume.shape)
-        return self._engine(volume)
+        return self._engine
+
+    def __call__(self, volume: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        return self._built(volume)(volume)
+
+    def point_inputs(self, volume: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        return self._built(volume).point_inputs(volume)
 
 
 def make_engine(model: VolMapNet | nn.Module, backend: str = 'auto',

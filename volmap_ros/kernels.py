@@ -24,6 +24,8 @@ numpy stage in the same order, bit for bit):
   decided by numpy's arctan2 afterwards, as the numpy stage decides them.
 * ``_ground`` (``volume.local_ground``) and ``_backproject`` (back-projection and the ground
   filter's height test, in float64, over the ROI points).
+* ``_point_head`` (:mod:`volmap_ros.point_head`: the point features and the head's MLP per
+  ROI point, blocks of HEAD_BLOCK points, then the ground filter's test).
 * ``_output`` (``pipeline.output_points``): the 24-byte records as six uint32 words.
 
 A call whose inputs the kernels do not cover (other dtypes, an azimuth field of view in
@@ -43,6 +45,8 @@ from volmap_ros.config import KERNELS
 from volmap_ros.errors import VolmapError
 from volmap_ros.fusion import _field_as, Points, SensorFrontend
 from volmap_ros.fusion import SensorTransformResult
+from volmap_ros.point_head import (EXP2_COEFFICIENTS, HEIGHT_CLIP_M, HeadWeights, LOG2E,
+                                   POINT_FEATURES, RANGE_M)
 from volmap_ros.volume import EncodedVolume, MIN_OCCUPIED_VALUE, OUTSIDE_ROI, UNLABELLED
 from volmap_ros.volume import VolumeEncoder
 
@@ -51,6 +55,12 @@ MODES = KERNELS
 
 BAND = -2
 """Cell index the volume kernel gives a point in the azimuth band (decided afterwards)."""
+
+# The point head's constants, as globals the compiled kernel freezes (float32 like numpy's).
+POINT_FEATURE_COUNT = len(POINT_FEATURES)
+HEIGHT_CLIP = np.float32(HEIGHT_CLIP_M)
+RANGE_SCALE = np.float32(1.0 / RANGE_M)
+E0, E1, E2, E3, E4, E5, E6 = EXP2_COEFFICIENTS
 
 
 class KernelsError(VolmapError, ValueError):
@@ -253,6 +263,104 @@ def _backproject(index, cell, classes, confidence, want_ground, ground, threshol
         confidence_out[i] = confidence[c]
 
 
+HEAD_BLOCK = 64
+"""Points per block of the point head's kernel: its features, hidden layer and logits are
+(rows, HEAD_BLOCK) arrays, so that each step is one loop over the block's points, which LLVM
+vectorises (a loop over the 16 hidden units or the classes of one point does not)."""
+
+HEAD_HIDDEN = 16
+"""The hidden width the kernel is compiled for (the default ``PointHead``); another width runs
+the numpy stage."""
+
+
+def _point_head(index, cell, x, y, z, intensity, ring, layers, lowest, ground, cell_term,
+                w_point, w_out, b_out, x_min, y_min, inverse, intensity_scale, want_ground,
+                threshold, labels, confidence_out):  # pragma: no cover - compiled
+    """The point head over the (M,) ROI points: point_head.point_features, then
+    point_head.evaluate_head (the same float32 operations in the same order, exp included),
+    then the ground filter's test as in ``_backproject``; the (N,) outputs come filled with
+    UNLABELLED and 0."""
+    hidden = HEAD_HIDDEN  # a constant: LLVM unrolls the loops over it (twice as fast)
+    classes = w_out.shape[1]
+    block = HEAD_BLOCK
+    features = np.empty((POINT_FEATURE_COUNT, block), np.float32)
+    acc = np.empty((hidden, block), np.float32)
+    logits = np.empty((classes, block), np.float32)
+    best = np.empty(block, np.float32)
+    label = np.empty(block, np.uint8)
+    total = np.empty(block, np.float32)
+    clip = np.float32(HEIGHT_CLIP)
+    for start in range(0, index.shape[0], block):
+        count = min(block, index.shape[0] - start)
+        for j in range(count):
+            i = index[start + j]
+            c = cell[start + j]
+            xi, yi, zi = x[i], y[i], z[i]
+            t = (xi - x_min) * inverse
+            features[0, j] = t - np.floor(t) - np.float32(0.5)
+            t = (yi - y_min) * inverse
+            features[1, j] = t - np.floor(t) - np.float32(0.5)
+            v = zi - np.float32(ground[c])
+            features[2, j] = v if v < clip else clip
+            v = zi - lowest[c]
+            features[3, j] = v if v < clip else clip
+            features[4, j] = np.sqrt(xi * xi + yi * yi) * np.float32(RANGE_SCALE)
+            v = intensity[i] * intensity_scale
+            v = v if v > np.float32(0.0) else np.float32(0.0)
+            features[5, j] = v if v < np.float32(1.0) else np.float32(1.0)
+            top = np.float32(layers[i]) - np.float32(1.0)
+            features[6, j] = np.float32(ring[i]) / (top if top > np.float32(1.0)
+                                                     else np.float32(1.0))
+            v = zi if zi < clip else clip
+            features[7, j] = v if v > -clip else -clip
+            for h in range(hidden):
+                acc[h, j] = cell_term[c, h]
+        for h in range(hidden):
+            for j in range(count):
+                a = acc[h, j]
+                for q in range(POINT_FEATURE_COUNT):
+                    a = a + features[q, j] * w_point[q, h]
+                acc[h, j] = a if a > np.float32(0.0) else np.float32(0.0)
+        for o in range(classes):
+            for j in range(count):
+                a = b_out[o]
+                for h in range(hidden):
+                    a = a + acc[h, j] * w_out[h, o]
+                logits[o, j] = a
+        for j in range(count):
+            best[j] = logits[0, j]
+            label[j] = 0
+            total[j] = np.float32(0.0)
+        for o in range(1, classes):
+            for j in range(count):
+                v = logits[o, j]
+                better = v > best[j]
+                best[j] = v if better else best[j]
+                label[j] = np.uint8(o) if better else label[j]
+        for o in range(classes):
+            for j in range(count):
+                t = (logits[o, j] - best[j]) * LOG2E
+                t = t if t > np.float32(-126.0) else np.float32(-126.0)
+                n = np.floor(t)
+                f = t - n
+                v = E0
+                v = v * f + E1
+                v = v * f + E2
+                v = v * f + E3
+                v = v * f + E4
+                v = v * f + E5
+                v = v * f + E6
+                total[j] = total[j] + v * np.int32((np.int32(n) + np.int32(127))
+                                                   << np.int32(23)).view(np.float32)
+        for j in range(count):
+            i = index[start + j]
+            value = label[j]
+            if want_ground and np.float64(z[i]) - ground[cell[start + j]] < threshold:
+                value = np.uint8(0)
+            labels[i] = value
+            confidence_out[i] = np.float32(1.0) / total[j]
+
+
 def _output(x, y, z, intensity, labels, confidence, sensor, ring, words
             ):  # pragma: no cover - compiled
     """The 24-byte OUTPUT_DTYPE records (little-endian) as (6 N,) uint32 words: x, y, z,
@@ -288,6 +396,10 @@ _SIGNATURES = {
     '_ground': 'void(float32[::1], int64, int64, int64, float32[::1], float64[::1])',
     '_backproject': 'void(int64[::1], int64[::1], uint8[::1], float32[::1], boolean, '
                     'float64[::1], float64, float32[@], uint8[::1], float32[::1])',
+    '_point_head': 'void(int64[::1], int64[::1], float32[:], float32[:], float32[:], '
+                   'float32[::1], uint16[::1], uint16[::1], float32[::1], float64[::1], '
+                   'float32[:, ::1], float32[:, ::1], float32[:, ::1], float32[::1], float32, '
+                   'float32, float32, float32, boolean, float64, uint8[::1], float32[::1])',
     '_output': 'void(uint32[@], uint32[@], uint32[@], uint32[@], uint8[@], uint32[@], '
                'uint8[@], uint16[@], uint32[::1])',
 }
@@ -453,6 +565,34 @@ class Kernels:
                                 labels, confidence)
         return labels, confidence
 
+    def point_head(self, encoded: EncodedVolume, points: Points, lowest: np.ndarray,
+                   ground: np.ndarray, cell_term: np.ndarray, weights: HeadWeights,
+                   grid: Any, threshold: float) -> tuple[np.ndarray, np.ndarray] | None:
+        """(N,) labels and confidence from the point head (:mod:`volmap_ros.point_head`):
+        the (H * W,) lowest z and local ground per cell, the engine's (H * W, hidden) cell
+        term and the head's weights; the ground filter too where ``threshold`` > 0. None
+        where not covered."""
+        xyz = points.xyz
+        if not (_f32(xyz) and _f32(points.intensity) and points.ring.dtype == np.uint16
+                and points.layers.dtype == np.uint16 and cell_term.dtype == np.float32
+                and cell_term.ndim == 2 and cell_term.flags.c_contiguous
+                and lowest.dtype == np.float32 and ground.dtype == np.float64
+                and cell_term.shape[1] == weights.hidden == HEAD_HIDDEN
+                and weights.w_point.shape[0] == POINT_FEATURE_COUNT):
+            return None
+        n = encoded.cell_index.shape[0]
+        labels = np.full(n, UNLABELLED, np.uint8)
+        confidence = np.zeros(n, np.float32)
+        intensity = np.ascontiguousarray(points.intensity)
+        self._k['_point_head'](
+            encoded.roi_index, encoded.roi_cell, xyz[:, 0], xyz[:, 1], xyz[:, 2], intensity,
+            np.ascontiguousarray(points.ring), np.ascontiguousarray(points.layers), lowest,
+            ground, cell_term, weights.w_point, weights.w_out, weights.b_out,
+            np.float32(grid.x_min), np.float32(grid.y_min), np.float32(1.0 / grid.cell_size),
+            np.float32(1.0 / grid.intensity_max), threshold > 0, float(threshold), labels,
+            confidence)
+        return labels, confidence
+
     # ----------------------------------------------------------- output
 
     def output_points(self, points: Points, labels: np.ndarray, confidence: np.ndarray,
@@ -516,7 +656,7 @@ _LOADED: dict[str, Kernels | Exception] = {}
 
 
 _INPUTS = {'_frontend': (0, 1, 2, 3, 5), '_cells': (0, 1), '_volume': (1, 2, 3, 4),
-           '_backproject': (2, 3, 7), '_output': (0, 1, 2, 3, 4, 5, 6, 7)}
+           '_backproject': (2, 3, 7), '_point_head': tuple(range(14)), '_output': (0, 1, 2, 3, 4, 5, 6, 7)}
 """Array arguments typed read-only (a message's buffer, an engine's output may be): numba
 takes writable arrays for them too."""
 _UNALIGNED = ('_frontend',)

@@ -7,6 +7,7 @@ Works on any H x W: pooling rounds up and each upsampling targets its skip's exa
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import asdict, dataclass
 import os
 from pathlib import Path
@@ -40,6 +41,14 @@ class VolMapNetConfig:
     in_channels: int = 4
     num_classes: int = 6
     widths: tuple[int, ...] = (12, 24, 48, 96)
+    point_hidden: int = 0
+    """Hidden width of the point head (:class:`PointHead`); 0: no head, cells only."""
+    point_features: int = 0
+    """Its per-point inputs (len(POINT_FEATURES) with a head, 0 without)."""
+
+    @property
+    def has_point_head(self) -> bool:
+        return self.point_hidden > 0
 
 
 def _conv_bn_relu(cin: int, cout: int) -> nn.Sequential:
@@ -67,8 +76,44 @@ class Up(nn.Module):
         return self.fuse(torch.cat([self.reduce(x), skip], dim=1))
 
 
+class PointHead(nn.Module):
+    """Labels per point: each ROI point's own features joined with the decoder's last feature
+    map at its cell, through one hidden layer: (M, P) + (B, F, H, W) -> (M, K) logits.
+
+    The first layer over the concatenation [point features, cell features] is split in its
+    two parts: ``cell`` (a 1 x 1 convolution over the whole map, run once per frame inside the
+    network's graph: the *cell term*) and ``point`` (per point); their sum is what a linear
+    layer over the concatenation gives. The per-point rest runs in the compiled point stage at
+    inference (:mod:`volmap_ros.point_head`).
+    """
+
+    def __init__(self, point_features: int, cell_features: int, hidden: int,
+                 num_classes: int) -> None:
+        super().__init__()
+        self.cell = nn.Conv2d(cell_features, hidden, 1)
+        self.point = nn.Linear(point_features, hidden, bias=False)
+        self.out = nn.Linear(hidden, num_classes)
+
+    def cell_term(self, features: torch.Tensor) -> torch.Tensor:
+        """(B, F, H, W) decoder features -> (B, hidden, H, W) first-layer part of each cell."""
+        return self.cell(features)
+
+    def forward(self, cell_term: torch.Tensor, point_features: torch.Tensor) -> torch.Tensor:
+        """(M, hidden) cell term at each point's cell, (M, P) point features -> (M, K)."""
+        return self.out(F.relu(cell_term + self.point(point_features)))
+
+    def point_logits(self, features: torch.Tensor, batch_index: torch.Tensor,
+                     cell: torch.Tensor, point_features: torch.Tensor) -> torch.Tensor:
+        """(B, F, H, W) decoder features, (M,) sample and (M,) flat cell of each point, (M, P)
+        -> (M, K) logits (training, the eager reference)."""
+        term = self.cell_term(features)
+        term = term.flatten(2).permute(0, 2, 1)  # (B, H * W, hidden)
+        return self(term[batch_index, cell], point_features)
+
+
 class VolMapNet(nn.Module):
-    """U-Net over the VolMap volume: (B, C, H, W) float -> (B, K, H, W) logits."""
+    """U-Net over the VolMap volume: (B, C, H, W) float -> (B, K, H, W) logits; with a point
+    head (``config.point_hidden``) also the per-point logits (:class:`PointHead`)."""
 
     def __init__(self, config: VolMapNetConfig = VolMapNetConfig()) -> None:
         super().__init__()
@@ -84,20 +129,32 @@ class VolMapNet(nn.Module):
         self.up1 = Up(w2, w1, w1)
         self.up0 = Up(w1, w0, w0)
         self.head = nn.Conv2d(w0, config.num_classes, 1)
+        self.point_head = (PointHead(config.point_features, w0, config.point_hidden,
+                                     config.num_classes) if config.has_point_head else None)
 
     @staticmethod
     def _down(x: torch.Tensor) -> torch.Tensor:
         return F.max_pool2d(x, 2, ceil_mode=True)
 
-    def forward(self, x: torch.Tensor) -> torch.Tensor:
+    def forward(self, x: torch.Tensor, return_features: bool = False
+                ) -> torch.Tensor | tuple[torch.Tensor, torch.Tensor]:
+        """(B, C, H, W) -> (B, K, H, W) logits; with ``return_features`` also the decoder's
+        last feature map (B, widths[0], H, W), what the point head reads."""
         s0 = self.enc0(x)
         s1 = self.enc1(self._down(s0))
         s2 = self.enc2(self._down(s1))
         bottom = self.enc3(self._down(s2))
         x = self.up2(bottom, s2)
         x = self.up1(x, s1)
-        x = self.up0(x, s0)
-        return self.head(x)
+        features = self.up0(x, s0)
+        logits = self.head(features)
+        return (logits, features) if return_features else logits
+
+    def head_inputs(self, x: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+        """(B, C, H, W) -> (cell logits (B, K, H, W), the point head's cell term
+        (B, H, W, hidden), channels last: one contiguous row per cell for the point stage)."""
+        logits, features = self(x, return_features=True)
+        return logits, self.point_head.cell_term(features).permute(0, 2, 3, 1)
 
     def gflop(self, height: int, width: int) -> float:
         """Multiply-adds x 2 of one forward pass at H x W, in GFLOP (convolutions only)."""
@@ -126,7 +183,21 @@ def network_section(model: nn.Module) -> dict[str, Any]:
     network (its ``KIND``); a VolMapNet's has no ``'kind'`` (absent means ``'volmap'``)."""
     kind = getattr(model, 'KIND', '')
     section = asdict(model.config)
+    if not kind and not section.get('point_hidden'):  # head-less: as before the head
+        section.pop('point_hidden', None)
+        section.pop('point_features', None)
     return {'kind': kind, **section} if kind else section
+
+
+def without_point_head(model: VolMapNet) -> VolMapNet:
+    """A copy of ``model`` without its point head (the cells' classes painted on the points,
+    as before the head: ``volmap bench --point-head both``)."""
+    import copy
+
+    bare = copy.deepcopy(model)
+    bare.config = dataclasses.replace(model.config, point_hidden=0, point_features=0)
+    bare.point_head = None
+    return bare
 
 
 def checkpoint_kind(checkpoint: dict[str, Any]) -> str:
@@ -187,7 +258,9 @@ def model_from_checkpoint(checkpoint: dict[str, Any], source: str = '<checkpoint
         config = checkpoint['model_config']
         model = VolMapNet(VolMapNetConfig(in_channels=int(config['in_channels']),
                                           num_classes=int(config['num_classes']),
-                                          widths=tuple(int(w) for w in config['widths'])))
+                                          widths=tuple(int(w) for w in config['widths']),
+                                          point_hidden=int(config.get('point_hidden', 0)),
+                                          point_features=int(config.get('point_features', 0))))
         model.load_state_dict(checkpoint['state_dict'])
     except (KeyError, RuntimeError, TypeError, ValueError) as exc:
         raise WeightsError(f'weights {source} do not match their model config: {exc}') from None
@@ -243,6 +316,7 @@ def check_fits(model: VolMapNet, checkpoint: dict[str, Any], config: 'VolMapConf
     if names != tuple(config.class_names):
         raise WeightsError(f'weights {source} were trained for classes {list(names)} but '
                            f'class_names is {list(config.class_names)}')
+    check_point_head(model, config, source)
     trained = (checkpoint.get('rig') or {}).get('grid') or {}
     if not config.model.check_rig or not trained:
         return
@@ -251,6 +325,22 @@ def check_fits(model: VolMapNet, checkpoint: dict[str, Any], config: 'VolMapConf
             raise WeightsError(f'weights {source} were trained with grid.{name} = {trained[name]}'
                                f' but the configuration has {getattr(config.grid, name)} (set '
                                'model.check_rig to false to run them anyway)')
+
+
+def check_point_head(model: VolMapNet, config: 'VolMapConfig', source: str) -> None:
+    """WeightsError where ``model.point_head`` is true but the weights have no point head, or
+    where their head takes other point features than this code computes. Weights with a head
+    run it whatever ``model.point_head`` says (it asks for one; the weights decide)."""
+    from volmap_ros.point_head import POINT_FEATURES
+
+    net = model.config
+    if config.model.point_head and not net.has_point_head:
+        raise WeightsError(f'model.point_head is true but the weights {source} have no point '
+                           'head (train one: volmap train --point-head frozen --init '
+                           f'{source}; or set model.point_head to false)')
+    if net.has_point_head and net.point_features != len(POINT_FEATURES):
+        raise WeightsError(f'weights {source}: the point head takes {net.point_features} point '
+                           f'features, this version computes {len(POINT_FEATURES)}')
 
 
 def load_weights(config: 'VolMapConfig', weights: str | os.PathLike | None = None

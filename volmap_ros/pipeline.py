@@ -17,6 +17,7 @@ from volmap_ros.inference import (InferenceEngine, make_engine, precision_assets
                                   set_threads)
 from volmap_ros.kernels import KernelChoice, select as select_kernels
 from volmap_ros.model import load_weights, VolMapNet
+from volmap_ros.point_head import cell_ground, evaluate_head, HeadWeights, point_features
 from volmap_ros.pointcloud import aligned_dtype, cloud_buffer, read_points
 from volmap_ros.volume import (GROUND_WINDOW_M, labels_to_points, low_points, roi_to_points,
                                UNLABELLED, VolumeEncoder)
@@ -29,7 +30,9 @@ OUTPUT_DTYPE = aligned_dtype([
 aligned: the float32s at bytes 0-19, label 20, sensor 21, ring 22-23, point_step 24."""
 
 STAGES = ('decode', 'fusion', 'volume', 'inference', 'backproject')
-"""Stages timed per cycle (``ground_filter`` too where ``model.ground_filter`` is on)."""
+"""Stages timed per cycle (``ground_filter`` too where ``model.ground_filter`` is on); with a
+point head ``point_head`` (its local ground, features, MLP and the ground filter's test) in
+place of ``backproject`` and ``ground_filter``."""
 
 
 @dataclass
@@ -132,13 +135,24 @@ class VolMapPipeline:
 
         start = time.perf_counter()
         kernels = self.kernel_choice.kernels
+        head = getattr(self.engine, 'point_head', None)
         ground = self.config.model.ground_filter > 0
         compiled = (None if kernels is None
-                    else kernels.encode(self.encoder, points, want_lowest=ground))
+                    else kernels.encode(self.encoder, points,
+                                        want_lowest=ground or head is not None))
         encoded = self.encoder.encode(points) if compiled is None else compiled[0]
         timings['volume'] = _ms(start)
 
         start = time.perf_counter()
+        if head is not None:
+            cell_classes, cell_confidence, cell_term = self.engine.point_inputs(encoded.volume)
+            timings['inference'] = _ms(start)
+            labels, confidence = self._point_head(kernels, points, encoded,
+                                                  None if compiled is None else compiled[1],
+                                                  cell_term, head, timings)
+            return SegmentationResult(points, labels, confidence, encoded.cell_index,
+                                      cell_classes.reshape(-1), timings, missing,
+                                      kernels=kernels)
         cell_classes, cell_confidence = self.engine(encoded.volume)
         timings['inference'] = _ms(start)
 
@@ -188,6 +202,48 @@ class VolMapPipeline:
         if lowest is not None:
             timings['ground_filter'] = ground_ms
         return done
+
+    def _point_head(self, kernels: Any, points: Points, encoded: Any, lowest: np.ndarray | None,
+                    cell_term: np.ndarray, head: HeadWeights, timings: dict[str, float]
+                    ) -> tuple[np.ndarray, np.ndarray]:
+        """Labels and confidence (N,) from the point head (compiled where the kernels cover
+        it, else :mod:`volmap_ros.point_head` in numpy: the same bytes), with the ground filter
+        on its labels where ``model.ground_filter`` is on; timed as ``point_head`` with the
+        local ground it needs (the ground filter's test is in the same pass: no stage of its
+        own)."""
+        threshold = self.config.model.ground_filter
+        start = time.perf_counter()
+        if lowest is not None:
+            ground = kernels.ground(self.encoder, lowest, GROUND_WINDOW_M)
+        else:
+            lowest, ground = cell_ground(points.xyz[:, 2].take(encoded.roi_index),
+                                         encoded.roi_cell, self.config.grid)
+        done = None if kernels is None else kernels.point_head(
+            encoded, points, lowest, ground, cell_term, head, self.config.grid, threshold)
+        if done is None:
+            done = self._point_head_numpy(points, encoded, lowest, ground, cell_term, head,
+                                          threshold)
+        timings['point_head'] = _ms(start)
+        return done
+
+    def _point_head_numpy(self, points: Points, encoded: Any, lowest: np.ndarray,
+                          ground: np.ndarray, cell_term: np.ndarray, head: HeadWeights,
+                          threshold: float) -> tuple[np.ndarray, np.ndarray]:
+        """:meth:`_point_head`'s numpy stage."""
+        index, cell = encoded.roi_index, encoded.roi_cell
+        features = point_features(points.xyz.take(index, axis=0), points.intensity.take(index),
+                                  points.ring.take(index), points.layers.take(index), cell,
+                                  lowest, ground, self.config.grid)
+        roi_labels, roi_confidence = evaluate_head(cell_term, cell, features, head)
+        if threshold > 0:
+            height = points.xyz[:, 2].take(index).astype(np.float64) - ground.take(cell)
+            roi_labels[height < threshold] = 0
+        n = len(points)
+        labels = np.full(n, UNLABELLED, np.uint8)
+        confidence = np.zeros(n, np.float32)
+        labels[index] = roi_labels
+        confidence[index] = roi_confidence
+        return labels, confidence
 
     def _filter_ground(self, points: Points, cell_index: np.ndarray, labels: np.ndarray,
                        roi: tuple[np.ndarray, np.ndarray] | None = None) -> None:
