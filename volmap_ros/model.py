@@ -136,10 +136,14 @@ class VolMapNet(nn.Module):
     def _down(x: torch.Tensor) -> torch.Tensor:
         return F.max_pool2d(x, 2, ceil_mode=True)
 
-    def forward(self, x: torch.Tensor, return_features: bool = False
+    def forward(self, x: torch.Tensor, return_features: bool = False,
+                point_features: torch.Tensor | None = None,
+                point_batch: torch.Tensor | None = None, point_cell: torch.Tensor | None = None
                 ) -> torch.Tensor | tuple[torch.Tensor, torch.Tensor]:
         """(B, C, H, W) -> (B, K, H, W) logits; with ``return_features`` also the decoder's
-        last feature map (B, widths[0], H, W), what the point head reads."""
+        last feature map (B, widths[0], H, W), what the point head reads; with the points
+        (``point_features`` (M, P), their frame ``point_batch`` (M,) and flat cell
+        ``point_cell`` (M,): training) the point head's (M, K) logits instead."""
         s0 = self.enc0(x)
         s1 = self.enc1(self._down(s0))
         s2 = self.enc2(self._down(s1))
@@ -148,7 +152,29 @@ class VolMapNet(nn.Module):
         x = self.up1(x, s1)
         features = self.up0(x, s0)
         logits = self.head(features)
+        if point_features is not None:
+            return logits, self.point_head.point_logits(features, point_batch, point_cell,
+                                                        point_features)
         return (logits, features) if return_features else logits
+
+    def train(self, mode: bool = True) -> 'VolMapNet':
+        """As nn.Module's, except that a frozen backbone (:meth:`freeze_backbone`) stays in
+        eval mode: its BatchNorm statistics do not move while the head trains."""
+        super().train(mode)
+        if mode and getattr(self, 'frozen_backbone', False):
+            for name, child in self.named_children():
+                if name != 'point_head':
+                    child.eval()
+        return self
+
+    def freeze_backbone(self) -> None:
+        """Train the point head alone: every other weight fixed, BatchNorm in eval mode."""
+        if self.point_head is None:
+            raise ValueError('freeze_backbone: the network has no point head')
+        self.frozen_backbone = True
+        for name, parameter in self.named_parameters():
+            parameter.requires_grad_(name.startswith('point_head.'))
+        self.train(self.training)
 
     def head_inputs(self, x: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
         """(B, C, H, W) -> (cell logits (B, K, H, W), the point head's cell term

@@ -27,8 +27,8 @@ from volmap_ros.config import load_preset, VolMapConfig
 from volmap_ros.data.augment import Augmentation
 from volmap_ros.data.run_frames import frames_for, warn_held_out
 from volmap_ros.learning.distributed import DEVICES, DistContext, setup, teardown
-from volmap_ros.learning.training import (checkpoint_paths, train, TrainingError,
-                                          TrainOptions)
+from volmap_ros.learning.training import (checkpoint_paths, POINT_HEAD_MODES, train,
+                                          TrainingError, TrainOptions)
 from volmap_ros.peers import PEERS
 from volmap_ros.progress import print_summary, quiet
 
@@ -80,6 +80,14 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                              'its preset default; repeat for several')
     parser.add_argument('--widths', default=','.join(map(str, DEFAULTS.widths)),
                         help='the four U-Net level widths (default %(default)s)')
+    parser.add_argument('--point-head', choices=POINT_HEAD_MODES, default=None,
+                        help='add a point head (labels per point): joint (train all) or frozen '
+                             '(train the head alone on the --init weights, BatchNorm fixed)')
+    parser.add_argument('--point-loss-weight', type=float, default=DEFAULTS.point_loss_weight,
+                        help='the point loss over the cell loss (default %(default)s)')
+    parser.add_argument('--point-hidden', type=int, default=DEFAULTS.point_hidden,
+                        help="the point head's hidden width (default %(default)s; the compiled "
+                             'point stage is built for 16)')
     parser.add_argument('--seed', type=int, default=DEFAULTS.seed,
                         help='seed of init, shuffling, aug.')
     parser.add_argument('--loader-workers', type=int, default=DEFAULTS.loader_workers,
@@ -122,7 +130,8 @@ TRAIN_RULES = {
     'mirror_p': 'probability', 'intensity_jitter': 'fraction',
     'intensity_noise': 'non_negative', 'drop_sensor_p': 'probability',
     'intensity_log_jitter': 'non_negative', 'scale_jitter': 'fraction',
-    'point_dropout': 'fraction', 'ring_dropout': 'fraction', 'checkpoint_every': 'natural'}
+    'point_dropout': 'fraction', 'ring_dropout': 'fraction', 'checkpoint_every': 'natural',
+    'point_loss_weight': 'non_negative', 'point_hidden': 'count'}
 """Option -> the check of :func:`volmap_ros.cli.common.check_arguments`."""
 
 
@@ -204,7 +213,8 @@ def options_from_args(args: argparse.Namespace) -> TrainOptions:
         output=args.output, resume=args.resume, init=args.init, max_minutes=args.max_minutes,
         stop_after=args.stop_after, device=args.device, checkpoint_every=args.checkpoint_every,
         trace=args.trace, select=args.select, model=args.model,
-        peer=peer_options(args.peer_option))
+        peer=peer_options(args.peer_option), point_head=args.point_head or '',
+        point_loss_weight=args.point_loss_weight, point_hidden=args.point_hidden)
 
 
 NO_PROGRESS_DEPRECATED = ('--no-progress is deprecated; use --quiet (no progress bars, no info '

@@ -18,6 +18,7 @@ from volmap_ros.config import VolMapConfig
 from volmap_ros.data.augment import Augmentation
 from volmap_ros.data.frames import LabelledFrame
 from volmap_ros.peers.base import PeerNet
+from volmap_ros.point_head import cell_ground, point_features
 from volmap_ros.volume import cell_labels, VolumeEncoder
 
 
@@ -133,3 +134,74 @@ class PeerDataset(VolumeDataset):
                  for name, value in projected.extra.items()}
         return (torch.from_numpy(np.ascontiguousarray(projected.inputs, np.float32)),
                 torch.from_numpy(target.astype(np.int64)), extra)
+
+
+@dataclass
+class PointSample:
+    """The point head's training data of one frame: its labelled ROI points.
+
+    Attributes:
+        features: (M, P) float32 :data:`~volmap_ros.point_head.POINT_FEATURES`.
+        cell: (M,) int64 flat cell of each.
+        labels: (M,) int64 class of each.
+    """
+
+    features: np.ndarray
+    cell: np.ndarray
+    labels: np.ndarray
+
+
+def frame_points(frame: LabelledFrame, cell_index: np.ndarray, encoder: VolumeEncoder,
+                 num_classes: int) -> PointSample:
+    """The labelled ROI points of a frame with the features the pipeline computes for them
+    (the local ground over all its ROI points, labelled or not)."""
+    roi = np.flatnonzero(cell_index >= 0)
+    cell = cell_index[roi]
+    points = frame.points
+    z = points.xyz[:, 2].take(roi)
+    lowest, ground = cell_ground(z, cell, encoder.grid)
+    labelled = frame.labels.take(roi) < num_classes
+    index, cell = roi[labelled], cell[labelled]
+    features = point_features(points.xyz.take(index, axis=0), points.intensity.take(index),
+                              points.ring.take(index), points.layers.take(index), cell, lowest,
+                              ground, encoder.grid)
+    return PointSample(features, cell, frame.labels.take(index).astype(np.int64))
+
+
+def class_point_counts(frames: Iterable[LabelledFrame], config: VolMapConfig) -> np.ndarray:
+    """Labelled ROI points per class over a set of frames (the point loss's ENet weights);
+    -> (K,) int64."""
+    encoder = VolumeEncoder(config.grid)
+    k = len(config.class_names)
+    counts = np.zeros(k, np.int64)
+    for frame in frames:
+        inside = encoder.cell_index(frame.points.xyz) >= 0
+        labels = frame.labels[inside]
+        counts += np.bincount(labels[labels < k], minlength=k)[:k]
+    return counts
+
+
+class PointDataset(VolumeDataset):
+    """:class:`VolumeDataset` with the point head's data: (volume, target, PointSample arrays
+    as tensors) per frame; batch them with :func:`collate_points`."""
+
+    def __getitem__(self, index: int) -> tuple[torch.Tensor, ...]:
+        frame = self.augmented_frame(index)
+        sample = encode_frame(self.encoder, frame, self.num_classes)
+        points = frame_points(frame, sample.cell_index, self.encoder, self.num_classes)
+        return (torch.from_numpy(sample.volume), torch.from_numpy(sample.target),
+                torch.from_numpy(points.features), torch.from_numpy(points.cell),
+                torch.from_numpy(points.labels))
+
+
+def collate_points(batch: Sequence[tuple[torch.Tensor, ...]]
+                   ) -> tuple[torch.Tensor, torch.Tensor, dict[str, torch.Tensor]]:
+    """:class:`PointDataset` items -> (volumes (B, C, H, W), targets (B, H, W), the points of
+    all frames concatenated: ``point_features`` (M, P), ``point_batch`` (M,) the frame of each,
+    ``point_cell`` (M,), ``point_labels`` (M,))."""
+    volumes, targets, features, cells, labels = zip(*batch)
+    frame = torch.cat([torch.full((len(c),), i, dtype=torch.int64)
+                       for i, c in enumerate(cells)])
+    return torch.stack(volumes), torch.stack(targets), {
+        'point_features': torch.cat(features), 'point_batch': frame,
+        'point_cell': torch.cat(cells), 'point_labels': torch.cat(labels)}

@@ -49,7 +49,8 @@ from torch.utils.data import DataLoader
 from volmap_ros.atomic import replacing
 from volmap_ros.config import config_to_dict, VolMapConfig
 from volmap_ros.data.augment import Augmentation
-from volmap_ros.data.dataset import (class_cell_counts, PeerDataset, position_class_counts,
+from volmap_ros.data.dataset import (class_cell_counts, class_point_counts, collate_points,
+                                     PeerDataset, PointDataset, position_class_counts,
                                      VolumeDataset)
 from volmap_ros.data.frames import LabelledFrame
 from volmap_ros.errors import VolmapError
@@ -78,7 +79,10 @@ class TrainOptions:
     end of each epoch only); ``trace`` a folder for each rank's frames and gradient checksums
     (tests, debugging); ``model`` the network (volmap, or a peer of
     :data:`volmap_ros.peers.PEERS`), ``peer`` overrides of the peer's preset config
-    (``widths`` is VolMapNet's).
+    (``widths`` is VolMapNet's); ``point_head`` a VolMapNet with a point head trained
+    ``joint`` (all weights, the cell loss plus ``point_loss_weight`` x the point loss) or
+    ``frozen`` (the ``init`` weights fixed, BatchNorm statistics too: the head alone on the
+    point loss), '' none; ``point_hidden`` its hidden width.
     """
 
     epochs: int = 20
@@ -105,6 +109,9 @@ class TrainOptions:
     select: str = 'objects'
     model: str = 'volmap'
     peer: dict[str, Any] = field(default_factory=dict)
+    point_head: str = ''
+    point_loss_weight: float = 1.0
+    point_hidden: int = 16
 
     def to_dict(self) -> dict[str, Any]:
         data = asdict(self)
@@ -127,18 +134,33 @@ class TrainResult:
 
 # --------------------------------------------------------------------------- building blocks
 
-def make_model(config: VolMapConfig, widths: Sequence[int]) -> VolMapNet:
-    """A fresh VolMapNet for the rig's channels and classes."""
+POINT_HEAD_MODES = ('joint', 'frozen')
+"""``--point-head``: train the point head with the network, or alone on fixed weights."""
+
+
+def make_model(config: VolMapConfig, widths: Sequence[int], point_hidden: int = 0
+               ) -> VolMapNet:
+    """A fresh VolMapNet for the rig's channels and classes (with a point head of
+    ``point_hidden`` units where that is > 0)."""
+    from volmap_ros.point_head import POINT_FEATURES
+
     net = VolMapNetConfig(in_channels=config.grid.channels, num_classes=len(config.class_names),
-                          widths=tuple(int(w) for w in widths))
+                          widths=tuple(int(w) for w in widths), point_hidden=int(point_hidden),
+                          point_features=len(POINT_FEATURES) if point_hidden else 0)
     return VolMapNet(net).to(memory_format=torch.channels_last)
 
 
 def make_network(config: VolMapConfig, options: TrainOptions) -> torch.nn.Module:
     """A fresh network of ``options.model``: VolMapNet of ``options.widths``, or the peer's
     preset config for the rig with ``options.peer`` replaced."""
+    if options.point_head and (options.model != 'volmap'
+                               or options.point_head not in POINT_HEAD_MODES):
+        raise TrainingError(f'--point-head must be one of {", ".join(POINT_HEAD_MODES)} and '
+                            f'is for VolMapNet (got {options.point_head!r} with --model '
+                            f'{options.model})')
     if options.model == 'volmap':
-        return make_model(config, options.widths)
+        return make_model(config, options.widths,
+                          options.point_hidden if options.point_head else 0)
     if options.model not in PEERS:
         raise TrainingError(f'model must be one of {", ".join(MODEL_KINDS)}, got '
                             f'{options.model!r}')
@@ -165,11 +187,13 @@ def network_class_weights(frames: Sequence[LabelledFrame], config: VolMapConfig,
 
 
 def make_optimizer(model: torch.nn.Module, options: TrainOptions) -> torch.optim.Optimizer:
+    """The optimiser over the weights that train (all but a frozen backbone's)."""
+    parameters = [p for p in model.parameters() if p.requires_grad]
     if options.optimizer == 'sgd':
-        return torch.optim.SGD(model.parameters(), lr=options.lr, momentum=options.momentum,
+        return torch.optim.SGD(parameters, lr=options.lr, momentum=options.momentum,
                                weight_decay=options.weight_decay)
     if options.optimizer == 'adam':
-        return torch.optim.AdamW(model.parameters(), lr=options.lr,
+        return torch.optim.AdamW(parameters, lr=options.lr,
                                  weight_decay=options.weight_decay)
     raise TrainingError(f'optimizer must be sgd or adam, got {options.optimizer!r}')
 
@@ -195,8 +219,33 @@ def make_loader(dataset: VolumeDataset, options: TrainOptions, epoch: int,
     dataset.set_epoch(epoch)
     sampler = ShardedBatchSampler(len(dataset), options.batch_size, options.seed, epoch,
                                   context.rank, context.world_size, start_step)
+    extra = {'collate_fn': collate_points} if isinstance(dataset, PointDataset) else {}
     return DataLoader(dataset, batch_sampler=sampler, num_workers=options.loader_workers,
-                      pin_memory=context.device != 'cpu')
+                      pin_memory=context.device != 'cpu', **extra)
+
+
+@dataclass
+class PointLoss:
+    """The point head's loss: ENet ``weights`` (K,) from the training frames' labelled ROI
+    points, ``scale`` (``--point-loss-weight``), ``frozen``: the cell loss is left out (the
+    backbone does not train)."""
+
+    weights: torch.Tensor
+    scale: float
+    frozen: bool
+
+    def combine(self, cell_loss: torch.Tensor, cell_shown: float, point_logits: torch.Tensor,
+                labels: torch.Tensor) -> tuple[torch.Tensor, float]:
+        """(loss to back-propagate, loss for the log) of a batch with its points."""
+        if labels.numel():
+            point = F.cross_entropy(point_logits, labels, weight=self.weights.to(
+                point_logits.device))
+        else:
+            point = point_logits.sum() * 0.0
+        point = point * self.scale
+        if self.frozen:
+            return point, float(point.detach())
+        return cell_loss + point, cell_shown + float(point.detach())
 
 
 @dataclass
@@ -295,15 +344,16 @@ def train_one_epoch(model: torch.nn.Module, loader: DataLoader, optimizer: torch
                     class_weights: torch.Tensor, epoch: int, class_names: Sequence[str],
                     progress: bool = True, context: DistContext = DistContext(),
                     state: EpochProgress | None = None, start_step: int = 0,
-                    after_step: StepHook | None = None, trace: list | None = None
-                    ) -> tuple[dict[str, Any], bool]:
+                    after_step: StepHook | None = None, trace: list | None = None,
+                    point_loss: PointLoss | None = None) -> tuple[dict[str, Any], bool]:
     """One pass over the loader (from ``start_step``); -> (mean loss, cell-level IoU and the
     throughput; whether ``after_step`` stopped the epoch early).
 
     The progress bar shows the running loss and the running IoU on the training cells
     (augmented, before back-projection) of car, truck and the mean over object classes; under
     DDP the loss is the global batch's, the IoU this rank's cells. Throughput counts the global
-    batch (all ranks).
+    batch (all ranks). With ``point_loss`` the batches carry points (:func:`collate_points`)
+    and the loss is :meth:`PointLoss.combine`'s.
     """
     model.train()
     state = state or EpochProgress(len(class_names))
@@ -320,8 +370,13 @@ def train_one_epoch(model: torch.nn.Module, loader: DataLoader, optimizer: torch
     device = torch.device(context.device)
     for step, batch in enumerate(iterator, start=start_step):
         volume, target, extra = _batch_on(device, batch)
+        point_labels = extra.pop('point_labels', None)
         logits = model(volume, **extra)
+        if point_labels is not None:
+            logits, point_logits = logits
         loss, shown = _step_loss(logits, target, class_weights, context)
+        if point_labels is not None and point_loss is not None:
+            loss, shown = point_loss.combine(loss, shown, point_logits, point_labels)
         optimizer.zero_grad(set_to_none=True)
         loss.backward()
         if trace is not None:
@@ -516,6 +571,7 @@ class Run:
     counts: np.ndarray
     weights: np.ndarray
     origin: dict[str, Any]
+    point_loss: PointLoss | None = None
     model: torch.nn.Module = field(init=False)
     trace: list[dict[str, Any]] | None = field(init=False)
     progress: bool = field(init=False)
@@ -585,11 +641,22 @@ def set_up(config: VolMapConfig, train_frames: Sequence[LabelledFrame], options:
         Path(options.output).mkdir(parents=True, exist_ok=True)
     origin = provenance(context.world_size)
     network = make_network(config, options)
+    if options.point_head == 'frozen' and not options.init:
+        raise TrainingError('--point-head frozen trains the head alone on fixed weights: name '
+                            'them with --init')
     if options.init and not options.resume:
-        network.load_state_dict(load_checkpoint(options.init)['state_dict'])
+        load_init(network, load_checkpoint(options.init), options.init)
     counts, weights = network_class_weights(train_frames, config, network)
+    point_loss = None
     if isinstance(network, PeerNet):
         dataset = PeerDataset(train_frames, config, network, options.augmentation, options.seed)
+    elif options.point_head:
+        dataset = PointDataset(train_frames, config, options.augmentation, options.seed)
+        point_counts = class_point_counts(train_frames, config)
+        point_loss = PointLoss(torch.from_numpy(enet_class_weights(point_counts)),
+                               options.point_loss_weight, options.point_head == 'frozen')
+        if point_loss.frozen:
+            network.freeze_backbone()
     else:
         dataset = VolumeDataset(train_frames, config, options.augmentation, options.seed)
     steps = steps_per_epoch(len(dataset), options.batch_size)
@@ -601,7 +668,24 @@ def set_up(config: VolMapConfig, train_frames: Sequence[LabelledFrame], options:
     # The schedule spans all epochs, also when --stop-after runs only some of them now.
     scheduler = make_scheduler(optimizer, options, steps * options.epochs)
     return Run(config, options, context, sources, network, dataset, steps, optimizer, scheduler,
-               counts, weights, origin)
+               counts, weights, origin, point_loss)
+
+
+def load_init(network: torch.nn.Module, checkpoint: dict[str, Any], source: str) -> None:
+    """``--init`` weights into ``network``; a network with a point head takes head-less
+    weights (its head starts fresh), otherwise every weight must fit."""
+    if getattr(network, 'point_head', None) is None:
+        network.load_state_dict(checkpoint['state_dict'])
+        return
+    try:
+        missing, unexpected = network.load_state_dict(checkpoint['state_dict'], strict=False)
+    except RuntimeError as exc:
+        raise TrainingError(f'--init {source}: its weights do not fit the network: {exc}'
+                            ) from None
+    unfit = [k for k in missing if not k.startswith('point_head.')] + list(unexpected)
+    if unfit:
+        raise TrainingError(f'--init {source}: its weights do not fit the network (missing or '
+                            f'unexpected: {", ".join(unfit[:5])})')
 
 
 def resume_state(run: Run, checkpoint: dict[str, Any]) -> RunState:
@@ -624,6 +708,11 @@ def resume_state(run: Run, checkpoint: dict[str, Any]) -> RunState:
     elif tuple(checkpoint['model_config']['widths']) != tuple(options.widths):
         raise TrainingError(f'{path} has widths {checkpoint["model_config"]["widths"]}'
                             f', not {list(options.widths)}')
+    elif (int(checkpoint['model_config'].get('point_hidden', 0))
+          != run.network.config.point_hidden):
+        raise TrainingError(f'{path} has a point head of '
+                            f'{checkpoint["model_config"].get("point_hidden", 0)} units, this '
+                            f'run {run.network.config.point_hidden} (--point-head)')
     saved_steps = int(extra.get('steps_per_epoch', run.steps))
     # The sampler's position means nothing over other data or another batch.
     if saved_steps != run.steps:
@@ -730,7 +819,7 @@ def run_epoch(run: Run, state: RunState, stop: StopRequest) -> dict[str, Any] | 
     stats, stopped = train_one_epoch(
         run.model, loader, run.optimizer, run.scheduler, class_weights, state.epoch,
         run.config.class_names, run.progress, run.context, state.epoch_progress, state.step,
-        partial(_after_step, run, state, stop), run.trace)
+        partial(_after_step, run, state, stop), run.trace, run.point_loss)
     if stopped:
         state.interrupted = stop.name or 'signal'
         if state.step < run.steps:
