@@ -2,7 +2,9 @@
 
 ``check``: ``<preset>.check.npz``, the frames on which ``model.precision: auto`` checks a
 reduced precision against fp32 at start-up: 64 encoded volumes (float16), the occupied cells
-and the class of each (the majority of its labelled points), simulated from seeds 7000-7031,
+and the class of each (the majority of its labelled points), and for the point head up to
+POINT_SAMPLE ROI points of each frame (their features (float16), cells and labels),
+simulated from seeds 7000-7031,
 which neither training (1000-1999), validation (5000-5039) nor any reported test (9000-9049,
 9100-9111, 9900) uses.
 
@@ -35,6 +37,7 @@ from volmap_ros.config import load_preset, VolMapConfig
 from volmap_ros.data.sources import open_source, SourceOptions
 from volmap_ros.inference import export_onnx, INT8_RT_KEY, model_digest
 from volmap_ros.model import load_weights, shipped_weights_path
+from volmap_ros.point_head import cell_ground, point_features as features_of
 from volmap_ros.volume import cell_labels, VolumeEncoder
 
 CHECK_SEEDS = {'cocoon': 'sim:7000-7031:2', 'kitti': 'sim:7000-7031:2'}
@@ -53,12 +56,19 @@ def _frames(config: VolMapConfig, preset: str, spec: str) -> list:
     return list(open_source(spec, config, options))
 
 
+POINT_SAMPLE = 1024
+"""ROI points per check frame for the point head's check (a seeded sample)."""
+
+
 def build_check(preset: str, spec: str, out: Path) -> None:
-    """Simulate ``spec`` and write volumes (float16), occupied cells and their labels."""
+    """Simulate ``spec`` and write volumes (float16), occupied cells and their labels, and a
+    sample of each frame's ROI points with their point-head features, cells and labels."""
     config = load_preset(preset)
     encoder = VolumeEncoder(config.grid)
     classes = len(config.class_names)
     volumes, cells, labels = [], [], []
+    point_features, point_cells, point_labels = [], [], []
+    rng = np.random.default_rng(7000)
     for number, frame in enumerate(_frames(config, preset, spec)):
         encoded = encoder.encode(frame.points)
         volumes.append(encoded.volume.astype(np.float16))
@@ -66,11 +76,26 @@ def build_check(preset: str, spec: str, out: Path) -> None:
         truth = cell_labels(encoded.cell_index, frame.labels, encoder.num_cells, classes)
         cells.append(occupied + number * encoder.num_cells)
         labels.append(truth[occupied])
+        points = frame.points
+        lowest, ground = cell_ground(points.xyz[encoded.roi_index, 2], encoded.roi_cell,
+                                     config.grid)
+        keep = np.sort(rng.permutation(encoded.roi_index.size)[:POINT_SAMPLE])
+        index, cell = encoded.roi_index[keep], encoded.roi_cell[keep]
+        chosen = points.select(index)
+        point_features.append(features_of(chosen.xyz, chosen.intensity, chosen.ring,
+                                          chosen.layers, cell, lowest, ground, config.grid)
+                              .astype(np.float16))
+        point_cells.append(cell + number * encoder.num_cells)
+        point_labels.append(frame.labels[index])
     meta = {'preset': preset, 'source': spec, 'ego_body': EGO_BODY[preset],
             'shape': list(config.grid.shape), 'class_names': list(config.class_names),
             'frames': len(volumes), 'labels': 'majority class of the labelled points'}
+    meta['points'] = f'up to {POINT_SAMPLE} ROI points per frame (seeded sample)'
     np.savez_compressed(out, volumes=np.stack(volumes), cells=np.concatenate(cells)
                         .astype(np.int32), labels=np.concatenate(labels),
+                        point_features=np.concatenate(point_features),
+                        point_cells=np.concatenate(point_cells).astype(np.int32),
+                        point_labels=np.concatenate(point_labels).astype(np.uint8),
                         meta=np.array(json.dumps(meta)))
     print(f'wrote {out} ({out.stat().st_size / 1e3:.0f} kB): {len(volumes)} frames of {spec}, '
           f'{sum(len(c) for c in cells)} occupied cells')

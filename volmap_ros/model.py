@@ -215,6 +215,25 @@ def network_section(model: nn.Module) -> dict[str, Any]:
     return {'kind': kind, **section} if kind else section
 
 
+def with_point_head(model: VolMapNet, hidden: int = 16, seed: int = 0) -> VolMapNet:
+    """A copy of ``model`` with a point head: its own where it has one, else a fresh one of
+    ``hidden`` units (seeded; for timing the head before one is trained)."""
+    from volmap_ros.point_head import POINT_FEATURES
+
+    if model.point_head is not None:
+        return model
+    generator_state = torch.get_rng_state()
+    torch.manual_seed(seed)
+    try:
+        headed = VolMapNet(dataclasses.replace(model.config, point_hidden=hidden,
+                                               point_features=len(POINT_FEATURES)))
+    finally:
+        torch.set_rng_state(generator_state)
+    missing, unexpected = headed.load_state_dict(model.state_dict(), strict=False)
+    assert not unexpected and all(k.startswith('point_head.') for k in missing)
+    return headed.train(model.training)
+
+
 def without_point_head(model: VolMapNet) -> VolMapNet:
     """A copy of ``model`` without its point head (the cells' classes painted on the points,
     as before the head: ``volmap bench --point-head both``)."""

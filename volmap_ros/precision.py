@@ -14,6 +14,10 @@
   uses; ``tools/precision_assets.py check`` rebuilds them). The IoU is over cells (each
   occupied cell counts once): the point IoU weighs a few dense cells near the sensor so much
   that on 64 frames it moves by more than 0.5 points when bf16 flips a handful of cells.
+  Weights with a point head are checked on the final labels of the points the check frames
+  carry (up to POINT_SAMPLE ROI points of each frame, drawn once when the frames are made;
+  the points of a dense cell are then sampled, not all counted); check frames without points
+  (made before the head) check such weights on their cells.
 
 A reduced precision asked for by name that the CPU lacks, or that fails the check, falls back
 to fp32 with a warning. The decision is cached (:func:`cache_path`) under a key of the weights,
@@ -88,6 +92,11 @@ class CheckFrames:
             (255) where none of its points is labelled.
         source: where the frames came from (the simulator spec).
         digest: sha256 of the file (part of the cache key).
+        point_features: (Q,) points of the frames (a sample of each frame's ROI points), their
+            (Q, P) float32 :data:`~volmap_ros.point_head.POINT_FEATURES`; None in check frames
+            made before the point head (a network with a head is then checked on its cells).
+        point_cells: (Q,) int64 their cells, flat over frames as ``cells``.
+        point_labels: (Q,) uint8 their true class, UNLABELLED where unlabelled.
     """
 
     volumes: np.ndarray
@@ -95,6 +104,14 @@ class CheckFrames:
     labels: np.ndarray
     source: str = ''
     digest: str = ''
+    point_features: np.ndarray | None = None
+    point_cells: np.ndarray | None = None
+    point_labels: np.ndarray | None = None
+
+    @property
+    def has_points(self) -> bool:
+        """Whether the frames carry points for the point head's check."""
+        return self.point_cells is not None and self.point_cells.size > 0
 
     @property
     def shape(self) -> tuple[int, int, int]:
@@ -113,6 +130,10 @@ def load_check_frames(path: str | os.PathLike) -> CheckFrames:
             cells = data['cells'].astype(np.int64)
             labels = data['labels'].astype(np.uint8)
             meta = json.loads(str(data['meta']))
+            points = ((data['point_features'].astype(np.float32),
+                       data['point_cells'].astype(np.int64),
+                       data['point_labels'].astype(np.uint8))
+                      if 'point_cells' in data.files else (None, None, None))
     except (OSError, KeyError, ValueError) as exc:
         raise PrecisionError(f'check frames {path}: cannot read ({exc})') from None
     frames, _c, rows, cols = volumes.shape if volumes.ndim == 4 else (0, 0, 0, 0)
@@ -120,8 +141,17 @@ def load_check_frames(path: str | os.PathLike) -> CheckFrames:
             or (cells.size and not 0 <= cells.min() <= cells.max() < frames * rows * cols)):
         raise PrecisionError(f'check frames {path}: volumes {volumes.shape}, cells '
                              f'{cells.shape} and labels {labels.shape} do not fit')
+    features, point_cells, point_labels = points
+    if point_cells is not None and (
+            features.ndim != 2 or features.shape[0] != point_cells.size
+            or point_labels.shape != point_cells.shape
+            or (point_cells.size and not 0 <= point_cells.min() <= point_cells.max()
+                < frames * rows * cols)):
+        raise PrecisionError(f'check frames {path}: point_features {features.shape}, '
+                             f'point_cells {point_cells.shape} and point_labels '
+                             f'{point_labels.shape} do not fit')
     return CheckFrames(volumes, cells, labels, str(meta.get('source', '')),
-                       hashlib.sha256(raw).hexdigest())
+                       hashlib.sha256(raw).hexdigest(), features, point_cells, point_labels)
 
 
 def check_frames_header(path: str | os.PathLike) -> tuple[str, tuple[int, ...]]:
@@ -374,15 +404,41 @@ def write_cached(key: str, trials: Sequence[Trial]) -> None:
         pass
 
 
+def point_labels(engine: Any, frames: CheckFrames) -> np.ndarray:
+    """The labels of an engine with a point head (its ``point_head`` and ``point_inputs``) on
+    the check frames' points, (Q,) uint8, frame by frame."""
+    from volmap_ros.point_head import evaluate_head
+
+    cells_per_frame = int(np.prod(frames.shape[1:]))
+    frame_of = frames.point_cells // cells_per_frame
+    labels = np.empty(frames.point_cells.size, np.uint8)
+    for number, volume in enumerate(frames.volumes):
+        chosen = np.flatnonzero(frame_of == number)
+        if chosen.size == 0:
+            continue
+        cell_term = engine.point_inputs(volume)[2]
+        labels[chosen] = evaluate_head(cell_term, frames.point_cells[chosen] % cells_per_frame,
+                                       frames.point_features[chosen], engine.point_head)[0]
+    return labels
+
+
 def measure(engines: Mapping[str, Callable[[np.ndarray], tuple[np.ndarray, np.ndarray]]],
             frames: CheckFrames, classes: int, rounds: int = 3, runs: int = 3) -> list[Trial]:
     """Run every engine (fp32's among them) on the check frames and time it.
 
-    Agreement and IoU gap against the fp32 engine's classes on the occupied cells; time: the
-    median of ``rounds`` x ``runs`` calls on the first volume, the engines taking turns.
+    Agreement and IoU gap against the fp32 engine's classes on the occupied cells; for
+    engines with a point head (``point_head``) and check frames with points, on the final
+    labels of those points instead. Time: the median of ``rounds`` x ``runs`` calls on the
+    first volume, the engines taking turns.
     """
     predictions = {}
+    per_point = frames.has_points and all(
+        getattr(engine, 'point_head', None) is not None for engine in engines.values())
+    truth = frames.point_labels if per_point else frames.labels
     for name, engine in engines.items():
+        if per_point:
+            predictions[name] = point_labels(engine, frames)
+            continue
         labels = np.stack([engine(volume)[0].reshape(-1) for volume in frames.volumes])
         predictions[name] = labels.reshape(-1)[frames.cells]
     samples: dict[str, list[float]] = {name: [] for name in engines}
@@ -395,7 +451,7 @@ def measure(engines: Mapping[str, Callable[[np.ndarray], tuple[np.ndarray, np.nd
                 samples[name].append((time.perf_counter() - start) * 1000.0)
     trials = []
     for name in engines:
-        agreement, gap = compare_to_fp32(predictions[name], predictions['fp32'], frames.labels,
+        agreement, gap = compare_to_fp32(predictions[name], predictions['fp32'], truth,
                                          classes)
         trials.append(Trial(name, float(np.median(samples[name])), agreement, gap))
     return trials

@@ -17,7 +17,7 @@ from typing import Any, Sequence
 from volmap_ros.benchmark import BenchError
 from volmap_ros.cli.common import check_output_rule, file_inputs, spec_inputs
 from volmap_ros.data.sources import default_real_data
-from volmap_ros.learning.bench import BenchOptions, PAPER_MS, SOURCES, STAGES
+from volmap_ros.learning.bench import BenchOptions, PAPER_MS, POINT_HEAD, SOURCES, STAGES
 
 DEFAULTS = BenchOptions()
 """The defaults of the flags."""
@@ -74,6 +74,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument('--low-precision', default=DEFAULTS.low_precision,
                         choices=('openvino-bf16', 'openvino-int8'),
                         help='the reduced precision of --iou-check')
+    parser.add_argument('--point-head', choices=POINT_HEAD, default=DEFAULTS.point_head,
+                        help='the point head: auto (as the weights have it), on (a seeded '
+                             'random-init head where they have none: its cost does not depend '
+                             'on its values), off, or both (timed side by side, interleaved)')
     parser.add_argument('--json', metavar='FILE', help='write the results as JSON')
     add_model_argument(parser)
 
@@ -199,6 +203,16 @@ def format_table(results: dict[str, Any]) -> str:
                 share = t['gflops'] / results['peak_gflops']
                 lines.append(f'    {name:<16}{t["median_ms"]:7.2f} ms  p95 {t["p95_ms"]:6.2f}  '
                              f'{t["gflops"]:5.0f} GFLOP/s  {100 * share:3.0f} %')
+        head = r.get('point_head')
+        if head:
+            on, off = head['on'], head['off']
+            cost = on['stages']['point_head']['median_ms']
+            before = sum(off['stages'][k]['median_ms'] for k in ('backproject', 'ground_filter'))
+            lines.append(f'  point head on / off (interleaved): total '
+                         f'{on["total"]["median_ms"]:.2f} / {off["total"]["median_ms"]:.2f} ms '
+                         f'({head["added_ms"]:+.2f} ms); '
+                         f'point_head {cost:.2f} ms in place of backproject + ground_filter '
+                         f'{before:.2f} ms')
         check = r.get('precision_check')
         if check:
             fp32, low = (check[k]['miou_objects'] for k in ('fp32', 'low_precision'))

@@ -59,11 +59,18 @@ _LOG = logging.getLogger(__name__)
 PAPER_MS = {'cocoon': 19.8, 'kitti': 25.7}
 """The paper's inference times (its model alone, on its CPU)."""
 
-STAGES = ('decode', 'fusion', 'volume', 'inference', 'backproject', 'ground_filter', 'encode')
-"""Timed per cycle; ``ground_filter`` is 0 where ``model.ground_filter`` is off (cocoon)."""
+STAGES = ('decode', 'fusion', 'volume', 'inference', 'backproject', 'ground_filter',
+          'point_head', 'encode')
+"""Timed per cycle; ``ground_filter`` is 0 where ``model.ground_filter`` is off (cocoon);
+with a point head ``point_head`` replaces ``backproject`` and ``ground_filter`` (0 ms)."""
 
-POINT_STAGES = ('decode', 'fusion', 'volume', 'backproject', 'ground_filter', 'encode')
+POINT_STAGES = ('decode', 'fusion', 'volume', 'backproject', 'ground_filter', 'point_head',
+                'encode')
 """The stages outside the network (their memory floor)."""
+
+POINT_HEAD = ('auto', 'on', 'off', 'both')
+"""``--point-head``: as the weights have it, with one (a fresh seeded head where the weights
+have none: its cost does not depend on its values), without, or both side by side."""
 
 SOURCES = ('synthetic', 'sim', 'real')
 """Where the bench's clouds come from (:func:`make_frames`)."""
@@ -104,6 +111,8 @@ class BenchOptions:
         low_precision: the reduced precision of ``iou_check`` (openvino-bf16, openvino-int8).
         peers: ``--peers`` JSON files of the peers' median cycles (:func:`load_peers`).
         model: volmap, or a peer kind (:func:`run_peer_bench`).
+        point_head: :data:`POINT_HEAD`; ``both`` times the cycle with and without the head
+            interleaved (``point_head`` in the results), the main figures with it.
     """
 
     presets: tuple[str, ...] = ('cocoon', 'kitti')
@@ -127,6 +136,7 @@ class BenchOptions:
     low_precision: str = 'openvino-bf16'
     peers: tuple[str, ...] = ()
     model: str = 'volmap'
+    point_head: str = 'auto'
 
     def __post_init__(self) -> None:
         if not self.presets:
@@ -136,6 +146,9 @@ class BenchOptions:
                              f'{self.cycles}, {self.warmup}, {self.frames}')
         if self.source not in SOURCES:
             raise BenchError(f'--source {self.source!r}: choose from {", ".join(SOURCES)}')
+        if self.point_head not in POINT_HEAD:
+            raise BenchError(f'--point-head {self.point_head!r}: choose from '
+                             f'{", ".join(POINT_HEAD)}')
 
 
 @dataclass
@@ -387,7 +400,12 @@ def bench_preset(preset: str, options: BenchOptions, machine: Machine) -> dict[s
 
     config = load_preset(preset)
     weights = options.weights.get(preset)
-    model, description = load_network(config, preset, weights, options.widths, options.seed)
+    loaded, description = load_network(config, preset, weights, options.widths, options.seed)
+    variants = point_head_variants(loaded, options.point_head, options.seed)
+    model = variants['on' if 'on' in variants else 'off']
+    description['point_head'] = (
+        'none' if model.point_head is None
+        else 'trained' if loaded.point_head is not None else 'random-init (timing only)')
     assets = precision_assets(config, weights)
     shape = config.grid.shape
     build_start = time.perf_counter()
@@ -425,7 +443,47 @@ def bench_preset(preset: str, options: BenchOptions, machine: Machine) -> dict[s
     }
     entry.update(optional_measures(preset, config, model, engine, assets, inputs, options,
                                    entry, machine))
+    if len(variants) > 1:
+        _LOG.info(f'{preset}: {options.cycles} cycles with and without the point head...')
+        entry['point_head'] = point_head_comparison(config, variants, options, assets, inputs)
     return entry
+
+
+def point_head_variants(model: Any, mode: str, seed: int) -> dict[str, Any]:
+    """The networks ``--point-head`` times: {'on': with a head, 'off': without} (one of them,
+    or both for ``both``); ``auto`` is the network as loaded."""
+    from volmap_ros.model import VolMapNet, with_point_head, without_point_head
+
+    if not isinstance(model, VolMapNet):
+        return {'off': model}
+    if mode == 'auto':
+        return {'on' if model.point_head is not None else 'off': model}
+    variants = {}
+    if mode in ('on', 'both'):
+        variants['on'] = with_point_head(model, seed=seed).eval()
+    if mode in ('off', 'both'):
+        variants['off'] = without_point_head(model).eval() if model.point_head else model
+    return variants
+
+
+def point_head_comparison(config: VolMapConfig, variants: Mapping[str, Any],
+                          options: BenchOptions, assets: Any,
+                          inputs: Sequence[Mapping[str, Any]]) -> dict[str, Any]:
+    """The node cycle with the point head and without, interleaved on the same frames (the
+    engines fp32-checked as the main run's): {'on', 'off': {total, stages}, 'added_ms'}."""
+    from volmap_ros.inference import make_engine
+
+    cycles = {name: NodeCycle(config, make_engine(model, options.backend, config.grid.shape,
+                                                  precision=options.precision, assets=assets))
+              for name, model in variants.items()}
+    samples = time_interleaved(cycles, inputs, options.cycles, options.warmup,
+                               pause_s=PAUSE_S)
+    out: dict[str, Any] = {name: {'total': latency_summary(s['total']),
+                                  'stages': stage_summaries(s),
+                                  'backend': cycles[name].pipeline.engine.name}
+                           for name, s in samples.items()}
+    out['added_ms'] = out['on']['total']['median_ms'] - out['off']['total']['median_ms']
+    return out
 
 
 def optional_measures(preset: str, config: VolMapConfig, model: Any, engine: Any, assets: Any,
