@@ -20,7 +20,7 @@ from volmap_ros.cli.output import write_text
 from volmap_ros.config import apply_overrides, load_preset, VolMapConfig
 from volmap_ros.learning.evaluation import (ablation_table, DEFAULT_TEST_DATA, evaluate,
                                             EvaluateOptions, EvaluationReport, latency_line,
-                                            scored_truth)
+                                            ORACLES, scored_truth)
 from volmap_ros.progress import print_summary
 
 
@@ -36,6 +36,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                              'floor of volmap_ros.geometric (ground, BEV clusters, box sizes); '
                              'squeezeseg, pointnet2: the peers of the paper (--weights, default '
                              'the shipped weights/<kind>_<preset>.pt)')
+    parser.add_argument('--oracle', choices=ORACLES, default='',
+                        help='score an oracle instead of a model: cell paints every point with '
+                             "its cell's TRUE majority class (the ceiling of one class per "
+                             'cell)')
     parser.add_argument('--backend', default=None,
                         help="inference engine (default: the preset's model.backend); the "
                              'IoU of the fp32 engines agrees')
@@ -84,7 +88,8 @@ def evaluate_options(args: argparse.Namespace, specs: list[str]) -> EvaluateOpti
         sensors=tuple(s.strip() for s in args.sensors.split(',') if s.strip()),
         ablation=args.ablation, max_frames=args.max_frames,
         bev_frame=args.bev_frame if args.bev else None, by_range=bool(args.iou_by_range_png),
-        source=dataclasses.replace(source_options(args), salvage=args.salvage))
+        source=dataclasses.replace(source_options(args), salvage=args.salvage),
+        oracle=args.oracle)
 
 
 def run(args: argparse.Namespace) -> int:

@@ -32,7 +32,7 @@ from volmap_ros.metrics import ConfusionMatrix
 from volmap_ros.peers.pipeline import make_pipeline
 from volmap_ros.pipeline import SegmentationResult, VolMapPipeline
 from volmap_ros.range_metrics import RangeIoU
-from volmap_ros.volume import UNLABELLED
+from volmap_ros.volume import cell_labels, labels_to_points, UNLABELLED, VolumeEncoder
 
 DEFAULT_TEST_DATA = 'sim:9000-9049:4'
 """Held-out simulated test drives (seeds 9000+ are never used for training or model choice)."""
@@ -120,8 +120,34 @@ def scored_truth(frame: LabelledFrame, result: SegmentationResult) -> np.ndarray
 
 
 def segment_frame(pipeline: VolMapPipeline, frame: LabelledFrame) -> SegmentationResult:
-    """Run the pipeline on a labelled frame (its points per sensor)."""
+    """Run the pipeline on a labelled frame (its points per sensor); an oracle
+    (:class:`CellOracle`) sees the frame's labels."""
+    if isinstance(pipeline, CellOracle):
+        return pipeline.segment_labelled(frame)
     return pipeline.segment(split_by_sensor(frame, pipeline.config))
+
+
+ORACLES = ('cell',)
+"""``volmap evaluate --oracle``: what an oracle paints (the ceiling of an output)."""
+
+
+class CellOracle:
+    """The ceiling of painting cells: every point gets its cell's TRUE majority class
+    (:func:`~volmap_ros.volume.cell_labels`), scored against the per-point truth like a
+    pipeline; what a perfect network whose output is one class per cell reaches."""
+
+    def __init__(self, config: VolMapConfig) -> None:
+        self.config = config
+        self.encoder = VolumeEncoder(config.grid)
+
+    def segment_labelled(self, frame: LabelledFrame) -> SegmentationResult:
+        cell_index = self.encoder.cell_index(frame.points.xyz)
+        majority = cell_labels(cell_index, frame.labels, self.encoder.num_cells,
+                               len(self.config.class_names))
+        labels = labels_to_points(majority, cell_index, UNLABELLED)
+        return SegmentationResult(frame.points, labels,
+                                  (labels != UNLABELLED).astype(np.float32), cell_index,
+                                  majority)
 
 
 def evaluate_frames(pipelines: Mapping[Hashable, Any], frames: Iterable[LabelledFrame],
@@ -197,6 +223,7 @@ class EvaluateOptions:
             none).
         by_range: also the IoU per range bin of the main sensor set.
         source: options of the data sources (``salvage`` included).
+        oracle: one of ORACLES to score instead of the model ('' none).
     """
 
     data: tuple[str, ...] = (DEFAULT_TEST_DATA,)
@@ -208,6 +235,7 @@ class EvaluateOptions:
     bev_frame: int | None = None
     by_range: bool = False
     source: SourceOptions = field(default_factory=SourceOptions)
+    oracle: str = ''
 
 
 @dataclass
@@ -261,9 +289,17 @@ class EvaluationReport:
 def evaluate(config: VolMapConfig, options: EvaluateOptions) -> EvaluationReport:
     """``volmap evaluate``: ``options.model`` on the frames of ``options.data``, for each sensor
     set; EvaluationError where no frame was scored."""
-    model, weights = load_evaluated_model(config, options.model, options.weights)
     sets = sensor_sets(config, options.sensors, options.ablation)
-    pipelines = sensor_pipelines(config, model, sets)
+    if options.oracle:
+        if options.oracle not in ORACLES:
+            raise EvaluationError(f'--oracle {options.oracle!r}: choose from '
+                                  f'{", ".join(ORACLES)}')
+        weights = f'oracle:{options.oracle}'
+        pipelines: dict[tuple[str, ...], Any] = {
+            names: CellOracle(config.with_sensors(names)) for names in sets}
+    else:
+        model, weights = load_evaluated_model(config, options.model, options.weights)
+        pipelines = sensor_pipelines(config, model, sets)
     keeper = MainSetFrames(sets[0], options.bev_frame,
                            RangeIoU(config.class_names, config.grid) if options.by_range
                            else None)
