@@ -45,7 +45,7 @@ from volmap_ros.config import KERNELS
 from volmap_ros.errors import VolmapError
 from volmap_ros.fusion import _field_as, Points, SensorFrontend
 from volmap_ros.fusion import SensorTransformResult
-from volmap_ros.point_head import (EXP2_COEFFICIENTS, HEIGHT_CLIP_M, HeadWeights, LOG2E,
+from volmap_ros.point_head import (EXP2_COEFFICIENTS, HeadWeights, HEIGHT_CLIP_M, LOG2E,
                                    POINT_FEATURES, RANGE_M)
 from volmap_ros.volume import EncodedVolume, MIN_OCCUPIED_VALUE, OUTSIDE_ROI, UNLABELLED
 from volmap_ros.volume import VolumeEncoder
@@ -309,8 +309,8 @@ def _point_head(index, cell, x, y, z, intensity, ring, layers, lowest, ground, c
             v = v if v > np.float32(0.0) else np.float32(0.0)
             features[5, j] = v if v < np.float32(1.0) else np.float32(1.0)
             top = np.float32(layers[i]) - np.float32(1.0)
-            features[6, j] = np.float32(ring[i]) / (top if top > np.float32(1.0)
-                                                     else np.float32(1.0))
+            top = top if top > np.float32(1.0) else np.float32(1.0)
+            features[6, j] = np.float32(ring[i]) / top
             v = zi if zi < clip else clip
             features[7, j] = v if v > -clip else -clip
             for h in range(hidden):
@@ -656,7 +656,8 @@ _LOADED: dict[str, Kernels | Exception] = {}
 
 
 _INPUTS = {'_frontend': (0, 1, 2, 3, 5), '_cells': (0, 1), '_volume': (1, 2, 3, 4),
-           '_backproject': (2, 3, 7), '_point_head': tuple(range(14)), '_output': (0, 1, 2, 3, 4, 5, 6, 7)}
+           '_backproject': (2, 3, 7), '_point_head': tuple(range(14)),
+           '_output': (0, 1, 2, 3, 4, 5, 6, 7)}
 """Array arguments typed read-only (a message's buffer, an engine's output may be): numba
 takes writable arrays for them too."""
 _UNALIGNED = ('_frontend',)

@@ -98,8 +98,8 @@ def point_features(xyz: np.ndarray, intensity: np.ndarray, ring: np.ndarray,
     value = np.where(value > np.float32(0.0), value, np.float32(0.0))
     out[:, 5] = np.where(value < np.float32(1.0), value, np.float32(1.0))
     top = np.asarray(layers, np.float32) - np.float32(1.0)
-    out[:, 6] = np.asarray(ring, np.float32) / np.where(top > np.float32(1.0), top,
-                                                         np.float32(1.0))
+    top = np.where(top > np.float32(1.0), top, np.float32(1.0))
+    out[:, 6] = np.asarray(ring, np.float32) / top
     height = np.where(z < clip, z, clip)
     out[:, 7] = np.where(height > -clip, height, -clip)
     return out

@@ -17,7 +17,7 @@ from volmap_ros.model import (load_weights, network_section, save_checkpoint,
                               shipped_weights_path, VolMapNet, VolMapNetConfig, WeightsError,
                               with_point_head, without_point_head)
 from volmap_ros.pipeline import VolMapPipeline
-from volmap_ros.point_head import cell_ground, point_features, POINT_FEATURES
+from volmap_ros.point_head import cell_ground, POINT_FEATURES, point_features
 from volmap_ros.precision import load_check_frames, measure
 from volmap_ros.sim.scans import synthetic_clouds
 from volmap_ros.volume import UNLABELLED

@@ -8,9 +8,9 @@ from pathlib import Path
 from typing import Any
 
 import pytest
+from test_node_e2e import assert_same_points, Segmenter, SYNC_TIMEOUT
 
 from helpers import BAG_FRAMES, make_pipeline, NodeProcess, RosProbe, segmenter_command, WIDTHS
-from test_node_e2e import assert_same_points, Segmenter, SYNC_TIMEOUT
 
 pytestmark = [pytest.mark.ros, pytest.mark.slow]
 

@@ -341,13 +341,22 @@ def stage_summaries(samples: Mapping[str, Sequence[float]]) -> dict[str, dict[st
 
 
 def point_stages(config: VolMapConfig, messages: Mapping[str, Any],
-                 samples: Mapping[str, Sequence[float]], bandwidth: float) -> dict[str, Any]:
+                 samples: Mapping[str, Sequence[float]], bandwidth: float,
+                 point_head: int = 0) -> dict[str, Any]:
     """The stages outside the network: their summed median and their memory floor (bytes per
-    stage, :func:`~volmap_ros.benchmark.point_stage_bytes`, over ``bandwidth`` bytes/s)."""
+    stage, :func:`~volmap_ros.benchmark.point_stage_bytes`, over ``bandwidth`` bytes/s).
+    ``point_head``: the head's hidden width (0: none); it replaces the back-projection and
+    the ground filter, reading each point's xyz, intensity, ring, layers, index and cell
+    (36 B), writing label and confidence (5 B), and the cell term (hidden x 4 B per cell)."""
     points = sum(m.width * m.height for m in messages.values())
     has_ring = all(any(f.name == 'ring' for f in m.fields) for m in messages.values())
     volumes = point_stage_bytes(points, len(messages), config.grid.shape, has_ring,
                                 config.model.ground_filter > 0)
+    volumes['point_head'] = 0
+    if point_head:
+        cells = config.grid.rows * config.grid.cols
+        volumes['point_head'] = points * (36 + 5) + cells * point_head * 4
+        volumes['backproject'] = volumes['ground_filter'] = 0
     volumes['decode'] += volumes.pop('to_vehicle')  # the pipeline's decode stage transforms too
     floor = memory_floor_ms(volumes, bandwidth)
     total = np.sum([samples[stage] for stage in POINT_STAGES], axis=0)
@@ -424,7 +433,8 @@ def bench_preset(preset: str, options: BenchOptions, machine: Machine) -> dict[s
     entry = {
         'stages': stages,
         'total': latency_summary(samples['total']),
-        'point_stages': point_stages(config, inputs[0], samples, machine.floor_bandwidth),
+        'point_stages': point_stages(config, inputs[0], samples, machine.floor_bandwidth,
+                                     getattr(model.config, 'point_hidden', 0)),
         'gflop': gflop,
         'gflops': gflop / stages['inference']['median_ms'] * 1e3,
         'backend': engine.name,
