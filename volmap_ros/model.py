@@ -94,6 +94,26 @@ class PointHead(nn.Module):
         self.point = nn.Linear(point_features, hidden, bias=False)
         self.out = nn.Linear(hidden, num_classes)
 
+    def start_as_cells(self, classifier: nn.Conv2d) -> bool:
+        """Set the weights so that the head's logits are exactly the network's cell logits
+        (``classifier``: its 1 x 1 classifier over the same features), so that training starts
+        from the painting and refines it: 2 K hidden units carry z and -z (ReLU(z) - ReLU(-z)
+        = z), their point weights 0, the rest start silent (output weights 0). False (left
+        as initialised) where the head has fewer than 2 K hidden units."""
+        classes, hidden = classifier.out_channels, self.out.in_features
+        if hidden < 2 * classes:
+            return False
+        with torch.no_grad():
+            weight, bias = classifier.weight[:, :, 0, 0], classifier.bias
+            self.cell.weight[:2 * classes] = torch.cat([weight, -weight])[:, :, None, None]
+            self.cell.bias[:2 * classes] = torch.cat([bias, -bias])
+            self.point.weight[:2 * classes] = 0.0
+            eye = torch.eye(classes)
+            self.out.weight.zero_()
+            self.out.weight[:, :2 * classes] = torch.cat([eye, -eye], dim=1)
+            self.out.bias.zero_()
+        return True
+
     def cell_term(self, features: torch.Tensor) -> torch.Tensor:
         """(B, F, H, W) decoder features -> (B, hidden, H, W) first-layer part of each cell."""
         return self.cell(features)

@@ -197,3 +197,16 @@ def test_the_head_variants_of_the_bench() -> None:
     for name, tensor in bare.state_dict().items():
         assert torch.equal(both['on'].state_dict()[name], tensor)
     assert point_head_variants(both['on'], 'off', 0)['off'].point_head is None
+
+
+def test_a_fresh_head_starts_as_the_painting_of_its_cells() -> None:
+    torch.manual_seed(2)
+    model = with_point_head(VolMapNet(VolMapNetConfig(10, 6, (12, 8, 8, 8))), seed=2).eval()
+    assert model.point_head.start_as_cells(model.head)
+    x = torch.rand(1, 10, 20, 14)
+    cell = torch.randint(0, 20 * 14, (64,))
+    with torch.no_grad():
+        logits, point_logits = model(x, point_features=torch.rand(64, len(POINT_FEATURES)),
+                                     point_batch=torch.zeros(64, dtype=torch.int64),
+                                     point_cell=cell)
+    torch.testing.assert_close(point_logits, logits.flatten(2)[0].T[cell], atol=1e-5, rtol=1e-5)

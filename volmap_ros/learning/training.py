@@ -644,8 +644,12 @@ def set_up(config: VolMapConfig, train_frames: Sequence[LabelledFrame], options:
     if options.point_head == 'frozen' and not options.init:
         raise TrainingError('--point-head frozen trains the head alone on fixed weights: name '
                             'them with --init')
+    fresh_head = getattr(network, 'point_head', None) is not None
     if options.init and not options.resume:
-        load_init(network, load_checkpoint(options.init), options.init)
+        fresh_head = load_init(network, load_checkpoint(options.init), options.init) and \
+            fresh_head
+    if fresh_head:  # a new head starts as the painting of the cells and refines it
+        network.point_head.start_as_cells(network.head)
     counts, weights = network_class_weights(train_frames, config, network)
     point_loss = None
     if isinstance(network, PeerNet):
@@ -671,12 +675,13 @@ def set_up(config: VolMapConfig, train_frames: Sequence[LabelledFrame], options:
                counts, weights, origin, point_loss)
 
 
-def load_init(network: torch.nn.Module, checkpoint: dict[str, Any], source: str) -> None:
+def load_init(network: torch.nn.Module, checkpoint: dict[str, Any], source: str) -> bool:
     """``--init`` weights into ``network``; a network with a point head takes head-less
-    weights (its head starts fresh), otherwise every weight must fit."""
+    weights (its head starts fresh), otherwise every weight must fit. -> whether the head was
+    left fresh."""
     if getattr(network, 'point_head', None) is None:
         network.load_state_dict(checkpoint['state_dict'])
-        return
+        return False
     try:
         missing, unexpected = network.load_state_dict(checkpoint['state_dict'], strict=False)
     except RuntimeError as exc:
@@ -686,6 +691,7 @@ def load_init(network: torch.nn.Module, checkpoint: dict[str, Any], source: str)
     if unfit:
         raise TrainingError(f'--init {source}: its weights do not fit the network (missing or '
                             f'unexpected: {", ".join(unfit[:5])})')
+    return bool(missing)
 
 
 def resume_state(run: Run, checkpoint: dict[str, Any]) -> RunState:
