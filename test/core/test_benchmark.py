@@ -116,7 +116,8 @@ def test_bench_and_bench_points_estimate_the_same_floor() -> None:
                                                    config.model.ground_filter > 0), 50e9)
     assert bench['memory_floor_ms'] == pytest.approx(sum(tool_floor.values()))
     assert bench['floor_ms']['decode'] == pytest.approx(tool_floor['to_vehicle'])
-    assert set(bench['floor_ms']) == set(POINT_STAGES) and bench['median_ms'] == 1.5 * len(POINT_STAGES)
+    assert set(bench['floor_ms']) == set(POINT_STAGES)
+    assert bench['median_ms'] == 1.5 * len(POINT_STAGES)
 
 
 def test_bench_options_are_the_flags() -> None:
