@@ -4,7 +4,8 @@ import json
 from pathlib import Path
 import sys
 
-SOURCES = ('tracking_val', 'kitti_object', 'semantickitti', 'squeezeseg')
+SOURCES = ('choose', 'tracking_val', 'more_val', 'kitti_object', 'semantickitti',
+           'squeezeseg')
 
 
 def main() -> None:

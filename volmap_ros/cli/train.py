@@ -29,8 +29,8 @@ from volmap_ros.data.paste import make_paste, parse_paste_counts, PasteOptions
 from volmap_ros.data.run_frames import frames_for, warn_held_out
 from volmap_ros.learning.distributed import DEVICES, DistContext, setup, teardown
 from volmap_ros.learning.losses import CLASS_WEIGHTINGS, LOSSES
-from volmap_ros.learning.training import (checkpoint_paths, train, TrainingError,
-                                          TrainOptions)
+from volmap_ros.learning.training import (checkpoint_paths, POINT_HEAD_MODES, train,
+                                          TrainingError, TrainOptions)
 from volmap_ros.peers import PEERS
 from volmap_ros.progress import print_summary, quiet
 
@@ -82,6 +82,14 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                              'its preset default; repeat for several')
     parser.add_argument('--widths', default=','.join(map(str, DEFAULTS.widths)),
                         help='the four U-Net level widths (default %(default)s)')
+    parser.add_argument('--point-head', choices=POINT_HEAD_MODES, default=None,
+                        help='add a point head (labels per point): joint (train all) or frozen '
+                             '(train the head alone on the --init weights, BatchNorm fixed)')
+    parser.add_argument('--point-loss-weight', type=float, default=DEFAULTS.point_loss_weight,
+                        help='the point loss over the cell loss (default %(default)s)')
+    parser.add_argument('--point-hidden', type=int, default=DEFAULTS.point_hidden,
+                        help="the point head's hidden width (default %(default)s; the compiled "
+                             'point stage is built for 16)')
     parser.add_argument('--seed', type=int, default=DEFAULTS.seed,
                         help='seed of init, shuffling, aug.')
     parser.add_argument('--loader-workers', type=int, default=DEFAULTS.loader_workers,
@@ -154,7 +162,7 @@ TRAIN_RULES = {
     'intensity_log_jitter': 'non_negative', 'scale_jitter': 'fraction',
     'point_dropout': 'fraction', 'ring_dropout': 'fraction', 'checkpoint_every': 'natural',
     'paste_p': 'probability', 'focal_gamma': 'non_negative', 'class_weight_cap': 'non_negative',
-    'balance_frames': 'probability'}
+    'balance_frames': 'probability', 'point_loss_weight': 'non_negative', 'point_hidden': 'count'}
 """Option -> the check of :func:`volmap_ros.cli.common.check_arguments`."""
 
 
@@ -256,7 +264,8 @@ def options_from_args(args: argparse.Namespace, config: VolMapConfig | None = No
         trace=args.trace, select=args.select, model=args.model,
         peer=peer_options(args.peer_option), loss=args.loss, focal_gamma=args.focal_gamma,
         class_weights=args.class_weights, class_weight_cap=args.class_weight_cap,
-        balance_frames=args.balance_frames)
+        balance_frames=args.balance_frames, point_head=args.point_head or '',
+        point_loss_weight=args.point_loss_weight, point_hidden=args.point_hidden)
 
 
 NO_PROGRESS_DEPRECATED = ('--no-progress is deprecated; use --quiet (no progress bars, no info '

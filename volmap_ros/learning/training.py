@@ -49,7 +49,8 @@ from torch.utils.data import DataLoader
 from volmap_ros.atomic import replacing
 from volmap_ros.config import config_to_dict, VolMapConfig
 from volmap_ros.data.augment import Augmentation
-from volmap_ros.data.dataset import (class_cell_counts, PeerDataset, position_class_counts,
+from volmap_ros.data.dataset import (class_cell_counts, class_point_counts, collate_points,
+                                     PeerDataset, PointDataset, position_class_counts,
                                      VolumeDataset)
 from volmap_ros.data.frames import LabelledFrame
 from volmap_ros.data.paste import make_paste, PasteOptions
@@ -85,7 +86,10 @@ class TrainOptions:
     (``widths`` is VolMapNet's). For rare classes (:mod:`.losses`, :mod:`.balance`; the
     defaults train as before): ``loss`` ce, focal, lovasz or ce+lovasz, ``focal_gamma``,
     ``class_weights`` enet, sqrt-inverse or none, ``class_weight_cap`` (0: none),
-    ``balance_frames`` T of repeat-factor sampling (0: off).
+    ``balance_frames`` T of repeat-factor sampling (0: off); ``point_head`` a VolMapNet with a
+    point head trained ``joint`` (all weights, the cell loss plus ``point_loss_weight`` x the
+    point loss) or ``frozen`` (the ``init`` weights fixed, BatchNorm statistics too: the head
+    alone on the point loss), '' none; ``point_hidden`` its hidden width.
     """
 
     epochs: int = 20
@@ -118,6 +122,9 @@ class TrainOptions:
     class_weights: str = 'enet'
     class_weight_cap: float = 0.0
     balance_frames: float = 0.0
+    point_head: str = ''
+    point_loss_weight: float = 1.0
+    point_hidden: int = 16
 
     def to_dict(self) -> dict[str, Any]:
         data = asdict(self)
@@ -140,18 +147,33 @@ class TrainResult:
 
 # --------------------------------------------------------------------------- building blocks
 
-def make_model(config: VolMapConfig, widths: Sequence[int]) -> VolMapNet:
-    """A fresh VolMapNet for the rig's channels and classes."""
+POINT_HEAD_MODES = ('joint', 'frozen')
+"""``--point-head``: train the point head with the network, or alone on fixed weights."""
+
+
+def make_model(config: VolMapConfig, widths: Sequence[int], point_hidden: int = 0
+               ) -> VolMapNet:
+    """A fresh VolMapNet for the rig's channels and classes (with a point head of
+    ``point_hidden`` units where that is > 0)."""
+    from volmap_ros.point_head import POINT_FEATURES
+
     net = VolMapNetConfig(in_channels=config.grid.channels, num_classes=len(config.class_names),
-                          widths=tuple(int(w) for w in widths))
+                          widths=tuple(int(w) for w in widths), point_hidden=int(point_hidden),
+                          point_features=len(POINT_FEATURES) if point_hidden else 0)
     return VolMapNet(net).to(memory_format=torch.channels_last)
 
 
 def make_network(config: VolMapConfig, options: TrainOptions) -> torch.nn.Module:
     """A fresh network of ``options.model``: VolMapNet of ``options.widths``, or the peer's
     preset config for the rig with ``options.peer`` replaced."""
+    if options.point_head and (options.model != 'volmap'
+                               or options.point_head not in POINT_HEAD_MODES):
+        raise TrainingError(f'--point-head must be one of {", ".join(POINT_HEAD_MODES)} and '
+                            f'is for VolMapNet (got {options.point_head!r} with --model '
+                            f'{options.model})')
     if options.model == 'volmap':
-        return make_model(config, options.widths)
+        return make_model(config, options.widths,
+                          options.point_hidden if options.point_head else 0)
     if options.model not in PEERS:
         raise TrainingError(f'model must be one of {", ".join(MODEL_KINDS)}, got '
                             f'{options.model!r}')
@@ -187,11 +209,13 @@ def network_frame_counts(frames: Sequence[LabelledFrame], config: VolMapConfig,
 
 
 def make_optimizer(model: torch.nn.Module, options: TrainOptions) -> torch.optim.Optimizer:
+    """The optimiser over the weights that train (all but a frozen backbone's)."""
+    parameters = [p for p in model.parameters() if p.requires_grad]
     if options.optimizer == 'sgd':
-        return torch.optim.SGD(model.parameters(), lr=options.lr, momentum=options.momentum,
+        return torch.optim.SGD(parameters, lr=options.lr, momentum=options.momentum,
                                weight_decay=options.weight_decay)
     if options.optimizer == 'adam':
-        return torch.optim.AdamW(model.parameters(), lr=options.lr,
+        return torch.optim.AdamW(parameters, lr=options.lr,
                                  weight_decay=options.weight_decay)
     raise TrainingError(f'optimizer must be sgd or adam, got {options.optimizer!r}')
 
@@ -220,8 +244,33 @@ def make_loader(dataset: VolumeDataset, options: TrainOptions, epoch: int,
     sampler = ShardedBatchSampler(len(dataset), options.batch_size, options.seed, epoch,
                                   context.rank, context.world_size, start_step,
                                   balance.frame_factors if balance is not None else None)
+    extra = {'collate_fn': collate_points} if isinstance(dataset, PointDataset) else {}
     return DataLoader(dataset, batch_sampler=sampler, num_workers=options.loader_workers,
-                      pin_memory=context.device != 'cpu')
+                      pin_memory=context.device != 'cpu', **extra)
+
+
+@dataclass
+class PointLoss:
+    """The point head's loss: ENet ``weights`` (K,) from the training frames' labelled ROI
+    points, ``scale`` (``--point-loss-weight``), ``frozen``: the cell loss is left out (the
+    backbone does not train)."""
+
+    weights: torch.Tensor
+    scale: float
+    frozen: bool
+
+    def combine(self, cell_loss: torch.Tensor, cell_shown: float, point_logits: torch.Tensor,
+                labels: torch.Tensor) -> tuple[torch.Tensor, float]:
+        """(loss to back-propagate, loss for the log) of a batch with its points."""
+        if labels.numel():
+            point = F.cross_entropy(point_logits, labels, weight=self.weights.to(
+                point_logits.device))
+        else:
+            point = point_logits.sum() * 0.0
+        point = point * self.scale
+        if self.frozen:
+            return point, float(point.detach())
+        return cell_loss + point, cell_shown + float(point.detach())
 
 
 @dataclass
@@ -318,7 +367,8 @@ def train_one_epoch(model: torch.nn.Module, loader: DataLoader, optimizer: torch
                     progress: bool = True, context: DistContext = DistContext(),
                     state: EpochProgress | None = None, start_step: int = 0,
                     after_step: StepHook | None = None, trace: list | None = None,
-                    criterion: StepLoss | None = None) -> tuple[dict[str, Any], bool]:
+                    criterion: StepLoss | None = None,
+                    point_loss: PointLoss | None = None) -> tuple[dict[str, Any], bool]:
     """One pass over the loader (from ``start_step``); -> (mean loss, cell-level IoU and the
     throughput; whether ``after_step`` stopped the epoch early). ``criterion``: the step's
     loss (:func:`.losses.make_criterion`; None: the weighted cross-entropy).
@@ -326,7 +376,8 @@ def train_one_epoch(model: torch.nn.Module, loader: DataLoader, optimizer: torch
     The progress bar shows the running loss and the running IoU on the training cells
     (augmented, before back-projection) of car, truck and the mean over object classes; under
     DDP the loss is the global batch's, the IoU this rank's cells. Throughput counts the global
-    batch (all ranks).
+    batch (all ranks). With ``point_loss`` the batches carry points (:func:`collate_points`)
+    and the loss is :meth:`PointLoss.combine`'s.
     """
     model.train()
     state = state or EpochProgress(len(class_names))
@@ -343,8 +394,13 @@ def train_one_epoch(model: torch.nn.Module, loader: DataLoader, optimizer: torch
     device = torch.device(context.device)
     for step, batch in enumerate(iterator, start=start_step):
         volume, target, extra = _batch_on(device, batch)
+        point_labels = extra.pop('point_labels', None)
         logits = model(volume, **extra)
+        if point_labels is not None:
+            logits, point_logits = logits
         loss, shown = (criterion or _step_loss)(logits, target, class_weights, context)
+        if point_labels is not None and point_loss is not None:
+            loss, shown = point_loss.combine(loss, shown, point_logits, point_labels)
         optimizer.zero_grad(set_to_none=True)
         loss.backward()
         if trace is not None:
@@ -541,6 +597,7 @@ class Run:
     weights: np.ndarray
     origin: dict[str, Any]
     balance: FrameBalance | None = None
+    point_loss: PointLoss | None = None
     model: torch.nn.Module = field(init=False)
     trace: list[dict[str, Any]] | None = field(init=False)
     progress: bool = field(init=False)
@@ -623,15 +680,31 @@ def set_up(config: VolMapConfig, train_frames: Sequence[LabelledFrame], options:
         Path(options.output).mkdir(parents=True, exist_ok=True)
     origin = provenance(context.world_size)
     network = make_network(config, options)
+    if options.point_head == 'frozen' and not options.init:
+        raise TrainingError('--point-head frozen trains the head alone on fixed weights: name '
+                            'them with --init')
+    fresh_head = getattr(network, 'point_head', None) is not None
     if options.init and not options.resume:
-        network.load_state_dict(load_checkpoint(options.init)['state_dict'])
+        fresh_head = load_init(network, load_checkpoint(options.init), options.init) and \
+            fresh_head
+    if fresh_head:  # a new head starts as the painting of the cells and refines it
+        network.point_head.start_as_cells(network.head)
     counts, weights = network_class_weights(train_frames, config, network)
     weights = loss_class_weights(counts, options.class_weights, options.class_weight_cap)
     make_criterion(options.loss, options.focal_gamma)  # a bad loss fails before training
     paste = make_paste(options.paste, config)  # None unless --paste
+    point_loss = None
     if isinstance(network, PeerNet):
         dataset = PeerDataset(train_frames, config, network, options.augmentation, options.seed,
                               paste=paste)
+    elif options.point_head:
+        dataset = PointDataset(train_frames, config, options.augmentation, options.seed,
+                               paste=paste)
+        point_counts = class_point_counts(train_frames, config)
+        point_loss = PointLoss(torch.from_numpy(enet_class_weights(point_counts)),
+                               options.point_loss_weight, options.point_head == 'frozen')
+        if point_loss.frozen:
+            network.freeze_backbone()
     else:
         dataset = VolumeDataset(train_frames, config, options.augmentation, options.seed,
                                 paste=paste)
@@ -652,7 +725,26 @@ def set_up(config: VolMapConfig, train_frames: Sequence[LabelledFrame], options:
                                   repeats) for epoch in range(options.epochs))
     scheduler = make_scheduler(optimizer, options, total_steps)
     return Run(config, options, context, sources, network, dataset, steps, optimizer, scheduler,
-               counts, weights, origin, balance)
+               counts, weights, origin, balance, point_loss)
+
+
+def load_init(network: torch.nn.Module, checkpoint: dict[str, Any], source: str) -> bool:
+    """``--init`` weights into ``network``; a network with a point head takes head-less
+    weights (its head starts fresh), otherwise every weight must fit. -> whether the head was
+    left fresh."""
+    if getattr(network, 'point_head', None) is None:
+        network.load_state_dict(checkpoint['state_dict'])
+        return False
+    try:
+        missing, unexpected = network.load_state_dict(checkpoint['state_dict'], strict=False)
+    except RuntimeError as exc:
+        raise TrainingError(f'--init {source}: its weights do not fit the network: {exc}'
+                            ) from None
+    unfit = [k for k in missing if not k.startswith('point_head.')] + list(unexpected)
+    if unfit:
+        raise TrainingError(f'--init {source}: its weights do not fit the network (missing or '
+                            f'unexpected: {", ".join(unfit[:5])})')
+    return bool(missing)
 
 
 def resume_state(run: Run, checkpoint: dict[str, Any]) -> RunState:
@@ -682,6 +774,12 @@ def resume_state(run: Run, checkpoint: dict[str, Any]) -> RunState:
     # The steps of the saved epoch: with --balance-frames each epoch has its own.
     steps = run.steps_of(int(extra.get('epoch', 0)))
     saved_steps = int(extra.get('steps_per_epoch', steps))
+    if not isinstance(run.network, PeerNet) and (
+            int(checkpoint['model_config'].get('point_hidden', 0))
+            != run.network.config.point_hidden):
+        raise TrainingError(f'{path} has a point head of '
+                            f'{checkpoint["model_config"].get("point_hidden", 0)} units, this '
+                            f'run {run.network.config.point_hidden} (--point-head)')
     # The sampler's position means nothing over other data or another batch.
     if saved_steps != steps:
         raise TrainingError(f'{path} ran {saved_steps} steps per epoch, this run '
@@ -798,7 +896,7 @@ def run_epoch(run: Run, state: RunState, stop: StopRequest) -> dict[str, Any] | 
         run.model, loader, run.optimizer, run.scheduler, class_weights, state.epoch,
         run.config.class_names, run.progress, run.context, state.epoch_progress, state.step,
         partial(_after_step, run, state, stop), run.trace,
-        make_criterion(run.options.loss, run.options.focal_gamma))
+        make_criterion(run.options.loss, run.options.focal_gamma), run.point_loss)
     if stopped:
         state.interrupted = stop.name or 'signal'
         if state.step < run.steps_of(state.epoch):
