@@ -3,6 +3,7 @@ the nodes as subprocesses and the test process's own rclpy node (classes in help
 
 from __future__ import annotations
 
+import fcntl
 import os
 from pathlib import Path
 import shutil
@@ -13,6 +14,53 @@ from typing import Any, Callable, Sequence
 import pytest
 
 from helpers import BAG_FRAMES, BAG_SEED, make_pipeline, NodeProcess, REPO, RosProbe, VENV, WIDTHS
+
+
+SLOW_FIRST = ('test_flake8.py', 'learning/test_distributed.py', 'core/test_shipped_weights.py',
+              'test_colcon.py', 'cli/test_bench.py', 'ros/test_launch_real.py',
+              'cli/test_faults.py', 'cli/test_leftovers.py', 'core/test_arrivals.py',
+              'ros/test_node_e2e.py', 'cli/test_segment_bag.py')
+"""Test files whose tests take longest, in the order the workers should start them: xdist hands
+out tests in collection order, and a long test started last would run alone at the end."""
+
+
+def _workers_fill_the_cores() -> bool:
+    return int(os.environ.get('PYTEST_XDIST_WORKER_COUNT', '1')) >= (os.cpu_count() or 1)
+
+
+def pytest_collection_modifyitems(session: pytest.Session, config: pytest.Config,
+                                  items: list[pytest.Item]) -> None:
+    """Under xdist, the files of SLOW_FIRST first (each file's tests keep their order)."""
+    if 'PYTEST_XDIST_WORKER' not in os.environ:
+        return
+    rank = {name: index for index, name in enumerate(SLOW_FIRST)}
+
+    def position(item: pytest.Item) -> int:
+        path = Path(str(item.fspath)).relative_to(Path(__file__).parent).as_posix()
+        return rank.get(path, len(SLOW_FIRST))
+
+    items.sort(key=position)
+
+
+def shared_build(tmp_path_factory: pytest.TempPathFactory, name: str,
+                 build: Callable[[Path], None]) -> Path:
+    """``build(folder)`` once per test session, however many xdist workers ask: the first
+    builds it under a lock in the session's shared temporary folder, the others wait and find
+    it done (a failed build leaves no mark, so the next asker tries again)."""
+    if 'PYTEST_XDIST_WORKER' not in os.environ:
+        folder = tmp_path_factory.mktemp(name)
+        build(folder)
+        return folder
+    root = tmp_path_factory.getbasetemp().parent
+    folder, done = root / f'shared-{name}', root / f'shared-{name}.done'
+    with open(root / f'shared-{name}.lock', 'w') as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)
+        if not done.exists():
+            shutil.rmtree(folder, ignore_errors=True)
+            folder.mkdir()
+            build(folder)
+            done.touch()
+    return folder
 
 
 def _domain_id() -> int:
@@ -26,7 +74,9 @@ def ros_environment(tmp_path_factory: pytest.TempPathFactory) -> dict[str, str]:
 
     Set for the test process and inherited by every subprocess: the repository on PYTHONPATH,
     the venv as an ament prefix and a precision / IR cache of the session's own (never the
-    user's ~/.cache/volmap_ros).
+    user's ~/.cache/volmap_ros). Where the xdist workers fill the cores, one PyTorch thread
+    each (here and in subprocesses that set none): two workers of two threads on two cores
+    spin-wait on each other (measured: a third more CPU for the same inference).
     """
     values = {
         'VOLMAP_CACHE_DIR': str(tmp_path_factory.mktemp('volmap_cache')),
@@ -40,6 +90,11 @@ def ros_environment(tmp_path_factory: pytest.TempPathFactory) -> dict[str, str]:
         'AMENT_PREFIX_PATH': os.pathsep.join(
             p for p in (str(VENV), os.environ.get('AMENT_PREFIX_PATH')) if p),
     }
+    if _workers_fill_the_cores():
+        import torch
+
+        values['OMP_NUM_THREADS'] = '1'
+        torch.set_num_threads(1)
     saved = {key: os.environ.get(key) for key in values}
     os.environ.update(values)
     os.environ.pop('ROS_LOCALHOST_ONLY', None)
@@ -74,23 +129,28 @@ def sim_bag(tmp_path_factory: pytest.TempPathFactory) -> Path:
     from volmap_ros.sim import SceneConfig, Simulator
     from volmap_ros.sim.bag import write_sim_bag
 
-    out = tmp_path_factory.mktemp('sim') / 'cocoon'
-    # What `volmap simulate --rig cocoon --frames BAG_FRAMES --seed BAG_SEED --out OUT` writes
-    # (its default scene), in-process: the command itself is tested in test_bagio.
-    config = load_preset('cocoon')
-    scene = SceneConfig(density=0.5, ego_speed=0.0, terrain=True, clutter=True)
-    write_sim_bag(out, config, Simulator(config, scene, seed=BAG_SEED).frames(BAG_FRAMES))
-    return out
+    def build(folder: Path) -> None:
+        # What `volmap simulate --rig cocoon --frames BAG_FRAMES --seed BAG_SEED --out OUT`
+        # writes (its default scene), in-process: the command itself is tested in test_bagio.
+        config = load_preset('cocoon')
+        scene = SceneConfig(density=0.5, ego_speed=0.0, terrain=True, clutter=True)
+        write_sim_bag(folder / 'cocoon', config,
+                      Simulator(config, scene, seed=BAG_SEED).frames(BAG_FRAMES))
+
+    return shared_build(tmp_path_factory, 'sim', build) / 'cocoon'
 
 
 @pytest.fixture(scope='session')
 def workspace(tmp_path_factory: pytest.TempPathFactory) -> Path:
     """A colcon workspace with volmap_ros built and installed (no network, no symlinks); one per
-    session, shared by test_colcon.py and ros/test_launch_files.py."""
+    session (all workers), shared by test_colcon.py and ros/test_launch_files.py."""
     colcon = shutil.which('colcon', path=str(VENV / 'bin')) or shutil.which('colcon')
     if colcon is None:
         pytest.fail('colcon is not installed (pip install colcon-common-extensions)')
-    root = tmp_path_factory.mktemp('colcon_ws')
+    return shared_build(tmp_path_factory, 'colcon_ws', lambda root: _colcon_build(colcon, root))
+
+
+def _colcon_build(colcon: str, root: Path) -> None:
     env = dict(os.environ, PIP_NO_INDEX='1', COLCON_HOME=str(root / '.colcon'))
     env['PATH'] = os.pathsep.join([str(VENV / 'bin'), env.get('PATH', '')])
     command = [colcon, 'build', '--base-paths', str(REPO), '--build-base', str(root / 'build'),
@@ -103,7 +163,6 @@ def workspace(tmp_path_factory: pytest.TempPathFactory) -> Path:
     if done.returncode != 0:
         pytest.fail(f'colcon build failed ({done.returncode}):\n{done.stdout[-4000:]}\n'
                     f'{done.stderr[-4000:]}')
-    return root
 
 
 @pytest.fixture
