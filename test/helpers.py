@@ -3,13 +3,15 @@ own rclpy node and the offline reference pipeline. Import with ``from helpers im
 
 from __future__ import annotations
 
+import contextlib
 import os
 from pathlib import Path
+import resource
 import signal
 import subprocess
 import sys
 import time
-from typing import Any, Callable, Sequence
+from typing import Any, Callable, Iterator, Sequence
 
 import pytest
 
@@ -145,3 +147,18 @@ def require_real(path: Path, what: str) -> Path:
         pytest.skip(f'{what} not found at {path} (expected ../shared/data/real beside the '
                     'repository)')
     return path
+
+
+@contextlib.contextmanager
+def file_size_limit(nbytes: int) -> Iterator[None]:
+    """Writes past ``nbytes`` of any file of this process fail with EFBIG, as on a full disk
+    (RLIMIT_FSIZE with SIGXFSZ ignored), until the block ends; the limit and the handler are
+    this process's again afterwards. The main thread only (the signal handler)."""
+    limits = resource.getrlimit(resource.RLIMIT_FSIZE)
+    handler = signal.signal(signal.SIGXFSZ, signal.SIG_IGN)
+    try:
+        resource.setrlimit(resource.RLIMIT_FSIZE, (nbytes, limits[1]))
+        yield
+    finally:
+        resource.setrlimit(resource.RLIMIT_FSIZE, limits)
+        signal.signal(signal.SIGXFSZ, handler)

@@ -4,13 +4,13 @@ from __future__ import annotations
 
 import json
 from pathlib import Path
-import subprocess
-import sys
 
 import numpy as np
 import pytest
+import torch
 
-from helpers import REAL_DATA, REPO
+from helpers import REAL_DATA
+from volmap_ros import cli
 from volmap_ros.benchmark import BenchError, latency_summary
 from volmap_ros.cli.bench import parse_weights
 from volmap_ros.config import load_preset
@@ -23,14 +23,23 @@ pytestmark = [pytest.mark.slow]
 TINY = ['--cycles', '5', '--warmup', '1', '--frames', '2', '--peak-size', '256']
 
 
-def run_bench(tmp_path: Path, *options: str) -> dict:
-    out = tmp_path / 'bench.json'
-    command = [sys.executable, '-m', 'volmap_ros.cli', 'bench', *TINY, '--json', str(out),
-               *options]
-    done = subprocess.run(command, cwd=REPO, capture_output=True, text=True, timeout=300)
-    assert done.returncode == 0, f'{done.stdout[-3000:]}\n{done.stderr[-3000:]}'
-    assert 'GFLOP/s' in done.stdout and 'paper' in done.stdout
-    return json.loads(out.read_text())
+@pytest.fixture
+def run_bench(tmp_path: Path, capsys: pytest.CaptureFixture):
+    """``volmap bench TINY --json FILE OPTIONS`` in this process (the command, not its process,
+    is under test: no interpreter and PyTorch start per run); its JSON. The threads it sets
+    are this process's again afterwards."""
+    threads = torch.get_num_threads()
+
+    def run(*options: str) -> dict:
+        out = tmp_path / 'bench.json'
+        code = cli.main(['bench', *TINY, '--json', str(out), *options])
+        captured = capsys.readouterr()
+        assert code == 0, f'{captured.out[-3000:]}\n{captured.err[-3000:]}'
+        assert 'GFLOP/s' in captured.out and 'paper' in captured.out
+        return json.loads(out.read_text())
+
+    yield run
+    torch.set_num_threads(threads)
 
 
 def check_timing(entry: dict, what: str) -> None:
@@ -57,11 +66,11 @@ def check_preset(result: dict, preset: str, backends: tuple[str, ...]) -> None:
     assert r['points'] > 0
 
 
-def test_bench_json_tiny(tmp_path: Path) -> None:
+def test_bench_json_tiny(tmp_path: Path, run_bench) -> None:
     peers = tmp_path / 'peers.json'
     peers.write_text(json.dumps({'cocoon': {'a': {'median_ms': 40.0}, 'b': 20.0}}))
     # One thread: eager's two threads collapse beside the spinner of --busy-core.
-    result = run_bench(tmp_path, '--presets', 'cocoon,kitti', '--backend', 'eager',
+    result = run_bench('--presets', 'cocoon,kitti', '--backend', 'eager',
                        '--peers', str(peers), '--busy-core', '--threads', '1')
     assert {'cocoon', 'kitti', 'peak_gflops', 'threads'} <= set(result)
     cocoon = result['cocoon']
@@ -84,8 +93,8 @@ def test_bench_json_tiny(tmp_path: Path) -> None:
         result['cocoon']['model']['source'] == 'checkpoint'
 
 
-def test_bench_auto_backend_and_checkpoint(tmp_path: Path, weights_path: Path) -> None:
-    result = run_bench(tmp_path, '--presets', 'cocoon', '--threads', '1',
+def test_bench_auto_backend_and_checkpoint(weights_path: Path, run_bench) -> None:
+    result = run_bench('--presets', 'cocoon', '--threads', '1',
                        '--weights', f'cocoon={weights_path}', '--compare-backends')
     check_preset(result, 'cocoon', AUTO_ORDER + ('openvino-bf16', 'openvino-int8'))
     decision = result['cocoon']['precision_decision']
@@ -125,10 +134,10 @@ def test_options() -> None:
     assert summary == {'median_ms': 2.5, 'p95_ms': pytest.approx(3.85), 'cycles': 4}
 
 
-def test_real_kitti_scans(tmp_path: Path) -> None:
+def test_real_kitti_scans(run_bench) -> None:
     if not real_scan_paths(REAL_DATA):
         pytest.skip(f'real KITTI scans not found under {REAL_DATA} (../shared/data/real)')
-    result = run_bench(tmp_path, '--presets', 'kitti,cocoon', '--backend', 'eager', '--source',
+    result = run_bench('--presets', 'kitti,cocoon', '--backend', 'eager', '--source',
                        'real')
     assert result['kitti']['source'] == 'real' and result['kitti']['points'] > 100_000
     assert result['cocoon']['source'] == 'synthetic'

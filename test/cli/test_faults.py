@@ -10,15 +10,13 @@ from __future__ import annotations
 import os
 from pathlib import Path
 import shutil
-import subprocess
-import sys
 from types import SimpleNamespace
 
 import numpy as np
 import pytest
 import torch
 
-from helpers import REPO
+from helpers import file_size_limit, PIPELINE_PARAMS
 from volmap_ros.arrivals import ArrivalMonitor
 from volmap_ros.bagio import bag_files, iter_messages, ReadStatus, STAGING_PREFIX
 from volmap_ros.cli import main as volmap
@@ -89,22 +87,18 @@ def test_missing_input_leaves_the_output(tmp_path, capsys):
     assert (out / 'keep').read_text() == 'x'
 
 
-def test_full_disk_keeps_the_old_output(bag, tmp_path, weights_path):
+def test_full_disk_keeps_the_old_output(bag, tmp_path, weights_path, capsys):
     """A write that fails part way (file size limit: what a full disk does) leaves OUT as it
     was and no staging folder."""
     out = copy_bag(bag, tmp_path / 'old')
     before = (out / 'drive.mcap').read_bytes()
-    script = ('import resource, signal, sys\n'
-              'signal.signal(signal.SIGXFSZ, signal.SIG_IGN)\n'
-              'resource.setrlimit(resource.RLIMIT_FSIZE, (400000, 400000))\n'
-              'from volmap_ros.cli import main\n'
-              'sys.exit(main(sys.argv[1:]))\n')
-    done = subprocess.run([sys.executable, '-c', script, 'segment-bag', str(bag), str(out),
-                           '--overwrite', '--weights', str(weights_path), '-q'], cwd=REPO,
-                          capture_output=True, text=True, timeout=120)
-    assert done.returncode == 2, done.stderr
-    assert done.stderr.strip().count('\n') == 0 and 'could not be written' in done.stderr
-    assert 'Traceback' not in done.stderr
+    with file_size_limit(400000):
+        code = volmap(['segment-bag', str(bag), str(out), '--overwrite', '--weights',
+                       str(weights_path), *PIPELINE_PARAMS, '-q'])
+    err = capsys.readouterr().err
+    assert code == 2, err
+    assert err.strip().count('\n') == 0 and 'could not be written' in err
+    assert 'Traceback' not in err
     assert (out / 'drive.mcap').read_bytes() == before
     assert not [p for p in tmp_path.iterdir() if p.name.startswith(STAGING_PREFIX)]
 
@@ -132,25 +126,27 @@ def test_truncated_bag(bag, tmp_path, capsys, weights_path, percent):
     damaged = copy_bag(bag, tmp_path / 'cut')
     mcap = mcap_of(damaged)
     os.truncate(mcap, mcap.stat().st_size * percent // 100)
+    # the network as the other tests run it (PIPELINE_PARAMS): the damage is under test here
     weights = ['--weights', str(weights_path)]
-    line = one_line_failure(capsys, ['segment-bag', str(damaged), str(tmp_path / 'o'), *weights],
-                            match='truncated at byte')
+    eager = [*weights, '--backend', 'eager']
+    line = one_line_failure(capsys, ['segment-bag', str(damaged), str(tmp_path / 'o'), *weights,
+                                     *PIPELINE_PARAMS], match='truncated at byte')
     assert '--salvage' in line
     assert not (tmp_path / 'o').exists()
-    one_line_failure(capsys, ['evaluate', '--data', f'bag:{damaged}', *weights],
+    one_line_failure(capsys, ['evaluate', '--data', f'bag:{damaged}', *eager],
                      match='truncated at byte')
     assert volmap(['check-bag', str(damaged), '-q']) == 1
     assert 'DAMAGED' in capsys.readouterr().out
     if percent != 90:
         return
     # --salvage: what can be read is segmented, OUT is a sound bag, exit status 3
-    assert volmap(['segment-bag', str(damaged), str(tmp_path / 'o'), *weights, '--salvage',
-                   '-q']) == 3
+    assert volmap(['segment-bag', str(damaged), str(tmp_path / 'o'), *weights, *PIPELINE_PARAMS,
+                   '--salvage', '-q']) == 3
     assert 'salvaged' in capsys.readouterr().err
     assert volmap(['check-bag', str(tmp_path / 'o'), '-q']) == 0
     out = capsys.readouterr().out
     assert 'CRC: ok' in out and '/volmap/labels' in out
-    assert volmap(['evaluate', '--data', f'bag:{damaged}', *weights, '--salvage', '-q']) == 3
+    assert volmap(['evaluate', '--data', f'bag:{damaged}', *eager, '--salvage', '-q']) == 3
     assert 'scored the' in capsys.readouterr().err
 
 
@@ -168,7 +164,7 @@ def test_bags_that_are_not_bags(tmp_path, bag, capsys):
         one_line_failure(capsys, ['segment-bag', str(path), str(tmp_path / 'o')], match=match)
         one_line_failure(capsys, ['check-bag', str(path)], match=match)
     for path in (tmp_path / 'empty', bad_meta, not_meta):
-        one_line_failure(capsys, ['evaluate', '--data', f'bag:{path}'])
+        one_line_failure(capsys, ['evaluate', '--data', f'bag:{path}', '--backend', 'eager'])
 
 
 def test_written_bags_carry_crcs(bag, capsys):

@@ -13,7 +13,7 @@ import sys
 
 import pytest
 
-from helpers import REPO
+from helpers import file_size_limit, REPO
 from volmap_ros.atomic import replacing
 from volmap_ros.bagio import bag_files, open_writer, STAGING_PREFIX, typestore
 from volmap_ros.cli import main as volmap
@@ -70,20 +70,16 @@ def test_replacing_removes_the_temporary_file_on_failure(tmp_path):
     assert target.read_text() == 'old'
 
 
-def test_train_on_a_full_disk_leaves_no_temporary_file(tmp_path):
+def test_train_on_a_full_disk_leaves_no_temporary_file(tmp_path, capsys):
     """A file size limit (what a full disk does to the frame cache): one line, exit 2, and no
     ``train_frames.npz.tmp.npz``."""
-    script = ('import resource, signal, sys\n'
-              'signal.signal(signal.SIGXFSZ, signal.SIG_IGN)\n'
-              'resource.setrlimit(resource.RLIMIT_FSIZE, (4000, 4000))\n'
-              'from volmap_ros.cli import main\n'
-              'sys.exit(main(sys.argv[1:]))\n')
     run = tmp_path / 'T'
-    done = subprocess.run([sys.executable, '-c', script, 'train', '--data', 'toy:1:2',
-                           '--epochs', '1', '--widths', '2,2,2,2', '--output', str(run), '-q'],
-                          cwd=REPO, capture_output=True, text=True, timeout=120)
-    assert done.returncode == 2, done.stderr
-    assert 'Traceback' not in done.stderr and done.stderr.strip().count('\n') == 0, done.stderr
+    with file_size_limit(4000):
+        code = volmap(['train', '--data', 'toy:1:2', '--epochs', '1', '--widths', '2,2,2,2',
+                       '--output', str(run), '-q'])
+    err = capsys.readouterr().err
+    assert code == 2, err
+    assert 'Traceback' not in err and err.strip().count('\n') == 0, err
     assert not [p.name for p in run.iterdir() if 'tmp' in p.name]
 
 
