@@ -13,7 +13,7 @@ import sys
 
 import pytest
 
-from helpers import file_size_limit, REPO
+from helpers import file_size_limit, PIPELINE_PARAMS, REPO
 from volmap_ros.atomic import replacing
 from volmap_ros.bagio import bag_files, open_writer, STAGING_PREFIX, typestore
 from volmap_ros.cli import main as volmap
@@ -85,10 +85,12 @@ def test_train_on_a_full_disk_leaves_no_temporary_file(tmp_path, capsys):
 
 @pytest.fixture(scope='module')
 def damaged_bag(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    """A two-frame KITTI-rig bag with one flipped byte in its data."""
+    """A two-frame KITTI-rig bag with one flipped byte in its data (a sparse flat scene: the
+    HDL-64E's rays cost over a second a frame over terrain and clutter)."""
     config = load_preset('kitti')
     path = tmp_path_factory.mktemp('damaged') / 'bag'
-    write_sim_bag(path, config, Simulator(config, SceneConfig(density=0.2), seed=1).frames(2))
+    scene = SceneConfig(density=0.2, terrain=False, clutter=False)
+    write_sim_bag(path, config, Simulator(config, scene, seed=1).frames(2))
     (mcap,) = bag_files(path)
     data = bytearray(mcap.read_bytes())
     data[len(data) // 3] ^= 0xFF
@@ -111,6 +113,6 @@ def test_salvage_is_suggested_only_where_the_command_has_it(damaged_bag, tmp_pat
                                    'kitti', '--model', 'geometric'])
     assert 'CRC mismatch' in line and line.endswith('(--salvage reads what is left)'), line
     line = one_error_line(capsys, ['segment-bag', str(damaged_bag), str(tmp_path / 'out'),
-                                   '--rig', 'kitti'])
+                                   '--rig', 'kitti', *PIPELINE_PARAMS])
     assert line.endswith('(--salvage reads what is left)'), line
     shutil.rmtree(tmp_path / 'T', ignore_errors=True)
