@@ -5,8 +5,10 @@
 * ``fp32``: as trained.
 * ``bf16``: bf16 inference on AVX512-BF16 / AMX CPUs.
 * ``int8``: the NNCF post-training quantised IR shipped beside the weights
-  (``<weights>.int8.xml``; ``tools/precision_assets.py int8`` rebuilds it), on CPUs with VNNI
-  or AMX-INT8.
+  (``<weights>.int8.xml``; ``tools/precision_assets.py int8`` rebuilds it), on CPUs with AVX2,
+  VNNI or AMX-INT8 (without VNNI OpenVINO runs int8 on its AVX2 / AVX-512 kernels: slower
+  than with VNNI, often still faster than fp32, and with other rounding: the check decides).
+  A CPU without AVX2 (SSE / AVX only) runs fp32 only.
 * ``auto`` (default): the fastest of those that this CPU supports and that agree with fp32
   within :data:`TOLERANCE` on the check frames shipped with the weights
   (``<preset>.check.npz``: 64 encoded volumes with the true class of every occupied cell, of
@@ -274,13 +276,14 @@ class Decision:
 
 
 def precisions_for_flags(flags: Iterable[str]) -> tuple[str, ...]:
-    """The precisions a CPU with these /proc/cpuinfo flags runs fast: fp32 always, bf16 with
-    AVX512-BF16 or AMX-BF16, int8 with VNNI (AVX512 or AVX) or AMX-INT8."""
+    """The precisions worth measuring on a CPU with these /proc/cpuinfo flags: fp32 always,
+    bf16 with AVX512-BF16 or AMX-BF16 (elsewhere OpenVINO would emulate it), int8 with AVX2
+    or better (VNNI and AMX-INT8 are faster; below AVX2 it has no fast int8 kernels)."""
     have = set(flags)
     found = ['fp32']
     if have & {'avx512_bf16', 'amx_bf16'}:
         found.append('bf16')
-    if have & {'avx512_vnni', 'avx_vnni', 'amx_int8'}:
+    if have & {'avx2', 'avx512_vnni', 'avx_vnni', 'amx_int8'}:
         found.append('int8')
     return tuple(found)
 
@@ -318,7 +321,7 @@ def candidates(requested: str, supported: Sequence[str], int8_available: bool
     chosen, notes = ['fp32'], []
     for precision in wanted:
         if precision not in supported:
-            isa = 'AVX512-BF16 or AMX' if precision == 'bf16' else 'VNNI or AMX-INT8'
+            isa = 'AVX512-BF16 or AMX' if precision == 'bf16' else 'AVX2, VNNI or AMX-INT8'
             notes.append(f'this CPU has no {precision} support (needs {isa})')
         elif precision == 'int8' and not int8_available:
             notes.append('no int8 IR for these weights')

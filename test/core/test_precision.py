@@ -99,7 +99,10 @@ def test_candidates_follow_the_cpu_and_the_int8_ir() -> None:
 
 
 def test_precisions_for_flags() -> None:
-    assert precision.precisions_for_flags(['avx2']) == ('fp32',)
+    assert precision.precisions_for_flags([]) == ('fp32',)  # SSE / AVX only
+    assert precision.precisions_for_flags(['avx']) == ('fp32',)
+    assert precision.precisions_for_flags(['avx2']) == ('fp32', 'int8')  # AVX2 int8 kernels
+    assert precision.precisions_for_flags(['avx2', 'avx512f']) == ('fp32', 'int8')
     assert precision.precisions_for_flags(['avx512_vnni']) == ('fp32', 'int8')
     assert precision.precisions_for_flags(['amx_bf16', 'amx_int8']) == ('fp32', 'bf16', 'int8')
     assert precision.precisions_for_flags(['avx512_bf16']) == ('fp32', 'bf16')
@@ -197,11 +200,15 @@ def test_auto_on_this_cpu_with_its_own_kernels(tmp_path: Path, cache: Path) -> N
     engine = make_engine(tiny_model(), 'openvino', TINY, precision='auto', assets=assets)
     decision = engine.decision
     assert engine.precision == decision.precision and not decision.fallback
-    if inference.cpu_precisions() == ('fp32',):
-        # Nothing below fp32 runs fast here: nothing is measured, and the line says why.
+    wanted, _notes = precision.candidates('auto', inference.cpu_precisions(), False)
+    if wanted == ('fp32',):
+        # Nothing below fp32 to try here (no int8 IR for the tiny model, and no bf16 or no
+        # AVX2): nothing is measured, and the line says why.
         assert decision.precision == 'fp32' and decision.trials == ()
         assert 'no reduced precision to try' in decision.reason
-        assert 'no bf16 support' in decision.reason
+        assert 'no int8' in decision.reason
+        if 'bf16' not in inference.cpu_precisions():
+            assert 'no bf16 support' in decision.reason
         return
     measured = {t.precision: t for t in decision.trials}
     assert measured['fp32'].agreement == 1.0 and measured['fp32'].iou_gap == 0.0
@@ -227,18 +234,38 @@ def as_cpu(monkeypatch: pytest.MonkeyPatch, flags: tuple[str, ...]) -> None:
                         lambda: precision.precisions_for_flags(flags))
 
 
-STAND_IN_MS = {'fp32': 4.0, 'bf16': 1.5, 'int8': 2.5}
-"""Median ms the stand-ins report: bf16 fastest, then int8 (as on an AMX Xeon)."""
+def stand_in_assets(folder: Path) -> PrecisionAssets:
+    """Check frames and a placeholder int8 IR (the stand-ins never read it)."""
+    int8 = folder / 't.int8.xml'
+    int8.write_text('stand-in')
+    int8.with_suffix('.bin').write_bytes(b'stand-in')
+    return PrecisionAssets(check=write_check(folder / 't.check.npz'), int8=int8)
+
+
+STAND_IN = {'fp32': (4.0, 1.0, 0.0), 'bf16': (1.5, 0.999, 0.2), 'int8': (2.5, 0.998, 0.3)}
+"""(median ms, agreement, IoU gap) the stand-ins report: bf16 fastest, then int8 (as on an AMX
+Xeon), both within the tolerance."""
+
+AVX2 = ('avx', 'avx2', 'fma', 'sse4_2')
+AVX512 = AVX2 + ('avx512f', 'avx512bw', 'avx512vl')
+ZEN4 = AVX512 + ('avx512_bf16', 'avx512_vnni')
+SAPPHIRE_RAPIDS = ZEN4 + ('avx_vnni', 'amx_bf16', 'amx_int8', 'amx_tile')
 
 CPUS = {
-    # name: (/proc/cpuinfo flags, the precisions measured, what auto picks)
-    'avx2-only (AMD EPYC Zen 2/3)': (('avx2',), (), 'fp32'),
-    'avx512 without bf16 or vnni (Xeon Skylake)': (('avx2', 'avx512f'), (), 'fp32'),
-    'avx512 + vnni, no bf16 (Xeon Cascade Lake)': (('avx2', 'avx512f', 'avx512_vnni'),
+    # name: (/proc/cpuinfo flags, changes to STAND_IN, the precisions measured, what auto picks)
+    'sse only (no avx2: Atom, Xeon Westmere)': (('sse4_2',), {}, (), 'fp32'),
+    'avx without avx2 (Xeon Ivy Bridge)': (('avx', 'sse4_2'), {}, (), 'fp32'),
+    'avx2-only (AMD EPYC Zen 2/3), int8 faster': (AVX2, {}, ('fp32', 'int8'), 'int8'),
+    'avx2-only, int8 below the agreement': (AVX2, {'int8': (2.5, 0.994, 0.3)},
+                                            ('fp32', 'int8'), 'fp32'),
+    'avx2-only, int8 off in a class IoU': (AVX2, {'int8': (2.5, 0.998, 0.51)},
+                                           ('fp32', 'int8'), 'fp32'),
+    'avx2-only, int8 slower': (AVX2, {'int8': (4.4, 0.998, 0.3)}, ('fp32', 'int8'), 'fp32'),
+    'avx512 without bf16 or vnni (Xeon Skylake)': (AVX512, {}, ('fp32', 'int8'), 'int8'),
+    'avx512 + vnni, no bf16 (Xeon Cascade Lake)': (AVX512 + ('avx512_vnni',), {},
                                                    ('fp32', 'int8'), 'int8'),
-    'avx512 + bf16 (AMD EPYC Zen 4)': (('avx2', 'avx512f', 'avx512_bf16', 'avx512_vnni'),
-                                       ('fp32', 'bf16', 'int8'), 'bf16'),
-    'amx (Xeon Sapphire Rapids)': (precision.CPU_FLAGS, ('fp32', 'bf16', 'int8'), 'bf16'),
+    'avx512 + bf16 + vnni (AMD EPYC Zen 4)': (ZEN4, {}, ('fp32', 'bf16', 'int8'), 'bf16'),
+    'amx (Xeon Sapphire Rapids)': (SAPPHIRE_RAPIDS, {}, ('fp32', 'bf16', 'int8'), 'bf16'),
 }
 
 
@@ -247,38 +274,44 @@ CPUS = {
 def test_auto_decides_as_each_cpu_would(cpu: str, monkeypatch: pytest.MonkeyPatch,
                                         tmp_path: Path, cache: Path) -> None:
     """The decision logic under injected CPU flags (not the kernels: fp32 stand-ins with
-    fixed timings), candidates, measurement, choice and cache included."""
-    flags, measured, chosen = CPUS[cpu]
+    fixed figures), candidates, measurement, choice, log line and cache included."""
+    flags, changes, measured, chosen = CPUS[cpu]
+    figures = {**STAND_IN, **changes}
     as_cpu(monkeypatch, flags)
     monkeypatch.setattr(inference, 'OpenVinoEngine', StandInEngine)
     real_measure = inference.measure
 
     def timed(*args, **kwargs) -> list[Trial]:
         got = real_measure(*args, **kwargs)
+        assert all(t.agreement == 1.0 and t.iou_gap == 0.0 for t in got)  # fp32 kernels
         for trial in got:
-            trial.ms = STAND_IN_MS[trial.precision]
+            trial.ms, trial.agreement, trial.iou_gap = figures[trial.precision]
         return got
 
     monkeypatch.setattr(inference, 'measure', timed)
-    int8 = tmp_path / 't.int8.xml'
-    int8.write_text('stand-in')
-    int8.with_suffix('.bin').write_bytes(b'stand-in')
-    assets = PrecisionAssets(check=write_check(tmp_path / 't.check.npz'), int8=int8)
+    assets = stand_in_assets(tmp_path)
 
     engine = make_engine(tiny_model(), 'openvino', TINY, precision='auto', assets=assets)
     decision = engine.decision
     assert (decision.precision, engine.precision) == (chosen, chosen)
     assert tuple(t.precision for t in decision.trials) == measured
-    assert all(t.agreement == 1.0 and t.iou_gap == 0.0 for t in decision.trials)
     assert not decision.fallback and not decision.cached
     for missing in {'bf16', 'int8'} - set(measured):
         assert f'no {missing} support' in decision.reason
+    if 'int8' not in measured:
+        assert 'needs AVX2, VNNI or AMX-INT8' in decision.reason
     if not measured:
         assert 'no reduced precision to try' in decision.reason
         return
-    assert 'fastest within the tolerance' in decision.reason
-    if not cpu.startswith('amx'):
-        return  # the cache once is enough (each start costs an export)
+    # The line says what was measured, and which one missed the tolerance.
+    for trial in decision.trials:
+        assert f'{trial.precision} {trial.ms:.2f} ms' in decision.reason
+    outside = [t for t in decision.trials if not t.passes()]
+    assert decision.reason.count('(outside the tolerance)') == len(outside)
+    assert ('no reduced precision within the tolerance' if outside
+            else 'fastest within the tolerance') in decision.reason
+    if not cpu.startswith(('amx', 'avx2-only (')):
+        return  # the cache twice is enough (each start costs an export)
     # The second start reads the decision: nothing is measured again.
     monkeypatch.setattr(inference, 'measure', lambda *a, **k: pytest.fail('measured again'))
     again = make_engine(tiny_model(), 'openvino', TINY, precision='auto', assets=assets)
@@ -293,10 +326,15 @@ def test_auto_decides_as_each_cpu_would(cpu: str, monkeypatch: pytest.MonkeyPatc
 
 
 @needs_openvino
-def test_named_precision_the_cpu_lacks_is_not_built(monkeypatch: pytest.MonkeyPatch,
-                                                    tmp_path: Path, cache: Path) -> None:
-    """bf16 asked for by name on an AVX2-only CPU: fp32 with the reason, no bf16 engine."""
-    as_cpu(monkeypatch, ('avx2',))
+@pytest.mark.parametrize('flags, named, needs', [
+    (AVX2, 'bf16', 'needs AVX512-BF16 or AMX'),
+    (('avx', 'sse4_2'), 'int8', 'needs AVX2, VNNI or AMX-INT8')])
+def test_named_precision_the_cpu_lacks_is_not_built(
+        flags: tuple[str, ...], named: str, needs: str, monkeypatch: pytest.MonkeyPatch,
+        tmp_path: Path, cache: Path) -> None:
+    """bf16 asked for by name on an AVX2-only CPU, int8 on one without AVX2: fp32 with the
+    reason, no engine of that precision."""
+    as_cpu(monkeypatch, flags)
     built = []
 
     class Recording(StandInEngine):
@@ -305,11 +343,11 @@ def test_named_precision_the_cpu_lacks_is_not_built(monkeypatch: pytest.MonkeyPa
             super().__init__(model, input_shape, precision, *args, **kwargs)
 
     monkeypatch.setattr(inference, 'OpenVinoEngine', Recording)
-    assets = PrecisionAssets(check=write_check(tmp_path / 't.check.npz'))
-    engine = make_engine(tiny_model(), 'openvino', TINY, precision='bf16', assets=assets)
+    assets = stand_in_assets(tmp_path)
+    engine = make_engine(tiny_model(), 'openvino', TINY, precision=named, assets=assets)
     assert engine.precision == 'fp32' and engine.decision.fallback
-    assert 'needs AVX512-BF16 or AMX' in engine.decision.reason
-    assert 'bf16' not in built
+    assert needs in engine.decision.reason
+    assert built and named not in built
 
 
 @needs_openvino
