@@ -1,25 +1,37 @@
 #!/usr/bin/env bash
-# Reproduces runs/kitti_real/model.pt (candidate B of docs/training.md, "Fine-tuning on the real
-# KITTI tracking drive"): the shipped sim-trained kitti.pt fine-tuned on sweeps 0-95 and 129-153
-# of KITTI tracking drive 0000 plus 300 simulated frames, the epoch chosen on sweeps 100-124.
-# About 9 min on 2 idle cores (1 PyTorch thread, 1 simulation process). Run from the repo root.
+# Reproduces the shipped volmap_ros/weights/kitti.pt (candidate H2 of docs/training.md,
+# "Candidates on the cross-drive split"): first candidate B (the shipped sim-trained
+# kitti_sim.pt fine-tuned on sweeps 0-95 and 129-153 of KITTI tracking drive 0000 plus 300
+# simulated frames, the epoch chosen on sweeps 100-124), then B fine-tuned jointly with a new
+# point head on the training split of the cross-drive split (the same sweeps plus 16
+# kitti_object_more frames of other drives), the epoch chosen on the pooled choosing frames
+# (sweeps 100-124 and 8 kitti_object_more frames). H2 ran 6 of its 10 epochs (--stop-after 6:
+# the same schedule, the same weights). About 10 + 15 min on 2 idle cores. Run from the repo root.
 set -euo pipefail
 python=${PYTHON:-python}
-real=${REAL:-../shared/data/real}/kitti_tracking
+shared=${REAL:-../shared/data/real}
+real=$shared/kitti_tracking
+more=$shared/kitti_object_more/training
 out=${1:-runs/kitti_real}
+augment=(--rotate-deg 10 --mirror-p 0.5 --scale-jitter 0.05 --intensity-jitter 0.2
+         --intensity-noise 0.05 --intensity-log-jitter 0.7 --point-dropout 0.3 --ring-dropout 0.2)
 "$python" -m volmap_ros.cli train --preset kitti \
   --data "kitti-tracking:$real::0-95,129-153" --data sim:1000-1149:2 --density 0.2-0.9 \
   --no-ego-body --val "kitti-tracking:$real::100-124" --select present \
   --init volmap_ros/weights/kitti_sim.pt --optimizer adam --lr 5e-4 --epochs 16 --batch-size 8 \
-  --rotate-deg 10 --mirror-p 0.5 --scale-jitter 0.05 --intensity-jitter 0.2 \
-  --intensity-noise 0.05 --intensity-log-jitter 0.7 --point-dropout 0.3 --ring-dropout 0.2 \
-  --threads 1 --workers 1 --quiet --output "$out"
-# The tables: the model (with the preset's ground filter), without it, and the geometric floor.
-for model in "$out/model.pt" geometric; do
-  name=$(basename "$(dirname "$model")"); [ "$model" = geometric ] && name=geometric
+  "${augment[@]}" --threads 1 --workers 1 --quiet --output "$out/B"
+"$python" -m volmap_ros.cli train --preset kitti \
+  --data "kitti-tracking:$real::0-95,129-153" \
+  --data "kitti:$more:10,13,14,16,17,18,20,21,23,24,26,27,28,29,142,4747" \
+  --data sim:1000-1149:2 --density 0.2-0.9 --no-ego-body \
+  --val "kitti-tracking:$real::100-124" --val "kitti:$more:9,11,12,15,19,22,25,217" \
+  --select present --init "$out/B/model.pt" --point-head joint --optimizer adam --lr 2e-4 \
+  --epochs 10 --stop-after 6 --batch-size 8 "${augment[@]}" --threads 2 --workers 1 \
+  --loader-workers 1 --quiet --output "$out/H2"
+# The tables: the model as shipped (the preset's ground filter), without the filter, the floor.
+for model in "$out/H2/model.pt" geometric; do
+  name=H2; [ "$model" = geometric ] && name=geometric
   PYTHON=$python bash tools/eval_kitti_real.sh "$model" "runs/eval/$name"
 done
-PYTHON=$python bash tools/eval_kitti_real.sh "$out/model.pt" "runs/eval/$(basename "$out")_raw" \
-  --ground-filter 0
-"$python" tools/iou_table.py runs/eval/geometric "runs/eval/$(basename "$out")" \
-  "runs/eval/$(basename "$out")_raw"
+PYTHON=$python bash tools/eval_kitti_real.sh "$out/H2/model.pt" runs/eval/H2_raw --ground-filter 0
+"$python" tools/iou_table.py runs/eval/geometric runs/eval/H2 runs/eval/H2_raw

@@ -130,9 +130,13 @@ def test_openvino_gives_the_eager_labels_per_point(headed, clouds) -> None:
     np.testing.assert_allclose(got.confidence, expected.confidence, atol=1e-3)
 
 
-@pytest.mark.parametrize('preset', ['kitti', 'cocoon'])
-def test_shipped_head_less_weights_paint_their_cells_as_before(preset: str) -> None:
-    config = with_options(load_preset(preset), ground_filter=0.0)
+@pytest.mark.parametrize('preset, weights', [('kitti', 'kitti_sim.pt'), ('cocoon', '')])
+def test_shipped_head_less_weights_paint_their_cells_as_before(preset: str, weights: str) -> None:
+    # kitti.pt carries a head now; kitti_sim.pt and cocoon.pt are head-less, as every
+    # checkpoint before the head was.
+    config = load_preset(preset)
+    path = str(shipped_weights_path(preset).with_name(weights)) if weights else ''
+    config = with_options(config, ground_filter=0.0, weights=path)
     model, checkpoint, _path = load_weights(config)
     assert model.point_head is None and 'point_hidden' not in checkpoint['model_config']
     assert network_section(model) == checkpoint['model_config']
@@ -157,7 +161,9 @@ def test_a_head_checkpoint_round_trips_and_turns_the_head_on(tmp_path, headed, c
     assert 'point_head' in result.timings_ms
     load_weights(with_options(config, point_head=True))  # asks for a head: has one
     with pytest.raises(WeightsError, match='model.point_head is true but the weights'):
-        load_weights(with_options(KITTI, point_head=True))  # the shipped head-less kitti.pt
+        load_weights(with_options(  # kitti_sim.pt: shipped, head-less
+            KITTI, point_head=True,
+            weights=str(shipped_weights_path('kitti').with_name('kitti_sim.pt'))))
 
 
 def test_the_precision_check_compares_the_final_labels_of_points(tmp_path) -> None:
@@ -183,8 +189,10 @@ def test_the_precision_check_compares_the_final_labels_of_points(tmp_path) -> No
                       'bf16': EagerEngine(other.eval(), fold_bn=True)}, frames, 6, rounds=1,
                      runs=1)
     assert trials[0].agreement == 1.0 and trials[1].agreement < 0.5
-    shipped = load_check_frames(shipped_weights_path('kitti').with_suffix('.check.npz'))
-    assert not shipped.has_points  # made before the head: weights with one check their cells
+    # kitti.pt has a head: its check frames carry points; cocoon.pt paints cells and its don't.
+    assert load_check_frames(shipped_weights_path('kitti').with_suffix('.check.npz')).has_points
+    cocoon = load_check_frames(shipped_weights_path('cocoon').with_suffix('.check.npz'))
+    assert not cocoon.has_points
 
 
 def test_the_head_variants_of_the_bench() -> None:

@@ -59,7 +59,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="6" name="Constant_198338" type="Const" version="opset1">
+		<layer id="6" name="Constant_202648" type="Const" version="opset1">
 			<data element_type="i8" shape="12, 10, 3, 3" offset="8" size="1080" />
 			<output>
 				<port id="0" precision="I8">
@@ -70,7 +70,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="7" name="Convert_198339" type="Convert" version="opset1">
+		<layer id="7" name="Convert_202649" type="Convert" version="opset1">
 			<data destination_type="f32" />
 			<input>
 				<port id="0" precision="I8">
@@ -89,7 +89,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="8" name="Constant_198340" type="Const" version="opset1">
+		<layer id="8" name="Constant_202650" type="Const" version="opset1">
 			<data element_type="f32" shape="12, 1, 1, 1" offset="1088" size="48" />
 			<output>
 				<port id="0" precision="FP32">
@@ -158,7 +158,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="12" name="Constant_6657" type="Const" version="opset1">
+		<layer id="12" name="Constant_6794" type="Const" version="opset1">
 			<data element_type="i64" shape="1" offset="1184" size="8" />
 			<output>
 				<port id="0" precision="I64">
@@ -166,7 +166,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="13" name="ShapeOf_6663" type="ShapeOf" version="opset3">
+		<layer id="13" name="ShapeOf_6800" type="ShapeOf" version="opset3">
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="FP32">
@@ -179,7 +179,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="14" name="ShapeOf_6655" type="ShapeOf" version="opset3">
+		<layer id="14" name="ShapeOf_6792" type="ShapeOf" version="opset3">
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="FP32">
@@ -195,7 +195,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="15" name="ShapeOf_6656" type="ShapeOf" version="opset3">
+		<layer id="15" name="ShapeOf_6793" type="ShapeOf" version="opset3">
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="I64">
@@ -208,7 +208,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="16" name="Constant_6658" type="Const" version="opset1">
+		<layer id="16" name="Constant_6795" type="Const" version="opset1">
 			<data element_type="i64" shape="1" offset="1192" size="8" />
 			<output>
 				<port id="0" precision="I64">
@@ -216,7 +216,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="17" name="Subtract_6659" type="Subtract" version="opset1">
+		<layer id="17" name="Subtract_6796" type="Subtract" version="opset1">
 			<data auto_broadcast="numpy" />
 			<input>
 				<port id="0" precision="I64">
@@ -232,7 +232,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="18" name="Broadcast_6660" type="Broadcast" version="opset3">
+		<layer id="18" name="Broadcast_6797" type="Broadcast" version="opset3">
 			<data mode="numpy" />
 			<input>
 				<port id="0" precision="I64">
@@ -248,7 +248,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="19" name="Concat_6664" type="Concat" version="opset1">
+		<layer id="19" name="Concat_6801" type="Concat" version="opset1">
 			<data axis="0" />
 			<input>
 				<port id="0" precision="I64">
@@ -267,7 +267,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="20" name="Reshape_6665" type="Reshape" version="opset1">
+		<layer id="20" name="Reshape_6802" type="Reshape" version="opset1">
 			<data special_zero="false" />
 			<input>
 				<port id="0" precision="FP32">
@@ -373,7 +373,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="26" name="Constant_6673" type="Const" version="opset1">
+		<layer id="26" name="Constant_6810" type="Const" version="opset1">
 			<data element_type="i64" shape="1" offset="1184" size="8" />
 			<output>
 				<port id="0" precision="I64">
@@ -381,7 +381,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="27" name="ShapeOf_6679" type="ShapeOf" version="opset3">
+		<layer id="27" name="ShapeOf_6816" type="ShapeOf" version="opset3">
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="FP32">
@@ -394,7 +394,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="28" name="ShapeOf_6671" type="ShapeOf" version="opset3">
+		<layer id="28" name="ShapeOf_6808" type="ShapeOf" version="opset3">
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="FP32">
@@ -410,7 +410,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="29" name="ShapeOf_6672" type="ShapeOf" version="opset3">
+		<layer id="29" name="ShapeOf_6809" type="ShapeOf" version="opset3">
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="I64">
@@ -423,7 +423,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="30" name="Constant_6674" type="Const" version="opset1">
+		<layer id="30" name="Constant_6811" type="Const" version="opset1">
 			<data element_type="i64" shape="1" offset="1192" size="8" />
 			<output>
 				<port id="0" precision="I64">
@@ -431,7 +431,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="31" name="Subtract_6675" type="Subtract" version="opset1">
+		<layer id="31" name="Subtract_6812" type="Subtract" version="opset1">
 			<data auto_broadcast="numpy" />
 			<input>
 				<port id="0" precision="I64">
@@ -447,7 +447,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="32" name="Broadcast_6676" type="Broadcast" version="opset3">
+		<layer id="32" name="Broadcast_6813" type="Broadcast" version="opset3">
 			<data mode="numpy" />
 			<input>
 				<port id="0" precision="I64">
@@ -463,7 +463,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="33" name="Concat_6680" type="Concat" version="opset1">
+		<layer id="33" name="Concat_6817" type="Concat" version="opset1">
 			<data axis="0" />
 			<input>
 				<port id="0" precision="I64">
@@ -482,7 +482,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="34" name="Reshape_6681" type="Reshape" version="opset1">
+		<layer id="34" name="Reshape_6818" type="Reshape" version="opset1">
 			<data special_zero="false" />
 			<input>
 				<port id="0" precision="FP32">
@@ -616,7 +616,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="43" name="Constant_198342" type="Const" version="opset1">
+		<layer id="43" name="Constant_202652" type="Const" version="opset1">
 			<data element_type="i8" shape="24, 12, 3, 3" offset="6436" size="2592" />
 			<output>
 				<port id="0" precision="I8">
@@ -627,7 +627,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="44" name="Convert_198343" type="Convert" version="opset1">
+		<layer id="44" name="Convert_202653" type="Convert" version="opset1">
 			<data destination_type="f32" />
 			<input>
 				<port id="0" precision="I8">
@@ -646,7 +646,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="45" name="Constant_198344" type="Const" version="opset1">
+		<layer id="45" name="Constant_202654" type="Const" version="opset1">
 			<data element_type="f32" shape="24, 1, 1, 1" offset="9028" size="96" />
 			<output>
 				<port id="0" precision="FP32">
@@ -715,7 +715,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="49" name="Constant_6690" type="Const" version="opset1">
+		<layer id="49" name="Constant_6827" type="Const" version="opset1">
 			<data element_type="i64" shape="1" offset="1184" size="8" />
 			<output>
 				<port id="0" precision="I64">
@@ -723,7 +723,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="50" name="ShapeOf_6696" type="ShapeOf" version="opset3">
+		<layer id="50" name="ShapeOf_6833" type="ShapeOf" version="opset3">
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="FP32">
@@ -736,7 +736,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="51" name="ShapeOf_6688" type="ShapeOf" version="opset3">
+		<layer id="51" name="ShapeOf_6825" type="ShapeOf" version="opset3">
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="FP32">
@@ -752,7 +752,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="52" name="ShapeOf_6689" type="ShapeOf" version="opset3">
+		<layer id="52" name="ShapeOf_6826" type="ShapeOf" version="opset3">
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="I64">
@@ -765,7 +765,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="53" name="Constant_6691" type="Const" version="opset1">
+		<layer id="53" name="Constant_6828" type="Const" version="opset1">
 			<data element_type="i64" shape="1" offset="1192" size="8" />
 			<output>
 				<port id="0" precision="I64">
@@ -773,7 +773,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="54" name="Subtract_6692" type="Subtract" version="opset1">
+		<layer id="54" name="Subtract_6829" type="Subtract" version="opset1">
 			<data auto_broadcast="numpy" />
 			<input>
 				<port id="0" precision="I64">
@@ -789,7 +789,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="55" name="Broadcast_6693" type="Broadcast" version="opset3">
+		<layer id="55" name="Broadcast_6830" type="Broadcast" version="opset3">
 			<data mode="numpy" />
 			<input>
 				<port id="0" precision="I64">
@@ -805,7 +805,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="56" name="Concat_6697" type="Concat" version="opset1">
+		<layer id="56" name="Concat_6834" type="Concat" version="opset1">
 			<data axis="0" />
 			<input>
 				<port id="0" precision="I64">
@@ -824,7 +824,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="57" name="Reshape_6698" type="Reshape" version="opset1">
+		<layer id="57" name="Reshape_6835" type="Reshape" version="opset1">
 			<data special_zero="false" />
 			<input>
 				<port id="0" precision="FP32">
@@ -933,7 +933,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="65" name="Constant_198346" type="Const" version="opset1">
+		<layer id="65" name="Constant_202656" type="Const" version="opset1">
 			<data element_type="i8" shape="24, 24, 3, 3" offset="9224" size="5184" />
 			<output>
 				<port id="0" precision="I8">
@@ -944,7 +944,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="66" name="Convert_198347" type="Convert" version="opset1">
+		<layer id="66" name="Convert_202657" type="Convert" version="opset1">
 			<data destination_type="f32" />
 			<input>
 				<port id="0" precision="I8">
@@ -963,7 +963,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="67" name="Constant_198348" type="Const" version="opset1">
+		<layer id="67" name="Constant_202658" type="Const" version="opset1">
 			<data element_type="f32" shape="24, 1, 1, 1" offset="14408" size="96" />
 			<output>
 				<port id="0" precision="FP32">
@@ -1032,7 +1032,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="71" name="Constant_6706" type="Const" version="opset1">
+		<layer id="71" name="Constant_6843" type="Const" version="opset1">
 			<data element_type="i64" shape="1" offset="1184" size="8" />
 			<output>
 				<port id="0" precision="I64">
@@ -1040,7 +1040,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="72" name="ShapeOf_6712" type="ShapeOf" version="opset3">
+		<layer id="72" name="ShapeOf_6849" type="ShapeOf" version="opset3">
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="FP32">
@@ -1053,7 +1053,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="73" name="ShapeOf_6704" type="ShapeOf" version="opset3">
+		<layer id="73" name="ShapeOf_6841" type="ShapeOf" version="opset3">
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="FP32">
@@ -1069,7 +1069,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="74" name="ShapeOf_6705" type="ShapeOf" version="opset3">
+		<layer id="74" name="ShapeOf_6842" type="ShapeOf" version="opset3">
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="I64">
@@ -1082,7 +1082,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="75" name="Constant_6707" type="Const" version="opset1">
+		<layer id="75" name="Constant_6844" type="Const" version="opset1">
 			<data element_type="i64" shape="1" offset="1192" size="8" />
 			<output>
 				<port id="0" precision="I64">
@@ -1090,7 +1090,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="76" name="Subtract_6708" type="Subtract" version="opset1">
+		<layer id="76" name="Subtract_6845" type="Subtract" version="opset1">
 			<data auto_broadcast="numpy" />
 			<input>
 				<port id="0" precision="I64">
@@ -1106,7 +1106,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="77" name="Broadcast_6709" type="Broadcast" version="opset3">
+		<layer id="77" name="Broadcast_6846" type="Broadcast" version="opset3">
 			<data mode="numpy" />
 			<input>
 				<port id="0" precision="I64">
@@ -1122,7 +1122,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="78" name="Concat_6713" type="Concat" version="opset1">
+		<layer id="78" name="Concat_6850" type="Concat" version="opset1">
 			<data axis="0" />
 			<input>
 				<port id="0" precision="I64">
@@ -1141,7 +1141,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="79" name="Reshape_6714" type="Reshape" version="opset1">
+		<layer id="79" name="Reshape_6851" type="Reshape" version="opset1">
 			<data special_zero="false" />
 			<input>
 				<port id="0" precision="FP32">
@@ -1275,7 +1275,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="88" name="Constant_198350" type="Const" version="opset1">
+		<layer id="88" name="Constant_202660" type="Const" version="opset1">
 			<data element_type="i8" shape="48, 24, 3, 3" offset="14604" size="10368" />
 			<output>
 				<port id="0" precision="I8">
@@ -1286,7 +1286,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="89" name="Convert_198351" type="Convert" version="opset1">
+		<layer id="89" name="Convert_202661" type="Convert" version="opset1">
 			<data destination_type="f32" />
 			<input>
 				<port id="0" precision="I8">
@@ -1305,7 +1305,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="90" name="Constant_198352" type="Const" version="opset1">
+		<layer id="90" name="Constant_202662" type="Const" version="opset1">
 			<data element_type="f32" shape="48, 1, 1, 1" offset="24972" size="192" />
 			<output>
 				<port id="0" precision="FP32">
@@ -1374,7 +1374,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="94" name="Constant_6723" type="Const" version="opset1">
+		<layer id="94" name="Constant_6860" type="Const" version="opset1">
 			<data element_type="i64" shape="1" offset="1184" size="8" />
 			<output>
 				<port id="0" precision="I64">
@@ -1382,7 +1382,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="95" name="ShapeOf_6729" type="ShapeOf" version="opset3">
+		<layer id="95" name="ShapeOf_6866" type="ShapeOf" version="opset3">
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="FP32">
@@ -1395,7 +1395,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="96" name="ShapeOf_6721" type="ShapeOf" version="opset3">
+		<layer id="96" name="ShapeOf_6858" type="ShapeOf" version="opset3">
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="FP32">
@@ -1411,7 +1411,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="97" name="ShapeOf_6722" type="ShapeOf" version="opset3">
+		<layer id="97" name="ShapeOf_6859" type="ShapeOf" version="opset3">
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="I64">
@@ -1424,7 +1424,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="98" name="Constant_6724" type="Const" version="opset1">
+		<layer id="98" name="Constant_6861" type="Const" version="opset1">
 			<data element_type="i64" shape="1" offset="1192" size="8" />
 			<output>
 				<port id="0" precision="I64">
@@ -1432,7 +1432,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="99" name="Subtract_6725" type="Subtract" version="opset1">
+		<layer id="99" name="Subtract_6862" type="Subtract" version="opset1">
 			<data auto_broadcast="numpy" />
 			<input>
 				<port id="0" precision="I64">
@@ -1448,7 +1448,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="100" name="Broadcast_6726" type="Broadcast" version="opset3">
+		<layer id="100" name="Broadcast_6863" type="Broadcast" version="opset3">
 			<data mode="numpy" />
 			<input>
 				<port id="0" precision="I64">
@@ -1464,7 +1464,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="101" name="Concat_6730" type="Concat" version="opset1">
+		<layer id="101" name="Concat_6867" type="Concat" version="opset1">
 			<data axis="0" />
 			<input>
 				<port id="0" precision="I64">
@@ -1483,7 +1483,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="102" name="Reshape_6731" type="Reshape" version="opset1">
+		<layer id="102" name="Reshape_6868" type="Reshape" version="opset1">
 			<data special_zero="false" />
 			<input>
 				<port id="0" precision="FP32">
@@ -1592,7 +1592,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="110" name="Constant_198354" type="Const" version="opset1">
+		<layer id="110" name="Constant_202664" type="Const" version="opset1">
 			<data element_type="i8" shape="48, 48, 3, 3" offset="25360" size="20736" />
 			<output>
 				<port id="0" precision="I8">
@@ -1603,7 +1603,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="111" name="Convert_198355" type="Convert" version="opset1">
+		<layer id="111" name="Convert_202665" type="Convert" version="opset1">
 			<data destination_type="f32" />
 			<input>
 				<port id="0" precision="I8">
@@ -1622,7 +1622,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="112" name="Constant_198356" type="Const" version="opset1">
+		<layer id="112" name="Constant_202666" type="Const" version="opset1">
 			<data element_type="f32" shape="48, 1, 1, 1" offset="46096" size="192" />
 			<output>
 				<port id="0" precision="FP32">
@@ -1691,7 +1691,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="116" name="Constant_6739" type="Const" version="opset1">
+		<layer id="116" name="Constant_6876" type="Const" version="opset1">
 			<data element_type="i64" shape="1" offset="1184" size="8" />
 			<output>
 				<port id="0" precision="I64">
@@ -1699,7 +1699,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="117" name="ShapeOf_6745" type="ShapeOf" version="opset3">
+		<layer id="117" name="ShapeOf_6882" type="ShapeOf" version="opset3">
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="FP32">
@@ -1712,7 +1712,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="118" name="ShapeOf_6737" type="ShapeOf" version="opset3">
+		<layer id="118" name="ShapeOf_6874" type="ShapeOf" version="opset3">
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="FP32">
@@ -1728,7 +1728,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="119" name="ShapeOf_6738" type="ShapeOf" version="opset3">
+		<layer id="119" name="ShapeOf_6875" type="ShapeOf" version="opset3">
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="I64">
@@ -1741,7 +1741,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="120" name="Constant_6740" type="Const" version="opset1">
+		<layer id="120" name="Constant_6877" type="Const" version="opset1">
 			<data element_type="i64" shape="1" offset="1192" size="8" />
 			<output>
 				<port id="0" precision="I64">
@@ -1749,7 +1749,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="121" name="Subtract_6741" type="Subtract" version="opset1">
+		<layer id="121" name="Subtract_6878" type="Subtract" version="opset1">
 			<data auto_broadcast="numpy" />
 			<input>
 				<port id="0" precision="I64">
@@ -1765,7 +1765,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="122" name="Broadcast_6742" type="Broadcast" version="opset3">
+		<layer id="122" name="Broadcast_6879" type="Broadcast" version="opset3">
 			<data mode="numpy" />
 			<input>
 				<port id="0" precision="I64">
@@ -1781,7 +1781,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="123" name="Concat_6746" type="Concat" version="opset1">
+		<layer id="123" name="Concat_6883" type="Concat" version="opset1">
 			<data axis="0" />
 			<input>
 				<port id="0" precision="I64">
@@ -1800,7 +1800,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="124" name="Reshape_6747" type="Reshape" version="opset1">
+		<layer id="124" name="Reshape_6884" type="Reshape" version="opset1">
 			<data special_zero="false" />
 			<input>
 				<port id="0" precision="FP32">
@@ -1934,7 +1934,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="133" name="Constant_198358" type="Const" version="opset1">
+		<layer id="133" name="Constant_202668" type="Const" version="opset1">
 			<data element_type="i8" shape="96, 48, 3, 3" offset="46484" size="41472" />
 			<output>
 				<port id="0" precision="I8">
@@ -1945,7 +1945,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="134" name="Convert_198359" type="Convert" version="opset1">
+		<layer id="134" name="Convert_202669" type="Convert" version="opset1">
 			<data destination_type="f32" />
 			<input>
 				<port id="0" precision="I8">
@@ -1964,7 +1964,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="135" name="Constant_198360" type="Const" version="opset1">
+		<layer id="135" name="Constant_202670" type="Const" version="opset1">
 			<data element_type="f32" shape="96, 1, 1, 1" offset="87956" size="384" />
 			<output>
 				<port id="0" precision="FP32">
@@ -2033,7 +2033,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="139" name="Constant_6756" type="Const" version="opset1">
+		<layer id="139" name="Constant_6893" type="Const" version="opset1">
 			<data element_type="i64" shape="1" offset="1184" size="8" />
 			<output>
 				<port id="0" precision="I64">
@@ -2041,7 +2041,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="140" name="ShapeOf_6762" type="ShapeOf" version="opset3">
+		<layer id="140" name="ShapeOf_6899" type="ShapeOf" version="opset3">
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="FP32">
@@ -2054,7 +2054,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="141" name="ShapeOf_6754" type="ShapeOf" version="opset3">
+		<layer id="141" name="ShapeOf_6891" type="ShapeOf" version="opset3">
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="FP32">
@@ -2070,7 +2070,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="142" name="ShapeOf_6755" type="ShapeOf" version="opset3">
+		<layer id="142" name="ShapeOf_6892" type="ShapeOf" version="opset3">
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="I64">
@@ -2083,7 +2083,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="143" name="Constant_6757" type="Const" version="opset1">
+		<layer id="143" name="Constant_6894" type="Const" version="opset1">
 			<data element_type="i64" shape="1" offset="1192" size="8" />
 			<output>
 				<port id="0" precision="I64">
@@ -2091,7 +2091,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="144" name="Subtract_6758" type="Subtract" version="opset1">
+		<layer id="144" name="Subtract_6895" type="Subtract" version="opset1">
 			<data auto_broadcast="numpy" />
 			<input>
 				<port id="0" precision="I64">
@@ -2107,7 +2107,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="145" name="Broadcast_6759" type="Broadcast" version="opset3">
+		<layer id="145" name="Broadcast_6896" type="Broadcast" version="opset3">
 			<data mode="numpy" />
 			<input>
 				<port id="0" precision="I64">
@@ -2123,7 +2123,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="146" name="Concat_6763" type="Concat" version="opset1">
+		<layer id="146" name="Concat_6900" type="Concat" version="opset1">
 			<data axis="0" />
 			<input>
 				<port id="0" precision="I64">
@@ -2142,7 +2142,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="147" name="Reshape_6764" type="Reshape" version="opset1">
+		<layer id="147" name="Reshape_6901" type="Reshape" version="opset1">
 			<data special_zero="false" />
 			<input>
 				<port id="0" precision="FP32">
@@ -2251,7 +2251,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="155" name="Constant_198362" type="Const" version="opset1">
+		<layer id="155" name="Constant_202672" type="Const" version="opset1">
 			<data element_type="i8" shape="96, 96, 3, 3" offset="88728" size="82944" />
 			<output>
 				<port id="0" precision="I8">
@@ -2262,7 +2262,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="156" name="Convert_198363" type="Convert" version="opset1">
+		<layer id="156" name="Convert_202673" type="Convert" version="opset1">
 			<data destination_type="f32" />
 			<input>
 				<port id="0" precision="I8">
@@ -2281,7 +2281,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="157" name="Constant_198364" type="Const" version="opset1">
+		<layer id="157" name="Constant_202674" type="Const" version="opset1">
 			<data element_type="f32" shape="96, 1, 1, 1" offset="171672" size="384" />
 			<output>
 				<port id="0" precision="FP32">
@@ -2350,7 +2350,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="161" name="Constant_6772" type="Const" version="opset1">
+		<layer id="161" name="Constant_6909" type="Const" version="opset1">
 			<data element_type="i64" shape="1" offset="1184" size="8" />
 			<output>
 				<port id="0" precision="I64">
@@ -2358,7 +2358,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="162" name="ShapeOf_6778" type="ShapeOf" version="opset3">
+		<layer id="162" name="ShapeOf_6915" type="ShapeOf" version="opset3">
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="FP32">
@@ -2371,7 +2371,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="163" name="ShapeOf_6770" type="ShapeOf" version="opset3">
+		<layer id="163" name="ShapeOf_6907" type="ShapeOf" version="opset3">
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="FP32">
@@ -2387,7 +2387,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="164" name="ShapeOf_6771" type="ShapeOf" version="opset3">
+		<layer id="164" name="ShapeOf_6908" type="ShapeOf" version="opset3">
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="I64">
@@ -2400,7 +2400,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="165" name="Constant_6773" type="Const" version="opset1">
+		<layer id="165" name="Constant_6910" type="Const" version="opset1">
 			<data element_type="i64" shape="1" offset="1192" size="8" />
 			<output>
 				<port id="0" precision="I64">
@@ -2408,7 +2408,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="166" name="Subtract_6774" type="Subtract" version="opset1">
+		<layer id="166" name="Subtract_6911" type="Subtract" version="opset1">
 			<data auto_broadcast="numpy" />
 			<input>
 				<port id="0" precision="I64">
@@ -2424,7 +2424,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="167" name="Broadcast_6775" type="Broadcast" version="opset3">
+		<layer id="167" name="Broadcast_6912" type="Broadcast" version="opset3">
 			<data mode="numpy" />
 			<input>
 				<port id="0" precision="I64">
@@ -2440,7 +2440,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="168" name="Concat_6779" type="Concat" version="opset1">
+		<layer id="168" name="Concat_6916" type="Concat" version="opset1">
 			<data axis="0" />
 			<input>
 				<port id="0" precision="I64">
@@ -2459,7 +2459,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="169" name="Reshape_6780" type="Reshape" version="opset1">
+		<layer id="169" name="Reshape_6917" type="Reshape" version="opset1">
 			<data special_zero="false" />
 			<input>
 				<port id="0" precision="FP32">
@@ -2600,7 +2600,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="180" name="Constant_6787" type="Const" version="opset1">
+		<layer id="180" name="Constant_6924" type="Const" version="opset1">
 			<data element_type="i64" shape="1" offset="1184" size="8" />
 			<output>
 				<port id="0" precision="I64">
@@ -2608,7 +2608,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="181" name="ShapeOf_6788" type="ShapeOf" version="opset3">
+		<layer id="181" name="ShapeOf_6925" type="ShapeOf" version="opset3">
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="I64">
@@ -2621,7 +2621,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="182" name="Broadcast_6789" type="Broadcast" version="opset3">
+		<layer id="182" name="Broadcast_6926" type="Broadcast" version="opset3">
 			<data mode="numpy" />
 			<input>
 				<port id="0" precision="I64">
@@ -2762,7 +2762,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="193" name="Constant_198366" type="Const" version="opset1">
+		<layer id="193" name="Constant_202676" type="Const" version="opset1">
 			<data element_type="i8" shape="48, 96, 3, 3" offset="172472" size="41472" />
 			<output>
 				<port id="0" precision="I8">
@@ -2773,7 +2773,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="194" name="Convert_198367" type="Convert" version="opset1">
+		<layer id="194" name="Convert_202677" type="Convert" version="opset1">
 			<data destination_type="f32" />
 			<input>
 				<port id="0" precision="I8">
@@ -2792,7 +2792,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="195" name="Constant_198368" type="Const" version="opset1">
+		<layer id="195" name="Constant_202678" type="Const" version="opset1">
 			<data element_type="f32" shape="48, 1, 1, 1" offset="213944" size="192" />
 			<output>
 				<port id="0" precision="FP32">
@@ -2861,7 +2861,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="199" name="Constant_6806" type="Const" version="opset1">
+		<layer id="199" name="Constant_6943" type="Const" version="opset1">
 			<data element_type="i64" shape="1" offset="1184" size="8" />
 			<output>
 				<port id="0" precision="I64">
@@ -2869,7 +2869,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="200" name="ShapeOf_6812" type="ShapeOf" version="opset3">
+		<layer id="200" name="ShapeOf_6949" type="ShapeOf" version="opset3">
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="FP32">
@@ -2882,7 +2882,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="201" name="ShapeOf_6804" type="ShapeOf" version="opset3">
+		<layer id="201" name="ShapeOf_6941" type="ShapeOf" version="opset3">
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="FP32">
@@ -2898,7 +2898,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="202" name="ShapeOf_6805" type="ShapeOf" version="opset3">
+		<layer id="202" name="ShapeOf_6942" type="ShapeOf" version="opset3">
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="I64">
@@ -2911,7 +2911,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="203" name="Constant_6807" type="Const" version="opset1">
+		<layer id="203" name="Constant_6944" type="Const" version="opset1">
 			<data element_type="i64" shape="1" offset="1192" size="8" />
 			<output>
 				<port id="0" precision="I64">
@@ -2919,7 +2919,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="204" name="Subtract_6808" type="Subtract" version="opset1">
+		<layer id="204" name="Subtract_6945" type="Subtract" version="opset1">
 			<data auto_broadcast="numpy" />
 			<input>
 				<port id="0" precision="I64">
@@ -2935,7 +2935,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="205" name="Broadcast_6809" type="Broadcast" version="opset3">
+		<layer id="205" name="Broadcast_6946" type="Broadcast" version="opset3">
 			<data mode="numpy" />
 			<input>
 				<port id="0" precision="I64">
@@ -2951,7 +2951,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="206" name="Concat_6813" type="Concat" version="opset1">
+		<layer id="206" name="Concat_6950" type="Concat" version="opset1">
 			<data axis="0" />
 			<input>
 				<port id="0" precision="I64">
@@ -2970,7 +2970,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="207" name="Reshape_6814" type="Reshape" version="opset1">
+		<layer id="207" name="Reshape_6951" type="Reshape" version="opset1">
 			<data special_zero="false" />
 			<input>
 				<port id="0" precision="FP32">
@@ -3104,7 +3104,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="216" name="Constant_198370" type="Const" version="opset1">
+		<layer id="216" name="Constant_202680" type="Const" version="opset1">
 			<data element_type="i8" shape="48, 96, 3, 3" offset="214328" size="41472" />
 			<output>
 				<port id="0" precision="I8">
@@ -3115,7 +3115,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="217" name="Convert_198371" type="Convert" version="opset1">
+		<layer id="217" name="Convert_202681" type="Convert" version="opset1">
 			<data destination_type="f32" />
 			<input>
 				<port id="0" precision="I8">
@@ -3134,7 +3134,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="218" name="Constant_198372" type="Const" version="opset1">
+		<layer id="218" name="Constant_202682" type="Const" version="opset1">
 			<data element_type="f32" shape="48, 1, 1, 1" offset="255800" size="192" />
 			<output>
 				<port id="0" precision="FP32">
@@ -3203,7 +3203,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="222" name="Constant_6823" type="Const" version="opset1">
+		<layer id="222" name="Constant_6960" type="Const" version="opset1">
 			<data element_type="i64" shape="1" offset="1184" size="8" />
 			<output>
 				<port id="0" precision="I64">
@@ -3211,7 +3211,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="223" name="ShapeOf_6829" type="ShapeOf" version="opset3">
+		<layer id="223" name="ShapeOf_6966" type="ShapeOf" version="opset3">
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="FP32">
@@ -3224,7 +3224,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="224" name="ShapeOf_6821" type="ShapeOf" version="opset3">
+		<layer id="224" name="ShapeOf_6958" type="ShapeOf" version="opset3">
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="FP32">
@@ -3240,7 +3240,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="225" name="ShapeOf_6822" type="ShapeOf" version="opset3">
+		<layer id="225" name="ShapeOf_6959" type="ShapeOf" version="opset3">
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="I64">
@@ -3253,7 +3253,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="226" name="Constant_6824" type="Const" version="opset1">
+		<layer id="226" name="Constant_6961" type="Const" version="opset1">
 			<data element_type="i64" shape="1" offset="1192" size="8" />
 			<output>
 				<port id="0" precision="I64">
@@ -3261,7 +3261,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="227" name="Subtract_6825" type="Subtract" version="opset1">
+		<layer id="227" name="Subtract_6962" type="Subtract" version="opset1">
 			<data auto_broadcast="numpy" />
 			<input>
 				<port id="0" precision="I64">
@@ -3277,7 +3277,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="228" name="Broadcast_6826" type="Broadcast" version="opset3">
+		<layer id="228" name="Broadcast_6963" type="Broadcast" version="opset3">
 			<data mode="numpy" />
 			<input>
 				<port id="0" precision="I64">
@@ -3293,7 +3293,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="229" name="Concat_6830" type="Concat" version="opset1">
+		<layer id="229" name="Concat_6967" type="Concat" version="opset1">
 			<data axis="0" />
 			<input>
 				<port id="0" precision="I64">
@@ -3312,7 +3312,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="230" name="Reshape_6831" type="Reshape" version="opset1">
+		<layer id="230" name="Reshape_6968" type="Reshape" version="opset1">
 			<data special_zero="false" />
 			<input>
 				<port id="0" precision="FP32">
@@ -3421,7 +3421,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="238" name="Constant_198374" type="Const" version="opset1">
+		<layer id="238" name="Constant_202684" type="Const" version="opset1">
 			<data element_type="i8" shape="48, 48, 3, 3" offset="256188" size="20736" />
 			<output>
 				<port id="0" precision="I8">
@@ -3432,7 +3432,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="239" name="Convert_198375" type="Convert" version="opset1">
+		<layer id="239" name="Convert_202685" type="Convert" version="opset1">
 			<data destination_type="f32" />
 			<input>
 				<port id="0" precision="I8">
@@ -3451,7 +3451,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="240" name="Constant_198376" type="Const" version="opset1">
+		<layer id="240" name="Constant_202686" type="Const" version="opset1">
 			<data element_type="f32" shape="48, 1, 1, 1" offset="276924" size="192" />
 			<output>
 				<port id="0" precision="FP32">
@@ -3520,7 +3520,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="244" name="Constant_6839" type="Const" version="opset1">
+		<layer id="244" name="Constant_6976" type="Const" version="opset1">
 			<data element_type="i64" shape="1" offset="1184" size="8" />
 			<output>
 				<port id="0" precision="I64">
@@ -3528,7 +3528,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="245" name="ShapeOf_6845" type="ShapeOf" version="opset3">
+		<layer id="245" name="ShapeOf_6982" type="ShapeOf" version="opset3">
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="FP32">
@@ -3541,7 +3541,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="246" name="ShapeOf_6837" type="ShapeOf" version="opset3">
+		<layer id="246" name="ShapeOf_6974" type="ShapeOf" version="opset3">
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="FP32">
@@ -3557,7 +3557,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="247" name="ShapeOf_6838" type="ShapeOf" version="opset3">
+		<layer id="247" name="ShapeOf_6975" type="ShapeOf" version="opset3">
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="I64">
@@ -3570,7 +3570,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="248" name="Constant_6840" type="Const" version="opset1">
+		<layer id="248" name="Constant_6977" type="Const" version="opset1">
 			<data element_type="i64" shape="1" offset="1192" size="8" />
 			<output>
 				<port id="0" precision="I64">
@@ -3578,7 +3578,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="249" name="Subtract_6841" type="Subtract" version="opset1">
+		<layer id="249" name="Subtract_6978" type="Subtract" version="opset1">
 			<data auto_broadcast="numpy" />
 			<input>
 				<port id="0" precision="I64">
@@ -3594,7 +3594,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="250" name="Broadcast_6842" type="Broadcast" version="opset3">
+		<layer id="250" name="Broadcast_6979" type="Broadcast" version="opset3">
 			<data mode="numpy" />
 			<input>
 				<port id="0" precision="I64">
@@ -3610,7 +3610,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="251" name="Concat_6846" type="Concat" version="opset1">
+		<layer id="251" name="Concat_6983" type="Concat" version="opset1">
 			<data axis="0" />
 			<input>
 				<port id="0" precision="I64">
@@ -3629,7 +3629,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="252" name="Reshape_6847" type="Reshape" version="opset1">
+		<layer id="252" name="Reshape_6984" type="Reshape" version="opset1">
 			<data special_zero="false" />
 			<input>
 				<port id="0" precision="FP32">
@@ -3770,7 +3770,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="263" name="Constant_6854" type="Const" version="opset1">
+		<layer id="263" name="Constant_6991" type="Const" version="opset1">
 			<data element_type="i64" shape="1" offset="1184" size="8" />
 			<output>
 				<port id="0" precision="I64">
@@ -3778,7 +3778,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="264" name="ShapeOf_6855" type="ShapeOf" version="opset3">
+		<layer id="264" name="ShapeOf_6992" type="ShapeOf" version="opset3">
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="I64">
@@ -3791,7 +3791,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="265" name="Broadcast_6856" type="Broadcast" version="opset3">
+		<layer id="265" name="Broadcast_6993" type="Broadcast" version="opset3">
 			<data mode="numpy" />
 			<input>
 				<port id="0" precision="I64">
@@ -3932,7 +3932,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="276" name="Constant_198378" type="Const" version="opset1">
+		<layer id="276" name="Constant_202688" type="Const" version="opset1">
 			<data element_type="i8" shape="24, 48, 3, 3" offset="277328" size="10368" />
 			<output>
 				<port id="0" precision="I8">
@@ -3943,7 +3943,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="277" name="Convert_198379" type="Convert" version="opset1">
+		<layer id="277" name="Convert_202689" type="Convert" version="opset1">
 			<data destination_type="f32" />
 			<input>
 				<port id="0" precision="I8">
@@ -3962,7 +3962,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="278" name="Constant_198380" type="Const" version="opset1">
+		<layer id="278" name="Constant_202690" type="Const" version="opset1">
 			<data element_type="f32" shape="24, 1, 1, 1" offset="287696" size="96" />
 			<output>
 				<port id="0" precision="FP32">
@@ -4031,7 +4031,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="282" name="Constant_6873" type="Const" version="opset1">
+		<layer id="282" name="Constant_7010" type="Const" version="opset1">
 			<data element_type="i64" shape="1" offset="1184" size="8" />
 			<output>
 				<port id="0" precision="I64">
@@ -4039,7 +4039,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="283" name="ShapeOf_6879" type="ShapeOf" version="opset3">
+		<layer id="283" name="ShapeOf_7016" type="ShapeOf" version="opset3">
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="FP32">
@@ -4052,7 +4052,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="284" name="ShapeOf_6871" type="ShapeOf" version="opset3">
+		<layer id="284" name="ShapeOf_7008" type="ShapeOf" version="opset3">
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="FP32">
@@ -4068,7 +4068,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="285" name="ShapeOf_6872" type="ShapeOf" version="opset3">
+		<layer id="285" name="ShapeOf_7009" type="ShapeOf" version="opset3">
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="I64">
@@ -4081,7 +4081,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="286" name="Constant_6874" type="Const" version="opset1">
+		<layer id="286" name="Constant_7011" type="Const" version="opset1">
 			<data element_type="i64" shape="1" offset="1192" size="8" />
 			<output>
 				<port id="0" precision="I64">
@@ -4089,7 +4089,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="287" name="Subtract_6875" type="Subtract" version="opset1">
+		<layer id="287" name="Subtract_7012" type="Subtract" version="opset1">
 			<data auto_broadcast="numpy" />
 			<input>
 				<port id="0" precision="I64">
@@ -4105,7 +4105,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="288" name="Broadcast_6876" type="Broadcast" version="opset3">
+		<layer id="288" name="Broadcast_7013" type="Broadcast" version="opset3">
 			<data mode="numpy" />
 			<input>
 				<port id="0" precision="I64">
@@ -4121,7 +4121,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="289" name="Concat_6880" type="Concat" version="opset1">
+		<layer id="289" name="Concat_7017" type="Concat" version="opset1">
 			<data axis="0" />
 			<input>
 				<port id="0" precision="I64">
@@ -4140,7 +4140,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="290" name="Reshape_6881" type="Reshape" version="opset1">
+		<layer id="290" name="Reshape_7018" type="Reshape" version="opset1">
 			<data special_zero="false" />
 			<input>
 				<port id="0" precision="FP32">
@@ -4274,7 +4274,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="299" name="Constant_198382" type="Const" version="opset1">
+		<layer id="299" name="Constant_202692" type="Const" version="opset1">
 			<data element_type="i8" shape="24, 48, 3, 3" offset="287888" size="10368" />
 			<output>
 				<port id="0" precision="I8">
@@ -4285,7 +4285,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="300" name="Convert_198383" type="Convert" version="opset1">
+		<layer id="300" name="Convert_202693" type="Convert" version="opset1">
 			<data destination_type="f32" />
 			<input>
 				<port id="0" precision="I8">
@@ -4304,7 +4304,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="301" name="Constant_198384" type="Const" version="opset1">
+		<layer id="301" name="Constant_202694" type="Const" version="opset1">
 			<data element_type="f32" shape="24, 1, 1, 1" offset="298256" size="96" />
 			<output>
 				<port id="0" precision="FP32">
@@ -4373,7 +4373,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="305" name="Constant_6890" type="Const" version="opset1">
+		<layer id="305" name="Constant_7027" type="Const" version="opset1">
 			<data element_type="i64" shape="1" offset="1184" size="8" />
 			<output>
 				<port id="0" precision="I64">
@@ -4381,7 +4381,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="306" name="ShapeOf_6896" type="ShapeOf" version="opset3">
+		<layer id="306" name="ShapeOf_7033" type="ShapeOf" version="opset3">
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="FP32">
@@ -4394,7 +4394,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="307" name="ShapeOf_6888" type="ShapeOf" version="opset3">
+		<layer id="307" name="ShapeOf_7025" type="ShapeOf" version="opset3">
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="FP32">
@@ -4410,7 +4410,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="308" name="ShapeOf_6889" type="ShapeOf" version="opset3">
+		<layer id="308" name="ShapeOf_7026" type="ShapeOf" version="opset3">
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="I64">
@@ -4423,7 +4423,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="309" name="Constant_6891" type="Const" version="opset1">
+		<layer id="309" name="Constant_7028" type="Const" version="opset1">
 			<data element_type="i64" shape="1" offset="1192" size="8" />
 			<output>
 				<port id="0" precision="I64">
@@ -4431,7 +4431,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="310" name="Subtract_6892" type="Subtract" version="opset1">
+		<layer id="310" name="Subtract_7029" type="Subtract" version="opset1">
 			<data auto_broadcast="numpy" />
 			<input>
 				<port id="0" precision="I64">
@@ -4447,7 +4447,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="311" name="Broadcast_6893" type="Broadcast" version="opset3">
+		<layer id="311" name="Broadcast_7030" type="Broadcast" version="opset3">
 			<data mode="numpy" />
 			<input>
 				<port id="0" precision="I64">
@@ -4463,7 +4463,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="312" name="Concat_6897" type="Concat" version="opset1">
+		<layer id="312" name="Concat_7034" type="Concat" version="opset1">
 			<data axis="0" />
 			<input>
 				<port id="0" precision="I64">
@@ -4482,7 +4482,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="313" name="Reshape_6898" type="Reshape" version="opset1">
+		<layer id="313" name="Reshape_7035" type="Reshape" version="opset1">
 			<data special_zero="false" />
 			<input>
 				<port id="0" precision="FP32">
@@ -4591,7 +4591,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="321" name="Constant_198386" type="Const" version="opset1">
+		<layer id="321" name="Constant_202696" type="Const" version="opset1">
 			<data element_type="i8" shape="24, 24, 3, 3" offset="298452" size="5184" />
 			<output>
 				<port id="0" precision="I8">
@@ -4602,7 +4602,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="322" name="Convert_198387" type="Convert" version="opset1">
+		<layer id="322" name="Convert_202697" type="Convert" version="opset1">
 			<data destination_type="f32" />
 			<input>
 				<port id="0" precision="I8">
@@ -4621,7 +4621,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="323" name="Constant_198388" type="Const" version="opset1">
+		<layer id="323" name="Constant_202698" type="Const" version="opset1">
 			<data element_type="f32" shape="24, 1, 1, 1" offset="303636" size="96" />
 			<output>
 				<port id="0" precision="FP32">
@@ -4690,7 +4690,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="327" name="Constant_6906" type="Const" version="opset1">
+		<layer id="327" name="Constant_7043" type="Const" version="opset1">
 			<data element_type="i64" shape="1" offset="1184" size="8" />
 			<output>
 				<port id="0" precision="I64">
@@ -4698,7 +4698,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="328" name="ShapeOf_6912" type="ShapeOf" version="opset3">
+		<layer id="328" name="ShapeOf_7049" type="ShapeOf" version="opset3">
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="FP32">
@@ -4711,7 +4711,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="329" name="ShapeOf_6904" type="ShapeOf" version="opset3">
+		<layer id="329" name="ShapeOf_7041" type="ShapeOf" version="opset3">
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="FP32">
@@ -4727,7 +4727,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="330" name="ShapeOf_6905" type="ShapeOf" version="opset3">
+		<layer id="330" name="ShapeOf_7042" type="ShapeOf" version="opset3">
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="I64">
@@ -4740,7 +4740,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="331" name="Constant_6907" type="Const" version="opset1">
+		<layer id="331" name="Constant_7044" type="Const" version="opset1">
 			<data element_type="i64" shape="1" offset="1192" size="8" />
 			<output>
 				<port id="0" precision="I64">
@@ -4748,7 +4748,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="332" name="Subtract_6908" type="Subtract" version="opset1">
+		<layer id="332" name="Subtract_7045" type="Subtract" version="opset1">
 			<data auto_broadcast="numpy" />
 			<input>
 				<port id="0" precision="I64">
@@ -4764,7 +4764,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="333" name="Broadcast_6909" type="Broadcast" version="opset3">
+		<layer id="333" name="Broadcast_7046" type="Broadcast" version="opset3">
 			<data mode="numpy" />
 			<input>
 				<port id="0" precision="I64">
@@ -4780,7 +4780,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="334" name="Concat_6913" type="Concat" version="opset1">
+		<layer id="334" name="Concat_7050" type="Concat" version="opset1">
 			<data axis="0" />
 			<input>
 				<port id="0" precision="I64">
@@ -4799,7 +4799,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="335" name="Reshape_6914" type="Reshape" version="opset1">
+		<layer id="335" name="Reshape_7051" type="Reshape" version="opset1">
 			<data special_zero="false" />
 			<input>
 				<port id="0" precision="FP32">
@@ -4940,7 +4940,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="346" name="Constant_6921" type="Const" version="opset1">
+		<layer id="346" name="Constant_7058" type="Const" version="opset1">
 			<data element_type="i64" shape="1" offset="1184" size="8" />
 			<output>
 				<port id="0" precision="I64">
@@ -4948,7 +4948,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="347" name="ShapeOf_6922" type="ShapeOf" version="opset3">
+		<layer id="347" name="ShapeOf_7059" type="ShapeOf" version="opset3">
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="I64">
@@ -4961,7 +4961,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="348" name="Broadcast_6923" type="Broadcast" version="opset3">
+		<layer id="348" name="Broadcast_7060" type="Broadcast" version="opset3">
 			<data mode="numpy" />
 			<input>
 				<port id="0" precision="I64">
@@ -5102,7 +5102,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="359" name="Constant_198390" type="Const" version="opset1">
+		<layer id="359" name="Constant_202700" type="Const" version="opset1">
 			<data element_type="i8" shape="12, 24, 3, 3" offset="303848" size="2592" />
 			<output>
 				<port id="0" precision="I8">
@@ -5113,7 +5113,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="360" name="Convert_198391" type="Convert" version="opset1">
+		<layer id="360" name="Convert_202701" type="Convert" version="opset1">
 			<data destination_type="f32" />
 			<input>
 				<port id="0" precision="I8">
@@ -5132,7 +5132,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="361" name="Constant_198392" type="Const" version="opset1">
+		<layer id="361" name="Constant_202702" type="Const" version="opset1">
 			<data element_type="f32" shape="12, 1, 1, 1" offset="306440" size="48" />
 			<output>
 				<port id="0" precision="FP32">
@@ -5201,7 +5201,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="365" name="Constant_6940" type="Const" version="opset1">
+		<layer id="365" name="Constant_7077" type="Const" version="opset1">
 			<data element_type="i64" shape="1" offset="1184" size="8" />
 			<output>
 				<port id="0" precision="I64">
@@ -5209,7 +5209,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="366" name="ShapeOf_6946" type="ShapeOf" version="opset3">
+		<layer id="366" name="ShapeOf_7083" type="ShapeOf" version="opset3">
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="FP32">
@@ -5222,7 +5222,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="367" name="ShapeOf_6938" type="ShapeOf" version="opset3">
+		<layer id="367" name="ShapeOf_7075" type="ShapeOf" version="opset3">
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="FP32">
@@ -5238,7 +5238,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="368" name="ShapeOf_6939" type="ShapeOf" version="opset3">
+		<layer id="368" name="ShapeOf_7076" type="ShapeOf" version="opset3">
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="I64">
@@ -5251,7 +5251,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="369" name="Constant_6941" type="Const" version="opset1">
+		<layer id="369" name="Constant_7078" type="Const" version="opset1">
 			<data element_type="i64" shape="1" offset="1192" size="8" />
 			<output>
 				<port id="0" precision="I64">
@@ -5259,7 +5259,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="370" name="Subtract_6942" type="Subtract" version="opset1">
+		<layer id="370" name="Subtract_7079" type="Subtract" version="opset1">
 			<data auto_broadcast="numpy" />
 			<input>
 				<port id="0" precision="I64">
@@ -5275,7 +5275,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="371" name="Broadcast_6943" type="Broadcast" version="opset3">
+		<layer id="371" name="Broadcast_7080" type="Broadcast" version="opset3">
 			<data mode="numpy" />
 			<input>
 				<port id="0" precision="I64">
@@ -5291,7 +5291,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="372" name="Concat_6947" type="Concat" version="opset1">
+		<layer id="372" name="Concat_7084" type="Concat" version="opset1">
 			<data axis="0" />
 			<input>
 				<port id="0" precision="I64">
@@ -5310,7 +5310,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="373" name="Reshape_6948" type="Reshape" version="opset1">
+		<layer id="373" name="Reshape_7085" type="Reshape" version="opset1">
 			<data special_zero="false" />
 			<input>
 				<port id="0" precision="FP32">
@@ -5444,7 +5444,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="382" name="Constant_198394" type="Const" version="opset1">
+		<layer id="382" name="Constant_202704" type="Const" version="opset1">
 			<data element_type="i8" shape="12, 24, 3, 3" offset="306536" size="2592" />
 			<output>
 				<port id="0" precision="I8">
@@ -5455,7 +5455,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="383" name="Convert_198395" type="Convert" version="opset1">
+		<layer id="383" name="Convert_202705" type="Convert" version="opset1">
 			<data destination_type="f32" />
 			<input>
 				<port id="0" precision="I8">
@@ -5474,7 +5474,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="384" name="Constant_198396" type="Const" version="opset1">
+		<layer id="384" name="Constant_202706" type="Const" version="opset1">
 			<data element_type="f32" shape="12, 1, 1, 1" offset="309128" size="48" />
 			<output>
 				<port id="0" precision="FP32">
@@ -5543,7 +5543,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="388" name="Constant_6957" type="Const" version="opset1">
+		<layer id="388" name="Constant_7094" type="Const" version="opset1">
 			<data element_type="i64" shape="1" offset="1184" size="8" />
 			<output>
 				<port id="0" precision="I64">
@@ -5551,7 +5551,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="389" name="ShapeOf_6963" type="ShapeOf" version="opset3">
+		<layer id="389" name="ShapeOf_7100" type="ShapeOf" version="opset3">
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="FP32">
@@ -5564,7 +5564,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="390" name="ShapeOf_6955" type="ShapeOf" version="opset3">
+		<layer id="390" name="ShapeOf_7092" type="ShapeOf" version="opset3">
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="FP32">
@@ -5580,7 +5580,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="391" name="ShapeOf_6956" type="ShapeOf" version="opset3">
+		<layer id="391" name="ShapeOf_7093" type="ShapeOf" version="opset3">
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="I64">
@@ -5593,7 +5593,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="392" name="Constant_6958" type="Const" version="opset1">
+		<layer id="392" name="Constant_7095" type="Const" version="opset1">
 			<data element_type="i64" shape="1" offset="1192" size="8" />
 			<output>
 				<port id="0" precision="I64">
@@ -5601,7 +5601,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="393" name="Subtract_6959" type="Subtract" version="opset1">
+		<layer id="393" name="Subtract_7096" type="Subtract" version="opset1">
 			<data auto_broadcast="numpy" />
 			<input>
 				<port id="0" precision="I64">
@@ -5617,7 +5617,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="394" name="Broadcast_6960" type="Broadcast" version="opset3">
+		<layer id="394" name="Broadcast_7097" type="Broadcast" version="opset3">
 			<data mode="numpy" />
 			<input>
 				<port id="0" precision="I64">
@@ -5633,7 +5633,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="395" name="Concat_6964" type="Concat" version="opset1">
+		<layer id="395" name="Concat_7101" type="Concat" version="opset1">
 			<data axis="0" />
 			<input>
 				<port id="0" precision="I64">
@@ -5652,7 +5652,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="396" name="Reshape_6965" type="Reshape" version="opset1">
+		<layer id="396" name="Reshape_7102" type="Reshape" version="opset1">
 			<data special_zero="false" />
 			<input>
 				<port id="0" precision="FP32">
@@ -5761,7 +5761,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="404" name="Constant_198398" type="Const" version="opset1">
+		<layer id="404" name="Constant_202708" type="Const" version="opset1">
 			<data element_type="i8" shape="12, 12, 3, 3" offset="309228" size="1296" />
 			<output>
 				<port id="0" precision="I8">
@@ -5772,7 +5772,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="405" name="Convert_198399" type="Convert" version="opset1">
+		<layer id="405" name="Convert_202709" type="Convert" version="opset1">
 			<data destination_type="f32" />
 			<input>
 				<port id="0" precision="I8">
@@ -5791,7 +5791,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="406" name="Constant_198400" type="Const" version="opset1">
+		<layer id="406" name="Constant_202710" type="Const" version="opset1">
 			<data element_type="f32" shape="12, 1, 1, 1" offset="310524" size="48" />
 			<output>
 				<port id="0" precision="FP32">
@@ -5860,7 +5860,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="410" name="Constant_6973" type="Const" version="opset1">
+		<layer id="410" name="Constant_7110" type="Const" version="opset1">
 			<data element_type="i64" shape="1" offset="1184" size="8" />
 			<output>
 				<port id="0" precision="I64">
@@ -5868,7 +5868,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="411" name="ShapeOf_6979" type="ShapeOf" version="opset3">
+		<layer id="411" name="ShapeOf_7116" type="ShapeOf" version="opset3">
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="FP32">
@@ -5881,7 +5881,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="412" name="ShapeOf_6971" type="ShapeOf" version="opset3">
+		<layer id="412" name="ShapeOf_7108" type="ShapeOf" version="opset3">
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="FP32">
@@ -5897,7 +5897,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="413" name="ShapeOf_6972" type="ShapeOf" version="opset3">
+		<layer id="413" name="ShapeOf_7109" type="ShapeOf" version="opset3">
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="I64">
@@ -5910,7 +5910,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="414" name="Constant_6974" type="Const" version="opset1">
+		<layer id="414" name="Constant_7111" type="Const" version="opset1">
 			<data element_type="i64" shape="1" offset="1192" size="8" />
 			<output>
 				<port id="0" precision="I64">
@@ -5918,7 +5918,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="415" name="Subtract_6975" type="Subtract" version="opset1">
+		<layer id="415" name="Subtract_7112" type="Subtract" version="opset1">
 			<data auto_broadcast="numpy" />
 			<input>
 				<port id="0" precision="I64">
@@ -5934,7 +5934,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="416" name="Broadcast_6976" type="Broadcast" version="opset3">
+		<layer id="416" name="Broadcast_7113" type="Broadcast" version="opset3">
 			<data mode="numpy" />
 			<input>
 				<port id="0" precision="I64">
@@ -5950,7 +5950,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="417" name="Concat_6980" type="Concat" version="opset1">
+		<layer id="417" name="Concat_7117" type="Concat" version="opset1">
 			<data axis="0" />
 			<input>
 				<port id="0" precision="I64">
@@ -5969,7 +5969,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="418" name="Reshape_6981" type="Reshape" version="opset1">
+		<layer id="418" name="Reshape_7118" type="Reshape" version="opset1">
 			<data special_zero="false" />
 			<input>
 				<port id="0" precision="FP32">
@@ -6078,8 +6078,289 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="426" name="Constant_198402" type="Const" version="opset1">
-			<data element_type="i8" shape="6, 12, 1, 1" offset="310624" size="72" />
+		<layer id="426" name="Constant_202712" type="Const" version="opset1">
+			<data element_type="i8" shape="16, 12, 1, 1" offset="310624" size="192" />
+			<output>
+				<port id="0" precision="I8">
+					<dim>16</dim>
+					<dim>12</dim>
+					<dim>1</dim>
+					<dim>1</dim>
+				</port>
+			</output>
+		</layer>
+		<layer id="427" name="Convert_202713" type="Convert" version="opset1">
+			<data destination_type="f32" />
+			<input>
+				<port id="0" precision="I8">
+					<dim>16</dim>
+					<dim>12</dim>
+					<dim>1</dim>
+					<dim>1</dim>
+				</port>
+			</input>
+			<output>
+				<port id="1" precision="FP32">
+					<dim>16</dim>
+					<dim>12</dim>
+					<dim>1</dim>
+					<dim>1</dim>
+				</port>
+			</output>
+		</layer>
+		<layer id="428" name="Constant_202714" type="Const" version="opset1">
+			<data element_type="f32" shape="16, 1, 1, 1" offset="310816" size="64" />
+			<output>
+				<port id="0" precision="FP32">
+					<dim>16</dim>
+					<dim>1</dim>
+					<dim>1</dim>
+					<dim>1</dim>
+				</port>
+			</output>
+		</layer>
+		<layer id="429" name="/cell/Conv/WithoutBiases/fq_weights_1" type="Multiply" version="opset1">
+			<data auto_broadcast="numpy" />
+			<input>
+				<port id="0" precision="FP32">
+					<dim>16</dim>
+					<dim>12</dim>
+					<dim>1</dim>
+					<dim>1</dim>
+				</port>
+				<port id="1" precision="FP32">
+					<dim>16</dim>
+					<dim>1</dim>
+					<dim>1</dim>
+					<dim>1</dim>
+				</port>
+			</input>
+			<output>
+				<port id="2" precision="FP32">
+					<dim>16</dim>
+					<dim>12</dim>
+					<dim>1</dim>
+					<dim>1</dim>
+				</port>
+			</output>
+		</layer>
+		<layer id="430" name="/cell/Conv/WithoutBiases" type="Convolution" version="opset1">
+			<data strides="1, 1" dilations="1, 1" pads_begin="0, 0" pads_end="0, 0" auto_pad="explicit" />
+			<input>
+				<port id="0" precision="FP32">
+					<dim>1</dim>
+					<dim>12</dim>
+					<dim>160</dim>
+					<dim>112</dim>
+				</port>
+				<port id="1" precision="FP32">
+					<dim>16</dim>
+					<dim>12</dim>
+					<dim>1</dim>
+					<dim>1</dim>
+				</port>
+			</input>
+			<output>
+				<port id="2" precision="FP32">
+					<dim>1</dim>
+					<dim>16</dim>
+					<dim>160</dim>
+					<dim>112</dim>
+				</port>
+			</output>
+		</layer>
+		<layer id="431" name="model.point_head.cell.bias" type="Const" version="opset1">
+			<data element_type="f32" shape="16" offset="310880" size="64" />
+			<output>
+				<port id="0" precision="FP32" names="model.point_head.cell.bias">
+					<dim>16</dim>
+				</port>
+			</output>
+		</layer>
+		<layer id="432" name="Constant_7141" type="Const" version="opset1">
+			<data element_type="i64" shape="1" offset="1184" size="8" />
+			<output>
+				<port id="0" precision="I64">
+					<dim>1</dim>
+				</port>
+			</output>
+		</layer>
+		<layer id="433" name="ShapeOf_7147" type="ShapeOf" version="opset3">
+			<data output_type="i64" />
+			<input>
+				<port id="0" precision="FP32">
+					<dim>16</dim>
+				</port>
+			</input>
+			<output>
+				<port id="1" precision="I64">
+					<dim>1</dim>
+				</port>
+			</output>
+		</layer>
+		<layer id="434" name="ShapeOf_7139" type="ShapeOf" version="opset3">
+			<data output_type="i64" />
+			<input>
+				<port id="0" precision="FP32">
+					<dim>1</dim>
+					<dim>16</dim>
+					<dim>160</dim>
+					<dim>112</dim>
+				</port>
+			</input>
+			<output>
+				<port id="1" precision="I64">
+					<dim>4</dim>
+				</port>
+			</output>
+		</layer>
+		<layer id="435" name="ShapeOf_7140" type="ShapeOf" version="opset3">
+			<data output_type="i64" />
+			<input>
+				<port id="0" precision="I64">
+					<dim>4</dim>
+				</port>
+			</input>
+			<output>
+				<port id="1" precision="I64">
+					<dim>1</dim>
+				</port>
+			</output>
+		</layer>
+		<layer id="436" name="Constant_7142" type="Const" version="opset1">
+			<data element_type="i64" shape="1" offset="1192" size="8" />
+			<output>
+				<port id="0" precision="I64">
+					<dim>1</dim>
+				</port>
+			</output>
+		</layer>
+		<layer id="437" name="Subtract_7143" type="Subtract" version="opset1">
+			<data auto_broadcast="numpy" />
+			<input>
+				<port id="0" precision="I64">
+					<dim>1</dim>
+				</port>
+				<port id="1" precision="I64">
+					<dim>1</dim>
+				</port>
+			</input>
+			<output>
+				<port id="2" precision="I64">
+					<dim>1</dim>
+				</port>
+			</output>
+		</layer>
+		<layer id="438" name="Broadcast_7144" type="Broadcast" version="opset3">
+			<data mode="numpy" />
+			<input>
+				<port id="0" precision="I64">
+					<dim>1</dim>
+				</port>
+				<port id="1" precision="I64">
+					<dim>1</dim>
+				</port>
+			</input>
+			<output>
+				<port id="2" precision="I64">
+					<dim>2</dim>
+				</port>
+			</output>
+		</layer>
+		<layer id="439" name="Concat_7148" type="Concat" version="opset1">
+			<data axis="0" />
+			<input>
+				<port id="0" precision="I64">
+					<dim>1</dim>
+				</port>
+				<port id="1" precision="I64">
+					<dim>1</dim>
+				</port>
+				<port id="2" precision="I64">
+					<dim>2</dim>
+				</port>
+			</input>
+			<output>
+				<port id="3" precision="I64">
+					<dim>4</dim>
+				</port>
+			</output>
+		</layer>
+		<layer id="440" name="Reshape_7149" type="Reshape" version="opset1">
+			<data special_zero="false" />
+			<input>
+				<port id="0" precision="FP32">
+					<dim>16</dim>
+				</port>
+				<port id="1" precision="I64">
+					<dim>4</dim>
+				</port>
+			</input>
+			<output>
+				<port id="2" precision="FP32">
+					<dim>1</dim>
+					<dim>16</dim>
+					<dim>1</dim>
+					<dim>1</dim>
+				</port>
+			</output>
+		</layer>
+		<layer id="441" name="/cell/Conv" type="Add" version="opset1">
+			<data auto_broadcast="numpy" />
+			<input>
+				<port id="0" precision="FP32">
+					<dim>1</dim>
+					<dim>16</dim>
+					<dim>160</dim>
+					<dim>112</dim>
+				</port>
+				<port id="1" precision="FP32">
+					<dim>1</dim>
+					<dim>16</dim>
+					<dim>1</dim>
+					<dim>1</dim>
+				</port>
+			</input>
+			<output>
+				<port id="2" precision="FP32" names="/cell/Conv_output_0">
+					<dim>1</dim>
+					<dim>16</dim>
+					<dim>160</dim>
+					<dim>112</dim>
+				</port>
+			</output>
+		</layer>
+		<layer id="442" name="Constant_7151" type="Const" version="opset1">
+			<data element_type="i64" shape="4" offset="310944" size="32" />
+			<output>
+				<port id="0" precision="I64">
+					<dim>4</dim>
+				</port>
+			</output>
+		</layer>
+		<layer id="443" name="cell_term" type="Transpose" version="opset1">
+			<input>
+				<port id="0" precision="FP32">
+					<dim>1</dim>
+					<dim>16</dim>
+					<dim>160</dim>
+					<dim>112</dim>
+				</port>
+				<port id="1" precision="I64">
+					<dim>4</dim>
+				</port>
+			</input>
+			<output>
+				<port id="2" precision="FP32" names="cell_term">
+					<dim>1</dim>
+					<dim>160</dim>
+					<dim>112</dim>
+					<dim>16</dim>
+				</port>
+			</output>
+		</layer>
+		<layer id="444" name="Constant_202716" type="Const" version="opset1">
+			<data element_type="i8" shape="6, 12, 1, 1" offset="310976" size="72" />
 			<output>
 				<port id="0" precision="I8">
 					<dim>6</dim>
@@ -6089,7 +6370,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="427" name="Convert_198403" type="Convert" version="opset1">
+		<layer id="445" name="Convert_202717" type="Convert" version="opset1">
 			<data destination_type="f32" />
 			<input>
 				<port id="0" precision="I8">
@@ -6108,8 +6389,8 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="428" name="Constant_198404" type="Const" version="opset1">
-			<data element_type="f32" shape="6, 1, 1, 1" offset="310696" size="24" />
+		<layer id="446" name="Constant_202718" type="Const" version="opset1">
+			<data element_type="f32" shape="6, 1, 1, 1" offset="311048" size="24" />
 			<output>
 				<port id="0" precision="FP32">
 					<dim>6</dim>
@@ -6119,7 +6400,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="429" name="/model/head/Conv/WithoutBiases/fq_weights_1" type="Multiply" version="opset1">
+		<layer id="447" name="/model/head/Conv/WithoutBiases/fq_weights_1" type="Multiply" version="opset1">
 			<data auto_broadcast="numpy" />
 			<input>
 				<port id="0" precision="FP32">
@@ -6144,7 +6425,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="430" name="/model/head/Conv/WithoutBiases" type="Convolution" version="opset1">
+		<layer id="448" name="/model/head/Conv/WithoutBiases" type="Convolution" version="opset1">
 			<data strides="1, 1" dilations="1, 1" pads_begin="0, 0" pads_end="0, 0" auto_pad="explicit" />
 			<input>
 				<port id="0" precision="FP32">
@@ -6169,15 +6450,15 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="431" name="model.head.bias" type="Const" version="opset1">
-			<data element_type="f32" shape="6" offset="310720" size="24" />
+		<layer id="449" name="model.head.bias" type="Const" version="opset1">
+			<data element_type="f32" shape="6" offset="311072" size="24" />
 			<output>
 				<port id="0" precision="FP32" names="model.head.bias">
 					<dim>6</dim>
 				</port>
 			</output>
 		</layer>
-		<layer id="432" name="Constant_6989" type="Const" version="opset1">
+		<layer id="450" name="Constant_7126" type="Const" version="opset1">
 			<data element_type="i64" shape="1" offset="1184" size="8" />
 			<output>
 				<port id="0" precision="I64">
@@ -6185,7 +6466,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="433" name="ShapeOf_6995" type="ShapeOf" version="opset3">
+		<layer id="451" name="ShapeOf_7132" type="ShapeOf" version="opset3">
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="FP32">
@@ -6198,7 +6479,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="434" name="ShapeOf_6987" type="ShapeOf" version="opset3">
+		<layer id="452" name="ShapeOf_7124" type="ShapeOf" version="opset3">
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="FP32">
@@ -6214,7 +6495,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="435" name="ShapeOf_6988" type="ShapeOf" version="opset3">
+		<layer id="453" name="ShapeOf_7125" type="ShapeOf" version="opset3">
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="I64">
@@ -6227,7 +6508,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="436" name="Constant_6990" type="Const" version="opset1">
+		<layer id="454" name="Constant_7127" type="Const" version="opset1">
 			<data element_type="i64" shape="1" offset="1192" size="8" />
 			<output>
 				<port id="0" precision="I64">
@@ -6235,7 +6516,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="437" name="Subtract_6991" type="Subtract" version="opset1">
+		<layer id="455" name="Subtract_7128" type="Subtract" version="opset1">
 			<data auto_broadcast="numpy" />
 			<input>
 				<port id="0" precision="I64">
@@ -6251,7 +6532,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="438" name="Broadcast_6992" type="Broadcast" version="opset3">
+		<layer id="456" name="Broadcast_7129" type="Broadcast" version="opset3">
 			<data mode="numpy" />
 			<input>
 				<port id="0" precision="I64">
@@ -6267,7 +6548,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="439" name="Concat_6996" type="Concat" version="opset1">
+		<layer id="457" name="Concat_7133" type="Concat" version="opset1">
 			<data axis="0" />
 			<input>
 				<port id="0" precision="I64">
@@ -6286,7 +6567,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="440" name="Reshape_6997" type="Reshape" version="opset1">
+		<layer id="458" name="Reshape_7134" type="Reshape" version="opset1">
 			<data special_zero="false" />
 			<input>
 				<port id="0" precision="FP32">
@@ -6305,7 +6586,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="441" name="/model/head/Conv" type="Add" version="opset1">
+		<layer id="459" name="/model/head/Conv" type="Add" version="opset1">
 			<data auto_broadcast="numpy" />
 			<input>
 				<port id="0" precision="FP32">
@@ -6330,7 +6611,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="442" name="/Softmax" type="SoftMax" version="opset8">
+		<layer id="460" name="/Softmax" type="SoftMax" version="opset8">
 			<data axis="1" />
 			<input>
 				<port id="0" precision="FP32">
@@ -6349,7 +6630,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="443" name="Constant_7000" type="Const" version="opset1">
+		<layer id="461" name="Constant_7154" type="Const" version="opset1">
 			<data element_type="i64" shape="1" offset="1184" size="8" />
 			<output>
 				<port id="0" precision="I64">
@@ -6357,7 +6638,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="444" name="probability" type="ReduceMax" version="opset1">
+		<layer id="462" name="probability" type="ReduceMax" version="opset1">
 			<data keep_dims="false" />
 			<input>
 				<port id="0" precision="FP32">
@@ -6378,13 +6659,13 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="445" name="Constant_7002" type="Const" version="opset1">
+		<layer id="463" name="Constant_7156" type="Const" version="opset1">
 			<data element_type="i64" shape="" offset="1184" size="8" />
 			<output>
 				<port id="0" precision="I64" />
 			</output>
 		</layer>
-		<layer id="446" name="TopK_7003" type="TopK" version="opset11">
+		<layer id="464" name="TopK_7157" type="TopK" version="opset11">
 			<data axis="1" mode="max" sort="value" index_element_type="i64" stable="true" />
 			<input>
 				<port id="0" precision="FP32">
@@ -6410,13 +6691,13 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="447" name="Constant_7004" type="Const" version="opset1">
+		<layer id="465" name="Constant_7158" type="Const" version="opset1">
 			<data element_type="u64" shape="" offset="1184" size="8" />
 			<output>
 				<port id="0" precision="U64" />
 			</output>
 		</layer>
-		<layer id="448" name="/ArgMax" type="Squeeze" version="opset1">
+		<layer id="466" name="/ArgMax" type="Squeeze" version="opset1">
 			<input>
 				<port id="0" precision="I64">
 					<dim>1</dim>
@@ -6434,7 +6715,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="449" name="label" type="Convert" version="opset1">
+		<layer id="467" name="label" type="Convert" version="opset1">
 			<data destination_type="u8" />
 			<input>
 				<port id="0" precision="I64">
@@ -6451,7 +6732,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="450" name="label/sink_port_0" type="Result" version="opset1" output_names="label">
+		<layer id="468" name="label/sink_port_0" type="Result" version="opset1" output_names="label">
 			<input>
 				<port id="0" precision="U8">
 					<dim>1</dim>
@@ -6460,12 +6741,22 @@
 				</port>
 			</input>
 		</layer>
-		<layer id="451" name="probability/sink_port_0" type="Result" version="opset1" output_names="probability">
+		<layer id="469" name="probability/sink_port_0" type="Result" version="opset1" output_names="probability">
 			<input>
 				<port id="0" precision="FP32">
 					<dim>1</dim>
 					<dim>160</dim>
 					<dim>112</dim>
+				</port>
+			</input>
+		</layer>
+		<layer id="470" name="cell_term/sink_port_0" type="Result" version="opset1" output_names="cell_term">
+			<input>
+				<port id="0" precision="FP32">
+					<dim>1</dim>
+					<dim>160</dim>
+					<dim>112</dim>
+					<dim>16</dim>
 				</port>
 			</input>
 		</layer>
@@ -6485,8 +6776,8 @@
 		<edge from-layer="10" from-port="2" to-layer="21" to-port="0" />
 		<edge from-layer="11" from-port="0" to-layer="13" to-port="0" />
 		<edge from-layer="11" from-port="0" to-layer="20" to-port="0" />
-		<edge from-layer="12" from-port="0" to-layer="18" to-port="0" />
 		<edge from-layer="12" from-port="0" to-layer="19" to-port="0" />
+		<edge from-layer="12" from-port="0" to-layer="18" to-port="0" />
 		<edge from-layer="13" from-port="1" to-layer="19" to-port="1" />
 		<edge from-layer="14" from-port="1" to-layer="15" to-port="0" />
 		<edge from-layer="15" from-port="1" to-layer="17" to-port="0" />
@@ -6498,10 +6789,10 @@
 		<edge from-layer="21" from-port="2" to-layer="22" to-port="0" />
 		<edge from-layer="22" from-port="1" to-layer="24" to-port="0" />
 		<edge from-layer="23" from-port="0" to-layer="24" to-port="1" />
-		<edge from-layer="24" from-port="2" to-layer="35" to-port="0" />
 		<edge from-layer="24" from-port="2" to-layer="28" to-port="0" />
-		<edge from-layer="25" from-port="0" to-layer="34" to-port="0" />
+		<edge from-layer="24" from-port="2" to-layer="35" to-port="0" />
 		<edge from-layer="25" from-port="0" to-layer="27" to-port="0" />
+		<edge from-layer="25" from-port="0" to-layer="34" to-port="0" />
 		<edge from-layer="26" from-port="0" to-layer="32" to-port="0" />
 		<edge from-layer="26" from-port="0" to-layer="33" to-port="0" />
 		<edge from-layer="27" from-port="1" to-layer="33" to-port="1" />
@@ -6527,10 +6818,10 @@
 		<edge from-layer="46" from-port="2" to-layer="47" to-port="1" />
 		<edge from-layer="47" from-port="2" to-layer="51" to-port="0" />
 		<edge from-layer="47" from-port="2" to-layer="58" to-port="0" />
-		<edge from-layer="48" from-port="0" to-layer="57" to-port="0" />
 		<edge from-layer="48" from-port="0" to-layer="50" to-port="0" />
-		<edge from-layer="49" from-port="0" to-layer="55" to-port="0" />
+		<edge from-layer="48" from-port="0" to-layer="57" to-port="0" />
 		<edge from-layer="49" from-port="0" to-layer="56" to-port="0" />
+		<edge from-layer="49" from-port="0" to-layer="55" to-port="0" />
 		<edge from-layer="50" from-port="1" to-layer="56" to-port="1" />
 		<edge from-layer="51" from-port="1" to-layer="52" to-port="0" />
 		<edge from-layer="52" from-port="1" to-layer="54" to-port="0" />
@@ -6550,8 +6841,8 @@
 		<edge from-layer="66" from-port="1" to-layer="68" to-port="0" />
 		<edge from-layer="67" from-port="0" to-layer="68" to-port="1" />
 		<edge from-layer="68" from-port="2" to-layer="69" to-port="1" />
-		<edge from-layer="69" from-port="2" to-layer="80" to-port="0" />
 		<edge from-layer="69" from-port="2" to-layer="73" to-port="0" />
+		<edge from-layer="69" from-port="2" to-layer="80" to-port="0" />
 		<edge from-layer="70" from-port="0" to-layer="79" to-port="0" />
 		<edge from-layer="70" from-port="0" to-layer="72" to-port="0" />
 		<edge from-layer="71" from-port="0" to-layer="77" to-port="0" />
@@ -6570,17 +6861,17 @@
 		<edge from-layer="83" from-port="0" to-layer="86" to-port="2" />
 		<edge from-layer="84" from-port="0" to-layer="86" to-port="3" />
 		<edge from-layer="85" from-port="0" to-layer="86" to-port="4" />
-		<edge from-layer="86" from-port="5" to-layer="87" to-port="0" />
 		<edge from-layer="86" from-port="5" to-layer="298" to-port="1" />
+		<edge from-layer="86" from-port="5" to-layer="87" to-port="0" />
 		<edge from-layer="87" from-port="1" to-layer="92" to-port="0" />
 		<edge from-layer="88" from-port="0" to-layer="89" to-port="0" />
 		<edge from-layer="89" from-port="1" to-layer="91" to-port="0" />
 		<edge from-layer="90" from-port="0" to-layer="91" to-port="1" />
 		<edge from-layer="91" from-port="2" to-layer="92" to-port="1" />
-		<edge from-layer="92" from-port="2" to-layer="103" to-port="0" />
 		<edge from-layer="92" from-port="2" to-layer="96" to-port="0" />
-		<edge from-layer="93" from-port="0" to-layer="102" to-port="0" />
+		<edge from-layer="92" from-port="2" to-layer="103" to-port="0" />
 		<edge from-layer="93" from-port="0" to-layer="95" to-port="0" />
+		<edge from-layer="93" from-port="0" to-layer="102" to-port="0" />
 		<edge from-layer="94" from-port="0" to-layer="100" to-port="0" />
 		<edge from-layer="94" from-port="0" to-layer="101" to-port="0" />
 		<edge from-layer="95" from-port="1" to-layer="101" to-port="1" />
@@ -6604,10 +6895,10 @@
 		<edge from-layer="113" from-port="2" to-layer="114" to-port="1" />
 		<edge from-layer="114" from-port="2" to-layer="118" to-port="0" />
 		<edge from-layer="114" from-port="2" to-layer="125" to-port="0" />
-		<edge from-layer="115" from-port="0" to-layer="117" to-port="0" />
 		<edge from-layer="115" from-port="0" to-layer="124" to-port="0" />
-		<edge from-layer="116" from-port="0" to-layer="123" to-port="0" />
+		<edge from-layer="115" from-port="0" to-layer="117" to-port="0" />
 		<edge from-layer="116" from-port="0" to-layer="122" to-port="0" />
+		<edge from-layer="116" from-port="0" to-layer="123" to-port="0" />
 		<edge from-layer="117" from-port="1" to-layer="123" to-port="1" />
 		<edge from-layer="118" from-port="1" to-layer="119" to-port="0" />
 		<edge from-layer="119" from-port="1" to-layer="121" to-port="0" />
@@ -6622,8 +6913,8 @@
 		<edge from-layer="128" from-port="0" to-layer="131" to-port="2" />
 		<edge from-layer="129" from-port="0" to-layer="131" to-port="3" />
 		<edge from-layer="130" from-port="0" to-layer="131" to-port="4" />
-		<edge from-layer="131" from-port="5" to-layer="215" to-port="1" />
 		<edge from-layer="131" from-port="5" to-layer="132" to-port="0" />
+		<edge from-layer="131" from-port="5" to-layer="215" to-port="1" />
 		<edge from-layer="132" from-port="1" to-layer="137" to-port="0" />
 		<edge from-layer="133" from-port="0" to-layer="134" to-port="0" />
 		<edge from-layer="134" from-port="1" to-layer="136" to-port="0" />
@@ -6631,8 +6922,8 @@
 		<edge from-layer="136" from-port="2" to-layer="137" to-port="1" />
 		<edge from-layer="137" from-port="2" to-layer="148" to-port="0" />
 		<edge from-layer="137" from-port="2" to-layer="141" to-port="0" />
-		<edge from-layer="138" from-port="0" to-layer="147" to-port="0" />
 		<edge from-layer="138" from-port="0" to-layer="140" to-port="0" />
+		<edge from-layer="138" from-port="0" to-layer="147" to-port="0" />
 		<edge from-layer="139" from-port="0" to-layer="145" to-port="0" />
 		<edge from-layer="139" from-port="0" to-layer="146" to-port="0" />
 		<edge from-layer="140" from-port="1" to-layer="146" to-port="1" />
@@ -6727,8 +7018,8 @@
 		<edge from-layer="220" from-port="2" to-layer="231" to-port="0" />
 		<edge from-layer="221" from-port="0" to-layer="223" to-port="0" />
 		<edge from-layer="221" from-port="0" to-layer="230" to-port="0" />
-		<edge from-layer="222" from-port="0" to-layer="229" to-port="0" />
 		<edge from-layer="222" from-port="0" to-layer="228" to-port="0" />
+		<edge from-layer="222" from-port="0" to-layer="229" to-port="0" />
 		<edge from-layer="223" from-port="1" to-layer="229" to-port="1" />
 		<edge from-layer="224" from-port="1" to-layer="225" to-port="0" />
 		<edge from-layer="225" from-port="1" to-layer="227" to-port="0" />
@@ -6768,11 +7059,11 @@
 		<edge from-layer="256" from-port="0" to-layer="259" to-port="2" />
 		<edge from-layer="257" from-port="0" to-layer="259" to-port="3" />
 		<edge from-layer="258" from-port="0" to-layer="259" to-port="4" />
-		<edge from-layer="259" from-port="5" to-layer="260" to-port="0" />
 		<edge from-layer="259" from-port="5" to-layer="270" to-port="0" />
+		<edge from-layer="259" from-port="5" to-layer="260" to-port="0" />
 		<edge from-layer="260" from-port="1" to-layer="267" to-port="0" />
-		<edge from-layer="261" from-port="0" to-layer="264" to-port="0" />
 		<edge from-layer="261" from-port="0" to-layer="267" to-port="1" />
+		<edge from-layer="261" from-port="0" to-layer="264" to-port="0" />
 		<edge from-layer="262" from-port="0" to-layer="267" to-port="2" />
 		<edge from-layer="263" from-port="0" to-layer="265" to-port="0" />
 		<edge from-layer="264" from-port="1" to-layer="265" to-port="1" />
@@ -6844,8 +7135,8 @@
 		<edge from-layer="324" from-port="2" to-layer="325" to-port="1" />
 		<edge from-layer="325" from-port="2" to-layer="329" to-port="0" />
 		<edge from-layer="325" from-port="2" to-layer="336" to-port="0" />
-		<edge from-layer="326" from-port="0" to-layer="328" to-port="0" />
 		<edge from-layer="326" from-port="0" to-layer="335" to-port="0" />
+		<edge from-layer="326" from-port="0" to-layer="328" to-port="0" />
 		<edge from-layer="327" from-port="0" to-layer="333" to-port="0" />
 		<edge from-layer="327" from-port="0" to-layer="334" to-port="0" />
 		<edge from-layer="328" from-port="1" to-layer="334" to-port="1" />
@@ -6862,8 +7153,8 @@
 		<edge from-layer="339" from-port="0" to-layer="342" to-port="2" />
 		<edge from-layer="340" from-port="0" to-layer="342" to-port="3" />
 		<edge from-layer="341" from-port="0" to-layer="342" to-port="4" />
-		<edge from-layer="342" from-port="5" to-layer="343" to-port="0" />
 		<edge from-layer="342" from-port="5" to-layer="353" to-port="0" />
+		<edge from-layer="342" from-port="5" to-layer="343" to-port="0" />
 		<edge from-layer="343" from-port="1" to-layer="350" to-port="0" />
 		<edge from-layer="344" from-port="0" to-layer="347" to-port="0" />
 		<edge from-layer="344" from-port="0" to-layer="350" to-port="1" />
@@ -6911,8 +7202,8 @@
 		<edge from-layer="383" from-port="1" to-layer="385" to-port="0" />
 		<edge from-layer="384" from-port="0" to-layer="385" to-port="1" />
 		<edge from-layer="385" from-port="2" to-layer="386" to-port="1" />
-		<edge from-layer="386" from-port="2" to-layer="397" to-port="0" />
 		<edge from-layer="386" from-port="2" to-layer="390" to-port="0" />
+		<edge from-layer="386" from-port="2" to-layer="397" to-port="0" />
 		<edge from-layer="387" from-port="0" to-layer="396" to-port="0" />
 		<edge from-layer="387" from-port="0" to-layer="389" to-port="0" />
 		<edge from-layer="388" from-port="0" to-layer="394" to-port="0" />
@@ -6940,8 +7231,8 @@
 		<edge from-layer="408" from-port="2" to-layer="419" to-port="0" />
 		<edge from-layer="409" from-port="0" to-layer="411" to-port="0" />
 		<edge from-layer="409" from-port="0" to-layer="418" to-port="0" />
-		<edge from-layer="410" from-port="0" to-layer="416" to-port="0" />
 		<edge from-layer="410" from-port="0" to-layer="417" to-port="0" />
+		<edge from-layer="410" from-port="0" to-layer="416" to-port="0" />
 		<edge from-layer="411" from-port="1" to-layer="417" to-port="1" />
 		<edge from-layer="412" from-port="1" to-layer="413" to-port="0" />
 		<edge from-layer="413" from-port="1" to-layer="415" to-port="0" />
@@ -6956,15 +7247,16 @@
 		<edge from-layer="422" from-port="0" to-layer="425" to-port="2" />
 		<edge from-layer="423" from-port="0" to-layer="425" to-port="3" />
 		<edge from-layer="424" from-port="0" to-layer="425" to-port="4" />
+		<edge from-layer="425" from-port="5" to-layer="448" to-port="0" />
 		<edge from-layer="425" from-port="5" to-layer="430" to-port="0" />
 		<edge from-layer="426" from-port="0" to-layer="427" to-port="0" />
 		<edge from-layer="427" from-port="1" to-layer="429" to-port="0" />
 		<edge from-layer="428" from-port="0" to-layer="429" to-port="1" />
 		<edge from-layer="429" from-port="2" to-layer="430" to-port="1" />
-		<edge from-layer="430" from-port="2" to-layer="441" to-port="0" />
 		<edge from-layer="430" from-port="2" to-layer="434" to-port="0" />
-		<edge from-layer="431" from-port="0" to-layer="440" to-port="0" />
+		<edge from-layer="430" from-port="2" to-layer="441" to-port="0" />
 		<edge from-layer="431" from-port="0" to-layer="433" to-port="0" />
+		<edge from-layer="431" from-port="0" to-layer="440" to-port="0" />
 		<edge from-layer="432" from-port="0" to-layer="438" to-port="0" />
 		<edge from-layer="432" from-port="0" to-layer="439" to-port="0" />
 		<edge from-layer="433" from-port="1" to-layer="439" to-port="1" />
@@ -6975,19 +7267,40 @@
 		<edge from-layer="438" from-port="2" to-layer="439" to-port="2" />
 		<edge from-layer="439" from-port="3" to-layer="440" to-port="1" />
 		<edge from-layer="440" from-port="2" to-layer="441" to-port="1" />
-		<edge from-layer="441" from-port="2" to-layer="442" to-port="0" />
-		<edge from-layer="442" from-port="1" to-layer="444" to-port="0" />
-		<edge from-layer="442" from-port="1" to-layer="446" to-port="0" />
-		<edge from-layer="443" from-port="0" to-layer="444" to-port="1" />
-		<edge from-layer="444" from-port="2" to-layer="451" to-port="0" />
-		<edge from-layer="445" from-port="0" to-layer="446" to-port="1" />
-		<edge from-layer="446" from-port="3" to-layer="448" to-port="0" />
-		<edge from-layer="447" from-port="0" to-layer="448" to-port="1" />
-		<edge from-layer="448" from-port="2" to-layer="449" to-port="0" />
-		<edge from-layer="449" from-port="1" to-layer="450" to-port="0" />
+		<edge from-layer="441" from-port="2" to-layer="443" to-port="0" />
+		<edge from-layer="442" from-port="0" to-layer="443" to-port="1" />
+		<edge from-layer="443" from-port="2" to-layer="470" to-port="0" />
+		<edge from-layer="444" from-port="0" to-layer="445" to-port="0" />
+		<edge from-layer="445" from-port="1" to-layer="447" to-port="0" />
+		<edge from-layer="446" from-port="0" to-layer="447" to-port="1" />
+		<edge from-layer="447" from-port="2" to-layer="448" to-port="1" />
+		<edge from-layer="448" from-port="2" to-layer="452" to-port="0" />
+		<edge from-layer="448" from-port="2" to-layer="459" to-port="0" />
+		<edge from-layer="449" from-port="0" to-layer="451" to-port="0" />
+		<edge from-layer="449" from-port="0" to-layer="458" to-port="0" />
+		<edge from-layer="450" from-port="0" to-layer="456" to-port="0" />
+		<edge from-layer="450" from-port="0" to-layer="457" to-port="0" />
+		<edge from-layer="451" from-port="1" to-layer="457" to-port="1" />
+		<edge from-layer="452" from-port="1" to-layer="453" to-port="0" />
+		<edge from-layer="453" from-port="1" to-layer="455" to-port="0" />
+		<edge from-layer="454" from-port="0" to-layer="455" to-port="1" />
+		<edge from-layer="455" from-port="2" to-layer="456" to-port="1" />
+		<edge from-layer="456" from-port="2" to-layer="457" to-port="2" />
+		<edge from-layer="457" from-port="3" to-layer="458" to-port="1" />
+		<edge from-layer="458" from-port="2" to-layer="459" to-port="1" />
+		<edge from-layer="459" from-port="2" to-layer="460" to-port="0" />
+		<edge from-layer="460" from-port="1" to-layer="462" to-port="0" />
+		<edge from-layer="460" from-port="1" to-layer="464" to-port="0" />
+		<edge from-layer="461" from-port="0" to-layer="462" to-port="1" />
+		<edge from-layer="462" from-port="2" to-layer="469" to-port="0" />
+		<edge from-layer="463" from-port="0" to-layer="464" to-port="1" />
+		<edge from-layer="464" from-port="3" to-layer="466" to-port="0" />
+		<edge from-layer="465" from-port="0" to-layer="466" to-port="1" />
+		<edge from-layer="466" from-port="2" to-layer="467" to-port="0" />
+		<edge from-layer="467" from-port="1" to-layer="468" to-port="0" />
 	</edges>
 	<rt_info>
-		<info name="OpenVINO Runtime" value="2026.5.0-23836-f36b4c17f38-releases/2026/5" />
+		<info name="OpenVINO Runtime" value="2026.5.1-23908-ab249a03430-releases/2026/5.1" />
 		<nncf>
 			<friendly_names_were_updated value="True" />
 			<quantization>
@@ -7007,7 +7320,7 @@
 		</nncf>
 		<volmap>
 			<recipe value="{&quot;calibration&quot;: &quot;sim:1000-1127:1&quot;, &quot;validation&quot;: &quot;sim:1500-1531:2&quot;, &quot;max_drop&quot;: 0.004, &quot;weights&quot;: &quot;kitti.pt&quot;, &quot;nncf&quot;: &quot;3.4.0&quot;}" />
-			<weights_sha256 value="07ee3d00aa2199c2e4ca8b95c78f7837b1fccef6b6f3a63fa5cce03575b05896" />
+			<weights_sha256 value="460d8be757638d7d6459ae4b9099772c84b321c10eb415cc485c3c5f8a3ed80b" />
 		</volmap>
 	</rt_info>
 </net>
