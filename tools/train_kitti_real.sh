@@ -1,12 +1,12 @@
 #!/usr/bin/env bash
-# Reproduces the shipped volmap_ros/weights/kitti.pt (candidate H2 of docs/training.md,
+# Reproduces the shipped volmap_ros/weights/kitti.pt (candidate H3 of docs/training.md,
 # "Candidates on the cross-drive split"): first candidate B (the shipped sim-trained
 # kitti_sim.pt fine-tuned on sweeps 0-95 and 129-153 of KITTI tracking drive 0000 plus 300
 # simulated frames, the epoch chosen on sweeps 100-124), then B fine-tuned jointly with a new
-# point head on the training split of the cross-drive split (the same sweeps plus 16
-# kitti_object_more frames of other drives), the epoch chosen on the pooled choosing frames
-# (sweeps 100-124 and 8 kitti_object_more frames). H2 ran 6 of its 10 epochs (--stop-after 6:
-# the same schedule, the same weights). About 10 + 15 min on 2 idle cores. Run from the repo root.
+# point head and cross-entropy + Lovasz on the cells, on the training split of the cross-drive
+# split (the same sweeps plus 16 kitti_object_more frames of other drives), the epoch chosen on
+# the pooled choosing frames (sweeps 100-124 and 8 kitti_object_more frames). About 10 + 10 min
+# on 2 idle cores. Run from the repo root.
 set -euo pipefail
 python=${PYTHON:-python}
 shared=${REAL:-../shared/data/real}
@@ -25,13 +25,13 @@ augment=(--rotate-deg 10 --mirror-p 0.5 --scale-jitter 0.05 --intensity-jitter 0
   --data "kitti:$more:10,13,14,16,17,18,20,21,23,24,26,27,28,29,142,4747" \
   --data sim:1000-1149:2 --density 0.2-0.9 --no-ego-body \
   --val "kitti-tracking:$real::100-124" --val "kitti:$more:9,11,12,15,19,22,25,217" \
-  --select present --init "$out/B/model.pt" --point-head joint --optimizer adam --lr 2e-4 \
-  --epochs 10 --stop-after 6 --batch-size 8 "${augment[@]}" --threads 2 --workers 1 \
-  --loader-workers 1 --quiet --output "$out/H2"
+  --select present --init "$out/B/model.pt" --point-head joint --loss ce+lovasz \
+  --optimizer adam --lr 2e-4 --epochs 10 --batch-size 8 "${augment[@]}" --threads 2 \
+  --workers 1 --loader-workers 1 --quiet --output "$out/H3"
 # The tables: the model as shipped (the preset's ground filter), without the filter, the floor.
-for model in "$out/H2/model.pt" geometric; do
-  name=H2; [ "$model" = geometric ] && name=geometric
+for model in "$out/H3/model.pt" geometric; do
+  name=H3; [ "$model" = geometric ] && name=geometric
   PYTHON=$python bash tools/eval_kitti_real.sh "$model" "runs/eval/$name"
 done
-PYTHON=$python bash tools/eval_kitti_real.sh "$out/H2/model.pt" runs/eval/H2_raw --ground-filter 0
-"$python" tools/iou_table.py runs/eval/geometric runs/eval/H2 runs/eval/H2_raw
+PYTHON=$python bash tools/eval_kitti_real.sh "$out/H3/model.pt" runs/eval/H3_raw --ground-filter 0
+"$python" tools/iou_table.py runs/eval/geometric runs/eval/H3 runs/eval/H3_raw

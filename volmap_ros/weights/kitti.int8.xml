@@ -59,7 +59,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="6" name="Constant_202648" type="Const" version="opset1">
+		<layer id="6" name="Constant_31412" type="Const" version="opset1">
 			<data element_type="i8" shape="12, 10, 3, 3" offset="8" size="1080" />
 			<output>
 				<port id="0" precision="I8">
@@ -70,7 +70,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="7" name="Convert_202649" type="Convert" version="opset1">
+		<layer id="7" name="Convert_31413" type="Convert" version="opset1">
 			<data destination_type="f32" />
 			<input>
 				<port id="0" precision="I8">
@@ -89,7 +89,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="8" name="Constant_202650" type="Const" version="opset1">
+		<layer id="8" name="Constant_31414" type="Const" version="opset1">
 			<data element_type="f32" shape="12, 1, 1, 1" offset="1088" size="48" />
 			<output>
 				<port id="0" precision="FP32">
@@ -329,10 +329,57 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="23" name="model.enc0.1.0.weight" type="Const" version="opset1">
-			<data element_type="f32" shape="12, 12, 3, 3" offset="1200" size="5184" />
+		<layer id="23" name="/model/enc0/enc0.0/enc0.0.2/Relu/fq_output_0/input_low" type="Const" version="opset1">
+			<data element_type="f32" shape="" offset="0" size="4" />
 			<output>
+				<port id="0" precision="FP32" />
+			</output>
+		</layer>
+		<layer id="24" name="/model/enc0/enc0.0/enc0.0.2/Relu/fq_output_0/input_high" type="Const" version="opset1">
+			<data element_type="f32" shape="" offset="1200" size="4" />
+			<output>
+				<port id="0" precision="FP32" />
+			</output>
+		</layer>
+		<layer id="25" name="/model/enc0/enc0.0/enc0.0.2/Relu/fq_output_0/output_low" type="Const" version="opset1">
+			<data element_type="f32" shape="" offset="0" size="4" />
+			<output>
+				<port id="0" precision="FP32" />
+			</output>
+		</layer>
+		<layer id="26" name="/model/enc0/enc0.0/enc0.0.2/Relu/fq_output_0/output_high" type="Const" version="opset1">
+			<data element_type="f32" shape="" offset="1200" size="4" />
+			<output>
+				<port id="0" precision="FP32" />
+			</output>
+		</layer>
+		<layer id="27" name="/model/enc0/enc0.0/enc0.0.2/Relu/fq_output_0" type="FakeQuantize" version="opset1">
+			<data levels="256" auto_broadcast="numpy" />
+			<input>
 				<port id="0" precision="FP32">
+					<dim>1</dim>
+					<dim>12</dim>
+					<dim>160</dim>
+					<dim>112</dim>
+				</port>
+				<port id="1" precision="FP32" />
+				<port id="2" precision="FP32" />
+				<port id="3" precision="FP32" />
+				<port id="4" precision="FP32" />
+			</input>
+			<output>
+				<port id="5" precision="FP32">
+					<dim>1</dim>
+					<dim>12</dim>
+					<dim>160</dim>
+					<dim>112</dim>
+				</port>
+			</output>
+		</layer>
+		<layer id="28" name="Constant_31416" type="Const" version="opset1">
+			<data element_type="i8" shape="12, 12, 3, 3" offset="1204" size="1296" />
+			<output>
+				<port id="0" precision="I8">
 					<dim>12</dim>
 					<dim>12</dim>
 					<dim>3</dim>
@@ -340,7 +387,62 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="24" name="/model/enc0/enc0.1/enc0.1.0/Conv/WithoutBiases" type="Convolution" version="opset1">
+		<layer id="29" name="Convert_31417" type="Convert" version="opset1">
+			<data destination_type="f32" />
+			<input>
+				<port id="0" precision="I8">
+					<dim>12</dim>
+					<dim>12</dim>
+					<dim>3</dim>
+					<dim>3</dim>
+				</port>
+			</input>
+			<output>
+				<port id="1" precision="FP32">
+					<dim>12</dim>
+					<dim>12</dim>
+					<dim>3</dim>
+					<dim>3</dim>
+				</port>
+			</output>
+		</layer>
+		<layer id="30" name="Constant_31418" type="Const" version="opset1">
+			<data element_type="f32" shape="12, 1, 1, 1" offset="2500" size="48" />
+			<output>
+				<port id="0" precision="FP32">
+					<dim>12</dim>
+					<dim>1</dim>
+					<dim>1</dim>
+					<dim>1</dim>
+				</port>
+			</output>
+		</layer>
+		<layer id="31" name="/model/enc0/enc0.1/enc0.1.0/Conv/WithoutBiases/fq_weights_1" type="Multiply" version="opset1">
+			<data auto_broadcast="numpy" />
+			<input>
+				<port id="0" precision="FP32">
+					<dim>12</dim>
+					<dim>12</dim>
+					<dim>3</dim>
+					<dim>3</dim>
+				</port>
+				<port id="1" precision="FP32">
+					<dim>12</dim>
+					<dim>1</dim>
+					<dim>1</dim>
+					<dim>1</dim>
+				</port>
+			</input>
+			<output>
+				<port id="2" precision="FP32">
+					<dim>12</dim>
+					<dim>12</dim>
+					<dim>3</dim>
+					<dim>3</dim>
+				</port>
+			</output>
+		</layer>
+		<layer id="32" name="/model/enc0/enc0.1/enc0.1.0/Conv/WithoutBiases" type="Convolution" version="opset1">
 			<data strides="1, 1" dilations="1, 1" pads_begin="1, 1" pads_end="1, 1" auto_pad="explicit" />
 			<input>
 				<port id="0" precision="FP32">
@@ -365,15 +467,15 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="25" name="model.enc0.1.0.bias" type="Const" version="opset1">
-			<data element_type="f32" shape="12" offset="6384" size="48" />
+		<layer id="33" name="model.enc0.1.0.bias" type="Const" version="opset1">
+			<data element_type="f32" shape="12" offset="2548" size="48" />
 			<output>
 				<port id="0" precision="FP32" names="model.enc0.1.0.bias">
 					<dim>12</dim>
 				</port>
 			</output>
 		</layer>
-		<layer id="26" name="Constant_6810" type="Const" version="opset1">
+		<layer id="34" name="Constant_6810" type="Const" version="opset1">
 			<data element_type="i64" shape="1" offset="1184" size="8" />
 			<output>
 				<port id="0" precision="I64">
@@ -381,7 +483,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="27" name="ShapeOf_6816" type="ShapeOf" version="opset3">
+		<layer id="35" name="ShapeOf_6816" type="ShapeOf" version="opset3">
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="FP32">
@@ -394,7 +496,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="28" name="ShapeOf_6808" type="ShapeOf" version="opset3">
+		<layer id="36" name="ShapeOf_6808" type="ShapeOf" version="opset3">
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="FP32">
@@ -410,7 +512,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="29" name="ShapeOf_6809" type="ShapeOf" version="opset3">
+		<layer id="37" name="ShapeOf_6809" type="ShapeOf" version="opset3">
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="I64">
@@ -423,7 +525,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="30" name="Constant_6811" type="Const" version="opset1">
+		<layer id="38" name="Constant_6811" type="Const" version="opset1">
 			<data element_type="i64" shape="1" offset="1192" size="8" />
 			<output>
 				<port id="0" precision="I64">
@@ -431,7 +533,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="31" name="Subtract_6812" type="Subtract" version="opset1">
+		<layer id="39" name="Subtract_6812" type="Subtract" version="opset1">
 			<data auto_broadcast="numpy" />
 			<input>
 				<port id="0" precision="I64">
@@ -447,7 +549,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="32" name="Broadcast_6813" type="Broadcast" version="opset3">
+		<layer id="40" name="Broadcast_6813" type="Broadcast" version="opset3">
 			<data mode="numpy" />
 			<input>
 				<port id="0" precision="I64">
@@ -463,7 +565,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="33" name="Concat_6817" type="Concat" version="opset1">
+		<layer id="41" name="Concat_6817" type="Concat" version="opset1">
 			<data axis="0" />
 			<input>
 				<port id="0" precision="I64">
@@ -482,7 +584,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="34" name="Reshape_6818" type="Reshape" version="opset1">
+		<layer id="42" name="Reshape_6818" type="Reshape" version="opset1">
 			<data special_zero="false" />
 			<input>
 				<port id="0" precision="FP32">
@@ -501,7 +603,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="35" name="/model/enc0/enc0.1/enc0.1.0/Conv" type="Add" version="opset1">
+		<layer id="43" name="/model/enc0/enc0.1/enc0.1.0/Conv" type="Add" version="opset1">
 			<data auto_broadcast="numpy" />
 			<input>
 				<port id="0" precision="FP32">
@@ -526,7 +628,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="36" name="/model/enc0/enc0.1/enc0.1.2/Relu" type="ReLU" version="opset1">
+		<layer id="44" name="/model/enc0/enc0.1/enc0.1.2/Relu" type="ReLU" version="opset1">
 			<input>
 				<port id="0" precision="FP32">
 					<dim>1</dim>
@@ -544,31 +646,31 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="37" name="/model/enc0/enc0.1/enc0.1.2/Relu/fq_output_0/input_low" type="Const" version="opset1">
+		<layer id="45" name="/model/enc0/enc0.1/enc0.1.2/Relu/fq_output_0/input_low" type="Const" version="opset1">
 			<data element_type="f32" shape="" offset="0" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
 		</layer>
-		<layer id="38" name="/model/enc0/enc0.1/enc0.1.2/Relu/fq_output_0/input_high" type="Const" version="opset1">
-			<data element_type="f32" shape="" offset="6432" size="4" />
+		<layer id="46" name="/model/enc0/enc0.1/enc0.1.2/Relu/fq_output_0/input_high" type="Const" version="opset1">
+			<data element_type="f32" shape="" offset="2596" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
 		</layer>
-		<layer id="39" name="/model/enc0/enc0.1/enc0.1.2/Relu/fq_output_0/output_low" type="Const" version="opset1">
+		<layer id="47" name="/model/enc0/enc0.1/enc0.1.2/Relu/fq_output_0/output_low" type="Const" version="opset1">
 			<data element_type="f32" shape="" offset="0" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
 		</layer>
-		<layer id="40" name="/model/enc0/enc0.1/enc0.1.2/Relu/fq_output_0/output_high" type="Const" version="opset1">
-			<data element_type="f32" shape="" offset="6432" size="4" />
+		<layer id="48" name="/model/enc0/enc0.1/enc0.1.2/Relu/fq_output_0/output_high" type="Const" version="opset1">
+			<data element_type="f32" shape="" offset="2596" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
 		</layer>
-		<layer id="41" name="/model/enc0/enc0.1/enc0.1.2/Relu/fq_output_0" type="FakeQuantize" version="opset1">
+		<layer id="49" name="/model/enc0/enc0.1/enc0.1.2/Relu/fq_output_0" type="FakeQuantize" version="opset1">
 			<data levels="256" auto_broadcast="numpy" />
 			<input>
 				<port id="0" precision="FP32">
@@ -591,7 +693,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="42" name="/model/MaxPool" type="MaxPool" version="opset8">
+		<layer id="50" name="/model/MaxPool" type="MaxPool" version="opset8">
 			<data strides="2, 2" dilations="1, 1" pads_begin="0, 0" pads_end="0, 0" kernel="2, 2" rounding_type="ceil" auto_pad="explicit" index_element_type="i64" axis="0" />
 			<input>
 				<port id="0" precision="FP32">
@@ -616,8 +718,8 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="43" name="Constant_202652" type="Const" version="opset1">
-			<data element_type="i8" shape="24, 12, 3, 3" offset="6436" size="2592" />
+		<layer id="51" name="Constant_31420" type="Const" version="opset1">
+			<data element_type="i8" shape="24, 12, 3, 3" offset="2600" size="2592" />
 			<output>
 				<port id="0" precision="I8">
 					<dim>24</dim>
@@ -627,7 +729,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="44" name="Convert_202653" type="Convert" version="opset1">
+		<layer id="52" name="Convert_31421" type="Convert" version="opset1">
 			<data destination_type="f32" />
 			<input>
 				<port id="0" precision="I8">
@@ -646,8 +748,8 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="45" name="Constant_202654" type="Const" version="opset1">
-			<data element_type="f32" shape="24, 1, 1, 1" offset="9028" size="96" />
+		<layer id="53" name="Constant_31422" type="Const" version="opset1">
+			<data element_type="f32" shape="24, 1, 1, 1" offset="5192" size="96" />
 			<output>
 				<port id="0" precision="FP32">
 					<dim>24</dim>
@@ -657,7 +759,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="46" name="/model/enc1/enc1.0/enc1.0.0/Conv/WithoutBiases/fq_weights_1" type="Multiply" version="opset1">
+		<layer id="54" name="/model/enc1/enc1.0/enc1.0.0/Conv/WithoutBiases/fq_weights_1" type="Multiply" version="opset1">
 			<data auto_broadcast="numpy" />
 			<input>
 				<port id="0" precision="FP32">
@@ -682,7 +784,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="47" name="/model/enc1/enc1.0/enc1.0.0/Conv/WithoutBiases" type="Convolution" version="opset1">
+		<layer id="55" name="/model/enc1/enc1.0/enc1.0.0/Conv/WithoutBiases" type="Convolution" version="opset1">
 			<data strides="1, 1" dilations="1, 1" pads_begin="1, 1" pads_end="1, 1" auto_pad="explicit" />
 			<input>
 				<port id="0" precision="FP32">
@@ -707,15 +809,15 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="48" name="model.enc1.0.0.bias" type="Const" version="opset1">
-			<data element_type="f32" shape="24" offset="9124" size="96" />
+		<layer id="56" name="model.enc1.0.0.bias" type="Const" version="opset1">
+			<data element_type="f32" shape="24" offset="5288" size="96" />
 			<output>
 				<port id="0" precision="FP32" names="model.enc1.0.0.bias">
 					<dim>24</dim>
 				</port>
 			</output>
 		</layer>
-		<layer id="49" name="Constant_6827" type="Const" version="opset1">
+		<layer id="57" name="Constant_6827" type="Const" version="opset1">
 			<data element_type="i64" shape="1" offset="1184" size="8" />
 			<output>
 				<port id="0" precision="I64">
@@ -723,7 +825,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="50" name="ShapeOf_6833" type="ShapeOf" version="opset3">
+		<layer id="58" name="ShapeOf_6833" type="ShapeOf" version="opset3">
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="FP32">
@@ -736,7 +838,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="51" name="ShapeOf_6825" type="ShapeOf" version="opset3">
+		<layer id="59" name="ShapeOf_6825" type="ShapeOf" version="opset3">
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="FP32">
@@ -752,7 +854,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="52" name="ShapeOf_6826" type="ShapeOf" version="opset3">
+		<layer id="60" name="ShapeOf_6826" type="ShapeOf" version="opset3">
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="I64">
@@ -765,7 +867,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="53" name="Constant_6828" type="Const" version="opset1">
+		<layer id="61" name="Constant_6828" type="Const" version="opset1">
 			<data element_type="i64" shape="1" offset="1192" size="8" />
 			<output>
 				<port id="0" precision="I64">
@@ -773,7 +875,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="54" name="Subtract_6829" type="Subtract" version="opset1">
+		<layer id="62" name="Subtract_6829" type="Subtract" version="opset1">
 			<data auto_broadcast="numpy" />
 			<input>
 				<port id="0" precision="I64">
@@ -789,7 +891,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="55" name="Broadcast_6830" type="Broadcast" version="opset3">
+		<layer id="63" name="Broadcast_6830" type="Broadcast" version="opset3">
 			<data mode="numpy" />
 			<input>
 				<port id="0" precision="I64">
@@ -805,7 +907,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="56" name="Concat_6834" type="Concat" version="opset1">
+		<layer id="64" name="Concat_6834" type="Concat" version="opset1">
 			<data axis="0" />
 			<input>
 				<port id="0" precision="I64">
@@ -824,7 +926,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="57" name="Reshape_6835" type="Reshape" version="opset1">
+		<layer id="65" name="Reshape_6835" type="Reshape" version="opset1">
 			<data special_zero="false" />
 			<input>
 				<port id="0" precision="FP32">
@@ -843,7 +945,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="58" name="/model/enc1/enc1.0/enc1.0.0/Conv" type="Add" version="opset1">
+		<layer id="66" name="/model/enc1/enc1.0/enc1.0.0/Conv" type="Add" version="opset1">
 			<data auto_broadcast="numpy" />
 			<input>
 				<port id="0" precision="FP32">
@@ -868,7 +970,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="59" name="/model/enc1/enc1.0/enc1.0.2/Relu" type="ReLU" version="opset1">
+		<layer id="67" name="/model/enc1/enc1.0/enc1.0.2/Relu" type="ReLU" version="opset1">
 			<input>
 				<port id="0" precision="FP32">
 					<dim>1</dim>
@@ -886,31 +988,31 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="60" name="/model/enc1/enc1.0/enc1.0.2/Relu/fq_output_0/input_low" type="Const" version="opset1">
+		<layer id="68" name="/model/enc1/enc1.0/enc1.0.2/Relu/fq_output_0/input_low" type="Const" version="opset1">
 			<data element_type="f32" shape="" offset="0" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
 		</layer>
-		<layer id="61" name="/model/enc1/enc1.0/enc1.0.2/Relu/fq_output_0/input_high" type="Const" version="opset1">
-			<data element_type="f32" shape="" offset="9220" size="4" />
+		<layer id="69" name="/model/enc1/enc1.0/enc1.0.2/Relu/fq_output_0/input_high" type="Const" version="opset1">
+			<data element_type="f32" shape="" offset="5384" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
 		</layer>
-		<layer id="62" name="/model/enc1/enc1.0/enc1.0.2/Relu/fq_output_0/output_low" type="Const" version="opset1">
+		<layer id="70" name="/model/enc1/enc1.0/enc1.0.2/Relu/fq_output_0/output_low" type="Const" version="opset1">
 			<data element_type="f32" shape="" offset="0" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
 		</layer>
-		<layer id="63" name="/model/enc1/enc1.0/enc1.0.2/Relu/fq_output_0/output_high" type="Const" version="opset1">
-			<data element_type="f32" shape="" offset="9220" size="4" />
+		<layer id="71" name="/model/enc1/enc1.0/enc1.0.2/Relu/fq_output_0/output_high" type="Const" version="opset1">
+			<data element_type="f32" shape="" offset="5384" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
 		</layer>
-		<layer id="64" name="/model/enc1/enc1.0/enc1.0.2/Relu/fq_output_0" type="FakeQuantize" version="opset1">
+		<layer id="72" name="/model/enc1/enc1.0/enc1.0.2/Relu/fq_output_0" type="FakeQuantize" version="opset1">
 			<data levels="256" auto_broadcast="numpy" />
 			<input>
 				<port id="0" precision="FP32">
@@ -933,8 +1035,8 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="65" name="Constant_202656" type="Const" version="opset1">
-			<data element_type="i8" shape="24, 24, 3, 3" offset="9224" size="5184" />
+		<layer id="73" name="Constant_31424" type="Const" version="opset1">
+			<data element_type="i8" shape="24, 24, 3, 3" offset="5388" size="5184" />
 			<output>
 				<port id="0" precision="I8">
 					<dim>24</dim>
@@ -944,7 +1046,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="66" name="Convert_202657" type="Convert" version="opset1">
+		<layer id="74" name="Convert_31425" type="Convert" version="opset1">
 			<data destination_type="f32" />
 			<input>
 				<port id="0" precision="I8">
@@ -963,8 +1065,8 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="67" name="Constant_202658" type="Const" version="opset1">
-			<data element_type="f32" shape="24, 1, 1, 1" offset="14408" size="96" />
+		<layer id="75" name="Constant_31426" type="Const" version="opset1">
+			<data element_type="f32" shape="24, 1, 1, 1" offset="10572" size="96" />
 			<output>
 				<port id="0" precision="FP32">
 					<dim>24</dim>
@@ -974,7 +1076,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="68" name="/model/enc1/enc1.1/enc1.1.0/Conv/WithoutBiases/fq_weights_1" type="Multiply" version="opset1">
+		<layer id="76" name="/model/enc1/enc1.1/enc1.1.0/Conv/WithoutBiases/fq_weights_1" type="Multiply" version="opset1">
 			<data auto_broadcast="numpy" />
 			<input>
 				<port id="0" precision="FP32">
@@ -999,7 +1101,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="69" name="/model/enc1/enc1.1/enc1.1.0/Conv/WithoutBiases" type="Convolution" version="opset1">
+		<layer id="77" name="/model/enc1/enc1.1/enc1.1.0/Conv/WithoutBiases" type="Convolution" version="opset1">
 			<data strides="1, 1" dilations="1, 1" pads_begin="1, 1" pads_end="1, 1" auto_pad="explicit" />
 			<input>
 				<port id="0" precision="FP32">
@@ -1024,15 +1126,15 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="70" name="model.enc1.1.0.bias" type="Const" version="opset1">
-			<data element_type="f32" shape="24" offset="14504" size="96" />
+		<layer id="78" name="model.enc1.1.0.bias" type="Const" version="opset1">
+			<data element_type="f32" shape="24" offset="10668" size="96" />
 			<output>
 				<port id="0" precision="FP32" names="model.enc1.1.0.bias">
 					<dim>24</dim>
 				</port>
 			</output>
 		</layer>
-		<layer id="71" name="Constant_6843" type="Const" version="opset1">
+		<layer id="79" name="Constant_6843" type="Const" version="opset1">
 			<data element_type="i64" shape="1" offset="1184" size="8" />
 			<output>
 				<port id="0" precision="I64">
@@ -1040,7 +1142,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="72" name="ShapeOf_6849" type="ShapeOf" version="opset3">
+		<layer id="80" name="ShapeOf_6849" type="ShapeOf" version="opset3">
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="FP32">
@@ -1053,7 +1155,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="73" name="ShapeOf_6841" type="ShapeOf" version="opset3">
+		<layer id="81" name="ShapeOf_6841" type="ShapeOf" version="opset3">
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="FP32">
@@ -1069,7 +1171,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="74" name="ShapeOf_6842" type="ShapeOf" version="opset3">
+		<layer id="82" name="ShapeOf_6842" type="ShapeOf" version="opset3">
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="I64">
@@ -1082,7 +1184,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="75" name="Constant_6844" type="Const" version="opset1">
+		<layer id="83" name="Constant_6844" type="Const" version="opset1">
 			<data element_type="i64" shape="1" offset="1192" size="8" />
 			<output>
 				<port id="0" precision="I64">
@@ -1090,7 +1192,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="76" name="Subtract_6845" type="Subtract" version="opset1">
+		<layer id="84" name="Subtract_6845" type="Subtract" version="opset1">
 			<data auto_broadcast="numpy" />
 			<input>
 				<port id="0" precision="I64">
@@ -1106,7 +1208,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="77" name="Broadcast_6846" type="Broadcast" version="opset3">
+		<layer id="85" name="Broadcast_6846" type="Broadcast" version="opset3">
 			<data mode="numpy" />
 			<input>
 				<port id="0" precision="I64">
@@ -1122,7 +1224,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="78" name="Concat_6850" type="Concat" version="opset1">
+		<layer id="86" name="Concat_6850" type="Concat" version="opset1">
 			<data axis="0" />
 			<input>
 				<port id="0" precision="I64">
@@ -1141,7 +1243,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="79" name="Reshape_6851" type="Reshape" version="opset1">
+		<layer id="87" name="Reshape_6851" type="Reshape" version="opset1">
 			<data special_zero="false" />
 			<input>
 				<port id="0" precision="FP32">
@@ -1160,7 +1262,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="80" name="/model/enc1/enc1.1/enc1.1.0/Conv" type="Add" version="opset1">
+		<layer id="88" name="/model/enc1/enc1.1/enc1.1.0/Conv" type="Add" version="opset1">
 			<data auto_broadcast="numpy" />
 			<input>
 				<port id="0" precision="FP32">
@@ -1185,7 +1287,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="81" name="/model/enc1/enc1.1/enc1.1.2/Relu" type="ReLU" version="opset1">
+		<layer id="89" name="/model/enc1/enc1.1/enc1.1.2/Relu" type="ReLU" version="opset1">
 			<input>
 				<port id="0" precision="FP32">
 					<dim>1</dim>
@@ -1203,31 +1305,31 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="82" name="/model/enc1/enc1.1/enc1.1.2/Relu/fq_output_0/input_low" type="Const" version="opset1">
+		<layer id="90" name="/model/enc1/enc1.1/enc1.1.2/Relu/fq_output_0/input_low" type="Const" version="opset1">
 			<data element_type="f32" shape="" offset="0" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
 		</layer>
-		<layer id="83" name="/model/enc1/enc1.1/enc1.1.2/Relu/fq_output_0/input_high" type="Const" version="opset1">
-			<data element_type="f32" shape="" offset="14600" size="4" />
+		<layer id="91" name="/model/enc1/enc1.1/enc1.1.2/Relu/fq_output_0/input_high" type="Const" version="opset1">
+			<data element_type="f32" shape="" offset="10764" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
 		</layer>
-		<layer id="84" name="/model/enc1/enc1.1/enc1.1.2/Relu/fq_output_0/output_low" type="Const" version="opset1">
+		<layer id="92" name="/model/enc1/enc1.1/enc1.1.2/Relu/fq_output_0/output_low" type="Const" version="opset1">
 			<data element_type="f32" shape="" offset="0" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
 		</layer>
-		<layer id="85" name="/model/enc1/enc1.1/enc1.1.2/Relu/fq_output_0/output_high" type="Const" version="opset1">
-			<data element_type="f32" shape="" offset="14600" size="4" />
+		<layer id="93" name="/model/enc1/enc1.1/enc1.1.2/Relu/fq_output_0/output_high" type="Const" version="opset1">
+			<data element_type="f32" shape="" offset="10764" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
 		</layer>
-		<layer id="86" name="/model/enc1/enc1.1/enc1.1.2/Relu/fq_output_0" type="FakeQuantize" version="opset1">
+		<layer id="94" name="/model/enc1/enc1.1/enc1.1.2/Relu/fq_output_0" type="FakeQuantize" version="opset1">
 			<data levels="256" auto_broadcast="numpy" />
 			<input>
 				<port id="0" precision="FP32">
@@ -1250,7 +1352,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="87" name="/model/MaxPool_1" type="MaxPool" version="opset8">
+		<layer id="95" name="/model/MaxPool_1" type="MaxPool" version="opset8">
 			<data strides="2, 2" dilations="1, 1" pads_begin="0, 0" pads_end="0, 0" kernel="2, 2" rounding_type="ceil" auto_pad="explicit" index_element_type="i64" axis="0" />
 			<input>
 				<port id="0" precision="FP32">
@@ -1275,8 +1377,8 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="88" name="Constant_202660" type="Const" version="opset1">
-			<data element_type="i8" shape="48, 24, 3, 3" offset="14604" size="10368" />
+		<layer id="96" name="Constant_31428" type="Const" version="opset1">
+			<data element_type="i8" shape="48, 24, 3, 3" offset="10768" size="10368" />
 			<output>
 				<port id="0" precision="I8">
 					<dim>48</dim>
@@ -1286,7 +1388,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="89" name="Convert_202661" type="Convert" version="opset1">
+		<layer id="97" name="Convert_31429" type="Convert" version="opset1">
 			<data destination_type="f32" />
 			<input>
 				<port id="0" precision="I8">
@@ -1305,8 +1407,8 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="90" name="Constant_202662" type="Const" version="opset1">
-			<data element_type="f32" shape="48, 1, 1, 1" offset="24972" size="192" />
+		<layer id="98" name="Constant_31430" type="Const" version="opset1">
+			<data element_type="f32" shape="48, 1, 1, 1" offset="21136" size="192" />
 			<output>
 				<port id="0" precision="FP32">
 					<dim>48</dim>
@@ -1316,7 +1418,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="91" name="/model/enc2/enc2.0/enc2.0.0/Conv/WithoutBiases/fq_weights_1" type="Multiply" version="opset1">
+		<layer id="99" name="/model/enc2/enc2.0/enc2.0.0/Conv/WithoutBiases/fq_weights_1" type="Multiply" version="opset1">
 			<data auto_broadcast="numpy" />
 			<input>
 				<port id="0" precision="FP32">
@@ -1341,7 +1443,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="92" name="/model/enc2/enc2.0/enc2.0.0/Conv/WithoutBiases" type="Convolution" version="opset1">
+		<layer id="100" name="/model/enc2/enc2.0/enc2.0.0/Conv/WithoutBiases" type="Convolution" version="opset1">
 			<data strides="1, 1" dilations="1, 1" pads_begin="1, 1" pads_end="1, 1" auto_pad="explicit" />
 			<input>
 				<port id="0" precision="FP32">
@@ -1366,15 +1468,15 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="93" name="model.enc2.0.0.bias" type="Const" version="opset1">
-			<data element_type="f32" shape="48" offset="25164" size="192" />
+		<layer id="101" name="model.enc2.0.0.bias" type="Const" version="opset1">
+			<data element_type="f32" shape="48" offset="21328" size="192" />
 			<output>
 				<port id="0" precision="FP32" names="model.enc2.0.0.bias">
 					<dim>48</dim>
 				</port>
 			</output>
 		</layer>
-		<layer id="94" name="Constant_6860" type="Const" version="opset1">
+		<layer id="102" name="Constant_6860" type="Const" version="opset1">
 			<data element_type="i64" shape="1" offset="1184" size="8" />
 			<output>
 				<port id="0" precision="I64">
@@ -1382,7 +1484,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="95" name="ShapeOf_6866" type="ShapeOf" version="opset3">
+		<layer id="103" name="ShapeOf_6866" type="ShapeOf" version="opset3">
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="FP32">
@@ -1395,7 +1497,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="96" name="ShapeOf_6858" type="ShapeOf" version="opset3">
+		<layer id="104" name="ShapeOf_6858" type="ShapeOf" version="opset3">
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="FP32">
@@ -1411,7 +1513,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="97" name="ShapeOf_6859" type="ShapeOf" version="opset3">
+		<layer id="105" name="ShapeOf_6859" type="ShapeOf" version="opset3">
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="I64">
@@ -1424,7 +1526,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="98" name="Constant_6861" type="Const" version="opset1">
+		<layer id="106" name="Constant_6861" type="Const" version="opset1">
 			<data element_type="i64" shape="1" offset="1192" size="8" />
 			<output>
 				<port id="0" precision="I64">
@@ -1432,7 +1534,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="99" name="Subtract_6862" type="Subtract" version="opset1">
+		<layer id="107" name="Subtract_6862" type="Subtract" version="opset1">
 			<data auto_broadcast="numpy" />
 			<input>
 				<port id="0" precision="I64">
@@ -1448,7 +1550,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="100" name="Broadcast_6863" type="Broadcast" version="opset3">
+		<layer id="108" name="Broadcast_6863" type="Broadcast" version="opset3">
 			<data mode="numpy" />
 			<input>
 				<port id="0" precision="I64">
@@ -1464,7 +1566,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="101" name="Concat_6867" type="Concat" version="opset1">
+		<layer id="109" name="Concat_6867" type="Concat" version="opset1">
 			<data axis="0" />
 			<input>
 				<port id="0" precision="I64">
@@ -1483,7 +1585,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="102" name="Reshape_6868" type="Reshape" version="opset1">
+		<layer id="110" name="Reshape_6868" type="Reshape" version="opset1">
 			<data special_zero="false" />
 			<input>
 				<port id="0" precision="FP32">
@@ -1502,7 +1604,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="103" name="/model/enc2/enc2.0/enc2.0.0/Conv" type="Add" version="opset1">
+		<layer id="111" name="/model/enc2/enc2.0/enc2.0.0/Conv" type="Add" version="opset1">
 			<data auto_broadcast="numpy" />
 			<input>
 				<port id="0" precision="FP32">
@@ -1527,7 +1629,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="104" name="/model/enc2/enc2.0/enc2.0.2/Relu" type="ReLU" version="opset1">
+		<layer id="112" name="/model/enc2/enc2.0/enc2.0.2/Relu" type="ReLU" version="opset1">
 			<input>
 				<port id="0" precision="FP32">
 					<dim>1</dim>
@@ -1545,31 +1647,31 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="105" name="/model/enc2/enc2.0/enc2.0.2/Relu/fq_output_0/input_low" type="Const" version="opset1">
+		<layer id="113" name="/model/enc2/enc2.0/enc2.0.2/Relu/fq_output_0/input_low" type="Const" version="opset1">
 			<data element_type="f32" shape="" offset="0" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
 		</layer>
-		<layer id="106" name="/model/enc2/enc2.0/enc2.0.2/Relu/fq_output_0/input_high" type="Const" version="opset1">
-			<data element_type="f32" shape="" offset="25356" size="4" />
+		<layer id="114" name="/model/enc2/enc2.0/enc2.0.2/Relu/fq_output_0/input_high" type="Const" version="opset1">
+			<data element_type="f32" shape="" offset="21520" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
 		</layer>
-		<layer id="107" name="/model/enc2/enc2.0/enc2.0.2/Relu/fq_output_0/output_low" type="Const" version="opset1">
+		<layer id="115" name="/model/enc2/enc2.0/enc2.0.2/Relu/fq_output_0/output_low" type="Const" version="opset1">
 			<data element_type="f32" shape="" offset="0" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
 		</layer>
-		<layer id="108" name="/model/enc2/enc2.0/enc2.0.2/Relu/fq_output_0/output_high" type="Const" version="opset1">
-			<data element_type="f32" shape="" offset="25356" size="4" />
+		<layer id="116" name="/model/enc2/enc2.0/enc2.0.2/Relu/fq_output_0/output_high" type="Const" version="opset1">
+			<data element_type="f32" shape="" offset="21520" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
 		</layer>
-		<layer id="109" name="/model/enc2/enc2.0/enc2.0.2/Relu/fq_output_0" type="FakeQuantize" version="opset1">
+		<layer id="117" name="/model/enc2/enc2.0/enc2.0.2/Relu/fq_output_0" type="FakeQuantize" version="opset1">
 			<data levels="256" auto_broadcast="numpy" />
 			<input>
 				<port id="0" precision="FP32">
@@ -1592,8 +1694,8 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="110" name="Constant_202664" type="Const" version="opset1">
-			<data element_type="i8" shape="48, 48, 3, 3" offset="25360" size="20736" />
+		<layer id="118" name="Constant_31432" type="Const" version="opset1">
+			<data element_type="i8" shape="48, 48, 3, 3" offset="21524" size="20736" />
 			<output>
 				<port id="0" precision="I8">
 					<dim>48</dim>
@@ -1603,7 +1705,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="111" name="Convert_202665" type="Convert" version="opset1">
+		<layer id="119" name="Convert_31433" type="Convert" version="opset1">
 			<data destination_type="f32" />
 			<input>
 				<port id="0" precision="I8">
@@ -1622,8 +1724,8 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="112" name="Constant_202666" type="Const" version="opset1">
-			<data element_type="f32" shape="48, 1, 1, 1" offset="46096" size="192" />
+		<layer id="120" name="Constant_31434" type="Const" version="opset1">
+			<data element_type="f32" shape="48, 1, 1, 1" offset="42260" size="192" />
 			<output>
 				<port id="0" precision="FP32">
 					<dim>48</dim>
@@ -1633,7 +1735,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="113" name="/model/enc2/enc2.1/enc2.1.0/Conv/WithoutBiases/fq_weights_1" type="Multiply" version="opset1">
+		<layer id="121" name="/model/enc2/enc2.1/enc2.1.0/Conv/WithoutBiases/fq_weights_1" type="Multiply" version="opset1">
 			<data auto_broadcast="numpy" />
 			<input>
 				<port id="0" precision="FP32">
@@ -1658,7 +1760,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="114" name="/model/enc2/enc2.1/enc2.1.0/Conv/WithoutBiases" type="Convolution" version="opset1">
+		<layer id="122" name="/model/enc2/enc2.1/enc2.1.0/Conv/WithoutBiases" type="Convolution" version="opset1">
 			<data strides="1, 1" dilations="1, 1" pads_begin="1, 1" pads_end="1, 1" auto_pad="explicit" />
 			<input>
 				<port id="0" precision="FP32">
@@ -1683,15 +1785,15 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="115" name="model.enc2.1.0.bias" type="Const" version="opset1">
-			<data element_type="f32" shape="48" offset="46288" size="192" />
+		<layer id="123" name="model.enc2.1.0.bias" type="Const" version="opset1">
+			<data element_type="f32" shape="48" offset="42452" size="192" />
 			<output>
 				<port id="0" precision="FP32" names="model.enc2.1.0.bias">
 					<dim>48</dim>
 				</port>
 			</output>
 		</layer>
-		<layer id="116" name="Constant_6876" type="Const" version="opset1">
+		<layer id="124" name="Constant_6876" type="Const" version="opset1">
 			<data element_type="i64" shape="1" offset="1184" size="8" />
 			<output>
 				<port id="0" precision="I64">
@@ -1699,7 +1801,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="117" name="ShapeOf_6882" type="ShapeOf" version="opset3">
+		<layer id="125" name="ShapeOf_6882" type="ShapeOf" version="opset3">
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="FP32">
@@ -1712,7 +1814,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="118" name="ShapeOf_6874" type="ShapeOf" version="opset3">
+		<layer id="126" name="ShapeOf_6874" type="ShapeOf" version="opset3">
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="FP32">
@@ -1728,7 +1830,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="119" name="ShapeOf_6875" type="ShapeOf" version="opset3">
+		<layer id="127" name="ShapeOf_6875" type="ShapeOf" version="opset3">
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="I64">
@@ -1741,7 +1843,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="120" name="Constant_6877" type="Const" version="opset1">
+		<layer id="128" name="Constant_6877" type="Const" version="opset1">
 			<data element_type="i64" shape="1" offset="1192" size="8" />
 			<output>
 				<port id="0" precision="I64">
@@ -1749,7 +1851,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="121" name="Subtract_6878" type="Subtract" version="opset1">
+		<layer id="129" name="Subtract_6878" type="Subtract" version="opset1">
 			<data auto_broadcast="numpy" />
 			<input>
 				<port id="0" precision="I64">
@@ -1765,7 +1867,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="122" name="Broadcast_6879" type="Broadcast" version="opset3">
+		<layer id="130" name="Broadcast_6879" type="Broadcast" version="opset3">
 			<data mode="numpy" />
 			<input>
 				<port id="0" precision="I64">
@@ -1781,7 +1883,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="123" name="Concat_6883" type="Concat" version="opset1">
+		<layer id="131" name="Concat_6883" type="Concat" version="opset1">
 			<data axis="0" />
 			<input>
 				<port id="0" precision="I64">
@@ -1800,7 +1902,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="124" name="Reshape_6884" type="Reshape" version="opset1">
+		<layer id="132" name="Reshape_6884" type="Reshape" version="opset1">
 			<data special_zero="false" />
 			<input>
 				<port id="0" precision="FP32">
@@ -1819,7 +1921,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="125" name="/model/enc2/enc2.1/enc2.1.0/Conv" type="Add" version="opset1">
+		<layer id="133" name="/model/enc2/enc2.1/enc2.1.0/Conv" type="Add" version="opset1">
 			<data auto_broadcast="numpy" />
 			<input>
 				<port id="0" precision="FP32">
@@ -1844,7 +1946,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="126" name="/model/enc2/enc2.1/enc2.1.2/Relu" type="ReLU" version="opset1">
+		<layer id="134" name="/model/enc2/enc2.1/enc2.1.2/Relu" type="ReLU" version="opset1">
 			<input>
 				<port id="0" precision="FP32">
 					<dim>1</dim>
@@ -1862,31 +1964,31 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="127" name="/model/enc2/enc2.1/enc2.1.2/Relu/fq_output_0/input_low" type="Const" version="opset1">
+		<layer id="135" name="/model/enc2/enc2.1/enc2.1.2/Relu/fq_output_0/input_low" type="Const" version="opset1">
 			<data element_type="f32" shape="" offset="0" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
 		</layer>
-		<layer id="128" name="/model/enc2/enc2.1/enc2.1.2/Relu/fq_output_0/input_high" type="Const" version="opset1">
-			<data element_type="f32" shape="" offset="46480" size="4" />
+		<layer id="136" name="/model/enc2/enc2.1/enc2.1.2/Relu/fq_output_0/input_high" type="Const" version="opset1">
+			<data element_type="f32" shape="" offset="42644" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
 		</layer>
-		<layer id="129" name="/model/enc2/enc2.1/enc2.1.2/Relu/fq_output_0/output_low" type="Const" version="opset1">
+		<layer id="137" name="/model/enc2/enc2.1/enc2.1.2/Relu/fq_output_0/output_low" type="Const" version="opset1">
 			<data element_type="f32" shape="" offset="0" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
 		</layer>
-		<layer id="130" name="/model/enc2/enc2.1/enc2.1.2/Relu/fq_output_0/output_high" type="Const" version="opset1">
-			<data element_type="f32" shape="" offset="46480" size="4" />
+		<layer id="138" name="/model/enc2/enc2.1/enc2.1.2/Relu/fq_output_0/output_high" type="Const" version="opset1">
+			<data element_type="f32" shape="" offset="42644" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
 		</layer>
-		<layer id="131" name="/model/enc2/enc2.1/enc2.1.2/Relu/fq_output_0" type="FakeQuantize" version="opset1">
+		<layer id="139" name="/model/enc2/enc2.1/enc2.1.2/Relu/fq_output_0" type="FakeQuantize" version="opset1">
 			<data levels="256" auto_broadcast="numpy" />
 			<input>
 				<port id="0" precision="FP32">
@@ -1909,7 +2011,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="132" name="/model/MaxPool_2" type="MaxPool" version="opset8">
+		<layer id="140" name="/model/MaxPool_2" type="MaxPool" version="opset8">
 			<data strides="2, 2" dilations="1, 1" pads_begin="0, 0" pads_end="0, 0" kernel="2, 2" rounding_type="ceil" auto_pad="explicit" index_element_type="i64" axis="0" />
 			<input>
 				<port id="0" precision="FP32">
@@ -1934,8 +2036,8 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="133" name="Constant_202668" type="Const" version="opset1">
-			<data element_type="i8" shape="96, 48, 3, 3" offset="46484" size="41472" />
+		<layer id="141" name="Constant_31436" type="Const" version="opset1">
+			<data element_type="i8" shape="96, 48, 3, 3" offset="42648" size="41472" />
 			<output>
 				<port id="0" precision="I8">
 					<dim>96</dim>
@@ -1945,7 +2047,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="134" name="Convert_202669" type="Convert" version="opset1">
+		<layer id="142" name="Convert_31437" type="Convert" version="opset1">
 			<data destination_type="f32" />
 			<input>
 				<port id="0" precision="I8">
@@ -1964,8 +2066,8 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="135" name="Constant_202670" type="Const" version="opset1">
-			<data element_type="f32" shape="96, 1, 1, 1" offset="87956" size="384" />
+		<layer id="143" name="Constant_31438" type="Const" version="opset1">
+			<data element_type="f32" shape="96, 1, 1, 1" offset="84120" size="384" />
 			<output>
 				<port id="0" precision="FP32">
 					<dim>96</dim>
@@ -1975,7 +2077,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="136" name="/model/enc3/enc3.0/enc3.0.0/Conv/WithoutBiases/fq_weights_1" type="Multiply" version="opset1">
+		<layer id="144" name="/model/enc3/enc3.0/enc3.0.0/Conv/WithoutBiases/fq_weights_1" type="Multiply" version="opset1">
 			<data auto_broadcast="numpy" />
 			<input>
 				<port id="0" precision="FP32">
@@ -2000,7 +2102,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="137" name="/model/enc3/enc3.0/enc3.0.0/Conv/WithoutBiases" type="Convolution" version="opset1">
+		<layer id="145" name="/model/enc3/enc3.0/enc3.0.0/Conv/WithoutBiases" type="Convolution" version="opset1">
 			<data strides="1, 1" dilations="1, 1" pads_begin="1, 1" pads_end="1, 1" auto_pad="explicit" />
 			<input>
 				<port id="0" precision="FP32">
@@ -2025,15 +2127,15 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="138" name="model.enc3.0.0.bias" type="Const" version="opset1">
-			<data element_type="f32" shape="96" offset="88340" size="384" />
+		<layer id="146" name="model.enc3.0.0.bias" type="Const" version="opset1">
+			<data element_type="f32" shape="96" offset="84504" size="384" />
 			<output>
 				<port id="0" precision="FP32" names="model.enc3.0.0.bias">
 					<dim>96</dim>
 				</port>
 			</output>
 		</layer>
-		<layer id="139" name="Constant_6893" type="Const" version="opset1">
+		<layer id="147" name="Constant_6893" type="Const" version="opset1">
 			<data element_type="i64" shape="1" offset="1184" size="8" />
 			<output>
 				<port id="0" precision="I64">
@@ -2041,7 +2143,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="140" name="ShapeOf_6899" type="ShapeOf" version="opset3">
+		<layer id="148" name="ShapeOf_6899" type="ShapeOf" version="opset3">
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="FP32">
@@ -2054,7 +2156,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="141" name="ShapeOf_6891" type="ShapeOf" version="opset3">
+		<layer id="149" name="ShapeOf_6891" type="ShapeOf" version="opset3">
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="FP32">
@@ -2070,7 +2172,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="142" name="ShapeOf_6892" type="ShapeOf" version="opset3">
+		<layer id="150" name="ShapeOf_6892" type="ShapeOf" version="opset3">
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="I64">
@@ -2083,7 +2185,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="143" name="Constant_6894" type="Const" version="opset1">
+		<layer id="151" name="Constant_6894" type="Const" version="opset1">
 			<data element_type="i64" shape="1" offset="1192" size="8" />
 			<output>
 				<port id="0" precision="I64">
@@ -2091,7 +2193,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="144" name="Subtract_6895" type="Subtract" version="opset1">
+		<layer id="152" name="Subtract_6895" type="Subtract" version="opset1">
 			<data auto_broadcast="numpy" />
 			<input>
 				<port id="0" precision="I64">
@@ -2107,7 +2209,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="145" name="Broadcast_6896" type="Broadcast" version="opset3">
+		<layer id="153" name="Broadcast_6896" type="Broadcast" version="opset3">
 			<data mode="numpy" />
 			<input>
 				<port id="0" precision="I64">
@@ -2123,7 +2225,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="146" name="Concat_6900" type="Concat" version="opset1">
+		<layer id="154" name="Concat_6900" type="Concat" version="opset1">
 			<data axis="0" />
 			<input>
 				<port id="0" precision="I64">
@@ -2142,7 +2244,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="147" name="Reshape_6901" type="Reshape" version="opset1">
+		<layer id="155" name="Reshape_6901" type="Reshape" version="opset1">
 			<data special_zero="false" />
 			<input>
 				<port id="0" precision="FP32">
@@ -2161,7 +2263,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="148" name="/model/enc3/enc3.0/enc3.0.0/Conv" type="Add" version="opset1">
+		<layer id="156" name="/model/enc3/enc3.0/enc3.0.0/Conv" type="Add" version="opset1">
 			<data auto_broadcast="numpy" />
 			<input>
 				<port id="0" precision="FP32">
@@ -2186,7 +2288,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="149" name="/model/enc3/enc3.0/enc3.0.2/Relu" type="ReLU" version="opset1">
+		<layer id="157" name="/model/enc3/enc3.0/enc3.0.2/Relu" type="ReLU" version="opset1">
 			<input>
 				<port id="0" precision="FP32">
 					<dim>1</dim>
@@ -2204,31 +2306,31 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="150" name="/model/enc3/enc3.0/enc3.0.2/Relu/fq_output_0/input_low" type="Const" version="opset1">
+		<layer id="158" name="/model/enc3/enc3.0/enc3.0.2/Relu/fq_output_0/input_low" type="Const" version="opset1">
 			<data element_type="f32" shape="" offset="0" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
 		</layer>
-		<layer id="151" name="/model/enc3/enc3.0/enc3.0.2/Relu/fq_output_0/input_high" type="Const" version="opset1">
-			<data element_type="f32" shape="" offset="88724" size="4" />
+		<layer id="159" name="/model/enc3/enc3.0/enc3.0.2/Relu/fq_output_0/input_high" type="Const" version="opset1">
+			<data element_type="f32" shape="" offset="84888" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
 		</layer>
-		<layer id="152" name="/model/enc3/enc3.0/enc3.0.2/Relu/fq_output_0/output_low" type="Const" version="opset1">
+		<layer id="160" name="/model/enc3/enc3.0/enc3.0.2/Relu/fq_output_0/output_low" type="Const" version="opset1">
 			<data element_type="f32" shape="" offset="0" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
 		</layer>
-		<layer id="153" name="/model/enc3/enc3.0/enc3.0.2/Relu/fq_output_0/output_high" type="Const" version="opset1">
-			<data element_type="f32" shape="" offset="88724" size="4" />
+		<layer id="161" name="/model/enc3/enc3.0/enc3.0.2/Relu/fq_output_0/output_high" type="Const" version="opset1">
+			<data element_type="f32" shape="" offset="84888" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
 		</layer>
-		<layer id="154" name="/model/enc3/enc3.0/enc3.0.2/Relu/fq_output_0" type="FakeQuantize" version="opset1">
+		<layer id="162" name="/model/enc3/enc3.0/enc3.0.2/Relu/fq_output_0" type="FakeQuantize" version="opset1">
 			<data levels="256" auto_broadcast="numpy" />
 			<input>
 				<port id="0" precision="FP32">
@@ -2251,8 +2353,8 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="155" name="Constant_202672" type="Const" version="opset1">
-			<data element_type="i8" shape="96, 96, 3, 3" offset="88728" size="82944" />
+		<layer id="163" name="Constant_31440" type="Const" version="opset1">
+			<data element_type="i8" shape="96, 96, 3, 3" offset="84892" size="82944" />
 			<output>
 				<port id="0" precision="I8">
 					<dim>96</dim>
@@ -2262,7 +2364,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="156" name="Convert_202673" type="Convert" version="opset1">
+		<layer id="164" name="Convert_31441" type="Convert" version="opset1">
 			<data destination_type="f32" />
 			<input>
 				<port id="0" precision="I8">
@@ -2281,8 +2383,8 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="157" name="Constant_202674" type="Const" version="opset1">
-			<data element_type="f32" shape="96, 1, 1, 1" offset="171672" size="384" />
+		<layer id="165" name="Constant_31442" type="Const" version="opset1">
+			<data element_type="f32" shape="96, 1, 1, 1" offset="167836" size="384" />
 			<output>
 				<port id="0" precision="FP32">
 					<dim>96</dim>
@@ -2292,7 +2394,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="158" name="/model/enc3/enc3.1/enc3.1.0/Conv/WithoutBiases/fq_weights_1" type="Multiply" version="opset1">
+		<layer id="166" name="/model/enc3/enc3.1/enc3.1.0/Conv/WithoutBiases/fq_weights_1" type="Multiply" version="opset1">
 			<data auto_broadcast="numpy" />
 			<input>
 				<port id="0" precision="FP32">
@@ -2317,7 +2419,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="159" name="/model/enc3/enc3.1/enc3.1.0/Conv/WithoutBiases" type="Convolution" version="opset1">
+		<layer id="167" name="/model/enc3/enc3.1/enc3.1.0/Conv/WithoutBiases" type="Convolution" version="opset1">
 			<data strides="1, 1" dilations="1, 1" pads_begin="1, 1" pads_end="1, 1" auto_pad="explicit" />
 			<input>
 				<port id="0" precision="FP32">
@@ -2342,15 +2444,15 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="160" name="model.enc3.1.0.bias" type="Const" version="opset1">
-			<data element_type="f32" shape="96" offset="172056" size="384" />
+		<layer id="168" name="model.enc3.1.0.bias" type="Const" version="opset1">
+			<data element_type="f32" shape="96" offset="168220" size="384" />
 			<output>
 				<port id="0" precision="FP32" names="model.enc3.1.0.bias">
 					<dim>96</dim>
 				</port>
 			</output>
 		</layer>
-		<layer id="161" name="Constant_6909" type="Const" version="opset1">
+		<layer id="169" name="Constant_6909" type="Const" version="opset1">
 			<data element_type="i64" shape="1" offset="1184" size="8" />
 			<output>
 				<port id="0" precision="I64">
@@ -2358,7 +2460,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="162" name="ShapeOf_6915" type="ShapeOf" version="opset3">
+		<layer id="170" name="ShapeOf_6915" type="ShapeOf" version="opset3">
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="FP32">
@@ -2371,7 +2473,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="163" name="ShapeOf_6907" type="ShapeOf" version="opset3">
+		<layer id="171" name="ShapeOf_6907" type="ShapeOf" version="opset3">
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="FP32">
@@ -2387,7 +2489,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="164" name="ShapeOf_6908" type="ShapeOf" version="opset3">
+		<layer id="172" name="ShapeOf_6908" type="ShapeOf" version="opset3">
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="I64">
@@ -2400,7 +2502,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="165" name="Constant_6910" type="Const" version="opset1">
+		<layer id="173" name="Constant_6910" type="Const" version="opset1">
 			<data element_type="i64" shape="1" offset="1192" size="8" />
 			<output>
 				<port id="0" precision="I64">
@@ -2408,7 +2510,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="166" name="Subtract_6911" type="Subtract" version="opset1">
+		<layer id="174" name="Subtract_6911" type="Subtract" version="opset1">
 			<data auto_broadcast="numpy" />
 			<input>
 				<port id="0" precision="I64">
@@ -2424,7 +2526,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="167" name="Broadcast_6912" type="Broadcast" version="opset3">
+		<layer id="175" name="Broadcast_6912" type="Broadcast" version="opset3">
 			<data mode="numpy" />
 			<input>
 				<port id="0" precision="I64">
@@ -2440,7 +2542,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="168" name="Concat_6916" type="Concat" version="opset1">
+		<layer id="176" name="Concat_6916" type="Concat" version="opset1">
 			<data axis="0" />
 			<input>
 				<port id="0" precision="I64">
@@ -2459,7 +2561,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="169" name="Reshape_6917" type="Reshape" version="opset1">
+		<layer id="177" name="Reshape_6917" type="Reshape" version="opset1">
 			<data special_zero="false" />
 			<input>
 				<port id="0" precision="FP32">
@@ -2478,7 +2580,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="170" name="/model/enc3/enc3.1/enc3.1.0/Conv" type="Add" version="opset1">
+		<layer id="178" name="/model/enc3/enc3.1/enc3.1.0/Conv" type="Add" version="opset1">
 			<data auto_broadcast="numpy" />
 			<input>
 				<port id="0" precision="FP32">
@@ -2503,7 +2605,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="171" name="/model/enc3/enc3.1/enc3.1.2/Relu" type="ReLU" version="opset1">
+		<layer id="179" name="/model/enc3/enc3.1/enc3.1.2/Relu" type="ReLU" version="opset1">
 			<input>
 				<port id="0" precision="FP32">
 					<dim>1</dim>
@@ -2521,31 +2623,31 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="172" name="/model/enc3/enc3.1/enc3.1.2/Relu/fq_output_0/input_low" type="Const" version="opset1">
+		<layer id="180" name="/model/enc3/enc3.1/enc3.1.2/Relu/fq_output_0/input_low" type="Const" version="opset1">
 			<data element_type="f32" shape="" offset="0" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
 		</layer>
-		<layer id="173" name="/model/enc3/enc3.1/enc3.1.2/Relu/fq_output_0/input_high" type="Const" version="opset1">
-			<data element_type="f32" shape="" offset="172440" size="4" />
+		<layer id="181" name="/model/enc3/enc3.1/enc3.1.2/Relu/fq_output_0/input_high" type="Const" version="opset1">
+			<data element_type="f32" shape="" offset="168604" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
 		</layer>
-		<layer id="174" name="/model/enc3/enc3.1/enc3.1.2/Relu/fq_output_0/output_low" type="Const" version="opset1">
+		<layer id="182" name="/model/enc3/enc3.1/enc3.1.2/Relu/fq_output_0/output_low" type="Const" version="opset1">
 			<data element_type="f32" shape="" offset="0" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
 		</layer>
-		<layer id="175" name="/model/enc3/enc3.1/enc3.1.2/Relu/fq_output_0/output_high" type="Const" version="opset1">
-			<data element_type="f32" shape="" offset="172440" size="4" />
+		<layer id="183" name="/model/enc3/enc3.1/enc3.1.2/Relu/fq_output_0/output_high" type="Const" version="opset1">
+			<data element_type="f32" shape="" offset="168604" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
 		</layer>
-		<layer id="176" name="/model/enc3/enc3.1/enc3.1.2/Relu/fq_output_0" type="FakeQuantize" version="opset1">
+		<layer id="184" name="/model/enc3/enc3.1/enc3.1.2/Relu/fq_output_0" type="FakeQuantize" version="opset1">
 			<data levels="256" auto_broadcast="numpy" />
 			<input>
 				<port id="0" precision="FP32">
@@ -2568,7 +2670,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="177" name="/model/up2/Shape" type="ShapeOf" version="opset3">
+		<layer id="185" name="/model/up2/Shape" type="ShapeOf" version="opset3">
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="FP32">
@@ -2584,15 +2686,15 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="178" name="/model/up2/Constant_1" type="Const" version="opset1">
-			<data element_type="i64" shape="1" offset="172448" size="8" />
+		<layer id="186" name="/model/up2/Constant_1" type="Const" version="opset1">
+			<data element_type="i64" shape="1" offset="168608" size="8" />
 			<output>
 				<port id="0" precision="I64" names="/model/up2/Constant_1_output_0">
 					<dim>1</dim>
 				</port>
 			</output>
 		</layer>
-		<layer id="179" name="/model/up2/Constant_2" type="Const" version="opset1">
+		<layer id="187" name="/model/up2/Constant_2" type="Const" version="opset1">
 			<data element_type="i64" shape="1" offset="1192" size="8" />
 			<output>
 				<port id="0" precision="I64" names="/model/up2/Constant_2_output_0">
@@ -2600,7 +2702,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="180" name="Constant_6924" type="Const" version="opset1">
+		<layer id="188" name="Constant_6924" type="Const" version="opset1">
 			<data element_type="i64" shape="1" offset="1184" size="8" />
 			<output>
 				<port id="0" precision="I64">
@@ -2608,7 +2710,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="181" name="ShapeOf_6925" type="ShapeOf" version="opset3">
+		<layer id="189" name="ShapeOf_6925" type="ShapeOf" version="opset3">
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="I64">
@@ -2621,7 +2723,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="182" name="Broadcast_6926" type="Broadcast" version="opset3">
+		<layer id="190" name="Broadcast_6926" type="Broadcast" version="opset3">
 			<data mode="numpy" />
 			<input>
 				<port id="0" precision="I64">
@@ -2637,15 +2739,15 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="183" name="/model/up2/Constant" type="Const" version="opset1">
-			<data element_type="i64" shape="1" offset="172448" size="8" />
+		<layer id="191" name="/model/up2/Constant" type="Const" version="opset1">
+			<data element_type="i64" shape="1" offset="168608" size="8" />
 			<output>
 				<port id="0" precision="I64" names="/model/up2/Constant_output_0">
 					<dim>1</dim>
 				</port>
 			</output>
 		</layer>
-		<layer id="184" name="/model/up2/Slice" type="Slice" version="opset8">
+		<layer id="192" name="/model/up2/Slice" type="Slice" version="opset8">
 			<input>
 				<port id="0" precision="I64">
 					<dim>4</dim>
@@ -2669,15 +2771,15 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="185" name="/model/up2/Constant_3" type="Const" version="opset1">
-			<data element_type="i64" shape="2" offset="172456" size="16" />
+		<layer id="193" name="/model/up2/Constant_3" type="Const" version="opset1">
+			<data element_type="i64" shape="2" offset="168616" size="16" />
 			<output>
 				<port id="0" precision="I64" names="/model/up2/Constant_3_output_0">
 					<dim>2</dim>
 				</port>
 			</output>
 		</layer>
-		<layer id="186" name="/model/up2/Concat" type="Concat" version="opset1">
+		<layer id="194" name="/model/up2/Concat" type="Concat" version="opset1">
 			<data axis="0" />
 			<input>
 				<port id="0" precision="I64">
@@ -2693,7 +2795,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="187" name="/model/up2/Resize" type="Interpolate" version="opset11">
+		<layer id="195" name="/model/up2/Resize" type="Interpolate" version="opset11">
 			<data mode="nearest" shape_calculation_mode="sizes" coordinate_transformation_mode="asymmetric" nearest_mode="floor" antialias="false" pads_begin="0, 0, 0, 0" pads_end="0, 0, 0, 0" cube_coeff="-0.75" />
 			<input>
 				<port id="0" precision="FP32">
@@ -2715,31 +2817,31 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="188" name="/model/up2/Resize/fq_output_0/input_low" type="Const" version="opset1">
+		<layer id="196" name="/model/up2/Resize/fq_output_0/input_low" type="Const" version="opset1">
 			<data element_type="f32" shape="" offset="0" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
 		</layer>
-		<layer id="189" name="/model/up2/Resize/fq_output_0/input_high" type="Const" version="opset1">
-			<data element_type="f32" shape="" offset="172440" size="4" />
+		<layer id="197" name="/model/up2/Resize/fq_output_0/input_high" type="Const" version="opset1">
+			<data element_type="f32" shape="" offset="168604" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
 		</layer>
-		<layer id="190" name="/model/up2/Resize/fq_output_0/output_low" type="Const" version="opset1">
+		<layer id="198" name="/model/up2/Resize/fq_output_0/output_low" type="Const" version="opset1">
 			<data element_type="f32" shape="" offset="0" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
 		</layer>
-		<layer id="191" name="/model/up2/Resize/fq_output_0/output_high" type="Const" version="opset1">
-			<data element_type="f32" shape="" offset="172440" size="4" />
+		<layer id="199" name="/model/up2/Resize/fq_output_0/output_high" type="Const" version="opset1">
+			<data element_type="f32" shape="" offset="168604" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
 		</layer>
-		<layer id="192" name="/model/up2/Resize/fq_output_0" type="FakeQuantize" version="opset1">
+		<layer id="200" name="/model/up2/Resize/fq_output_0" type="FakeQuantize" version="opset1">
 			<data levels="256" auto_broadcast="numpy" />
 			<input>
 				<port id="0" precision="FP32">
@@ -2762,8 +2864,8 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="193" name="Constant_202676" type="Const" version="opset1">
-			<data element_type="i8" shape="48, 96, 3, 3" offset="172472" size="41472" />
+		<layer id="201" name="Constant_31444" type="Const" version="opset1">
+			<data element_type="i8" shape="48, 96, 3, 3" offset="168632" size="41472" />
 			<output>
 				<port id="0" precision="I8">
 					<dim>48</dim>
@@ -2773,7 +2875,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="194" name="Convert_202677" type="Convert" version="opset1">
+		<layer id="202" name="Convert_31445" type="Convert" version="opset1">
 			<data destination_type="f32" />
 			<input>
 				<port id="0" precision="I8">
@@ -2792,8 +2894,8 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="195" name="Constant_202678" type="Const" version="opset1">
-			<data element_type="f32" shape="48, 1, 1, 1" offset="213944" size="192" />
+		<layer id="203" name="Constant_31446" type="Const" version="opset1">
+			<data element_type="f32" shape="48, 1, 1, 1" offset="210104" size="192" />
 			<output>
 				<port id="0" precision="FP32">
 					<dim>48</dim>
@@ -2803,7 +2905,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="196" name="/model/up2/reduce/reduce.0/Conv/WithoutBiases/fq_weights_1" type="Multiply" version="opset1">
+		<layer id="204" name="/model/up2/reduce/reduce.0/Conv/WithoutBiases/fq_weights_1" type="Multiply" version="opset1">
 			<data auto_broadcast="numpy" />
 			<input>
 				<port id="0" precision="FP32">
@@ -2828,7 +2930,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="197" name="/model/up2/reduce/reduce.0/Conv/WithoutBiases" type="Convolution" version="opset1">
+		<layer id="205" name="/model/up2/reduce/reduce.0/Conv/WithoutBiases" type="Convolution" version="opset1">
 			<data strides="1, 1" dilations="1, 1" pads_begin="1, 1" pads_end="1, 1" auto_pad="explicit" />
 			<input>
 				<port id="0" precision="FP32">
@@ -2853,15 +2955,15 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="198" name="model.up2.reduce.0.bias" type="Const" version="opset1">
-			<data element_type="f32" shape="48" offset="214136" size="192" />
+		<layer id="206" name="model.up2.reduce.0.bias" type="Const" version="opset1">
+			<data element_type="f32" shape="48" offset="210296" size="192" />
 			<output>
 				<port id="0" precision="FP32" names="model.up2.reduce.0.bias">
 					<dim>48</dim>
 				</port>
 			</output>
 		</layer>
-		<layer id="199" name="Constant_6943" type="Const" version="opset1">
+		<layer id="207" name="Constant_6943" type="Const" version="opset1">
 			<data element_type="i64" shape="1" offset="1184" size="8" />
 			<output>
 				<port id="0" precision="I64">
@@ -2869,7 +2971,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="200" name="ShapeOf_6949" type="ShapeOf" version="opset3">
+		<layer id="208" name="ShapeOf_6949" type="ShapeOf" version="opset3">
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="FP32">
@@ -2882,7 +2984,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="201" name="ShapeOf_6941" type="ShapeOf" version="opset3">
+		<layer id="209" name="ShapeOf_6941" type="ShapeOf" version="opset3">
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="FP32">
@@ -2898,7 +3000,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="202" name="ShapeOf_6942" type="ShapeOf" version="opset3">
+		<layer id="210" name="ShapeOf_6942" type="ShapeOf" version="opset3">
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="I64">
@@ -2911,7 +3013,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="203" name="Constant_6944" type="Const" version="opset1">
+		<layer id="211" name="Constant_6944" type="Const" version="opset1">
 			<data element_type="i64" shape="1" offset="1192" size="8" />
 			<output>
 				<port id="0" precision="I64">
@@ -2919,7 +3021,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="204" name="Subtract_6945" type="Subtract" version="opset1">
+		<layer id="212" name="Subtract_6945" type="Subtract" version="opset1">
 			<data auto_broadcast="numpy" />
 			<input>
 				<port id="0" precision="I64">
@@ -2935,7 +3037,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="205" name="Broadcast_6946" type="Broadcast" version="opset3">
+		<layer id="213" name="Broadcast_6946" type="Broadcast" version="opset3">
 			<data mode="numpy" />
 			<input>
 				<port id="0" precision="I64">
@@ -2951,7 +3053,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="206" name="Concat_6950" type="Concat" version="opset1">
+		<layer id="214" name="Concat_6950" type="Concat" version="opset1">
 			<data axis="0" />
 			<input>
 				<port id="0" precision="I64">
@@ -2970,7 +3072,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="207" name="Reshape_6951" type="Reshape" version="opset1">
+		<layer id="215" name="Reshape_6951" type="Reshape" version="opset1">
 			<data special_zero="false" />
 			<input>
 				<port id="0" precision="FP32">
@@ -2989,7 +3091,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="208" name="/model/up2/reduce/reduce.0/Conv" type="Add" version="opset1">
+		<layer id="216" name="/model/up2/reduce/reduce.0/Conv" type="Add" version="opset1">
 			<data auto_broadcast="numpy" />
 			<input>
 				<port id="0" precision="FP32">
@@ -3014,7 +3116,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="209" name="/model/up2/reduce/reduce.2/Relu" type="ReLU" version="opset1">
+		<layer id="217" name="/model/up2/reduce/reduce.2/Relu" type="ReLU" version="opset1">
 			<input>
 				<port id="0" precision="FP32">
 					<dim>1</dim>
@@ -3032,31 +3134,31 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="210" name="/model/up2/reduce/reduce.2/Relu/fq_output_0/input_low" type="Const" version="opset1">
+		<layer id="218" name="/model/up2/reduce/reduce.2/Relu/fq_output_0/input_low" type="Const" version="opset1">
 			<data element_type="f32" shape="" offset="0" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
 		</layer>
-		<layer id="211" name="/model/up2/reduce/reduce.2/Relu/fq_output_0/input_high" type="Const" version="opset1">
-			<data element_type="f32" shape="" offset="46480" size="4" />
+		<layer id="219" name="/model/up2/reduce/reduce.2/Relu/fq_output_0/input_high" type="Const" version="opset1">
+			<data element_type="f32" shape="" offset="42644" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
 		</layer>
-		<layer id="212" name="/model/up2/reduce/reduce.2/Relu/fq_output_0/output_low" type="Const" version="opset1">
+		<layer id="220" name="/model/up2/reduce/reduce.2/Relu/fq_output_0/output_low" type="Const" version="opset1">
 			<data element_type="f32" shape="" offset="0" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
 		</layer>
-		<layer id="213" name="/model/up2/reduce/reduce.2/Relu/fq_output_0/output_high" type="Const" version="opset1">
-			<data element_type="f32" shape="" offset="46480" size="4" />
+		<layer id="221" name="/model/up2/reduce/reduce.2/Relu/fq_output_0/output_high" type="Const" version="opset1">
+			<data element_type="f32" shape="" offset="42644" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
 		</layer>
-		<layer id="214" name="/model/up2/reduce/reduce.2/Relu/fq_output_0" type="FakeQuantize" version="opset1">
+		<layer id="222" name="/model/up2/reduce/reduce.2/Relu/fq_output_0" type="FakeQuantize" version="opset1">
 			<data levels="256" auto_broadcast="numpy" />
 			<input>
 				<port id="0" precision="FP32">
@@ -3079,7 +3181,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="215" name="/model/up2/Concat_1" type="Concat" version="opset1">
+		<layer id="223" name="/model/up2/Concat_1" type="Concat" version="opset1">
 			<data axis="1" />
 			<input>
 				<port id="0" precision="FP32">
@@ -3104,8 +3206,8 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="216" name="Constant_202680" type="Const" version="opset1">
-			<data element_type="i8" shape="48, 96, 3, 3" offset="214328" size="41472" />
+		<layer id="224" name="Constant_31448" type="Const" version="opset1">
+			<data element_type="i8" shape="48, 96, 3, 3" offset="210488" size="41472" />
 			<output>
 				<port id="0" precision="I8">
 					<dim>48</dim>
@@ -3115,7 +3217,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="217" name="Convert_202681" type="Convert" version="opset1">
+		<layer id="225" name="Convert_31449" type="Convert" version="opset1">
 			<data destination_type="f32" />
 			<input>
 				<port id="0" precision="I8">
@@ -3134,8 +3236,8 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="218" name="Constant_202682" type="Const" version="opset1">
-			<data element_type="f32" shape="48, 1, 1, 1" offset="255800" size="192" />
+		<layer id="226" name="Constant_31450" type="Const" version="opset1">
+			<data element_type="f32" shape="48, 1, 1, 1" offset="251960" size="192" />
 			<output>
 				<port id="0" precision="FP32">
 					<dim>48</dim>
@@ -3145,7 +3247,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="219" name="/model/up2/fuse/fuse.0/fuse.0.0/Conv/WithoutBiases/fq_weights_1" type="Multiply" version="opset1">
+		<layer id="227" name="/model/up2/fuse/fuse.0/fuse.0.0/Conv/WithoutBiases/fq_weights_1" type="Multiply" version="opset1">
 			<data auto_broadcast="numpy" />
 			<input>
 				<port id="0" precision="FP32">
@@ -3170,7 +3272,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="220" name="/model/up2/fuse/fuse.0/fuse.0.0/Conv/WithoutBiases" type="Convolution" version="opset1">
+		<layer id="228" name="/model/up2/fuse/fuse.0/fuse.0.0/Conv/WithoutBiases" type="Convolution" version="opset1">
 			<data strides="1, 1" dilations="1, 1" pads_begin="1, 1" pads_end="1, 1" auto_pad="explicit" />
 			<input>
 				<port id="0" precision="FP32">
@@ -3195,15 +3297,15 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="221" name="model.up2.fuse.0.0.bias" type="Const" version="opset1">
-			<data element_type="f32" shape="48" offset="255992" size="192" />
+		<layer id="229" name="model.up2.fuse.0.0.bias" type="Const" version="opset1">
+			<data element_type="f32" shape="48" offset="252152" size="192" />
 			<output>
 				<port id="0" precision="FP32" names="model.up2.fuse.0.0.bias">
 					<dim>48</dim>
 				</port>
 			</output>
 		</layer>
-		<layer id="222" name="Constant_6960" type="Const" version="opset1">
+		<layer id="230" name="Constant_6960" type="Const" version="opset1">
 			<data element_type="i64" shape="1" offset="1184" size="8" />
 			<output>
 				<port id="0" precision="I64">
@@ -3211,7 +3313,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="223" name="ShapeOf_6966" type="ShapeOf" version="opset3">
+		<layer id="231" name="ShapeOf_6966" type="ShapeOf" version="opset3">
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="FP32">
@@ -3224,7 +3326,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="224" name="ShapeOf_6958" type="ShapeOf" version="opset3">
+		<layer id="232" name="ShapeOf_6958" type="ShapeOf" version="opset3">
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="FP32">
@@ -3240,7 +3342,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="225" name="ShapeOf_6959" type="ShapeOf" version="opset3">
+		<layer id="233" name="ShapeOf_6959" type="ShapeOf" version="opset3">
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="I64">
@@ -3253,7 +3355,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="226" name="Constant_6961" type="Const" version="opset1">
+		<layer id="234" name="Constant_6961" type="Const" version="opset1">
 			<data element_type="i64" shape="1" offset="1192" size="8" />
 			<output>
 				<port id="0" precision="I64">
@@ -3261,7 +3363,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="227" name="Subtract_6962" type="Subtract" version="opset1">
+		<layer id="235" name="Subtract_6962" type="Subtract" version="opset1">
 			<data auto_broadcast="numpy" />
 			<input>
 				<port id="0" precision="I64">
@@ -3277,7 +3379,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="228" name="Broadcast_6963" type="Broadcast" version="opset3">
+		<layer id="236" name="Broadcast_6963" type="Broadcast" version="opset3">
 			<data mode="numpy" />
 			<input>
 				<port id="0" precision="I64">
@@ -3293,7 +3395,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="229" name="Concat_6967" type="Concat" version="opset1">
+		<layer id="237" name="Concat_6967" type="Concat" version="opset1">
 			<data axis="0" />
 			<input>
 				<port id="0" precision="I64">
@@ -3312,7 +3414,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="230" name="Reshape_6968" type="Reshape" version="opset1">
+		<layer id="238" name="Reshape_6968" type="Reshape" version="opset1">
 			<data special_zero="false" />
 			<input>
 				<port id="0" precision="FP32">
@@ -3331,7 +3433,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="231" name="/model/up2/fuse/fuse.0/fuse.0.0/Conv" type="Add" version="opset1">
+		<layer id="239" name="/model/up2/fuse/fuse.0/fuse.0.0/Conv" type="Add" version="opset1">
 			<data auto_broadcast="numpy" />
 			<input>
 				<port id="0" precision="FP32">
@@ -3356,7 +3458,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="232" name="/model/up2/fuse/fuse.0/fuse.0.2/Relu" type="ReLU" version="opset1">
+		<layer id="240" name="/model/up2/fuse/fuse.0/fuse.0.2/Relu" type="ReLU" version="opset1">
 			<input>
 				<port id="0" precision="FP32">
 					<dim>1</dim>
@@ -3374,31 +3476,31 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="233" name="/model/up2/fuse/fuse.0/fuse.0.2/Relu/fq_output_0/input_low" type="Const" version="opset1">
+		<layer id="241" name="/model/up2/fuse/fuse.0/fuse.0.2/Relu/fq_output_0/input_low" type="Const" version="opset1">
 			<data element_type="f32" shape="" offset="0" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
 		</layer>
-		<layer id="234" name="/model/up2/fuse/fuse.0/fuse.0.2/Relu/fq_output_0/input_high" type="Const" version="opset1">
-			<data element_type="f32" shape="" offset="256184" size="4" />
+		<layer id="242" name="/model/up2/fuse/fuse.0/fuse.0.2/Relu/fq_output_0/input_high" type="Const" version="opset1">
+			<data element_type="f32" shape="" offset="252344" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
 		</layer>
-		<layer id="235" name="/model/up2/fuse/fuse.0/fuse.0.2/Relu/fq_output_0/output_low" type="Const" version="opset1">
+		<layer id="243" name="/model/up2/fuse/fuse.0/fuse.0.2/Relu/fq_output_0/output_low" type="Const" version="opset1">
 			<data element_type="f32" shape="" offset="0" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
 		</layer>
-		<layer id="236" name="/model/up2/fuse/fuse.0/fuse.0.2/Relu/fq_output_0/output_high" type="Const" version="opset1">
-			<data element_type="f32" shape="" offset="256184" size="4" />
+		<layer id="244" name="/model/up2/fuse/fuse.0/fuse.0.2/Relu/fq_output_0/output_high" type="Const" version="opset1">
+			<data element_type="f32" shape="" offset="252344" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
 		</layer>
-		<layer id="237" name="/model/up2/fuse/fuse.0/fuse.0.2/Relu/fq_output_0" type="FakeQuantize" version="opset1">
+		<layer id="245" name="/model/up2/fuse/fuse.0/fuse.0.2/Relu/fq_output_0" type="FakeQuantize" version="opset1">
 			<data levels="256" auto_broadcast="numpy" />
 			<input>
 				<port id="0" precision="FP32">
@@ -3421,8 +3523,8 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="238" name="Constant_202684" type="Const" version="opset1">
-			<data element_type="i8" shape="48, 48, 3, 3" offset="256188" size="20736" />
+		<layer id="246" name="Constant_31452" type="Const" version="opset1">
+			<data element_type="i8" shape="48, 48, 3, 3" offset="252348" size="20736" />
 			<output>
 				<port id="0" precision="I8">
 					<dim>48</dim>
@@ -3432,7 +3534,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="239" name="Convert_202685" type="Convert" version="opset1">
+		<layer id="247" name="Convert_31453" type="Convert" version="opset1">
 			<data destination_type="f32" />
 			<input>
 				<port id="0" precision="I8">
@@ -3451,8 +3553,8 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="240" name="Constant_202686" type="Const" version="opset1">
-			<data element_type="f32" shape="48, 1, 1, 1" offset="276924" size="192" />
+		<layer id="248" name="Constant_31454" type="Const" version="opset1">
+			<data element_type="f32" shape="48, 1, 1, 1" offset="273084" size="192" />
 			<output>
 				<port id="0" precision="FP32">
 					<dim>48</dim>
@@ -3462,7 +3564,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="241" name="/model/up2/fuse/fuse.1/fuse.1.0/Conv/WithoutBiases/fq_weights_1" type="Multiply" version="opset1">
+		<layer id="249" name="/model/up2/fuse/fuse.1/fuse.1.0/Conv/WithoutBiases/fq_weights_1" type="Multiply" version="opset1">
 			<data auto_broadcast="numpy" />
 			<input>
 				<port id="0" precision="FP32">
@@ -3487,7 +3589,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="242" name="/model/up2/fuse/fuse.1/fuse.1.0/Conv/WithoutBiases" type="Convolution" version="opset1">
+		<layer id="250" name="/model/up2/fuse/fuse.1/fuse.1.0/Conv/WithoutBiases" type="Convolution" version="opset1">
 			<data strides="1, 1" dilations="1, 1" pads_begin="1, 1" pads_end="1, 1" auto_pad="explicit" />
 			<input>
 				<port id="0" precision="FP32">
@@ -3512,15 +3614,15 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="243" name="model.up2.fuse.1.0.bias" type="Const" version="opset1">
-			<data element_type="f32" shape="48" offset="277116" size="192" />
+		<layer id="251" name="model.up2.fuse.1.0.bias" type="Const" version="opset1">
+			<data element_type="f32" shape="48" offset="273276" size="192" />
 			<output>
 				<port id="0" precision="FP32" names="model.up2.fuse.1.0.bias">
 					<dim>48</dim>
 				</port>
 			</output>
 		</layer>
-		<layer id="244" name="Constant_6976" type="Const" version="opset1">
+		<layer id="252" name="Constant_6976" type="Const" version="opset1">
 			<data element_type="i64" shape="1" offset="1184" size="8" />
 			<output>
 				<port id="0" precision="I64">
@@ -3528,7 +3630,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="245" name="ShapeOf_6982" type="ShapeOf" version="opset3">
+		<layer id="253" name="ShapeOf_6982" type="ShapeOf" version="opset3">
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="FP32">
@@ -3541,7 +3643,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="246" name="ShapeOf_6974" type="ShapeOf" version="opset3">
+		<layer id="254" name="ShapeOf_6974" type="ShapeOf" version="opset3">
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="FP32">
@@ -3557,7 +3659,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="247" name="ShapeOf_6975" type="ShapeOf" version="opset3">
+		<layer id="255" name="ShapeOf_6975" type="ShapeOf" version="opset3">
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="I64">
@@ -3570,7 +3672,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="248" name="Constant_6977" type="Const" version="opset1">
+		<layer id="256" name="Constant_6977" type="Const" version="opset1">
 			<data element_type="i64" shape="1" offset="1192" size="8" />
 			<output>
 				<port id="0" precision="I64">
@@ -3578,7 +3680,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="249" name="Subtract_6978" type="Subtract" version="opset1">
+		<layer id="257" name="Subtract_6978" type="Subtract" version="opset1">
 			<data auto_broadcast="numpy" />
 			<input>
 				<port id="0" precision="I64">
@@ -3594,7 +3696,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="250" name="Broadcast_6979" type="Broadcast" version="opset3">
+		<layer id="258" name="Broadcast_6979" type="Broadcast" version="opset3">
 			<data mode="numpy" />
 			<input>
 				<port id="0" precision="I64">
@@ -3610,7 +3712,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="251" name="Concat_6983" type="Concat" version="opset1">
+		<layer id="259" name="Concat_6983" type="Concat" version="opset1">
 			<data axis="0" />
 			<input>
 				<port id="0" precision="I64">
@@ -3629,7 +3731,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="252" name="Reshape_6984" type="Reshape" version="opset1">
+		<layer id="260" name="Reshape_6984" type="Reshape" version="opset1">
 			<data special_zero="false" />
 			<input>
 				<port id="0" precision="FP32">
@@ -3648,7 +3750,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="253" name="/model/up2/fuse/fuse.1/fuse.1.0/Conv" type="Add" version="opset1">
+		<layer id="261" name="/model/up2/fuse/fuse.1/fuse.1.0/Conv" type="Add" version="opset1">
 			<data auto_broadcast="numpy" />
 			<input>
 				<port id="0" precision="FP32">
@@ -3673,7 +3775,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="254" name="/model/up2/fuse/fuse.1/fuse.1.2/Relu" type="ReLU" version="opset1">
+		<layer id="262" name="/model/up2/fuse/fuse.1/fuse.1.2/Relu" type="ReLU" version="opset1">
 			<input>
 				<port id="0" precision="FP32">
 					<dim>1</dim>
@@ -3691,31 +3793,31 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="255" name="/model/up2/fuse/fuse.1/fuse.1.2/Relu/fq_output_0/input_low" type="Const" version="opset1">
+		<layer id="263" name="/model/up2/fuse/fuse.1/fuse.1.2/Relu/fq_output_0/input_low" type="Const" version="opset1">
 			<data element_type="f32" shape="" offset="0" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
 		</layer>
-		<layer id="256" name="/model/up2/fuse/fuse.1/fuse.1.2/Relu/fq_output_0/input_high" type="Const" version="opset1">
-			<data element_type="f32" shape="" offset="277308" size="4" />
+		<layer id="264" name="/model/up2/fuse/fuse.1/fuse.1.2/Relu/fq_output_0/input_high" type="Const" version="opset1">
+			<data element_type="f32" shape="" offset="273468" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
 		</layer>
-		<layer id="257" name="/model/up2/fuse/fuse.1/fuse.1.2/Relu/fq_output_0/output_low" type="Const" version="opset1">
+		<layer id="265" name="/model/up2/fuse/fuse.1/fuse.1.2/Relu/fq_output_0/output_low" type="Const" version="opset1">
 			<data element_type="f32" shape="" offset="0" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
 		</layer>
-		<layer id="258" name="/model/up2/fuse/fuse.1/fuse.1.2/Relu/fq_output_0/output_high" type="Const" version="opset1">
-			<data element_type="f32" shape="" offset="277308" size="4" />
+		<layer id="266" name="/model/up2/fuse/fuse.1/fuse.1.2/Relu/fq_output_0/output_high" type="Const" version="opset1">
+			<data element_type="f32" shape="" offset="273468" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
 		</layer>
-		<layer id="259" name="/model/up2/fuse/fuse.1/fuse.1.2/Relu/fq_output_0" type="FakeQuantize" version="opset1">
+		<layer id="267" name="/model/up2/fuse/fuse.1/fuse.1.2/Relu/fq_output_0" type="FakeQuantize" version="opset1">
 			<data levels="256" auto_broadcast="numpy" />
 			<input>
 				<port id="0" precision="FP32">
@@ -3738,7 +3840,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="260" name="/model/up1/Shape" type="ShapeOf" version="opset3">
+		<layer id="268" name="/model/up1/Shape" type="ShapeOf" version="opset3">
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="FP32">
@@ -3754,15 +3856,15 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="261" name="/model/up1/Constant_1" type="Const" version="opset1">
-			<data element_type="i64" shape="1" offset="172448" size="8" />
+		<layer id="269" name="/model/up1/Constant_1" type="Const" version="opset1">
+			<data element_type="i64" shape="1" offset="168608" size="8" />
 			<output>
 				<port id="0" precision="I64" names="/model/up1/Constant_1_output_0">
 					<dim>1</dim>
 				</port>
 			</output>
 		</layer>
-		<layer id="262" name="/model/up1/Constant_2" type="Const" version="opset1">
+		<layer id="270" name="/model/up1/Constant_2" type="Const" version="opset1">
 			<data element_type="i64" shape="1" offset="1192" size="8" />
 			<output>
 				<port id="0" precision="I64" names="/model/up1/Constant_2_output_0">
@@ -3770,7 +3872,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="263" name="Constant_6991" type="Const" version="opset1">
+		<layer id="271" name="Constant_6991" type="Const" version="opset1">
 			<data element_type="i64" shape="1" offset="1184" size="8" />
 			<output>
 				<port id="0" precision="I64">
@@ -3778,7 +3880,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="264" name="ShapeOf_6992" type="ShapeOf" version="opset3">
+		<layer id="272" name="ShapeOf_6992" type="ShapeOf" version="opset3">
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="I64">
@@ -3791,7 +3893,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="265" name="Broadcast_6993" type="Broadcast" version="opset3">
+		<layer id="273" name="Broadcast_6993" type="Broadcast" version="opset3">
 			<data mode="numpy" />
 			<input>
 				<port id="0" precision="I64">
@@ -3807,15 +3909,15 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="266" name="/model/up1/Constant" type="Const" version="opset1">
-			<data element_type="i64" shape="1" offset="172448" size="8" />
+		<layer id="274" name="/model/up1/Constant" type="Const" version="opset1">
+			<data element_type="i64" shape="1" offset="168608" size="8" />
 			<output>
 				<port id="0" precision="I64" names="/model/up1/Constant_output_0">
 					<dim>1</dim>
 				</port>
 			</output>
 		</layer>
-		<layer id="267" name="/model/up1/Slice" type="Slice" version="opset8">
+		<layer id="275" name="/model/up1/Slice" type="Slice" version="opset8">
 			<input>
 				<port id="0" precision="I64">
 					<dim>4</dim>
@@ -3839,15 +3941,15 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="268" name="/model/up1/Constant_3" type="Const" version="opset1">
-			<data element_type="i64" shape="2" offset="277312" size="16" />
+		<layer id="276" name="/model/up1/Constant_3" type="Const" version="opset1">
+			<data element_type="i64" shape="2" offset="273472" size="16" />
 			<output>
 				<port id="0" precision="I64" names="/model/up1/Constant_3_output_0">
 					<dim>2</dim>
 				</port>
 			</output>
 		</layer>
-		<layer id="269" name="/model/up1/Concat" type="Concat" version="opset1">
+		<layer id="277" name="/model/up1/Concat" type="Concat" version="opset1">
 			<data axis="0" />
 			<input>
 				<port id="0" precision="I64">
@@ -3863,7 +3965,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="270" name="/model/up1/Resize" type="Interpolate" version="opset11">
+		<layer id="278" name="/model/up1/Resize" type="Interpolate" version="opset11">
 			<data mode="nearest" shape_calculation_mode="sizes" coordinate_transformation_mode="asymmetric" nearest_mode="floor" antialias="false" pads_begin="0, 0, 0, 0" pads_end="0, 0, 0, 0" cube_coeff="-0.75" />
 			<input>
 				<port id="0" precision="FP32">
@@ -3885,31 +3987,31 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="271" name="/model/up1/Resize/fq_output_0/input_low" type="Const" version="opset1">
+		<layer id="279" name="/model/up1/Resize/fq_output_0/input_low" type="Const" version="opset1">
 			<data element_type="f32" shape="" offset="0" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
 		</layer>
-		<layer id="272" name="/model/up1/Resize/fq_output_0/input_high" type="Const" version="opset1">
-			<data element_type="f32" shape="" offset="277308" size="4" />
+		<layer id="280" name="/model/up1/Resize/fq_output_0/input_high" type="Const" version="opset1">
+			<data element_type="f32" shape="" offset="273468" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
 		</layer>
-		<layer id="273" name="/model/up1/Resize/fq_output_0/output_low" type="Const" version="opset1">
+		<layer id="281" name="/model/up1/Resize/fq_output_0/output_low" type="Const" version="opset1">
 			<data element_type="f32" shape="" offset="0" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
 		</layer>
-		<layer id="274" name="/model/up1/Resize/fq_output_0/output_high" type="Const" version="opset1">
-			<data element_type="f32" shape="" offset="277308" size="4" />
+		<layer id="282" name="/model/up1/Resize/fq_output_0/output_high" type="Const" version="opset1">
+			<data element_type="f32" shape="" offset="273468" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
 		</layer>
-		<layer id="275" name="/model/up1/Resize/fq_output_0" type="FakeQuantize" version="opset1">
+		<layer id="283" name="/model/up1/Resize/fq_output_0" type="FakeQuantize" version="opset1">
 			<data levels="256" auto_broadcast="numpy" />
 			<input>
 				<port id="0" precision="FP32">
@@ -3932,8 +4034,8 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="276" name="Constant_202688" type="Const" version="opset1">
-			<data element_type="i8" shape="24, 48, 3, 3" offset="277328" size="10368" />
+		<layer id="284" name="Constant_31456" type="Const" version="opset1">
+			<data element_type="i8" shape="24, 48, 3, 3" offset="273488" size="10368" />
 			<output>
 				<port id="0" precision="I8">
 					<dim>24</dim>
@@ -3943,7 +4045,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="277" name="Convert_202689" type="Convert" version="opset1">
+		<layer id="285" name="Convert_31457" type="Convert" version="opset1">
 			<data destination_type="f32" />
 			<input>
 				<port id="0" precision="I8">
@@ -3962,8 +4064,8 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="278" name="Constant_202690" type="Const" version="opset1">
-			<data element_type="f32" shape="24, 1, 1, 1" offset="287696" size="96" />
+		<layer id="286" name="Constant_31458" type="Const" version="opset1">
+			<data element_type="f32" shape="24, 1, 1, 1" offset="283856" size="96" />
 			<output>
 				<port id="0" precision="FP32">
 					<dim>24</dim>
@@ -3973,7 +4075,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="279" name="/model/up1/reduce/reduce.0/Conv/WithoutBiases/fq_weights_1" type="Multiply" version="opset1">
+		<layer id="287" name="/model/up1/reduce/reduce.0/Conv/WithoutBiases/fq_weights_1" type="Multiply" version="opset1">
 			<data auto_broadcast="numpy" />
 			<input>
 				<port id="0" precision="FP32">
@@ -3998,7 +4100,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="280" name="/model/up1/reduce/reduce.0/Conv/WithoutBiases" type="Convolution" version="opset1">
+		<layer id="288" name="/model/up1/reduce/reduce.0/Conv/WithoutBiases" type="Convolution" version="opset1">
 			<data strides="1, 1" dilations="1, 1" pads_begin="1, 1" pads_end="1, 1" auto_pad="explicit" />
 			<input>
 				<port id="0" precision="FP32">
@@ -4023,15 +4125,15 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="281" name="model.up1.reduce.0.bias" type="Const" version="opset1">
-			<data element_type="f32" shape="24" offset="287792" size="96" />
+		<layer id="289" name="model.up1.reduce.0.bias" type="Const" version="opset1">
+			<data element_type="f32" shape="24" offset="283952" size="96" />
 			<output>
 				<port id="0" precision="FP32" names="model.up1.reduce.0.bias">
 					<dim>24</dim>
 				</port>
 			</output>
 		</layer>
-		<layer id="282" name="Constant_7010" type="Const" version="opset1">
+		<layer id="290" name="Constant_7010" type="Const" version="opset1">
 			<data element_type="i64" shape="1" offset="1184" size="8" />
 			<output>
 				<port id="0" precision="I64">
@@ -4039,7 +4141,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="283" name="ShapeOf_7016" type="ShapeOf" version="opset3">
+		<layer id="291" name="ShapeOf_7016" type="ShapeOf" version="opset3">
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="FP32">
@@ -4052,7 +4154,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="284" name="ShapeOf_7008" type="ShapeOf" version="opset3">
+		<layer id="292" name="ShapeOf_7008" type="ShapeOf" version="opset3">
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="FP32">
@@ -4068,7 +4170,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="285" name="ShapeOf_7009" type="ShapeOf" version="opset3">
+		<layer id="293" name="ShapeOf_7009" type="ShapeOf" version="opset3">
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="I64">
@@ -4081,7 +4183,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="286" name="Constant_7011" type="Const" version="opset1">
+		<layer id="294" name="Constant_7011" type="Const" version="opset1">
 			<data element_type="i64" shape="1" offset="1192" size="8" />
 			<output>
 				<port id="0" precision="I64">
@@ -4089,7 +4191,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="287" name="Subtract_7012" type="Subtract" version="opset1">
+		<layer id="295" name="Subtract_7012" type="Subtract" version="opset1">
 			<data auto_broadcast="numpy" />
 			<input>
 				<port id="0" precision="I64">
@@ -4105,7 +4207,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="288" name="Broadcast_7013" type="Broadcast" version="opset3">
+		<layer id="296" name="Broadcast_7013" type="Broadcast" version="opset3">
 			<data mode="numpy" />
 			<input>
 				<port id="0" precision="I64">
@@ -4121,7 +4223,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="289" name="Concat_7017" type="Concat" version="opset1">
+		<layer id="297" name="Concat_7017" type="Concat" version="opset1">
 			<data axis="0" />
 			<input>
 				<port id="0" precision="I64">
@@ -4140,7 +4242,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="290" name="Reshape_7018" type="Reshape" version="opset1">
+		<layer id="298" name="Reshape_7018" type="Reshape" version="opset1">
 			<data special_zero="false" />
 			<input>
 				<port id="0" precision="FP32">
@@ -4159,7 +4261,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="291" name="/model/up1/reduce/reduce.0/Conv" type="Add" version="opset1">
+		<layer id="299" name="/model/up1/reduce/reduce.0/Conv" type="Add" version="opset1">
 			<data auto_broadcast="numpy" />
 			<input>
 				<port id="0" precision="FP32">
@@ -4184,7 +4286,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="292" name="/model/up1/reduce/reduce.2/Relu" type="ReLU" version="opset1">
+		<layer id="300" name="/model/up1/reduce/reduce.2/Relu" type="ReLU" version="opset1">
 			<input>
 				<port id="0" precision="FP32">
 					<dim>1</dim>
@@ -4202,31 +4304,31 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="293" name="/model/up1/reduce/reduce.2/Relu/fq_output_0/input_low" type="Const" version="opset1">
+		<layer id="301" name="/model/up1/reduce/reduce.2/Relu/fq_output_0/input_low" type="Const" version="opset1">
 			<data element_type="f32" shape="" offset="0" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
 		</layer>
-		<layer id="294" name="/model/up1/reduce/reduce.2/Relu/fq_output_0/input_high" type="Const" version="opset1">
-			<data element_type="f32" shape="" offset="14600" size="4" />
+		<layer id="302" name="/model/up1/reduce/reduce.2/Relu/fq_output_0/input_high" type="Const" version="opset1">
+			<data element_type="f32" shape="" offset="10764" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
 		</layer>
-		<layer id="295" name="/model/up1/reduce/reduce.2/Relu/fq_output_0/output_low" type="Const" version="opset1">
+		<layer id="303" name="/model/up1/reduce/reduce.2/Relu/fq_output_0/output_low" type="Const" version="opset1">
 			<data element_type="f32" shape="" offset="0" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
 		</layer>
-		<layer id="296" name="/model/up1/reduce/reduce.2/Relu/fq_output_0/output_high" type="Const" version="opset1">
-			<data element_type="f32" shape="" offset="14600" size="4" />
+		<layer id="304" name="/model/up1/reduce/reduce.2/Relu/fq_output_0/output_high" type="Const" version="opset1">
+			<data element_type="f32" shape="" offset="10764" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
 		</layer>
-		<layer id="297" name="/model/up1/reduce/reduce.2/Relu/fq_output_0" type="FakeQuantize" version="opset1">
+		<layer id="305" name="/model/up1/reduce/reduce.2/Relu/fq_output_0" type="FakeQuantize" version="opset1">
 			<data levels="256" auto_broadcast="numpy" />
 			<input>
 				<port id="0" precision="FP32">
@@ -4249,7 +4351,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="298" name="/model/up1/Concat_1" type="Concat" version="opset1">
+		<layer id="306" name="/model/up1/Concat_1" type="Concat" version="opset1">
 			<data axis="1" />
 			<input>
 				<port id="0" precision="FP32">
@@ -4274,8 +4376,8 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="299" name="Constant_202692" type="Const" version="opset1">
-			<data element_type="i8" shape="24, 48, 3, 3" offset="287888" size="10368" />
+		<layer id="307" name="Constant_31460" type="Const" version="opset1">
+			<data element_type="i8" shape="24, 48, 3, 3" offset="284048" size="10368" />
 			<output>
 				<port id="0" precision="I8">
 					<dim>24</dim>
@@ -4285,7 +4387,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="300" name="Convert_202693" type="Convert" version="opset1">
+		<layer id="308" name="Convert_31461" type="Convert" version="opset1">
 			<data destination_type="f32" />
 			<input>
 				<port id="0" precision="I8">
@@ -4304,8 +4406,8 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="301" name="Constant_202694" type="Const" version="opset1">
-			<data element_type="f32" shape="24, 1, 1, 1" offset="298256" size="96" />
+		<layer id="309" name="Constant_31462" type="Const" version="opset1">
+			<data element_type="f32" shape="24, 1, 1, 1" offset="294416" size="96" />
 			<output>
 				<port id="0" precision="FP32">
 					<dim>24</dim>
@@ -4315,7 +4417,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="302" name="/model/up1/fuse/fuse.0/fuse.0.0/Conv/WithoutBiases/fq_weights_1" type="Multiply" version="opset1">
+		<layer id="310" name="/model/up1/fuse/fuse.0/fuse.0.0/Conv/WithoutBiases/fq_weights_1" type="Multiply" version="opset1">
 			<data auto_broadcast="numpy" />
 			<input>
 				<port id="0" precision="FP32">
@@ -4340,7 +4442,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="303" name="/model/up1/fuse/fuse.0/fuse.0.0/Conv/WithoutBiases" type="Convolution" version="opset1">
+		<layer id="311" name="/model/up1/fuse/fuse.0/fuse.0.0/Conv/WithoutBiases" type="Convolution" version="opset1">
 			<data strides="1, 1" dilations="1, 1" pads_begin="1, 1" pads_end="1, 1" auto_pad="explicit" />
 			<input>
 				<port id="0" precision="FP32">
@@ -4365,15 +4467,15 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="304" name="model.up1.fuse.0.0.bias" type="Const" version="opset1">
-			<data element_type="f32" shape="24" offset="298352" size="96" />
+		<layer id="312" name="model.up1.fuse.0.0.bias" type="Const" version="opset1">
+			<data element_type="f32" shape="24" offset="294512" size="96" />
 			<output>
 				<port id="0" precision="FP32" names="model.up1.fuse.0.0.bias">
 					<dim>24</dim>
 				</port>
 			</output>
 		</layer>
-		<layer id="305" name="Constant_7027" type="Const" version="opset1">
+		<layer id="313" name="Constant_7027" type="Const" version="opset1">
 			<data element_type="i64" shape="1" offset="1184" size="8" />
 			<output>
 				<port id="0" precision="I64">
@@ -4381,7 +4483,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="306" name="ShapeOf_7033" type="ShapeOf" version="opset3">
+		<layer id="314" name="ShapeOf_7033" type="ShapeOf" version="opset3">
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="FP32">
@@ -4394,7 +4496,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="307" name="ShapeOf_7025" type="ShapeOf" version="opset3">
+		<layer id="315" name="ShapeOf_7025" type="ShapeOf" version="opset3">
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="FP32">
@@ -4410,7 +4512,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="308" name="ShapeOf_7026" type="ShapeOf" version="opset3">
+		<layer id="316" name="ShapeOf_7026" type="ShapeOf" version="opset3">
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="I64">
@@ -4423,7 +4525,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="309" name="Constant_7028" type="Const" version="opset1">
+		<layer id="317" name="Constant_7028" type="Const" version="opset1">
 			<data element_type="i64" shape="1" offset="1192" size="8" />
 			<output>
 				<port id="0" precision="I64">
@@ -4431,7 +4533,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="310" name="Subtract_7029" type="Subtract" version="opset1">
+		<layer id="318" name="Subtract_7029" type="Subtract" version="opset1">
 			<data auto_broadcast="numpy" />
 			<input>
 				<port id="0" precision="I64">
@@ -4447,7 +4549,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="311" name="Broadcast_7030" type="Broadcast" version="opset3">
+		<layer id="319" name="Broadcast_7030" type="Broadcast" version="opset3">
 			<data mode="numpy" />
 			<input>
 				<port id="0" precision="I64">
@@ -4463,7 +4565,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="312" name="Concat_7034" type="Concat" version="opset1">
+		<layer id="320" name="Concat_7034" type="Concat" version="opset1">
 			<data axis="0" />
 			<input>
 				<port id="0" precision="I64">
@@ -4482,7 +4584,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="313" name="Reshape_7035" type="Reshape" version="opset1">
+		<layer id="321" name="Reshape_7035" type="Reshape" version="opset1">
 			<data special_zero="false" />
 			<input>
 				<port id="0" precision="FP32">
@@ -4501,7 +4603,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="314" name="/model/up1/fuse/fuse.0/fuse.0.0/Conv" type="Add" version="opset1">
+		<layer id="322" name="/model/up1/fuse/fuse.0/fuse.0.0/Conv" type="Add" version="opset1">
 			<data auto_broadcast="numpy" />
 			<input>
 				<port id="0" precision="FP32">
@@ -4526,7 +4628,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="315" name="/model/up1/fuse/fuse.0/fuse.0.2/Relu" type="ReLU" version="opset1">
+		<layer id="323" name="/model/up1/fuse/fuse.0/fuse.0.2/Relu" type="ReLU" version="opset1">
 			<input>
 				<port id="0" precision="FP32">
 					<dim>1</dim>
@@ -4544,31 +4646,31 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="316" name="/model/up1/fuse/fuse.0/fuse.0.2/Relu/fq_output_0/input_low" type="Const" version="opset1">
+		<layer id="324" name="/model/up1/fuse/fuse.0/fuse.0.2/Relu/fq_output_0/input_low" type="Const" version="opset1">
 			<data element_type="f32" shape="" offset="0" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
 		</layer>
-		<layer id="317" name="/model/up1/fuse/fuse.0/fuse.0.2/Relu/fq_output_0/input_high" type="Const" version="opset1">
-			<data element_type="f32" shape="" offset="298448" size="4" />
+		<layer id="325" name="/model/up1/fuse/fuse.0/fuse.0.2/Relu/fq_output_0/input_high" type="Const" version="opset1">
+			<data element_type="f32" shape="" offset="294608" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
 		</layer>
-		<layer id="318" name="/model/up1/fuse/fuse.0/fuse.0.2/Relu/fq_output_0/output_low" type="Const" version="opset1">
+		<layer id="326" name="/model/up1/fuse/fuse.0/fuse.0.2/Relu/fq_output_0/output_low" type="Const" version="opset1">
 			<data element_type="f32" shape="" offset="0" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
 		</layer>
-		<layer id="319" name="/model/up1/fuse/fuse.0/fuse.0.2/Relu/fq_output_0/output_high" type="Const" version="opset1">
-			<data element_type="f32" shape="" offset="298448" size="4" />
+		<layer id="327" name="/model/up1/fuse/fuse.0/fuse.0.2/Relu/fq_output_0/output_high" type="Const" version="opset1">
+			<data element_type="f32" shape="" offset="294608" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
 		</layer>
-		<layer id="320" name="/model/up1/fuse/fuse.0/fuse.0.2/Relu/fq_output_0" type="FakeQuantize" version="opset1">
+		<layer id="328" name="/model/up1/fuse/fuse.0/fuse.0.2/Relu/fq_output_0" type="FakeQuantize" version="opset1">
 			<data levels="256" auto_broadcast="numpy" />
 			<input>
 				<port id="0" precision="FP32">
@@ -4591,8 +4693,8 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="321" name="Constant_202696" type="Const" version="opset1">
-			<data element_type="i8" shape="24, 24, 3, 3" offset="298452" size="5184" />
+		<layer id="329" name="Constant_31464" type="Const" version="opset1">
+			<data element_type="i8" shape="24, 24, 3, 3" offset="294612" size="5184" />
 			<output>
 				<port id="0" precision="I8">
 					<dim>24</dim>
@@ -4602,7 +4704,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="322" name="Convert_202697" type="Convert" version="opset1">
+		<layer id="330" name="Convert_31465" type="Convert" version="opset1">
 			<data destination_type="f32" />
 			<input>
 				<port id="0" precision="I8">
@@ -4621,8 +4723,8 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="323" name="Constant_202698" type="Const" version="opset1">
-			<data element_type="f32" shape="24, 1, 1, 1" offset="303636" size="96" />
+		<layer id="331" name="Constant_31466" type="Const" version="opset1">
+			<data element_type="f32" shape="24, 1, 1, 1" offset="299796" size="96" />
 			<output>
 				<port id="0" precision="FP32">
 					<dim>24</dim>
@@ -4632,7 +4734,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="324" name="/model/up1/fuse/fuse.1/fuse.1.0/Conv/WithoutBiases/fq_weights_1" type="Multiply" version="opset1">
+		<layer id="332" name="/model/up1/fuse/fuse.1/fuse.1.0/Conv/WithoutBiases/fq_weights_1" type="Multiply" version="opset1">
 			<data auto_broadcast="numpy" />
 			<input>
 				<port id="0" precision="FP32">
@@ -4657,7 +4759,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="325" name="/model/up1/fuse/fuse.1/fuse.1.0/Conv/WithoutBiases" type="Convolution" version="opset1">
+		<layer id="333" name="/model/up1/fuse/fuse.1/fuse.1.0/Conv/WithoutBiases" type="Convolution" version="opset1">
 			<data strides="1, 1" dilations="1, 1" pads_begin="1, 1" pads_end="1, 1" auto_pad="explicit" />
 			<input>
 				<port id="0" precision="FP32">
@@ -4682,15 +4784,15 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="326" name="model.up1.fuse.1.0.bias" type="Const" version="opset1">
-			<data element_type="f32" shape="24" offset="303732" size="96" />
+		<layer id="334" name="model.up1.fuse.1.0.bias" type="Const" version="opset1">
+			<data element_type="f32" shape="24" offset="299892" size="96" />
 			<output>
 				<port id="0" precision="FP32" names="model.up1.fuse.1.0.bias">
 					<dim>24</dim>
 				</port>
 			</output>
 		</layer>
-		<layer id="327" name="Constant_7043" type="Const" version="opset1">
+		<layer id="335" name="Constant_7043" type="Const" version="opset1">
 			<data element_type="i64" shape="1" offset="1184" size="8" />
 			<output>
 				<port id="0" precision="I64">
@@ -4698,7 +4800,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="328" name="ShapeOf_7049" type="ShapeOf" version="opset3">
+		<layer id="336" name="ShapeOf_7049" type="ShapeOf" version="opset3">
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="FP32">
@@ -4711,7 +4813,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="329" name="ShapeOf_7041" type="ShapeOf" version="opset3">
+		<layer id="337" name="ShapeOf_7041" type="ShapeOf" version="opset3">
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="FP32">
@@ -4727,7 +4829,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="330" name="ShapeOf_7042" type="ShapeOf" version="opset3">
+		<layer id="338" name="ShapeOf_7042" type="ShapeOf" version="opset3">
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="I64">
@@ -4740,7 +4842,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="331" name="Constant_7044" type="Const" version="opset1">
+		<layer id="339" name="Constant_7044" type="Const" version="opset1">
 			<data element_type="i64" shape="1" offset="1192" size="8" />
 			<output>
 				<port id="0" precision="I64">
@@ -4748,7 +4850,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="332" name="Subtract_7045" type="Subtract" version="opset1">
+		<layer id="340" name="Subtract_7045" type="Subtract" version="opset1">
 			<data auto_broadcast="numpy" />
 			<input>
 				<port id="0" precision="I64">
@@ -4764,7 +4866,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="333" name="Broadcast_7046" type="Broadcast" version="opset3">
+		<layer id="341" name="Broadcast_7046" type="Broadcast" version="opset3">
 			<data mode="numpy" />
 			<input>
 				<port id="0" precision="I64">
@@ -4780,7 +4882,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="334" name="Concat_7050" type="Concat" version="opset1">
+		<layer id="342" name="Concat_7050" type="Concat" version="opset1">
 			<data axis="0" />
 			<input>
 				<port id="0" precision="I64">
@@ -4799,7 +4901,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="335" name="Reshape_7051" type="Reshape" version="opset1">
+		<layer id="343" name="Reshape_7051" type="Reshape" version="opset1">
 			<data special_zero="false" />
 			<input>
 				<port id="0" precision="FP32">
@@ -4818,7 +4920,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="336" name="/model/up1/fuse/fuse.1/fuse.1.0/Conv" type="Add" version="opset1">
+		<layer id="344" name="/model/up1/fuse/fuse.1/fuse.1.0/Conv" type="Add" version="opset1">
 			<data auto_broadcast="numpy" />
 			<input>
 				<port id="0" precision="FP32">
@@ -4843,7 +4945,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="337" name="/model/up1/fuse/fuse.1/fuse.1.2/Relu" type="ReLU" version="opset1">
+		<layer id="345" name="/model/up1/fuse/fuse.1/fuse.1.2/Relu" type="ReLU" version="opset1">
 			<input>
 				<port id="0" precision="FP32">
 					<dim>1</dim>
@@ -4861,31 +4963,31 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="338" name="/model/up1/fuse/fuse.1/fuse.1.2/Relu/fq_output_0/input_low" type="Const" version="opset1">
+		<layer id="346" name="/model/up1/fuse/fuse.1/fuse.1.2/Relu/fq_output_0/input_low" type="Const" version="opset1">
 			<data element_type="f32" shape="" offset="0" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
 		</layer>
-		<layer id="339" name="/model/up1/fuse/fuse.1/fuse.1.2/Relu/fq_output_0/input_high" type="Const" version="opset1">
-			<data element_type="f32" shape="" offset="303828" size="4" />
+		<layer id="347" name="/model/up1/fuse/fuse.1/fuse.1.2/Relu/fq_output_0/input_high" type="Const" version="opset1">
+			<data element_type="f32" shape="" offset="299988" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
 		</layer>
-		<layer id="340" name="/model/up1/fuse/fuse.1/fuse.1.2/Relu/fq_output_0/output_low" type="Const" version="opset1">
+		<layer id="348" name="/model/up1/fuse/fuse.1/fuse.1.2/Relu/fq_output_0/output_low" type="Const" version="opset1">
 			<data element_type="f32" shape="" offset="0" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
 		</layer>
-		<layer id="341" name="/model/up1/fuse/fuse.1/fuse.1.2/Relu/fq_output_0/output_high" type="Const" version="opset1">
-			<data element_type="f32" shape="" offset="303828" size="4" />
+		<layer id="349" name="/model/up1/fuse/fuse.1/fuse.1.2/Relu/fq_output_0/output_high" type="Const" version="opset1">
+			<data element_type="f32" shape="" offset="299988" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
 		</layer>
-		<layer id="342" name="/model/up1/fuse/fuse.1/fuse.1.2/Relu/fq_output_0" type="FakeQuantize" version="opset1">
+		<layer id="350" name="/model/up1/fuse/fuse.1/fuse.1.2/Relu/fq_output_0" type="FakeQuantize" version="opset1">
 			<data levels="256" auto_broadcast="numpy" />
 			<input>
 				<port id="0" precision="FP32">
@@ -4908,7 +5010,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="343" name="/model/up0/Shape" type="ShapeOf" version="opset3">
+		<layer id="351" name="/model/up0/Shape" type="ShapeOf" version="opset3">
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="FP32">
@@ -4924,15 +5026,15 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="344" name="/model/up0/Constant_1" type="Const" version="opset1">
-			<data element_type="i64" shape="1" offset="172448" size="8" />
+		<layer id="352" name="/model/up0/Constant_1" type="Const" version="opset1">
+			<data element_type="i64" shape="1" offset="168608" size="8" />
 			<output>
 				<port id="0" precision="I64" names="/model/up0/Constant_1_output_0">
 					<dim>1</dim>
 				</port>
 			</output>
 		</layer>
-		<layer id="345" name="/model/up0/Constant_2" type="Const" version="opset1">
+		<layer id="353" name="/model/up0/Constant_2" type="Const" version="opset1">
 			<data element_type="i64" shape="1" offset="1192" size="8" />
 			<output>
 				<port id="0" precision="I64" names="/model/up0/Constant_2_output_0">
@@ -4940,7 +5042,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="346" name="Constant_7058" type="Const" version="opset1">
+		<layer id="354" name="Constant_7058" type="Const" version="opset1">
 			<data element_type="i64" shape="1" offset="1184" size="8" />
 			<output>
 				<port id="0" precision="I64">
@@ -4948,7 +5050,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="347" name="ShapeOf_7059" type="ShapeOf" version="opset3">
+		<layer id="355" name="ShapeOf_7059" type="ShapeOf" version="opset3">
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="I64">
@@ -4961,7 +5063,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="348" name="Broadcast_7060" type="Broadcast" version="opset3">
+		<layer id="356" name="Broadcast_7060" type="Broadcast" version="opset3">
 			<data mode="numpy" />
 			<input>
 				<port id="0" precision="I64">
@@ -4977,15 +5079,15 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="349" name="/model/up0/Constant" type="Const" version="opset1">
-			<data element_type="i64" shape="1" offset="172448" size="8" />
+		<layer id="357" name="/model/up0/Constant" type="Const" version="opset1">
+			<data element_type="i64" shape="1" offset="168608" size="8" />
 			<output>
 				<port id="0" precision="I64" names="/model/up0/Constant_output_0">
 					<dim>1</dim>
 				</port>
 			</output>
 		</layer>
-		<layer id="350" name="/model/up0/Slice" type="Slice" version="opset8">
+		<layer id="358" name="/model/up0/Slice" type="Slice" version="opset8">
 			<input>
 				<port id="0" precision="I64">
 					<dim>4</dim>
@@ -5009,15 +5111,15 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="351" name="/model/up0/Constant_3" type="Const" version="opset1">
-			<data element_type="i64" shape="2" offset="303832" size="16" />
+		<layer id="359" name="/model/up0/Constant_3" type="Const" version="opset1">
+			<data element_type="i64" shape="2" offset="299992" size="16" />
 			<output>
 				<port id="0" precision="I64" names="/model/up0/Constant_3_output_0">
 					<dim>2</dim>
 				</port>
 			</output>
 		</layer>
-		<layer id="352" name="/model/up0/Concat" type="Concat" version="opset1">
+		<layer id="360" name="/model/up0/Concat" type="Concat" version="opset1">
 			<data axis="0" />
 			<input>
 				<port id="0" precision="I64">
@@ -5033,7 +5135,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="353" name="/model/up0/Resize" type="Interpolate" version="opset11">
+		<layer id="361" name="/model/up0/Resize" type="Interpolate" version="opset11">
 			<data mode="nearest" shape_calculation_mode="sizes" coordinate_transformation_mode="asymmetric" nearest_mode="floor" antialias="false" pads_begin="0, 0, 0, 0" pads_end="0, 0, 0, 0" cube_coeff="-0.75" />
 			<input>
 				<port id="0" precision="FP32">
@@ -5055,31 +5157,31 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="354" name="/model/up0/Resize/fq_output_0/input_low" type="Const" version="opset1">
+		<layer id="362" name="/model/up0/Resize/fq_output_0/input_low" type="Const" version="opset1">
 			<data element_type="f32" shape="" offset="0" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
 		</layer>
-		<layer id="355" name="/model/up0/Resize/fq_output_0/input_high" type="Const" version="opset1">
-			<data element_type="f32" shape="" offset="303828" size="4" />
+		<layer id="363" name="/model/up0/Resize/fq_output_0/input_high" type="Const" version="opset1">
+			<data element_type="f32" shape="" offset="299988" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
 		</layer>
-		<layer id="356" name="/model/up0/Resize/fq_output_0/output_low" type="Const" version="opset1">
+		<layer id="364" name="/model/up0/Resize/fq_output_0/output_low" type="Const" version="opset1">
 			<data element_type="f32" shape="" offset="0" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
 		</layer>
-		<layer id="357" name="/model/up0/Resize/fq_output_0/output_high" type="Const" version="opset1">
-			<data element_type="f32" shape="" offset="303828" size="4" />
+		<layer id="365" name="/model/up0/Resize/fq_output_0/output_high" type="Const" version="opset1">
+			<data element_type="f32" shape="" offset="299988" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
 		</layer>
-		<layer id="358" name="/model/up0/Resize/fq_output_0" type="FakeQuantize" version="opset1">
+		<layer id="366" name="/model/up0/Resize/fq_output_0" type="FakeQuantize" version="opset1">
 			<data levels="256" auto_broadcast="numpy" />
 			<input>
 				<port id="0" precision="FP32">
@@ -5102,8 +5204,8 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="359" name="Constant_202700" type="Const" version="opset1">
-			<data element_type="i8" shape="12, 24, 3, 3" offset="303848" size="2592" />
+		<layer id="367" name="Constant_31468" type="Const" version="opset1">
+			<data element_type="i8" shape="12, 24, 3, 3" offset="300008" size="2592" />
 			<output>
 				<port id="0" precision="I8">
 					<dim>12</dim>
@@ -5113,7 +5215,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="360" name="Convert_202701" type="Convert" version="opset1">
+		<layer id="368" name="Convert_31469" type="Convert" version="opset1">
 			<data destination_type="f32" />
 			<input>
 				<port id="0" precision="I8">
@@ -5132,8 +5234,8 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="361" name="Constant_202702" type="Const" version="opset1">
-			<data element_type="f32" shape="12, 1, 1, 1" offset="306440" size="48" />
+		<layer id="369" name="Constant_31470" type="Const" version="opset1">
+			<data element_type="f32" shape="12, 1, 1, 1" offset="302600" size="48" />
 			<output>
 				<port id="0" precision="FP32">
 					<dim>12</dim>
@@ -5143,7 +5245,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="362" name="/model/up0/reduce/reduce.0/Conv/WithoutBiases/fq_weights_1" type="Multiply" version="opset1">
+		<layer id="370" name="/model/up0/reduce/reduce.0/Conv/WithoutBiases/fq_weights_1" type="Multiply" version="opset1">
 			<data auto_broadcast="numpy" />
 			<input>
 				<port id="0" precision="FP32">
@@ -5168,7 +5270,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="363" name="/model/up0/reduce/reduce.0/Conv/WithoutBiases" type="Convolution" version="opset1">
+		<layer id="371" name="/model/up0/reduce/reduce.0/Conv/WithoutBiases" type="Convolution" version="opset1">
 			<data strides="1, 1" dilations="1, 1" pads_begin="1, 1" pads_end="1, 1" auto_pad="explicit" />
 			<input>
 				<port id="0" precision="FP32">
@@ -5193,15 +5295,15 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="364" name="model.up0.reduce.0.bias" type="Const" version="opset1">
-			<data element_type="f32" shape="12" offset="306488" size="48" />
+		<layer id="372" name="model.up0.reduce.0.bias" type="Const" version="opset1">
+			<data element_type="f32" shape="12" offset="302648" size="48" />
 			<output>
 				<port id="0" precision="FP32" names="model.up0.reduce.0.bias">
 					<dim>12</dim>
 				</port>
 			</output>
 		</layer>
-		<layer id="365" name="Constant_7077" type="Const" version="opset1">
+		<layer id="373" name="Constant_7077" type="Const" version="opset1">
 			<data element_type="i64" shape="1" offset="1184" size="8" />
 			<output>
 				<port id="0" precision="I64">
@@ -5209,7 +5311,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="366" name="ShapeOf_7083" type="ShapeOf" version="opset3">
+		<layer id="374" name="ShapeOf_7083" type="ShapeOf" version="opset3">
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="FP32">
@@ -5222,7 +5324,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="367" name="ShapeOf_7075" type="ShapeOf" version="opset3">
+		<layer id="375" name="ShapeOf_7075" type="ShapeOf" version="opset3">
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="FP32">
@@ -5238,7 +5340,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="368" name="ShapeOf_7076" type="ShapeOf" version="opset3">
+		<layer id="376" name="ShapeOf_7076" type="ShapeOf" version="opset3">
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="I64">
@@ -5251,7 +5353,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="369" name="Constant_7078" type="Const" version="opset1">
+		<layer id="377" name="Constant_7078" type="Const" version="opset1">
 			<data element_type="i64" shape="1" offset="1192" size="8" />
 			<output>
 				<port id="0" precision="I64">
@@ -5259,7 +5361,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="370" name="Subtract_7079" type="Subtract" version="opset1">
+		<layer id="378" name="Subtract_7079" type="Subtract" version="opset1">
 			<data auto_broadcast="numpy" />
 			<input>
 				<port id="0" precision="I64">
@@ -5275,7 +5377,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="371" name="Broadcast_7080" type="Broadcast" version="opset3">
+		<layer id="379" name="Broadcast_7080" type="Broadcast" version="opset3">
 			<data mode="numpy" />
 			<input>
 				<port id="0" precision="I64">
@@ -5291,7 +5393,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="372" name="Concat_7084" type="Concat" version="opset1">
+		<layer id="380" name="Concat_7084" type="Concat" version="opset1">
 			<data axis="0" />
 			<input>
 				<port id="0" precision="I64">
@@ -5310,7 +5412,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="373" name="Reshape_7085" type="Reshape" version="opset1">
+		<layer id="381" name="Reshape_7085" type="Reshape" version="opset1">
 			<data special_zero="false" />
 			<input>
 				<port id="0" precision="FP32">
@@ -5329,7 +5431,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="374" name="/model/up0/reduce/reduce.0/Conv" type="Add" version="opset1">
+		<layer id="382" name="/model/up0/reduce/reduce.0/Conv" type="Add" version="opset1">
 			<data auto_broadcast="numpy" />
 			<input>
 				<port id="0" precision="FP32">
@@ -5354,7 +5456,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="375" name="/model/up0/reduce/reduce.2/Relu" type="ReLU" version="opset1">
+		<layer id="383" name="/model/up0/reduce/reduce.2/Relu" type="ReLU" version="opset1">
 			<input>
 				<port id="0" precision="FP32">
 					<dim>1</dim>
@@ -5372,31 +5474,31 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="376" name="/model/up0/reduce/reduce.2/Relu/fq_output_0/input_low" type="Const" version="opset1">
+		<layer id="384" name="/model/up0/reduce/reduce.2/Relu/fq_output_0/input_low" type="Const" version="opset1">
 			<data element_type="f32" shape="" offset="0" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
 		</layer>
-		<layer id="377" name="/model/up0/reduce/reduce.2/Relu/fq_output_0/input_high" type="Const" version="opset1">
-			<data element_type="f32" shape="" offset="6432" size="4" />
+		<layer id="385" name="/model/up0/reduce/reduce.2/Relu/fq_output_0/input_high" type="Const" version="opset1">
+			<data element_type="f32" shape="" offset="2596" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
 		</layer>
-		<layer id="378" name="/model/up0/reduce/reduce.2/Relu/fq_output_0/output_low" type="Const" version="opset1">
+		<layer id="386" name="/model/up0/reduce/reduce.2/Relu/fq_output_0/output_low" type="Const" version="opset1">
 			<data element_type="f32" shape="" offset="0" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
 		</layer>
-		<layer id="379" name="/model/up0/reduce/reduce.2/Relu/fq_output_0/output_high" type="Const" version="opset1">
-			<data element_type="f32" shape="" offset="6432" size="4" />
+		<layer id="387" name="/model/up0/reduce/reduce.2/Relu/fq_output_0/output_high" type="Const" version="opset1">
+			<data element_type="f32" shape="" offset="2596" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
 		</layer>
-		<layer id="380" name="/model/up0/reduce/reduce.2/Relu/fq_output_0" type="FakeQuantize" version="opset1">
+		<layer id="388" name="/model/up0/reduce/reduce.2/Relu/fq_output_0" type="FakeQuantize" version="opset1">
 			<data levels="256" auto_broadcast="numpy" />
 			<input>
 				<port id="0" precision="FP32">
@@ -5419,7 +5521,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="381" name="/model/up0/Concat_1" type="Concat" version="opset1">
+		<layer id="389" name="/model/up0/Concat_1" type="Concat" version="opset1">
 			<data axis="1" />
 			<input>
 				<port id="0" precision="FP32">
@@ -5444,8 +5546,8 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="382" name="Constant_202704" type="Const" version="opset1">
-			<data element_type="i8" shape="12, 24, 3, 3" offset="306536" size="2592" />
+		<layer id="390" name="Constant_31472" type="Const" version="opset1">
+			<data element_type="i8" shape="12, 24, 3, 3" offset="302696" size="2592" />
 			<output>
 				<port id="0" precision="I8">
 					<dim>12</dim>
@@ -5455,7 +5557,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="383" name="Convert_202705" type="Convert" version="opset1">
+		<layer id="391" name="Convert_31473" type="Convert" version="opset1">
 			<data destination_type="f32" />
 			<input>
 				<port id="0" precision="I8">
@@ -5474,8 +5576,8 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="384" name="Constant_202706" type="Const" version="opset1">
-			<data element_type="f32" shape="12, 1, 1, 1" offset="309128" size="48" />
+		<layer id="392" name="Constant_31474" type="Const" version="opset1">
+			<data element_type="f32" shape="12, 1, 1, 1" offset="305288" size="48" />
 			<output>
 				<port id="0" precision="FP32">
 					<dim>12</dim>
@@ -5485,7 +5587,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="385" name="/model/up0/fuse/fuse.0/fuse.0.0/Conv/WithoutBiases/fq_weights_1" type="Multiply" version="opset1">
+		<layer id="393" name="/model/up0/fuse/fuse.0/fuse.0.0/Conv/WithoutBiases/fq_weights_1" type="Multiply" version="opset1">
 			<data auto_broadcast="numpy" />
 			<input>
 				<port id="0" precision="FP32">
@@ -5510,7 +5612,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="386" name="/model/up0/fuse/fuse.0/fuse.0.0/Conv/WithoutBiases" type="Convolution" version="opset1">
+		<layer id="394" name="/model/up0/fuse/fuse.0/fuse.0.0/Conv/WithoutBiases" type="Convolution" version="opset1">
 			<data strides="1, 1" dilations="1, 1" pads_begin="1, 1" pads_end="1, 1" auto_pad="explicit" />
 			<input>
 				<port id="0" precision="FP32">
@@ -5535,15 +5637,15 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="387" name="model.up0.fuse.0.0.bias" type="Const" version="opset1">
-			<data element_type="f32" shape="12" offset="309176" size="48" />
+		<layer id="395" name="model.up0.fuse.0.0.bias" type="Const" version="opset1">
+			<data element_type="f32" shape="12" offset="305336" size="48" />
 			<output>
 				<port id="0" precision="FP32" names="model.up0.fuse.0.0.bias">
 					<dim>12</dim>
 				</port>
 			</output>
 		</layer>
-		<layer id="388" name="Constant_7094" type="Const" version="opset1">
+		<layer id="396" name="Constant_7094" type="Const" version="opset1">
 			<data element_type="i64" shape="1" offset="1184" size="8" />
 			<output>
 				<port id="0" precision="I64">
@@ -5551,7 +5653,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="389" name="ShapeOf_7100" type="ShapeOf" version="opset3">
+		<layer id="397" name="ShapeOf_7100" type="ShapeOf" version="opset3">
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="FP32">
@@ -5564,7 +5666,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="390" name="ShapeOf_7092" type="ShapeOf" version="opset3">
+		<layer id="398" name="ShapeOf_7092" type="ShapeOf" version="opset3">
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="FP32">
@@ -5580,7 +5682,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="391" name="ShapeOf_7093" type="ShapeOf" version="opset3">
+		<layer id="399" name="ShapeOf_7093" type="ShapeOf" version="opset3">
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="I64">
@@ -5593,7 +5695,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="392" name="Constant_7095" type="Const" version="opset1">
+		<layer id="400" name="Constant_7095" type="Const" version="opset1">
 			<data element_type="i64" shape="1" offset="1192" size="8" />
 			<output>
 				<port id="0" precision="I64">
@@ -5601,7 +5703,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="393" name="Subtract_7096" type="Subtract" version="opset1">
+		<layer id="401" name="Subtract_7096" type="Subtract" version="opset1">
 			<data auto_broadcast="numpy" />
 			<input>
 				<port id="0" precision="I64">
@@ -5617,7 +5719,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="394" name="Broadcast_7097" type="Broadcast" version="opset3">
+		<layer id="402" name="Broadcast_7097" type="Broadcast" version="opset3">
 			<data mode="numpy" />
 			<input>
 				<port id="0" precision="I64">
@@ -5633,7 +5735,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="395" name="Concat_7101" type="Concat" version="opset1">
+		<layer id="403" name="Concat_7101" type="Concat" version="opset1">
 			<data axis="0" />
 			<input>
 				<port id="0" precision="I64">
@@ -5652,7 +5754,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="396" name="Reshape_7102" type="Reshape" version="opset1">
+		<layer id="404" name="Reshape_7102" type="Reshape" version="opset1">
 			<data special_zero="false" />
 			<input>
 				<port id="0" precision="FP32">
@@ -5671,7 +5773,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="397" name="/model/up0/fuse/fuse.0/fuse.0.0/Conv" type="Add" version="opset1">
+		<layer id="405" name="/model/up0/fuse/fuse.0/fuse.0.0/Conv" type="Add" version="opset1">
 			<data auto_broadcast="numpy" />
 			<input>
 				<port id="0" precision="FP32">
@@ -5696,7 +5798,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="398" name="/model/up0/fuse/fuse.0/fuse.0.2/Relu" type="ReLU" version="opset1">
+		<layer id="406" name="/model/up0/fuse/fuse.0/fuse.0.2/Relu" type="ReLU" version="opset1">
 			<input>
 				<port id="0" precision="FP32">
 					<dim>1</dim>
@@ -5714,31 +5816,31 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="399" name="/model/up0/fuse/fuse.0/fuse.0.2/Relu/fq_output_0/input_low" type="Const" version="opset1">
+		<layer id="407" name="/model/up0/fuse/fuse.0/fuse.0.2/Relu/fq_output_0/input_low" type="Const" version="opset1">
 			<data element_type="f32" shape="" offset="0" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
 		</layer>
-		<layer id="400" name="/model/up0/fuse/fuse.0/fuse.0.2/Relu/fq_output_0/input_high" type="Const" version="opset1">
-			<data element_type="f32" shape="" offset="309224" size="4" />
+		<layer id="408" name="/model/up0/fuse/fuse.0/fuse.0.2/Relu/fq_output_0/input_high" type="Const" version="opset1">
+			<data element_type="f32" shape="" offset="305384" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
 		</layer>
-		<layer id="401" name="/model/up0/fuse/fuse.0/fuse.0.2/Relu/fq_output_0/output_low" type="Const" version="opset1">
+		<layer id="409" name="/model/up0/fuse/fuse.0/fuse.0.2/Relu/fq_output_0/output_low" type="Const" version="opset1">
 			<data element_type="f32" shape="" offset="0" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
 		</layer>
-		<layer id="402" name="/model/up0/fuse/fuse.0/fuse.0.2/Relu/fq_output_0/output_high" type="Const" version="opset1">
-			<data element_type="f32" shape="" offset="309224" size="4" />
+		<layer id="410" name="/model/up0/fuse/fuse.0/fuse.0.2/Relu/fq_output_0/output_high" type="Const" version="opset1">
+			<data element_type="f32" shape="" offset="305384" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
 		</layer>
-		<layer id="403" name="/model/up0/fuse/fuse.0/fuse.0.2/Relu/fq_output_0" type="FakeQuantize" version="opset1">
+		<layer id="411" name="/model/up0/fuse/fuse.0/fuse.0.2/Relu/fq_output_0" type="FakeQuantize" version="opset1">
 			<data levels="256" auto_broadcast="numpy" />
 			<input>
 				<port id="0" precision="FP32">
@@ -5761,8 +5863,8 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="404" name="Constant_202708" type="Const" version="opset1">
-			<data element_type="i8" shape="12, 12, 3, 3" offset="309228" size="1296" />
+		<layer id="412" name="Constant_31476" type="Const" version="opset1">
+			<data element_type="i8" shape="12, 12, 3, 3" offset="305388" size="1296" />
 			<output>
 				<port id="0" precision="I8">
 					<dim>12</dim>
@@ -5772,7 +5874,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="405" name="Convert_202709" type="Convert" version="opset1">
+		<layer id="413" name="Convert_31477" type="Convert" version="opset1">
 			<data destination_type="f32" />
 			<input>
 				<port id="0" precision="I8">
@@ -5791,8 +5893,8 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="406" name="Constant_202710" type="Const" version="opset1">
-			<data element_type="f32" shape="12, 1, 1, 1" offset="310524" size="48" />
+		<layer id="414" name="Constant_31478" type="Const" version="opset1">
+			<data element_type="f32" shape="12, 1, 1, 1" offset="306684" size="48" />
 			<output>
 				<port id="0" precision="FP32">
 					<dim>12</dim>
@@ -5802,7 +5904,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="407" name="/model/up0/fuse/fuse.1/fuse.1.0/Conv/WithoutBiases/fq_weights_1" type="Multiply" version="opset1">
+		<layer id="415" name="/model/up0/fuse/fuse.1/fuse.1.0/Conv/WithoutBiases/fq_weights_1" type="Multiply" version="opset1">
 			<data auto_broadcast="numpy" />
 			<input>
 				<port id="0" precision="FP32">
@@ -5827,7 +5929,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="408" name="/model/up0/fuse/fuse.1/fuse.1.0/Conv/WithoutBiases" type="Convolution" version="opset1">
+		<layer id="416" name="/model/up0/fuse/fuse.1/fuse.1.0/Conv/WithoutBiases" type="Convolution" version="opset1">
 			<data strides="1, 1" dilations="1, 1" pads_begin="1, 1" pads_end="1, 1" auto_pad="explicit" />
 			<input>
 				<port id="0" precision="FP32">
@@ -5852,15 +5954,15 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="409" name="model.up0.fuse.1.0.bias" type="Const" version="opset1">
-			<data element_type="f32" shape="12" offset="310572" size="48" />
+		<layer id="417" name="model.up0.fuse.1.0.bias" type="Const" version="opset1">
+			<data element_type="f32" shape="12" offset="306732" size="48" />
 			<output>
 				<port id="0" precision="FP32" names="model.up0.fuse.1.0.bias">
 					<dim>12</dim>
 				</port>
 			</output>
 		</layer>
-		<layer id="410" name="Constant_7110" type="Const" version="opset1">
+		<layer id="418" name="Constant_7110" type="Const" version="opset1">
 			<data element_type="i64" shape="1" offset="1184" size="8" />
 			<output>
 				<port id="0" precision="I64">
@@ -5868,7 +5970,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="411" name="ShapeOf_7116" type="ShapeOf" version="opset3">
+		<layer id="419" name="ShapeOf_7116" type="ShapeOf" version="opset3">
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="FP32">
@@ -5881,7 +5983,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="412" name="ShapeOf_7108" type="ShapeOf" version="opset3">
+		<layer id="420" name="ShapeOf_7108" type="ShapeOf" version="opset3">
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="FP32">
@@ -5897,7 +5999,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="413" name="ShapeOf_7109" type="ShapeOf" version="opset3">
+		<layer id="421" name="ShapeOf_7109" type="ShapeOf" version="opset3">
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="I64">
@@ -5910,7 +6012,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="414" name="Constant_7111" type="Const" version="opset1">
+		<layer id="422" name="Constant_7111" type="Const" version="opset1">
 			<data element_type="i64" shape="1" offset="1192" size="8" />
 			<output>
 				<port id="0" precision="I64">
@@ -5918,7 +6020,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="415" name="Subtract_7112" type="Subtract" version="opset1">
+		<layer id="423" name="Subtract_7112" type="Subtract" version="opset1">
 			<data auto_broadcast="numpy" />
 			<input>
 				<port id="0" precision="I64">
@@ -5934,7 +6036,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="416" name="Broadcast_7113" type="Broadcast" version="opset3">
+		<layer id="424" name="Broadcast_7113" type="Broadcast" version="opset3">
 			<data mode="numpy" />
 			<input>
 				<port id="0" precision="I64">
@@ -5950,7 +6052,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="417" name="Concat_7117" type="Concat" version="opset1">
+		<layer id="425" name="Concat_7117" type="Concat" version="opset1">
 			<data axis="0" />
 			<input>
 				<port id="0" precision="I64">
@@ -5969,7 +6071,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="418" name="Reshape_7118" type="Reshape" version="opset1">
+		<layer id="426" name="Reshape_7118" type="Reshape" version="opset1">
 			<data special_zero="false" />
 			<input>
 				<port id="0" precision="FP32">
@@ -5988,7 +6090,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="419" name="/model/up0/fuse/fuse.1/fuse.1.0/Conv" type="Add" version="opset1">
+		<layer id="427" name="/model/up0/fuse/fuse.1/fuse.1.0/Conv" type="Add" version="opset1">
 			<data auto_broadcast="numpy" />
 			<input>
 				<port id="0" precision="FP32">
@@ -6013,7 +6115,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="420" name="/model/up0/fuse/fuse.1/fuse.1.2/Relu" type="ReLU" version="opset1">
+		<layer id="428" name="/model/up0/fuse/fuse.1/fuse.1.2/Relu" type="ReLU" version="opset1">
 			<input>
 				<port id="0" precision="FP32">
 					<dim>1</dim>
@@ -6031,31 +6133,31 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="421" name="/model/up0/fuse/fuse.1/fuse.1.2/Relu/fq_output_0/input_low" type="Const" version="opset1">
+		<layer id="429" name="/model/up0/fuse/fuse.1/fuse.1.2/Relu/fq_output_0/input_low" type="Const" version="opset1">
 			<data element_type="f32" shape="" offset="0" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
 		</layer>
-		<layer id="422" name="/model/up0/fuse/fuse.1/fuse.1.2/Relu/fq_output_0/input_high" type="Const" version="opset1">
-			<data element_type="f32" shape="" offset="310620" size="4" />
+		<layer id="430" name="/model/up0/fuse/fuse.1/fuse.1.2/Relu/fq_output_0/input_high" type="Const" version="opset1">
+			<data element_type="f32" shape="" offset="306780" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
 		</layer>
-		<layer id="423" name="/model/up0/fuse/fuse.1/fuse.1.2/Relu/fq_output_0/output_low" type="Const" version="opset1">
+		<layer id="431" name="/model/up0/fuse/fuse.1/fuse.1.2/Relu/fq_output_0/output_low" type="Const" version="opset1">
 			<data element_type="f32" shape="" offset="0" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
 		</layer>
-		<layer id="424" name="/model/up0/fuse/fuse.1/fuse.1.2/Relu/fq_output_0/output_high" type="Const" version="opset1">
-			<data element_type="f32" shape="" offset="310620" size="4" />
+		<layer id="432" name="/model/up0/fuse/fuse.1/fuse.1.2/Relu/fq_output_0/output_high" type="Const" version="opset1">
+			<data element_type="f32" shape="" offset="306780" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
 		</layer>
-		<layer id="425" name="/model/up0/fuse/fuse.1/fuse.1.2/Relu/fq_output_0" type="FakeQuantize" version="opset1">
+		<layer id="433" name="/model/up0/fuse/fuse.1/fuse.1.2/Relu/fq_output_0" type="FakeQuantize" version="opset1">
 			<data levels="256" auto_broadcast="numpy" />
 			<input>
 				<port id="0" precision="FP32">
@@ -6078,8 +6180,8 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="426" name="Constant_202712" type="Const" version="opset1">
-			<data element_type="i8" shape="16, 12, 1, 1" offset="310624" size="192" />
+		<layer id="434" name="Constant_31480" type="Const" version="opset1">
+			<data element_type="i8" shape="16, 12, 1, 1" offset="306784" size="192" />
 			<output>
 				<port id="0" precision="I8">
 					<dim>16</dim>
@@ -6089,7 +6191,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="427" name="Convert_202713" type="Convert" version="opset1">
+		<layer id="435" name="Convert_31481" type="Convert" version="opset1">
 			<data destination_type="f32" />
 			<input>
 				<port id="0" precision="I8">
@@ -6108,8 +6210,8 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="428" name="Constant_202714" type="Const" version="opset1">
-			<data element_type="f32" shape="16, 1, 1, 1" offset="310816" size="64" />
+		<layer id="436" name="Constant_31482" type="Const" version="opset1">
+			<data element_type="f32" shape="16, 1, 1, 1" offset="306976" size="64" />
 			<output>
 				<port id="0" precision="FP32">
 					<dim>16</dim>
@@ -6119,7 +6221,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="429" name="/cell/Conv/WithoutBiases/fq_weights_1" type="Multiply" version="opset1">
+		<layer id="437" name="/cell/Conv/WithoutBiases/fq_weights_1" type="Multiply" version="opset1">
 			<data auto_broadcast="numpy" />
 			<input>
 				<port id="0" precision="FP32">
@@ -6144,7 +6246,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="430" name="/cell/Conv/WithoutBiases" type="Convolution" version="opset1">
+		<layer id="438" name="/cell/Conv/WithoutBiases" type="Convolution" version="opset1">
 			<data strides="1, 1" dilations="1, 1" pads_begin="0, 0" pads_end="0, 0" auto_pad="explicit" />
 			<input>
 				<port id="0" precision="FP32">
@@ -6169,15 +6271,15 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="431" name="model.point_head.cell.bias" type="Const" version="opset1">
-			<data element_type="f32" shape="16" offset="310880" size="64" />
+		<layer id="439" name="model.point_head.cell.bias" type="Const" version="opset1">
+			<data element_type="f32" shape="16" offset="307040" size="64" />
 			<output>
 				<port id="0" precision="FP32" names="model.point_head.cell.bias">
 					<dim>16</dim>
 				</port>
 			</output>
 		</layer>
-		<layer id="432" name="Constant_7141" type="Const" version="opset1">
+		<layer id="440" name="Constant_7141" type="Const" version="opset1">
 			<data element_type="i64" shape="1" offset="1184" size="8" />
 			<output>
 				<port id="0" precision="I64">
@@ -6185,7 +6287,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="433" name="ShapeOf_7147" type="ShapeOf" version="opset3">
+		<layer id="441" name="ShapeOf_7147" type="ShapeOf" version="opset3">
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="FP32">
@@ -6198,7 +6300,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="434" name="ShapeOf_7139" type="ShapeOf" version="opset3">
+		<layer id="442" name="ShapeOf_7139" type="ShapeOf" version="opset3">
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="FP32">
@@ -6214,7 +6316,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="435" name="ShapeOf_7140" type="ShapeOf" version="opset3">
+		<layer id="443" name="ShapeOf_7140" type="ShapeOf" version="opset3">
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="I64">
@@ -6227,7 +6329,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="436" name="Constant_7142" type="Const" version="opset1">
+		<layer id="444" name="Constant_7142" type="Const" version="opset1">
 			<data element_type="i64" shape="1" offset="1192" size="8" />
 			<output>
 				<port id="0" precision="I64">
@@ -6235,7 +6337,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="437" name="Subtract_7143" type="Subtract" version="opset1">
+		<layer id="445" name="Subtract_7143" type="Subtract" version="opset1">
 			<data auto_broadcast="numpy" />
 			<input>
 				<port id="0" precision="I64">
@@ -6251,7 +6353,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="438" name="Broadcast_7144" type="Broadcast" version="opset3">
+		<layer id="446" name="Broadcast_7144" type="Broadcast" version="opset3">
 			<data mode="numpy" />
 			<input>
 				<port id="0" precision="I64">
@@ -6267,7 +6369,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="439" name="Concat_7148" type="Concat" version="opset1">
+		<layer id="447" name="Concat_7148" type="Concat" version="opset1">
 			<data axis="0" />
 			<input>
 				<port id="0" precision="I64">
@@ -6286,7 +6388,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="440" name="Reshape_7149" type="Reshape" version="opset1">
+		<layer id="448" name="Reshape_7149" type="Reshape" version="opset1">
 			<data special_zero="false" />
 			<input>
 				<port id="0" precision="FP32">
@@ -6305,7 +6407,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="441" name="/cell/Conv" type="Add" version="opset1">
+		<layer id="449" name="/cell/Conv" type="Add" version="opset1">
 			<data auto_broadcast="numpy" />
 			<input>
 				<port id="0" precision="FP32">
@@ -6330,15 +6432,15 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="442" name="Constant_7151" type="Const" version="opset1">
-			<data element_type="i64" shape="4" offset="310944" size="32" />
+		<layer id="450" name="Constant_7151" type="Const" version="opset1">
+			<data element_type="i64" shape="4" offset="307104" size="32" />
 			<output>
 				<port id="0" precision="I64">
 					<dim>4</dim>
 				</port>
 			</output>
 		</layer>
-		<layer id="443" name="cell_term" type="Transpose" version="opset1">
+		<layer id="451" name="cell_term" type="Transpose" version="opset1">
 			<input>
 				<port id="0" precision="FP32">
 					<dim>1</dim>
@@ -6359,8 +6461,8 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="444" name="Constant_202716" type="Const" version="opset1">
-			<data element_type="i8" shape="6, 12, 1, 1" offset="310976" size="72" />
+		<layer id="452" name="Constant_31484" type="Const" version="opset1">
+			<data element_type="i8" shape="6, 12, 1, 1" offset="307136" size="72" />
 			<output>
 				<port id="0" precision="I8">
 					<dim>6</dim>
@@ -6370,7 +6472,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="445" name="Convert_202717" type="Convert" version="opset1">
+		<layer id="453" name="Convert_31485" type="Convert" version="opset1">
 			<data destination_type="f32" />
 			<input>
 				<port id="0" precision="I8">
@@ -6389,8 +6491,8 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="446" name="Constant_202718" type="Const" version="opset1">
-			<data element_type="f32" shape="6, 1, 1, 1" offset="311048" size="24" />
+		<layer id="454" name="Constant_31486" type="Const" version="opset1">
+			<data element_type="f32" shape="6, 1, 1, 1" offset="307208" size="24" />
 			<output>
 				<port id="0" precision="FP32">
 					<dim>6</dim>
@@ -6400,7 +6502,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="447" name="/model/head/Conv/WithoutBiases/fq_weights_1" type="Multiply" version="opset1">
+		<layer id="455" name="/model/head/Conv/WithoutBiases/fq_weights_1" type="Multiply" version="opset1">
 			<data auto_broadcast="numpy" />
 			<input>
 				<port id="0" precision="FP32">
@@ -6425,7 +6527,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="448" name="/model/head/Conv/WithoutBiases" type="Convolution" version="opset1">
+		<layer id="456" name="/model/head/Conv/WithoutBiases" type="Convolution" version="opset1">
 			<data strides="1, 1" dilations="1, 1" pads_begin="0, 0" pads_end="0, 0" auto_pad="explicit" />
 			<input>
 				<port id="0" precision="FP32">
@@ -6450,15 +6552,15 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="449" name="model.head.bias" type="Const" version="opset1">
-			<data element_type="f32" shape="6" offset="311072" size="24" />
+		<layer id="457" name="model.head.bias" type="Const" version="opset1">
+			<data element_type="f32" shape="6" offset="307232" size="24" />
 			<output>
 				<port id="0" precision="FP32" names="model.head.bias">
 					<dim>6</dim>
 				</port>
 			</output>
 		</layer>
-		<layer id="450" name="Constant_7126" type="Const" version="opset1">
+		<layer id="458" name="Constant_7126" type="Const" version="opset1">
 			<data element_type="i64" shape="1" offset="1184" size="8" />
 			<output>
 				<port id="0" precision="I64">
@@ -6466,7 +6568,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="451" name="ShapeOf_7132" type="ShapeOf" version="opset3">
+		<layer id="459" name="ShapeOf_7132" type="ShapeOf" version="opset3">
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="FP32">
@@ -6479,7 +6581,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="452" name="ShapeOf_7124" type="ShapeOf" version="opset3">
+		<layer id="460" name="ShapeOf_7124" type="ShapeOf" version="opset3">
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="FP32">
@@ -6495,7 +6597,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="453" name="ShapeOf_7125" type="ShapeOf" version="opset3">
+		<layer id="461" name="ShapeOf_7125" type="ShapeOf" version="opset3">
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="I64">
@@ -6508,7 +6610,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="454" name="Constant_7127" type="Const" version="opset1">
+		<layer id="462" name="Constant_7127" type="Const" version="opset1">
 			<data element_type="i64" shape="1" offset="1192" size="8" />
 			<output>
 				<port id="0" precision="I64">
@@ -6516,7 +6618,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="455" name="Subtract_7128" type="Subtract" version="opset1">
+		<layer id="463" name="Subtract_7128" type="Subtract" version="opset1">
 			<data auto_broadcast="numpy" />
 			<input>
 				<port id="0" precision="I64">
@@ -6532,7 +6634,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="456" name="Broadcast_7129" type="Broadcast" version="opset3">
+		<layer id="464" name="Broadcast_7129" type="Broadcast" version="opset3">
 			<data mode="numpy" />
 			<input>
 				<port id="0" precision="I64">
@@ -6548,7 +6650,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="457" name="Concat_7133" type="Concat" version="opset1">
+		<layer id="465" name="Concat_7133" type="Concat" version="opset1">
 			<data axis="0" />
 			<input>
 				<port id="0" precision="I64">
@@ -6567,7 +6669,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="458" name="Reshape_7134" type="Reshape" version="opset1">
+		<layer id="466" name="Reshape_7134" type="Reshape" version="opset1">
 			<data special_zero="false" />
 			<input>
 				<port id="0" precision="FP32">
@@ -6586,7 +6688,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="459" name="/model/head/Conv" type="Add" version="opset1">
+		<layer id="467" name="/model/head/Conv" type="Add" version="opset1">
 			<data auto_broadcast="numpy" />
 			<input>
 				<port id="0" precision="FP32">
@@ -6611,7 +6713,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="460" name="/Softmax" type="SoftMax" version="opset8">
+		<layer id="468" name="/Softmax" type="SoftMax" version="opset8">
 			<data axis="1" />
 			<input>
 				<port id="0" precision="FP32">
@@ -6630,7 +6732,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="461" name="Constant_7154" type="Const" version="opset1">
+		<layer id="469" name="Constant_7154" type="Const" version="opset1">
 			<data element_type="i64" shape="1" offset="1184" size="8" />
 			<output>
 				<port id="0" precision="I64">
@@ -6638,7 +6740,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="462" name="probability" type="ReduceMax" version="opset1">
+		<layer id="470" name="probability" type="ReduceMax" version="opset1">
 			<data keep_dims="false" />
 			<input>
 				<port id="0" precision="FP32">
@@ -6659,13 +6761,13 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="463" name="Constant_7156" type="Const" version="opset1">
+		<layer id="471" name="Constant_7156" type="Const" version="opset1">
 			<data element_type="i64" shape="" offset="1184" size="8" />
 			<output>
 				<port id="0" precision="I64" />
 			</output>
 		</layer>
-		<layer id="464" name="TopK_7157" type="TopK" version="opset11">
+		<layer id="472" name="TopK_7157" type="TopK" version="opset11">
 			<data axis="1" mode="max" sort="value" index_element_type="i64" stable="true" />
 			<input>
 				<port id="0" precision="FP32">
@@ -6691,13 +6793,13 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="465" name="Constant_7158" type="Const" version="opset1">
+		<layer id="473" name="Constant_7158" type="Const" version="opset1">
 			<data element_type="u64" shape="" offset="1184" size="8" />
 			<output>
 				<port id="0" precision="U64" />
 			</output>
 		</layer>
-		<layer id="466" name="/ArgMax" type="Squeeze" version="opset1">
+		<layer id="474" name="/ArgMax" type="Squeeze" version="opset1">
 			<input>
 				<port id="0" precision="I64">
 					<dim>1</dim>
@@ -6715,7 +6817,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="467" name="label" type="Convert" version="opset1">
+		<layer id="475" name="label" type="Convert" version="opset1">
 			<data destination_type="u8" />
 			<input>
 				<port id="0" precision="I64">
@@ -6732,7 +6834,7 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="468" name="label/sink_port_0" type="Result" version="opset1" output_names="label">
+		<layer id="476" name="label/sink_port_0" type="Result" version="opset1" output_names="label">
 			<input>
 				<port id="0" precision="U8">
 					<dim>1</dim>
@@ -6741,7 +6843,7 @@
 				</port>
 			</input>
 		</layer>
-		<layer id="469" name="probability/sink_port_0" type="Result" version="opset1" output_names="probability">
+		<layer id="477" name="probability/sink_port_0" type="Result" version="opset1" output_names="probability">
 			<input>
 				<port id="0" precision="FP32">
 					<dim>1</dim>
@@ -6750,7 +6852,7 @@
 				</port>
 			</input>
 		</layer>
-		<layer id="470" name="cell_term/sink_port_0" type="Result" version="opset1" output_names="cell_term">
+		<layer id="478" name="cell_term/sink_port_0" type="Result" version="opset1" output_names="cell_term">
 			<input>
 				<port id="0" precision="FP32">
 					<dim>1</dim>
@@ -6787,517 +6889,525 @@
 		<edge from-layer="19" from-port="3" to-layer="20" to-port="1" />
 		<edge from-layer="20" from-port="2" to-layer="21" to-port="1" />
 		<edge from-layer="21" from-port="2" to-layer="22" to-port="0" />
-		<edge from-layer="22" from-port="1" to-layer="24" to-port="0" />
-		<edge from-layer="23" from-port="0" to-layer="24" to-port="1" />
-		<edge from-layer="24" from-port="2" to-layer="28" to-port="0" />
-		<edge from-layer="24" from-port="2" to-layer="35" to-port="0" />
-		<edge from-layer="25" from-port="0" to-layer="27" to-port="0" />
-		<edge from-layer="25" from-port="0" to-layer="34" to-port="0" />
-		<edge from-layer="26" from-port="0" to-layer="32" to-port="0" />
-		<edge from-layer="26" from-port="0" to-layer="33" to-port="0" />
-		<edge from-layer="27" from-port="1" to-layer="33" to-port="1" />
-		<edge from-layer="28" from-port="1" to-layer="29" to-port="0" />
+		<edge from-layer="22" from-port="1" to-layer="27" to-port="0" />
+		<edge from-layer="23" from-port="0" to-layer="27" to-port="1" />
+		<edge from-layer="24" from-port="0" to-layer="27" to-port="2" />
+		<edge from-layer="25" from-port="0" to-layer="27" to-port="3" />
+		<edge from-layer="26" from-port="0" to-layer="27" to-port="4" />
+		<edge from-layer="27" from-port="5" to-layer="32" to-port="0" />
+		<edge from-layer="28" from-port="0" to-layer="29" to-port="0" />
 		<edge from-layer="29" from-port="1" to-layer="31" to-port="0" />
 		<edge from-layer="30" from-port="0" to-layer="31" to-port="1" />
 		<edge from-layer="31" from-port="2" to-layer="32" to-port="1" />
-		<edge from-layer="32" from-port="2" to-layer="33" to-port="2" />
-		<edge from-layer="33" from-port="3" to-layer="34" to-port="1" />
-		<edge from-layer="34" from-port="2" to-layer="35" to-port="1" />
-		<edge from-layer="35" from-port="2" to-layer="36" to-port="0" />
-		<edge from-layer="36" from-port="1" to-layer="41" to-port="0" />
-		<edge from-layer="37" from-port="0" to-layer="41" to-port="1" />
-		<edge from-layer="38" from-port="0" to-layer="41" to-port="2" />
-		<edge from-layer="39" from-port="0" to-layer="41" to-port="3" />
-		<edge from-layer="40" from-port="0" to-layer="41" to-port="4" />
-		<edge from-layer="41" from-port="5" to-layer="42" to-port="0" />
-		<edge from-layer="41" from-port="5" to-layer="381" to-port="1" />
-		<edge from-layer="42" from-port="1" to-layer="47" to-port="0" />
-		<edge from-layer="43" from-port="0" to-layer="44" to-port="0" />
-		<edge from-layer="44" from-port="1" to-layer="46" to-port="0" />
-		<edge from-layer="45" from-port="0" to-layer="46" to-port="1" />
-		<edge from-layer="46" from-port="2" to-layer="47" to-port="1" />
-		<edge from-layer="47" from-port="2" to-layer="51" to-port="0" />
-		<edge from-layer="47" from-port="2" to-layer="58" to-port="0" />
-		<edge from-layer="48" from-port="0" to-layer="50" to-port="0" />
-		<edge from-layer="48" from-port="0" to-layer="57" to-port="0" />
-		<edge from-layer="49" from-port="0" to-layer="56" to-port="0" />
-		<edge from-layer="49" from-port="0" to-layer="55" to-port="0" />
-		<edge from-layer="50" from-port="1" to-layer="56" to-port="1" />
-		<edge from-layer="51" from-port="1" to-layer="52" to-port="0" />
+		<edge from-layer="32" from-port="2" to-layer="36" to-port="0" />
+		<edge from-layer="32" from-port="2" to-layer="43" to-port="0" />
+		<edge from-layer="33" from-port="0" to-layer="35" to-port="0" />
+		<edge from-layer="33" from-port="0" to-layer="42" to-port="0" />
+		<edge from-layer="34" from-port="0" to-layer="40" to-port="0" />
+		<edge from-layer="34" from-port="0" to-layer="41" to-port="0" />
+		<edge from-layer="35" from-port="1" to-layer="41" to-port="1" />
+		<edge from-layer="36" from-port="1" to-layer="37" to-port="0" />
+		<edge from-layer="37" from-port="1" to-layer="39" to-port="0" />
+		<edge from-layer="38" from-port="0" to-layer="39" to-port="1" />
+		<edge from-layer="39" from-port="2" to-layer="40" to-port="1" />
+		<edge from-layer="40" from-port="2" to-layer="41" to-port="2" />
+		<edge from-layer="41" from-port="3" to-layer="42" to-port="1" />
+		<edge from-layer="42" from-port="2" to-layer="43" to-port="1" />
+		<edge from-layer="43" from-port="2" to-layer="44" to-port="0" />
+		<edge from-layer="44" from-port="1" to-layer="49" to-port="0" />
+		<edge from-layer="45" from-port="0" to-layer="49" to-port="1" />
+		<edge from-layer="46" from-port="0" to-layer="49" to-port="2" />
+		<edge from-layer="47" from-port="0" to-layer="49" to-port="3" />
+		<edge from-layer="48" from-port="0" to-layer="49" to-port="4" />
+		<edge from-layer="49" from-port="5" to-layer="50" to-port="0" />
+		<edge from-layer="49" from-port="5" to-layer="389" to-port="1" />
+		<edge from-layer="50" from-port="1" to-layer="55" to-port="0" />
+		<edge from-layer="51" from-port="0" to-layer="52" to-port="0" />
 		<edge from-layer="52" from-port="1" to-layer="54" to-port="0" />
 		<edge from-layer="53" from-port="0" to-layer="54" to-port="1" />
 		<edge from-layer="54" from-port="2" to-layer="55" to-port="1" />
-		<edge from-layer="55" from-port="2" to-layer="56" to-port="2" />
-		<edge from-layer="56" from-port="3" to-layer="57" to-port="1" />
-		<edge from-layer="57" from-port="2" to-layer="58" to-port="1" />
-		<edge from-layer="58" from-port="2" to-layer="59" to-port="0" />
-		<edge from-layer="59" from-port="1" to-layer="64" to-port="0" />
-		<edge from-layer="60" from-port="0" to-layer="64" to-port="1" />
-		<edge from-layer="61" from-port="0" to-layer="64" to-port="2" />
-		<edge from-layer="62" from-port="0" to-layer="64" to-port="3" />
-		<edge from-layer="63" from-port="0" to-layer="64" to-port="4" />
-		<edge from-layer="64" from-port="5" to-layer="69" to-port="0" />
-		<edge from-layer="65" from-port="0" to-layer="66" to-port="0" />
-		<edge from-layer="66" from-port="1" to-layer="68" to-port="0" />
-		<edge from-layer="67" from-port="0" to-layer="68" to-port="1" />
-		<edge from-layer="68" from-port="2" to-layer="69" to-port="1" />
-		<edge from-layer="69" from-port="2" to-layer="73" to-port="0" />
-		<edge from-layer="69" from-port="2" to-layer="80" to-port="0" />
-		<edge from-layer="70" from-port="0" to-layer="79" to-port="0" />
-		<edge from-layer="70" from-port="0" to-layer="72" to-port="0" />
-		<edge from-layer="71" from-port="0" to-layer="77" to-port="0" />
-		<edge from-layer="71" from-port="0" to-layer="78" to-port="0" />
-		<edge from-layer="72" from-port="1" to-layer="78" to-port="1" />
-		<edge from-layer="73" from-port="1" to-layer="74" to-port="0" />
+		<edge from-layer="55" from-port="2" to-layer="59" to-port="0" />
+		<edge from-layer="55" from-port="2" to-layer="66" to-port="0" />
+		<edge from-layer="56" from-port="0" to-layer="65" to-port="0" />
+		<edge from-layer="56" from-port="0" to-layer="58" to-port="0" />
+		<edge from-layer="57" from-port="0" to-layer="63" to-port="0" />
+		<edge from-layer="57" from-port="0" to-layer="64" to-port="0" />
+		<edge from-layer="58" from-port="1" to-layer="64" to-port="1" />
+		<edge from-layer="59" from-port="1" to-layer="60" to-port="0" />
+		<edge from-layer="60" from-port="1" to-layer="62" to-port="0" />
+		<edge from-layer="61" from-port="0" to-layer="62" to-port="1" />
+		<edge from-layer="62" from-port="2" to-layer="63" to-port="1" />
+		<edge from-layer="63" from-port="2" to-layer="64" to-port="2" />
+		<edge from-layer="64" from-port="3" to-layer="65" to-port="1" />
+		<edge from-layer="65" from-port="2" to-layer="66" to-port="1" />
+		<edge from-layer="66" from-port="2" to-layer="67" to-port="0" />
+		<edge from-layer="67" from-port="1" to-layer="72" to-port="0" />
+		<edge from-layer="68" from-port="0" to-layer="72" to-port="1" />
+		<edge from-layer="69" from-port="0" to-layer="72" to-port="2" />
+		<edge from-layer="70" from-port="0" to-layer="72" to-port="3" />
+		<edge from-layer="71" from-port="0" to-layer="72" to-port="4" />
+		<edge from-layer="72" from-port="5" to-layer="77" to-port="0" />
+		<edge from-layer="73" from-port="0" to-layer="74" to-port="0" />
 		<edge from-layer="74" from-port="1" to-layer="76" to-port="0" />
 		<edge from-layer="75" from-port="0" to-layer="76" to-port="1" />
 		<edge from-layer="76" from-port="2" to-layer="77" to-port="1" />
-		<edge from-layer="77" from-port="2" to-layer="78" to-port="2" />
-		<edge from-layer="78" from-port="3" to-layer="79" to-port="1" />
-		<edge from-layer="79" from-port="2" to-layer="80" to-port="1" />
-		<edge from-layer="80" from-port="2" to-layer="81" to-port="0" />
-		<edge from-layer="81" from-port="1" to-layer="86" to-port="0" />
-		<edge from-layer="82" from-port="0" to-layer="86" to-port="1" />
-		<edge from-layer="83" from-port="0" to-layer="86" to-port="2" />
-		<edge from-layer="84" from-port="0" to-layer="86" to-port="3" />
-		<edge from-layer="85" from-port="0" to-layer="86" to-port="4" />
-		<edge from-layer="86" from-port="5" to-layer="298" to-port="1" />
-		<edge from-layer="86" from-port="5" to-layer="87" to-port="0" />
-		<edge from-layer="87" from-port="1" to-layer="92" to-port="0" />
-		<edge from-layer="88" from-port="0" to-layer="89" to-port="0" />
-		<edge from-layer="89" from-port="1" to-layer="91" to-port="0" />
-		<edge from-layer="90" from-port="0" to-layer="91" to-port="1" />
-		<edge from-layer="91" from-port="2" to-layer="92" to-port="1" />
-		<edge from-layer="92" from-port="2" to-layer="96" to-port="0" />
-		<edge from-layer="92" from-port="2" to-layer="103" to-port="0" />
-		<edge from-layer="93" from-port="0" to-layer="95" to-port="0" />
-		<edge from-layer="93" from-port="0" to-layer="102" to-port="0" />
-		<edge from-layer="94" from-port="0" to-layer="100" to-port="0" />
-		<edge from-layer="94" from-port="0" to-layer="101" to-port="0" />
-		<edge from-layer="95" from-port="1" to-layer="101" to-port="1" />
-		<edge from-layer="96" from-port="1" to-layer="97" to-port="0" />
+		<edge from-layer="77" from-port="2" to-layer="81" to-port="0" />
+		<edge from-layer="77" from-port="2" to-layer="88" to-port="0" />
+		<edge from-layer="78" from-port="0" to-layer="80" to-port="0" />
+		<edge from-layer="78" from-port="0" to-layer="87" to-port="0" />
+		<edge from-layer="79" from-port="0" to-layer="86" to-port="0" />
+		<edge from-layer="79" from-port="0" to-layer="85" to-port="0" />
+		<edge from-layer="80" from-port="1" to-layer="86" to-port="1" />
+		<edge from-layer="81" from-port="1" to-layer="82" to-port="0" />
+		<edge from-layer="82" from-port="1" to-layer="84" to-port="0" />
+		<edge from-layer="83" from-port="0" to-layer="84" to-port="1" />
+		<edge from-layer="84" from-port="2" to-layer="85" to-port="1" />
+		<edge from-layer="85" from-port="2" to-layer="86" to-port="2" />
+		<edge from-layer="86" from-port="3" to-layer="87" to-port="1" />
+		<edge from-layer="87" from-port="2" to-layer="88" to-port="1" />
+		<edge from-layer="88" from-port="2" to-layer="89" to-port="0" />
+		<edge from-layer="89" from-port="1" to-layer="94" to-port="0" />
+		<edge from-layer="90" from-port="0" to-layer="94" to-port="1" />
+		<edge from-layer="91" from-port="0" to-layer="94" to-port="2" />
+		<edge from-layer="92" from-port="0" to-layer="94" to-port="3" />
+		<edge from-layer="93" from-port="0" to-layer="94" to-port="4" />
+		<edge from-layer="94" from-port="5" to-layer="306" to-port="1" />
+		<edge from-layer="94" from-port="5" to-layer="95" to-port="0" />
+		<edge from-layer="95" from-port="1" to-layer="100" to-port="0" />
+		<edge from-layer="96" from-port="0" to-layer="97" to-port="0" />
 		<edge from-layer="97" from-port="1" to-layer="99" to-port="0" />
 		<edge from-layer="98" from-port="0" to-layer="99" to-port="1" />
 		<edge from-layer="99" from-port="2" to-layer="100" to-port="1" />
-		<edge from-layer="100" from-port="2" to-layer="101" to-port="2" />
-		<edge from-layer="101" from-port="3" to-layer="102" to-port="1" />
-		<edge from-layer="102" from-port="2" to-layer="103" to-port="1" />
-		<edge from-layer="103" from-port="2" to-layer="104" to-port="0" />
-		<edge from-layer="104" from-port="1" to-layer="109" to-port="0" />
-		<edge from-layer="105" from-port="0" to-layer="109" to-port="1" />
-		<edge from-layer="106" from-port="0" to-layer="109" to-port="2" />
-		<edge from-layer="107" from-port="0" to-layer="109" to-port="3" />
-		<edge from-layer="108" from-port="0" to-layer="109" to-port="4" />
-		<edge from-layer="109" from-port="5" to-layer="114" to-port="0" />
-		<edge from-layer="110" from-port="0" to-layer="111" to-port="0" />
-		<edge from-layer="111" from-port="1" to-layer="113" to-port="0" />
-		<edge from-layer="112" from-port="0" to-layer="113" to-port="1" />
-		<edge from-layer="113" from-port="2" to-layer="114" to-port="1" />
-		<edge from-layer="114" from-port="2" to-layer="118" to-port="0" />
-		<edge from-layer="114" from-port="2" to-layer="125" to-port="0" />
-		<edge from-layer="115" from-port="0" to-layer="124" to-port="0" />
-		<edge from-layer="115" from-port="0" to-layer="117" to-port="0" />
-		<edge from-layer="116" from-port="0" to-layer="122" to-port="0" />
-		<edge from-layer="116" from-port="0" to-layer="123" to-port="0" />
-		<edge from-layer="117" from-port="1" to-layer="123" to-port="1" />
-		<edge from-layer="118" from-port="1" to-layer="119" to-port="0" />
+		<edge from-layer="100" from-port="2" to-layer="111" to-port="0" />
+		<edge from-layer="100" from-port="2" to-layer="104" to-port="0" />
+		<edge from-layer="101" from-port="0" to-layer="103" to-port="0" />
+		<edge from-layer="101" from-port="0" to-layer="110" to-port="0" />
+		<edge from-layer="102" from-port="0" to-layer="108" to-port="0" />
+		<edge from-layer="102" from-port="0" to-layer="109" to-port="0" />
+		<edge from-layer="103" from-port="1" to-layer="109" to-port="1" />
+		<edge from-layer="104" from-port="1" to-layer="105" to-port="0" />
+		<edge from-layer="105" from-port="1" to-layer="107" to-port="0" />
+		<edge from-layer="106" from-port="0" to-layer="107" to-port="1" />
+		<edge from-layer="107" from-port="2" to-layer="108" to-port="1" />
+		<edge from-layer="108" from-port="2" to-layer="109" to-port="2" />
+		<edge from-layer="109" from-port="3" to-layer="110" to-port="1" />
+		<edge from-layer="110" from-port="2" to-layer="111" to-port="1" />
+		<edge from-layer="111" from-port="2" to-layer="112" to-port="0" />
+		<edge from-layer="112" from-port="1" to-layer="117" to-port="0" />
+		<edge from-layer="113" from-port="0" to-layer="117" to-port="1" />
+		<edge from-layer="114" from-port="0" to-layer="117" to-port="2" />
+		<edge from-layer="115" from-port="0" to-layer="117" to-port="3" />
+		<edge from-layer="116" from-port="0" to-layer="117" to-port="4" />
+		<edge from-layer="117" from-port="5" to-layer="122" to-port="0" />
+		<edge from-layer="118" from-port="0" to-layer="119" to-port="0" />
 		<edge from-layer="119" from-port="1" to-layer="121" to-port="0" />
 		<edge from-layer="120" from-port="0" to-layer="121" to-port="1" />
 		<edge from-layer="121" from-port="2" to-layer="122" to-port="1" />
-		<edge from-layer="122" from-port="2" to-layer="123" to-port="2" />
-		<edge from-layer="123" from-port="3" to-layer="124" to-port="1" />
-		<edge from-layer="124" from-port="2" to-layer="125" to-port="1" />
-		<edge from-layer="125" from-port="2" to-layer="126" to-port="0" />
-		<edge from-layer="126" from-port="1" to-layer="131" to-port="0" />
-		<edge from-layer="127" from-port="0" to-layer="131" to-port="1" />
-		<edge from-layer="128" from-port="0" to-layer="131" to-port="2" />
-		<edge from-layer="129" from-port="0" to-layer="131" to-port="3" />
-		<edge from-layer="130" from-port="0" to-layer="131" to-port="4" />
-		<edge from-layer="131" from-port="5" to-layer="132" to-port="0" />
-		<edge from-layer="131" from-port="5" to-layer="215" to-port="1" />
-		<edge from-layer="132" from-port="1" to-layer="137" to-port="0" />
-		<edge from-layer="133" from-port="0" to-layer="134" to-port="0" />
-		<edge from-layer="134" from-port="1" to-layer="136" to-port="0" />
-		<edge from-layer="135" from-port="0" to-layer="136" to-port="1" />
-		<edge from-layer="136" from-port="2" to-layer="137" to-port="1" />
-		<edge from-layer="137" from-port="2" to-layer="148" to-port="0" />
-		<edge from-layer="137" from-port="2" to-layer="141" to-port="0" />
-		<edge from-layer="138" from-port="0" to-layer="140" to-port="0" />
-		<edge from-layer="138" from-port="0" to-layer="147" to-port="0" />
-		<edge from-layer="139" from-port="0" to-layer="145" to-port="0" />
-		<edge from-layer="139" from-port="0" to-layer="146" to-port="0" />
-		<edge from-layer="140" from-port="1" to-layer="146" to-port="1" />
-		<edge from-layer="141" from-port="1" to-layer="142" to-port="0" />
+		<edge from-layer="122" from-port="2" to-layer="126" to-port="0" />
+		<edge from-layer="122" from-port="2" to-layer="133" to-port="0" />
+		<edge from-layer="123" from-port="0" to-layer="125" to-port="0" />
+		<edge from-layer="123" from-port="0" to-layer="132" to-port="0" />
+		<edge from-layer="124" from-port="0" to-layer="130" to-port="0" />
+		<edge from-layer="124" from-port="0" to-layer="131" to-port="0" />
+		<edge from-layer="125" from-port="1" to-layer="131" to-port="1" />
+		<edge from-layer="126" from-port="1" to-layer="127" to-port="0" />
+		<edge from-layer="127" from-port="1" to-layer="129" to-port="0" />
+		<edge from-layer="128" from-port="0" to-layer="129" to-port="1" />
+		<edge from-layer="129" from-port="2" to-layer="130" to-port="1" />
+		<edge from-layer="130" from-port="2" to-layer="131" to-port="2" />
+		<edge from-layer="131" from-port="3" to-layer="132" to-port="1" />
+		<edge from-layer="132" from-port="2" to-layer="133" to-port="1" />
+		<edge from-layer="133" from-port="2" to-layer="134" to-port="0" />
+		<edge from-layer="134" from-port="1" to-layer="139" to-port="0" />
+		<edge from-layer="135" from-port="0" to-layer="139" to-port="1" />
+		<edge from-layer="136" from-port="0" to-layer="139" to-port="2" />
+		<edge from-layer="137" from-port="0" to-layer="139" to-port="3" />
+		<edge from-layer="138" from-port="0" to-layer="139" to-port="4" />
+		<edge from-layer="139" from-port="5" to-layer="223" to-port="1" />
+		<edge from-layer="139" from-port="5" to-layer="140" to-port="0" />
+		<edge from-layer="140" from-port="1" to-layer="145" to-port="0" />
+		<edge from-layer="141" from-port="0" to-layer="142" to-port="0" />
 		<edge from-layer="142" from-port="1" to-layer="144" to-port="0" />
 		<edge from-layer="143" from-port="0" to-layer="144" to-port="1" />
 		<edge from-layer="144" from-port="2" to-layer="145" to-port="1" />
-		<edge from-layer="145" from-port="2" to-layer="146" to-port="2" />
-		<edge from-layer="146" from-port="3" to-layer="147" to-port="1" />
-		<edge from-layer="147" from-port="2" to-layer="148" to-port="1" />
-		<edge from-layer="148" from-port="2" to-layer="149" to-port="0" />
-		<edge from-layer="149" from-port="1" to-layer="154" to-port="0" />
-		<edge from-layer="150" from-port="0" to-layer="154" to-port="1" />
-		<edge from-layer="151" from-port="0" to-layer="154" to-port="2" />
-		<edge from-layer="152" from-port="0" to-layer="154" to-port="3" />
-		<edge from-layer="153" from-port="0" to-layer="154" to-port="4" />
-		<edge from-layer="154" from-port="5" to-layer="159" to-port="0" />
-		<edge from-layer="155" from-port="0" to-layer="156" to-port="0" />
-		<edge from-layer="156" from-port="1" to-layer="158" to-port="0" />
-		<edge from-layer="157" from-port="0" to-layer="158" to-port="1" />
-		<edge from-layer="158" from-port="2" to-layer="159" to-port="1" />
-		<edge from-layer="159" from-port="2" to-layer="163" to-port="0" />
-		<edge from-layer="159" from-port="2" to-layer="170" to-port="0" />
-		<edge from-layer="160" from-port="0" to-layer="162" to-port="0" />
-		<edge from-layer="160" from-port="0" to-layer="169" to-port="0" />
-		<edge from-layer="161" from-port="0" to-layer="167" to-port="0" />
-		<edge from-layer="161" from-port="0" to-layer="168" to-port="0" />
-		<edge from-layer="162" from-port="1" to-layer="168" to-port="1" />
-		<edge from-layer="163" from-port="1" to-layer="164" to-port="0" />
+		<edge from-layer="145" from-port="2" to-layer="149" to-port="0" />
+		<edge from-layer="145" from-port="2" to-layer="156" to-port="0" />
+		<edge from-layer="146" from-port="0" to-layer="148" to-port="0" />
+		<edge from-layer="146" from-port="0" to-layer="155" to-port="0" />
+		<edge from-layer="147" from-port="0" to-layer="153" to-port="0" />
+		<edge from-layer="147" from-port="0" to-layer="154" to-port="0" />
+		<edge from-layer="148" from-port="1" to-layer="154" to-port="1" />
+		<edge from-layer="149" from-port="1" to-layer="150" to-port="0" />
+		<edge from-layer="150" from-port="1" to-layer="152" to-port="0" />
+		<edge from-layer="151" from-port="0" to-layer="152" to-port="1" />
+		<edge from-layer="152" from-port="2" to-layer="153" to-port="1" />
+		<edge from-layer="153" from-port="2" to-layer="154" to-port="2" />
+		<edge from-layer="154" from-port="3" to-layer="155" to-port="1" />
+		<edge from-layer="155" from-port="2" to-layer="156" to-port="1" />
+		<edge from-layer="156" from-port="2" to-layer="157" to-port="0" />
+		<edge from-layer="157" from-port="1" to-layer="162" to-port="0" />
+		<edge from-layer="158" from-port="0" to-layer="162" to-port="1" />
+		<edge from-layer="159" from-port="0" to-layer="162" to-port="2" />
+		<edge from-layer="160" from-port="0" to-layer="162" to-port="3" />
+		<edge from-layer="161" from-port="0" to-layer="162" to-port="4" />
+		<edge from-layer="162" from-port="5" to-layer="167" to-port="0" />
+		<edge from-layer="163" from-port="0" to-layer="164" to-port="0" />
 		<edge from-layer="164" from-port="1" to-layer="166" to-port="0" />
 		<edge from-layer="165" from-port="0" to-layer="166" to-port="1" />
 		<edge from-layer="166" from-port="2" to-layer="167" to-port="1" />
-		<edge from-layer="167" from-port="2" to-layer="168" to-port="2" />
-		<edge from-layer="168" from-port="3" to-layer="169" to-port="1" />
-		<edge from-layer="169" from-port="2" to-layer="170" to-port="1" />
-		<edge from-layer="170" from-port="2" to-layer="171" to-port="0" />
-		<edge from-layer="171" from-port="1" to-layer="176" to-port="0" />
-		<edge from-layer="172" from-port="0" to-layer="176" to-port="1" />
-		<edge from-layer="173" from-port="0" to-layer="176" to-port="2" />
-		<edge from-layer="174" from-port="0" to-layer="176" to-port="3" />
-		<edge from-layer="175" from-port="0" to-layer="176" to-port="4" />
-		<edge from-layer="176" from-port="5" to-layer="177" to-port="0" />
-		<edge from-layer="176" from-port="5" to-layer="187" to-port="0" />
-		<edge from-layer="177" from-port="1" to-layer="184" to-port="0" />
-		<edge from-layer="178" from-port="0" to-layer="181" to-port="0" />
-		<edge from-layer="178" from-port="0" to-layer="184" to-port="1" />
-		<edge from-layer="179" from-port="0" to-layer="184" to-port="2" />
-		<edge from-layer="180" from-port="0" to-layer="182" to-port="0" />
-		<edge from-layer="181" from-port="1" to-layer="182" to-port="1" />
-		<edge from-layer="182" from-port="2" to-layer="184" to-port="3" />
+		<edge from-layer="167" from-port="2" to-layer="171" to-port="0" />
+		<edge from-layer="167" from-port="2" to-layer="178" to-port="0" />
+		<edge from-layer="168" from-port="0" to-layer="170" to-port="0" />
+		<edge from-layer="168" from-port="0" to-layer="177" to-port="0" />
+		<edge from-layer="169" from-port="0" to-layer="175" to-port="0" />
+		<edge from-layer="169" from-port="0" to-layer="176" to-port="0" />
+		<edge from-layer="170" from-port="1" to-layer="176" to-port="1" />
+		<edge from-layer="171" from-port="1" to-layer="172" to-port="0" />
+		<edge from-layer="172" from-port="1" to-layer="174" to-port="0" />
+		<edge from-layer="173" from-port="0" to-layer="174" to-port="1" />
+		<edge from-layer="174" from-port="2" to-layer="175" to-port="1" />
+		<edge from-layer="175" from-port="2" to-layer="176" to-port="2" />
+		<edge from-layer="176" from-port="3" to-layer="177" to-port="1" />
+		<edge from-layer="177" from-port="2" to-layer="178" to-port="1" />
+		<edge from-layer="178" from-port="2" to-layer="179" to-port="0" />
+		<edge from-layer="179" from-port="1" to-layer="184" to-port="0" />
+		<edge from-layer="180" from-port="0" to-layer="184" to-port="1" />
+		<edge from-layer="181" from-port="0" to-layer="184" to-port="2" />
+		<edge from-layer="182" from-port="0" to-layer="184" to-port="3" />
 		<edge from-layer="183" from-port="0" to-layer="184" to-port="4" />
-		<edge from-layer="184" from-port="5" to-layer="186" to-port="0" />
-		<edge from-layer="185" from-port="0" to-layer="186" to-port="1" />
-		<edge from-layer="186" from-port="2" to-layer="187" to-port="1" />
-		<edge from-layer="187" from-port="2" to-layer="192" to-port="0" />
-		<edge from-layer="188" from-port="0" to-layer="192" to-port="1" />
-		<edge from-layer="189" from-port="0" to-layer="192" to-port="2" />
-		<edge from-layer="190" from-port="0" to-layer="192" to-port="3" />
+		<edge from-layer="184" from-port="5" to-layer="185" to-port="0" />
+		<edge from-layer="184" from-port="5" to-layer="195" to-port="0" />
+		<edge from-layer="185" from-port="1" to-layer="192" to-port="0" />
+		<edge from-layer="186" from-port="0" to-layer="192" to-port="1" />
+		<edge from-layer="186" from-port="0" to-layer="189" to-port="0" />
+		<edge from-layer="187" from-port="0" to-layer="192" to-port="2" />
+		<edge from-layer="188" from-port="0" to-layer="190" to-port="0" />
+		<edge from-layer="189" from-port="1" to-layer="190" to-port="1" />
+		<edge from-layer="190" from-port="2" to-layer="192" to-port="3" />
 		<edge from-layer="191" from-port="0" to-layer="192" to-port="4" />
-		<edge from-layer="192" from-port="5" to-layer="197" to-port="0" />
-		<edge from-layer="193" from-port="0" to-layer="194" to-port="0" />
-		<edge from-layer="194" from-port="1" to-layer="196" to-port="0" />
-		<edge from-layer="195" from-port="0" to-layer="196" to-port="1" />
-		<edge from-layer="196" from-port="2" to-layer="197" to-port="1" />
-		<edge from-layer="197" from-port="2" to-layer="201" to-port="0" />
-		<edge from-layer="197" from-port="2" to-layer="208" to-port="0" />
-		<edge from-layer="198" from-port="0" to-layer="200" to-port="0" />
-		<edge from-layer="198" from-port="0" to-layer="207" to-port="0" />
-		<edge from-layer="199" from-port="0" to-layer="205" to-port="0" />
-		<edge from-layer="199" from-port="0" to-layer="206" to-port="0" />
-		<edge from-layer="200" from-port="1" to-layer="206" to-port="1" />
-		<edge from-layer="201" from-port="1" to-layer="202" to-port="0" />
+		<edge from-layer="192" from-port="5" to-layer="194" to-port="0" />
+		<edge from-layer="193" from-port="0" to-layer="194" to-port="1" />
+		<edge from-layer="194" from-port="2" to-layer="195" to-port="1" />
+		<edge from-layer="195" from-port="2" to-layer="200" to-port="0" />
+		<edge from-layer="196" from-port="0" to-layer="200" to-port="1" />
+		<edge from-layer="197" from-port="0" to-layer="200" to-port="2" />
+		<edge from-layer="198" from-port="0" to-layer="200" to-port="3" />
+		<edge from-layer="199" from-port="0" to-layer="200" to-port="4" />
+		<edge from-layer="200" from-port="5" to-layer="205" to-port="0" />
+		<edge from-layer="201" from-port="0" to-layer="202" to-port="0" />
 		<edge from-layer="202" from-port="1" to-layer="204" to-port="0" />
 		<edge from-layer="203" from-port="0" to-layer="204" to-port="1" />
 		<edge from-layer="204" from-port="2" to-layer="205" to-port="1" />
-		<edge from-layer="205" from-port="2" to-layer="206" to-port="2" />
-		<edge from-layer="206" from-port="3" to-layer="207" to-port="1" />
-		<edge from-layer="207" from-port="2" to-layer="208" to-port="1" />
-		<edge from-layer="208" from-port="2" to-layer="209" to-port="0" />
-		<edge from-layer="209" from-port="1" to-layer="214" to-port="0" />
-		<edge from-layer="210" from-port="0" to-layer="214" to-port="1" />
-		<edge from-layer="211" from-port="0" to-layer="214" to-port="2" />
-		<edge from-layer="212" from-port="0" to-layer="214" to-port="3" />
-		<edge from-layer="213" from-port="0" to-layer="214" to-port="4" />
-		<edge from-layer="214" from-port="5" to-layer="215" to-port="0" />
-		<edge from-layer="215" from-port="2" to-layer="220" to-port="0" />
-		<edge from-layer="216" from-port="0" to-layer="217" to-port="0" />
-		<edge from-layer="217" from-port="1" to-layer="219" to-port="0" />
-		<edge from-layer="218" from-port="0" to-layer="219" to-port="1" />
-		<edge from-layer="219" from-port="2" to-layer="220" to-port="1" />
-		<edge from-layer="220" from-port="2" to-layer="224" to-port="0" />
-		<edge from-layer="220" from-port="2" to-layer="231" to-port="0" />
-		<edge from-layer="221" from-port="0" to-layer="223" to-port="0" />
-		<edge from-layer="221" from-port="0" to-layer="230" to-port="0" />
-		<edge from-layer="222" from-port="0" to-layer="228" to-port="0" />
-		<edge from-layer="222" from-port="0" to-layer="229" to-port="0" />
-		<edge from-layer="223" from-port="1" to-layer="229" to-port="1" />
-		<edge from-layer="224" from-port="1" to-layer="225" to-port="0" />
+		<edge from-layer="205" from-port="2" to-layer="209" to-port="0" />
+		<edge from-layer="205" from-port="2" to-layer="216" to-port="0" />
+		<edge from-layer="206" from-port="0" to-layer="208" to-port="0" />
+		<edge from-layer="206" from-port="0" to-layer="215" to-port="0" />
+		<edge from-layer="207" from-port="0" to-layer="213" to-port="0" />
+		<edge from-layer="207" from-port="0" to-layer="214" to-port="0" />
+		<edge from-layer="208" from-port="1" to-layer="214" to-port="1" />
+		<edge from-layer="209" from-port="1" to-layer="210" to-port="0" />
+		<edge from-layer="210" from-port="1" to-layer="212" to-port="0" />
+		<edge from-layer="211" from-port="0" to-layer="212" to-port="1" />
+		<edge from-layer="212" from-port="2" to-layer="213" to-port="1" />
+		<edge from-layer="213" from-port="2" to-layer="214" to-port="2" />
+		<edge from-layer="214" from-port="3" to-layer="215" to-port="1" />
+		<edge from-layer="215" from-port="2" to-layer="216" to-port="1" />
+		<edge from-layer="216" from-port="2" to-layer="217" to-port="0" />
+		<edge from-layer="217" from-port="1" to-layer="222" to-port="0" />
+		<edge from-layer="218" from-port="0" to-layer="222" to-port="1" />
+		<edge from-layer="219" from-port="0" to-layer="222" to-port="2" />
+		<edge from-layer="220" from-port="0" to-layer="222" to-port="3" />
+		<edge from-layer="221" from-port="0" to-layer="222" to-port="4" />
+		<edge from-layer="222" from-port="5" to-layer="223" to-port="0" />
+		<edge from-layer="223" from-port="2" to-layer="228" to-port="0" />
+		<edge from-layer="224" from-port="0" to-layer="225" to-port="0" />
 		<edge from-layer="225" from-port="1" to-layer="227" to-port="0" />
 		<edge from-layer="226" from-port="0" to-layer="227" to-port="1" />
 		<edge from-layer="227" from-port="2" to-layer="228" to-port="1" />
-		<edge from-layer="228" from-port="2" to-layer="229" to-port="2" />
-		<edge from-layer="229" from-port="3" to-layer="230" to-port="1" />
-		<edge from-layer="230" from-port="2" to-layer="231" to-port="1" />
-		<edge from-layer="231" from-port="2" to-layer="232" to-port="0" />
-		<edge from-layer="232" from-port="1" to-layer="237" to-port="0" />
-		<edge from-layer="233" from-port="0" to-layer="237" to-port="1" />
-		<edge from-layer="234" from-port="0" to-layer="237" to-port="2" />
-		<edge from-layer="235" from-port="0" to-layer="237" to-port="3" />
-		<edge from-layer="236" from-port="0" to-layer="237" to-port="4" />
-		<edge from-layer="237" from-port="5" to-layer="242" to-port="0" />
-		<edge from-layer="238" from-port="0" to-layer="239" to-port="0" />
-		<edge from-layer="239" from-port="1" to-layer="241" to-port="0" />
-		<edge from-layer="240" from-port="0" to-layer="241" to-port="1" />
-		<edge from-layer="241" from-port="2" to-layer="242" to-port="1" />
-		<edge from-layer="242" from-port="2" to-layer="246" to-port="0" />
-		<edge from-layer="242" from-port="2" to-layer="253" to-port="0" />
-		<edge from-layer="243" from-port="0" to-layer="245" to-port="0" />
-		<edge from-layer="243" from-port="0" to-layer="252" to-port="0" />
-		<edge from-layer="244" from-port="0" to-layer="250" to-port="0" />
-		<edge from-layer="244" from-port="0" to-layer="251" to-port="0" />
-		<edge from-layer="245" from-port="1" to-layer="251" to-port="1" />
-		<edge from-layer="246" from-port="1" to-layer="247" to-port="0" />
+		<edge from-layer="228" from-port="2" to-layer="232" to-port="0" />
+		<edge from-layer="228" from-port="2" to-layer="239" to-port="0" />
+		<edge from-layer="229" from-port="0" to-layer="231" to-port="0" />
+		<edge from-layer="229" from-port="0" to-layer="238" to-port="0" />
+		<edge from-layer="230" from-port="0" to-layer="236" to-port="0" />
+		<edge from-layer="230" from-port="0" to-layer="237" to-port="0" />
+		<edge from-layer="231" from-port="1" to-layer="237" to-port="1" />
+		<edge from-layer="232" from-port="1" to-layer="233" to-port="0" />
+		<edge from-layer="233" from-port="1" to-layer="235" to-port="0" />
+		<edge from-layer="234" from-port="0" to-layer="235" to-port="1" />
+		<edge from-layer="235" from-port="2" to-layer="236" to-port="1" />
+		<edge from-layer="236" from-port="2" to-layer="237" to-port="2" />
+		<edge from-layer="237" from-port="3" to-layer="238" to-port="1" />
+		<edge from-layer="238" from-port="2" to-layer="239" to-port="1" />
+		<edge from-layer="239" from-port="2" to-layer="240" to-port="0" />
+		<edge from-layer="240" from-port="1" to-layer="245" to-port="0" />
+		<edge from-layer="241" from-port="0" to-layer="245" to-port="1" />
+		<edge from-layer="242" from-port="0" to-layer="245" to-port="2" />
+		<edge from-layer="243" from-port="0" to-layer="245" to-port="3" />
+		<edge from-layer="244" from-port="0" to-layer="245" to-port="4" />
+		<edge from-layer="245" from-port="5" to-layer="250" to-port="0" />
+		<edge from-layer="246" from-port="0" to-layer="247" to-port="0" />
 		<edge from-layer="247" from-port="1" to-layer="249" to-port="0" />
 		<edge from-layer="248" from-port="0" to-layer="249" to-port="1" />
 		<edge from-layer="249" from-port="2" to-layer="250" to-port="1" />
-		<edge from-layer="250" from-port="2" to-layer="251" to-port="2" />
-		<edge from-layer="251" from-port="3" to-layer="252" to-port="1" />
-		<edge from-layer="252" from-port="2" to-layer="253" to-port="1" />
-		<edge from-layer="253" from-port="2" to-layer="254" to-port="0" />
-		<edge from-layer="254" from-port="1" to-layer="259" to-port="0" />
-		<edge from-layer="255" from-port="0" to-layer="259" to-port="1" />
-		<edge from-layer="256" from-port="0" to-layer="259" to-port="2" />
-		<edge from-layer="257" from-port="0" to-layer="259" to-port="3" />
-		<edge from-layer="258" from-port="0" to-layer="259" to-port="4" />
-		<edge from-layer="259" from-port="5" to-layer="270" to-port="0" />
-		<edge from-layer="259" from-port="5" to-layer="260" to-port="0" />
-		<edge from-layer="260" from-port="1" to-layer="267" to-port="0" />
-		<edge from-layer="261" from-port="0" to-layer="267" to-port="1" />
-		<edge from-layer="261" from-port="0" to-layer="264" to-port="0" />
-		<edge from-layer="262" from-port="0" to-layer="267" to-port="2" />
-		<edge from-layer="263" from-port="0" to-layer="265" to-port="0" />
-		<edge from-layer="264" from-port="1" to-layer="265" to-port="1" />
-		<edge from-layer="265" from-port="2" to-layer="267" to-port="3" />
+		<edge from-layer="250" from-port="2" to-layer="254" to-port="0" />
+		<edge from-layer="250" from-port="2" to-layer="261" to-port="0" />
+		<edge from-layer="251" from-port="0" to-layer="253" to-port="0" />
+		<edge from-layer="251" from-port="0" to-layer="260" to-port="0" />
+		<edge from-layer="252" from-port="0" to-layer="258" to-port="0" />
+		<edge from-layer="252" from-port="0" to-layer="259" to-port="0" />
+		<edge from-layer="253" from-port="1" to-layer="259" to-port="1" />
+		<edge from-layer="254" from-port="1" to-layer="255" to-port="0" />
+		<edge from-layer="255" from-port="1" to-layer="257" to-port="0" />
+		<edge from-layer="256" from-port="0" to-layer="257" to-port="1" />
+		<edge from-layer="257" from-port="2" to-layer="258" to-port="1" />
+		<edge from-layer="258" from-port="2" to-layer="259" to-port="2" />
+		<edge from-layer="259" from-port="3" to-layer="260" to-port="1" />
+		<edge from-layer="260" from-port="2" to-layer="261" to-port="1" />
+		<edge from-layer="261" from-port="2" to-layer="262" to-port="0" />
+		<edge from-layer="262" from-port="1" to-layer="267" to-port="0" />
+		<edge from-layer="263" from-port="0" to-layer="267" to-port="1" />
+		<edge from-layer="264" from-port="0" to-layer="267" to-port="2" />
+		<edge from-layer="265" from-port="0" to-layer="267" to-port="3" />
 		<edge from-layer="266" from-port="0" to-layer="267" to-port="4" />
-		<edge from-layer="267" from-port="5" to-layer="269" to-port="0" />
-		<edge from-layer="268" from-port="0" to-layer="269" to-port="1" />
-		<edge from-layer="269" from-port="2" to-layer="270" to-port="1" />
-		<edge from-layer="270" from-port="2" to-layer="275" to-port="0" />
-		<edge from-layer="271" from-port="0" to-layer="275" to-port="1" />
-		<edge from-layer="272" from-port="0" to-layer="275" to-port="2" />
-		<edge from-layer="273" from-port="0" to-layer="275" to-port="3" />
+		<edge from-layer="267" from-port="5" to-layer="268" to-port="0" />
+		<edge from-layer="267" from-port="5" to-layer="278" to-port="0" />
+		<edge from-layer="268" from-port="1" to-layer="275" to-port="0" />
+		<edge from-layer="269" from-port="0" to-layer="272" to-port="0" />
+		<edge from-layer="269" from-port="0" to-layer="275" to-port="1" />
+		<edge from-layer="270" from-port="0" to-layer="275" to-port="2" />
+		<edge from-layer="271" from-port="0" to-layer="273" to-port="0" />
+		<edge from-layer="272" from-port="1" to-layer="273" to-port="1" />
+		<edge from-layer="273" from-port="2" to-layer="275" to-port="3" />
 		<edge from-layer="274" from-port="0" to-layer="275" to-port="4" />
-		<edge from-layer="275" from-port="5" to-layer="280" to-port="0" />
-		<edge from-layer="276" from-port="0" to-layer="277" to-port="0" />
-		<edge from-layer="277" from-port="1" to-layer="279" to-port="0" />
-		<edge from-layer="278" from-port="0" to-layer="279" to-port="1" />
-		<edge from-layer="279" from-port="2" to-layer="280" to-port="1" />
-		<edge from-layer="280" from-port="2" to-layer="284" to-port="0" />
-		<edge from-layer="280" from-port="2" to-layer="291" to-port="0" />
-		<edge from-layer="281" from-port="0" to-layer="283" to-port="0" />
-		<edge from-layer="281" from-port="0" to-layer="290" to-port="0" />
-		<edge from-layer="282" from-port="0" to-layer="288" to-port="0" />
-		<edge from-layer="282" from-port="0" to-layer="289" to-port="0" />
-		<edge from-layer="283" from-port="1" to-layer="289" to-port="1" />
-		<edge from-layer="284" from-port="1" to-layer="285" to-port="0" />
+		<edge from-layer="275" from-port="5" to-layer="277" to-port="0" />
+		<edge from-layer="276" from-port="0" to-layer="277" to-port="1" />
+		<edge from-layer="277" from-port="2" to-layer="278" to-port="1" />
+		<edge from-layer="278" from-port="2" to-layer="283" to-port="0" />
+		<edge from-layer="279" from-port="0" to-layer="283" to-port="1" />
+		<edge from-layer="280" from-port="0" to-layer="283" to-port="2" />
+		<edge from-layer="281" from-port="0" to-layer="283" to-port="3" />
+		<edge from-layer="282" from-port="0" to-layer="283" to-port="4" />
+		<edge from-layer="283" from-port="5" to-layer="288" to-port="0" />
+		<edge from-layer="284" from-port="0" to-layer="285" to-port="0" />
 		<edge from-layer="285" from-port="1" to-layer="287" to-port="0" />
 		<edge from-layer="286" from-port="0" to-layer="287" to-port="1" />
 		<edge from-layer="287" from-port="2" to-layer="288" to-port="1" />
-		<edge from-layer="288" from-port="2" to-layer="289" to-port="2" />
-		<edge from-layer="289" from-port="3" to-layer="290" to-port="1" />
-		<edge from-layer="290" from-port="2" to-layer="291" to-port="1" />
-		<edge from-layer="291" from-port="2" to-layer="292" to-port="0" />
-		<edge from-layer="292" from-port="1" to-layer="297" to-port="0" />
-		<edge from-layer="293" from-port="0" to-layer="297" to-port="1" />
-		<edge from-layer="294" from-port="0" to-layer="297" to-port="2" />
-		<edge from-layer="295" from-port="0" to-layer="297" to-port="3" />
-		<edge from-layer="296" from-port="0" to-layer="297" to-port="4" />
-		<edge from-layer="297" from-port="5" to-layer="298" to-port="0" />
-		<edge from-layer="298" from-port="2" to-layer="303" to-port="0" />
-		<edge from-layer="299" from-port="0" to-layer="300" to-port="0" />
-		<edge from-layer="300" from-port="1" to-layer="302" to-port="0" />
-		<edge from-layer="301" from-port="0" to-layer="302" to-port="1" />
-		<edge from-layer="302" from-port="2" to-layer="303" to-port="1" />
-		<edge from-layer="303" from-port="2" to-layer="307" to-port="0" />
-		<edge from-layer="303" from-port="2" to-layer="314" to-port="0" />
-		<edge from-layer="304" from-port="0" to-layer="306" to-port="0" />
-		<edge from-layer="304" from-port="0" to-layer="313" to-port="0" />
-		<edge from-layer="305" from-port="0" to-layer="311" to-port="0" />
-		<edge from-layer="305" from-port="0" to-layer="312" to-port="0" />
-		<edge from-layer="306" from-port="1" to-layer="312" to-port="1" />
-		<edge from-layer="307" from-port="1" to-layer="308" to-port="0" />
+		<edge from-layer="288" from-port="2" to-layer="292" to-port="0" />
+		<edge from-layer="288" from-port="2" to-layer="299" to-port="0" />
+		<edge from-layer="289" from-port="0" to-layer="291" to-port="0" />
+		<edge from-layer="289" from-port="0" to-layer="298" to-port="0" />
+		<edge from-layer="290" from-port="0" to-layer="296" to-port="0" />
+		<edge from-layer="290" from-port="0" to-layer="297" to-port="0" />
+		<edge from-layer="291" from-port="1" to-layer="297" to-port="1" />
+		<edge from-layer="292" from-port="1" to-layer="293" to-port="0" />
+		<edge from-layer="293" from-port="1" to-layer="295" to-port="0" />
+		<edge from-layer="294" from-port="0" to-layer="295" to-port="1" />
+		<edge from-layer="295" from-port="2" to-layer="296" to-port="1" />
+		<edge from-layer="296" from-port="2" to-layer="297" to-port="2" />
+		<edge from-layer="297" from-port="3" to-layer="298" to-port="1" />
+		<edge from-layer="298" from-port="2" to-layer="299" to-port="1" />
+		<edge from-layer="299" from-port="2" to-layer="300" to-port="0" />
+		<edge from-layer="300" from-port="1" to-layer="305" to-port="0" />
+		<edge from-layer="301" from-port="0" to-layer="305" to-port="1" />
+		<edge from-layer="302" from-port="0" to-layer="305" to-port="2" />
+		<edge from-layer="303" from-port="0" to-layer="305" to-port="3" />
+		<edge from-layer="304" from-port="0" to-layer="305" to-port="4" />
+		<edge from-layer="305" from-port="5" to-layer="306" to-port="0" />
+		<edge from-layer="306" from-port="2" to-layer="311" to-port="0" />
+		<edge from-layer="307" from-port="0" to-layer="308" to-port="0" />
 		<edge from-layer="308" from-port="1" to-layer="310" to-port="0" />
 		<edge from-layer="309" from-port="0" to-layer="310" to-port="1" />
 		<edge from-layer="310" from-port="2" to-layer="311" to-port="1" />
-		<edge from-layer="311" from-port="2" to-layer="312" to-port="2" />
-		<edge from-layer="312" from-port="3" to-layer="313" to-port="1" />
-		<edge from-layer="313" from-port="2" to-layer="314" to-port="1" />
-		<edge from-layer="314" from-port="2" to-layer="315" to-port="0" />
-		<edge from-layer="315" from-port="1" to-layer="320" to-port="0" />
-		<edge from-layer="316" from-port="0" to-layer="320" to-port="1" />
-		<edge from-layer="317" from-port="0" to-layer="320" to-port="2" />
-		<edge from-layer="318" from-port="0" to-layer="320" to-port="3" />
-		<edge from-layer="319" from-port="0" to-layer="320" to-port="4" />
-		<edge from-layer="320" from-port="5" to-layer="325" to-port="0" />
-		<edge from-layer="321" from-port="0" to-layer="322" to-port="0" />
-		<edge from-layer="322" from-port="1" to-layer="324" to-port="0" />
-		<edge from-layer="323" from-port="0" to-layer="324" to-port="1" />
-		<edge from-layer="324" from-port="2" to-layer="325" to-port="1" />
-		<edge from-layer="325" from-port="2" to-layer="329" to-port="0" />
-		<edge from-layer="325" from-port="2" to-layer="336" to-port="0" />
-		<edge from-layer="326" from-port="0" to-layer="335" to-port="0" />
-		<edge from-layer="326" from-port="0" to-layer="328" to-port="0" />
-		<edge from-layer="327" from-port="0" to-layer="333" to-port="0" />
-		<edge from-layer="327" from-port="0" to-layer="334" to-port="0" />
-		<edge from-layer="328" from-port="1" to-layer="334" to-port="1" />
-		<edge from-layer="329" from-port="1" to-layer="330" to-port="0" />
+		<edge from-layer="311" from-port="2" to-layer="322" to-port="0" />
+		<edge from-layer="311" from-port="2" to-layer="315" to-port="0" />
+		<edge from-layer="312" from-port="0" to-layer="314" to-port="0" />
+		<edge from-layer="312" from-port="0" to-layer="321" to-port="0" />
+		<edge from-layer="313" from-port="0" to-layer="319" to-port="0" />
+		<edge from-layer="313" from-port="0" to-layer="320" to-port="0" />
+		<edge from-layer="314" from-port="1" to-layer="320" to-port="1" />
+		<edge from-layer="315" from-port="1" to-layer="316" to-port="0" />
+		<edge from-layer="316" from-port="1" to-layer="318" to-port="0" />
+		<edge from-layer="317" from-port="0" to-layer="318" to-port="1" />
+		<edge from-layer="318" from-port="2" to-layer="319" to-port="1" />
+		<edge from-layer="319" from-port="2" to-layer="320" to-port="2" />
+		<edge from-layer="320" from-port="3" to-layer="321" to-port="1" />
+		<edge from-layer="321" from-port="2" to-layer="322" to-port="1" />
+		<edge from-layer="322" from-port="2" to-layer="323" to-port="0" />
+		<edge from-layer="323" from-port="1" to-layer="328" to-port="0" />
+		<edge from-layer="324" from-port="0" to-layer="328" to-port="1" />
+		<edge from-layer="325" from-port="0" to-layer="328" to-port="2" />
+		<edge from-layer="326" from-port="0" to-layer="328" to-port="3" />
+		<edge from-layer="327" from-port="0" to-layer="328" to-port="4" />
+		<edge from-layer="328" from-port="5" to-layer="333" to-port="0" />
+		<edge from-layer="329" from-port="0" to-layer="330" to-port="0" />
 		<edge from-layer="330" from-port="1" to-layer="332" to-port="0" />
 		<edge from-layer="331" from-port="0" to-layer="332" to-port="1" />
 		<edge from-layer="332" from-port="2" to-layer="333" to-port="1" />
-		<edge from-layer="333" from-port="2" to-layer="334" to-port="2" />
-		<edge from-layer="334" from-port="3" to-layer="335" to-port="1" />
-		<edge from-layer="335" from-port="2" to-layer="336" to-port="1" />
-		<edge from-layer="336" from-port="2" to-layer="337" to-port="0" />
-		<edge from-layer="337" from-port="1" to-layer="342" to-port="0" />
-		<edge from-layer="338" from-port="0" to-layer="342" to-port="1" />
-		<edge from-layer="339" from-port="0" to-layer="342" to-port="2" />
-		<edge from-layer="340" from-port="0" to-layer="342" to-port="3" />
-		<edge from-layer="341" from-port="0" to-layer="342" to-port="4" />
-		<edge from-layer="342" from-port="5" to-layer="353" to-port="0" />
-		<edge from-layer="342" from-port="5" to-layer="343" to-port="0" />
-		<edge from-layer="343" from-port="1" to-layer="350" to-port="0" />
-		<edge from-layer="344" from-port="0" to-layer="347" to-port="0" />
-		<edge from-layer="344" from-port="0" to-layer="350" to-port="1" />
-		<edge from-layer="345" from-port="0" to-layer="350" to-port="2" />
-		<edge from-layer="346" from-port="0" to-layer="348" to-port="0" />
-		<edge from-layer="347" from-port="1" to-layer="348" to-port="1" />
-		<edge from-layer="348" from-port="2" to-layer="350" to-port="3" />
+		<edge from-layer="333" from-port="2" to-layer="337" to-port="0" />
+		<edge from-layer="333" from-port="2" to-layer="344" to-port="0" />
+		<edge from-layer="334" from-port="0" to-layer="336" to-port="0" />
+		<edge from-layer="334" from-port="0" to-layer="343" to-port="0" />
+		<edge from-layer="335" from-port="0" to-layer="341" to-port="0" />
+		<edge from-layer="335" from-port="0" to-layer="342" to-port="0" />
+		<edge from-layer="336" from-port="1" to-layer="342" to-port="1" />
+		<edge from-layer="337" from-port="1" to-layer="338" to-port="0" />
+		<edge from-layer="338" from-port="1" to-layer="340" to-port="0" />
+		<edge from-layer="339" from-port="0" to-layer="340" to-port="1" />
+		<edge from-layer="340" from-port="2" to-layer="341" to-port="1" />
+		<edge from-layer="341" from-port="2" to-layer="342" to-port="2" />
+		<edge from-layer="342" from-port="3" to-layer="343" to-port="1" />
+		<edge from-layer="343" from-port="2" to-layer="344" to-port="1" />
+		<edge from-layer="344" from-port="2" to-layer="345" to-port="0" />
+		<edge from-layer="345" from-port="1" to-layer="350" to-port="0" />
+		<edge from-layer="346" from-port="0" to-layer="350" to-port="1" />
+		<edge from-layer="347" from-port="0" to-layer="350" to-port="2" />
+		<edge from-layer="348" from-port="0" to-layer="350" to-port="3" />
 		<edge from-layer="349" from-port="0" to-layer="350" to-port="4" />
-		<edge from-layer="350" from-port="5" to-layer="352" to-port="0" />
-		<edge from-layer="351" from-port="0" to-layer="352" to-port="1" />
-		<edge from-layer="352" from-port="2" to-layer="353" to-port="1" />
-		<edge from-layer="353" from-port="2" to-layer="358" to-port="0" />
-		<edge from-layer="354" from-port="0" to-layer="358" to-port="1" />
-		<edge from-layer="355" from-port="0" to-layer="358" to-port="2" />
-		<edge from-layer="356" from-port="0" to-layer="358" to-port="3" />
+		<edge from-layer="350" from-port="5" to-layer="361" to-port="0" />
+		<edge from-layer="350" from-port="5" to-layer="351" to-port="0" />
+		<edge from-layer="351" from-port="1" to-layer="358" to-port="0" />
+		<edge from-layer="352" from-port="0" to-layer="358" to-port="1" />
+		<edge from-layer="352" from-port="0" to-layer="355" to-port="0" />
+		<edge from-layer="353" from-port="0" to-layer="358" to-port="2" />
+		<edge from-layer="354" from-port="0" to-layer="356" to-port="0" />
+		<edge from-layer="355" from-port="1" to-layer="356" to-port="1" />
+		<edge from-layer="356" from-port="2" to-layer="358" to-port="3" />
 		<edge from-layer="357" from-port="0" to-layer="358" to-port="4" />
-		<edge from-layer="358" from-port="5" to-layer="363" to-port="0" />
-		<edge from-layer="359" from-port="0" to-layer="360" to-port="0" />
-		<edge from-layer="360" from-port="1" to-layer="362" to-port="0" />
-		<edge from-layer="361" from-port="0" to-layer="362" to-port="1" />
-		<edge from-layer="362" from-port="2" to-layer="363" to-port="1" />
-		<edge from-layer="363" from-port="2" to-layer="367" to-port="0" />
-		<edge from-layer="363" from-port="2" to-layer="374" to-port="0" />
-		<edge from-layer="364" from-port="0" to-layer="366" to-port="0" />
-		<edge from-layer="364" from-port="0" to-layer="373" to-port="0" />
-		<edge from-layer="365" from-port="0" to-layer="371" to-port="0" />
-		<edge from-layer="365" from-port="0" to-layer="372" to-port="0" />
-		<edge from-layer="366" from-port="1" to-layer="372" to-port="1" />
-		<edge from-layer="367" from-port="1" to-layer="368" to-port="0" />
+		<edge from-layer="358" from-port="5" to-layer="360" to-port="0" />
+		<edge from-layer="359" from-port="0" to-layer="360" to-port="1" />
+		<edge from-layer="360" from-port="2" to-layer="361" to-port="1" />
+		<edge from-layer="361" from-port="2" to-layer="366" to-port="0" />
+		<edge from-layer="362" from-port="0" to-layer="366" to-port="1" />
+		<edge from-layer="363" from-port="0" to-layer="366" to-port="2" />
+		<edge from-layer="364" from-port="0" to-layer="366" to-port="3" />
+		<edge from-layer="365" from-port="0" to-layer="366" to-port="4" />
+		<edge from-layer="366" from-port="5" to-layer="371" to-port="0" />
+		<edge from-layer="367" from-port="0" to-layer="368" to-port="0" />
 		<edge from-layer="368" from-port="1" to-layer="370" to-port="0" />
 		<edge from-layer="369" from-port="0" to-layer="370" to-port="1" />
 		<edge from-layer="370" from-port="2" to-layer="371" to-port="1" />
-		<edge from-layer="371" from-port="2" to-layer="372" to-port="2" />
-		<edge from-layer="372" from-port="3" to-layer="373" to-port="1" />
-		<edge from-layer="373" from-port="2" to-layer="374" to-port="1" />
-		<edge from-layer="374" from-port="2" to-layer="375" to-port="0" />
-		<edge from-layer="375" from-port="1" to-layer="380" to-port="0" />
-		<edge from-layer="376" from-port="0" to-layer="380" to-port="1" />
-		<edge from-layer="377" from-port="0" to-layer="380" to-port="2" />
-		<edge from-layer="378" from-port="0" to-layer="380" to-port="3" />
-		<edge from-layer="379" from-port="0" to-layer="380" to-port="4" />
-		<edge from-layer="380" from-port="5" to-layer="381" to-port="0" />
-		<edge from-layer="381" from-port="2" to-layer="386" to-port="0" />
-		<edge from-layer="382" from-port="0" to-layer="383" to-port="0" />
-		<edge from-layer="383" from-port="1" to-layer="385" to-port="0" />
-		<edge from-layer="384" from-port="0" to-layer="385" to-port="1" />
-		<edge from-layer="385" from-port="2" to-layer="386" to-port="1" />
-		<edge from-layer="386" from-port="2" to-layer="390" to-port="0" />
-		<edge from-layer="386" from-port="2" to-layer="397" to-port="0" />
-		<edge from-layer="387" from-port="0" to-layer="396" to-port="0" />
-		<edge from-layer="387" from-port="0" to-layer="389" to-port="0" />
-		<edge from-layer="388" from-port="0" to-layer="394" to-port="0" />
-		<edge from-layer="388" from-port="0" to-layer="395" to-port="0" />
-		<edge from-layer="389" from-port="1" to-layer="395" to-port="1" />
-		<edge from-layer="390" from-port="1" to-layer="391" to-port="0" />
+		<edge from-layer="371" from-port="2" to-layer="375" to-port="0" />
+		<edge from-layer="371" from-port="2" to-layer="382" to-port="0" />
+		<edge from-layer="372" from-port="0" to-layer="374" to-port="0" />
+		<edge from-layer="372" from-port="0" to-layer="381" to-port="0" />
+		<edge from-layer="373" from-port="0" to-layer="379" to-port="0" />
+		<edge from-layer="373" from-port="0" to-layer="380" to-port="0" />
+		<edge from-layer="374" from-port="1" to-layer="380" to-port="1" />
+		<edge from-layer="375" from-port="1" to-layer="376" to-port="0" />
+		<edge from-layer="376" from-port="1" to-layer="378" to-port="0" />
+		<edge from-layer="377" from-port="0" to-layer="378" to-port="1" />
+		<edge from-layer="378" from-port="2" to-layer="379" to-port="1" />
+		<edge from-layer="379" from-port="2" to-layer="380" to-port="2" />
+		<edge from-layer="380" from-port="3" to-layer="381" to-port="1" />
+		<edge from-layer="381" from-port="2" to-layer="382" to-port="1" />
+		<edge from-layer="382" from-port="2" to-layer="383" to-port="0" />
+		<edge from-layer="383" from-port="1" to-layer="388" to-port="0" />
+		<edge from-layer="384" from-port="0" to-layer="388" to-port="1" />
+		<edge from-layer="385" from-port="0" to-layer="388" to-port="2" />
+		<edge from-layer="386" from-port="0" to-layer="388" to-port="3" />
+		<edge from-layer="387" from-port="0" to-layer="388" to-port="4" />
+		<edge from-layer="388" from-port="5" to-layer="389" to-port="0" />
+		<edge from-layer="389" from-port="2" to-layer="394" to-port="0" />
+		<edge from-layer="390" from-port="0" to-layer="391" to-port="0" />
 		<edge from-layer="391" from-port="1" to-layer="393" to-port="0" />
 		<edge from-layer="392" from-port="0" to-layer="393" to-port="1" />
 		<edge from-layer="393" from-port="2" to-layer="394" to-port="1" />
-		<edge from-layer="394" from-port="2" to-layer="395" to-port="2" />
-		<edge from-layer="395" from-port="3" to-layer="396" to-port="1" />
-		<edge from-layer="396" from-port="2" to-layer="397" to-port="1" />
-		<edge from-layer="397" from-port="2" to-layer="398" to-port="0" />
-		<edge from-layer="398" from-port="1" to-layer="403" to-port="0" />
-		<edge from-layer="399" from-port="0" to-layer="403" to-port="1" />
-		<edge from-layer="400" from-port="0" to-layer="403" to-port="2" />
-		<edge from-layer="401" from-port="0" to-layer="403" to-port="3" />
-		<edge from-layer="402" from-port="0" to-layer="403" to-port="4" />
-		<edge from-layer="403" from-port="5" to-layer="408" to-port="0" />
-		<edge from-layer="404" from-port="0" to-layer="405" to-port="0" />
-		<edge from-layer="405" from-port="1" to-layer="407" to-port="0" />
-		<edge from-layer="406" from-port="0" to-layer="407" to-port="1" />
-		<edge from-layer="407" from-port="2" to-layer="408" to-port="1" />
-		<edge from-layer="408" from-port="2" to-layer="412" to-port="0" />
-		<edge from-layer="408" from-port="2" to-layer="419" to-port="0" />
-		<edge from-layer="409" from-port="0" to-layer="411" to-port="0" />
-		<edge from-layer="409" from-port="0" to-layer="418" to-port="0" />
-		<edge from-layer="410" from-port="0" to-layer="417" to-port="0" />
-		<edge from-layer="410" from-port="0" to-layer="416" to-port="0" />
-		<edge from-layer="411" from-port="1" to-layer="417" to-port="1" />
-		<edge from-layer="412" from-port="1" to-layer="413" to-port="0" />
+		<edge from-layer="394" from-port="2" to-layer="405" to-port="0" />
+		<edge from-layer="394" from-port="2" to-layer="398" to-port="0" />
+		<edge from-layer="395" from-port="0" to-layer="397" to-port="0" />
+		<edge from-layer="395" from-port="0" to-layer="404" to-port="0" />
+		<edge from-layer="396" from-port="0" to-layer="402" to-port="0" />
+		<edge from-layer="396" from-port="0" to-layer="403" to-port="0" />
+		<edge from-layer="397" from-port="1" to-layer="403" to-port="1" />
+		<edge from-layer="398" from-port="1" to-layer="399" to-port="0" />
+		<edge from-layer="399" from-port="1" to-layer="401" to-port="0" />
+		<edge from-layer="400" from-port="0" to-layer="401" to-port="1" />
+		<edge from-layer="401" from-port="2" to-layer="402" to-port="1" />
+		<edge from-layer="402" from-port="2" to-layer="403" to-port="2" />
+		<edge from-layer="403" from-port="3" to-layer="404" to-port="1" />
+		<edge from-layer="404" from-port="2" to-layer="405" to-port="1" />
+		<edge from-layer="405" from-port="2" to-layer="406" to-port="0" />
+		<edge from-layer="406" from-port="1" to-layer="411" to-port="0" />
+		<edge from-layer="407" from-port="0" to-layer="411" to-port="1" />
+		<edge from-layer="408" from-port="0" to-layer="411" to-port="2" />
+		<edge from-layer="409" from-port="0" to-layer="411" to-port="3" />
+		<edge from-layer="410" from-port="0" to-layer="411" to-port="4" />
+		<edge from-layer="411" from-port="5" to-layer="416" to-port="0" />
+		<edge from-layer="412" from-port="0" to-layer="413" to-port="0" />
 		<edge from-layer="413" from-port="1" to-layer="415" to-port="0" />
 		<edge from-layer="414" from-port="0" to-layer="415" to-port="1" />
 		<edge from-layer="415" from-port="2" to-layer="416" to-port="1" />
-		<edge from-layer="416" from-port="2" to-layer="417" to-port="2" />
-		<edge from-layer="417" from-port="3" to-layer="418" to-port="1" />
-		<edge from-layer="418" from-port="2" to-layer="419" to-port="1" />
-		<edge from-layer="419" from-port="2" to-layer="420" to-port="0" />
-		<edge from-layer="420" from-port="1" to-layer="425" to-port="0" />
-		<edge from-layer="421" from-port="0" to-layer="425" to-port="1" />
-		<edge from-layer="422" from-port="0" to-layer="425" to-port="2" />
-		<edge from-layer="423" from-port="0" to-layer="425" to-port="3" />
-		<edge from-layer="424" from-port="0" to-layer="425" to-port="4" />
-		<edge from-layer="425" from-port="5" to-layer="448" to-port="0" />
-		<edge from-layer="425" from-port="5" to-layer="430" to-port="0" />
-		<edge from-layer="426" from-port="0" to-layer="427" to-port="0" />
-		<edge from-layer="427" from-port="1" to-layer="429" to-port="0" />
-		<edge from-layer="428" from-port="0" to-layer="429" to-port="1" />
-		<edge from-layer="429" from-port="2" to-layer="430" to-port="1" />
-		<edge from-layer="430" from-port="2" to-layer="434" to-port="0" />
-		<edge from-layer="430" from-port="2" to-layer="441" to-port="0" />
-		<edge from-layer="431" from-port="0" to-layer="433" to-port="0" />
-		<edge from-layer="431" from-port="0" to-layer="440" to-port="0" />
-		<edge from-layer="432" from-port="0" to-layer="438" to-port="0" />
-		<edge from-layer="432" from-port="0" to-layer="439" to-port="0" />
-		<edge from-layer="433" from-port="1" to-layer="439" to-port="1" />
-		<edge from-layer="434" from-port="1" to-layer="435" to-port="0" />
+		<edge from-layer="416" from-port="2" to-layer="420" to-port="0" />
+		<edge from-layer="416" from-port="2" to-layer="427" to-port="0" />
+		<edge from-layer="417" from-port="0" to-layer="419" to-port="0" />
+		<edge from-layer="417" from-port="0" to-layer="426" to-port="0" />
+		<edge from-layer="418" from-port="0" to-layer="424" to-port="0" />
+		<edge from-layer="418" from-port="0" to-layer="425" to-port="0" />
+		<edge from-layer="419" from-port="1" to-layer="425" to-port="1" />
+		<edge from-layer="420" from-port="1" to-layer="421" to-port="0" />
+		<edge from-layer="421" from-port="1" to-layer="423" to-port="0" />
+		<edge from-layer="422" from-port="0" to-layer="423" to-port="1" />
+		<edge from-layer="423" from-port="2" to-layer="424" to-port="1" />
+		<edge from-layer="424" from-port="2" to-layer="425" to-port="2" />
+		<edge from-layer="425" from-port="3" to-layer="426" to-port="1" />
+		<edge from-layer="426" from-port="2" to-layer="427" to-port="1" />
+		<edge from-layer="427" from-port="2" to-layer="428" to-port="0" />
+		<edge from-layer="428" from-port="1" to-layer="433" to-port="0" />
+		<edge from-layer="429" from-port="0" to-layer="433" to-port="1" />
+		<edge from-layer="430" from-port="0" to-layer="433" to-port="2" />
+		<edge from-layer="431" from-port="0" to-layer="433" to-port="3" />
+		<edge from-layer="432" from-port="0" to-layer="433" to-port="4" />
+		<edge from-layer="433" from-port="5" to-layer="438" to-port="0" />
+		<edge from-layer="433" from-port="5" to-layer="456" to-port="0" />
+		<edge from-layer="434" from-port="0" to-layer="435" to-port="0" />
 		<edge from-layer="435" from-port="1" to-layer="437" to-port="0" />
 		<edge from-layer="436" from-port="0" to-layer="437" to-port="1" />
 		<edge from-layer="437" from-port="2" to-layer="438" to-port="1" />
-		<edge from-layer="438" from-port="2" to-layer="439" to-port="2" />
-		<edge from-layer="439" from-port="3" to-layer="440" to-port="1" />
-		<edge from-layer="440" from-port="2" to-layer="441" to-port="1" />
-		<edge from-layer="441" from-port="2" to-layer="443" to-port="0" />
-		<edge from-layer="442" from-port="0" to-layer="443" to-port="1" />
-		<edge from-layer="443" from-port="2" to-layer="470" to-port="0" />
-		<edge from-layer="444" from-port="0" to-layer="445" to-port="0" />
-		<edge from-layer="445" from-port="1" to-layer="447" to-port="0" />
-		<edge from-layer="446" from-port="0" to-layer="447" to-port="1" />
-		<edge from-layer="447" from-port="2" to-layer="448" to-port="1" />
-		<edge from-layer="448" from-port="2" to-layer="452" to-port="0" />
-		<edge from-layer="448" from-port="2" to-layer="459" to-port="0" />
-		<edge from-layer="449" from-port="0" to-layer="451" to-port="0" />
-		<edge from-layer="449" from-port="0" to-layer="458" to-port="0" />
-		<edge from-layer="450" from-port="0" to-layer="456" to-port="0" />
-		<edge from-layer="450" from-port="0" to-layer="457" to-port="0" />
-		<edge from-layer="451" from-port="1" to-layer="457" to-port="1" />
-		<edge from-layer="452" from-port="1" to-layer="453" to-port="0" />
+		<edge from-layer="438" from-port="2" to-layer="442" to-port="0" />
+		<edge from-layer="438" from-port="2" to-layer="449" to-port="0" />
+		<edge from-layer="439" from-port="0" to-layer="448" to-port="0" />
+		<edge from-layer="439" from-port="0" to-layer="441" to-port="0" />
+		<edge from-layer="440" from-port="0" to-layer="446" to-port="0" />
+		<edge from-layer="440" from-port="0" to-layer="447" to-port="0" />
+		<edge from-layer="441" from-port="1" to-layer="447" to-port="1" />
+		<edge from-layer="442" from-port="1" to-layer="443" to-port="0" />
+		<edge from-layer="443" from-port="1" to-layer="445" to-port="0" />
+		<edge from-layer="444" from-port="0" to-layer="445" to-port="1" />
+		<edge from-layer="445" from-port="2" to-layer="446" to-port="1" />
+		<edge from-layer="446" from-port="2" to-layer="447" to-port="2" />
+		<edge from-layer="447" from-port="3" to-layer="448" to-port="1" />
+		<edge from-layer="448" from-port="2" to-layer="449" to-port="1" />
+		<edge from-layer="449" from-port="2" to-layer="451" to-port="0" />
+		<edge from-layer="450" from-port="0" to-layer="451" to-port="1" />
+		<edge from-layer="451" from-port="2" to-layer="478" to-port="0" />
+		<edge from-layer="452" from-port="0" to-layer="453" to-port="0" />
 		<edge from-layer="453" from-port="1" to-layer="455" to-port="0" />
 		<edge from-layer="454" from-port="0" to-layer="455" to-port="1" />
 		<edge from-layer="455" from-port="2" to-layer="456" to-port="1" />
-		<edge from-layer="456" from-port="2" to-layer="457" to-port="2" />
-		<edge from-layer="457" from-port="3" to-layer="458" to-port="1" />
-		<edge from-layer="458" from-port="2" to-layer="459" to-port="1" />
-		<edge from-layer="459" from-port="2" to-layer="460" to-port="0" />
-		<edge from-layer="460" from-port="1" to-layer="462" to-port="0" />
-		<edge from-layer="460" from-port="1" to-layer="464" to-port="0" />
-		<edge from-layer="461" from-port="0" to-layer="462" to-port="1" />
-		<edge from-layer="462" from-port="2" to-layer="469" to-port="0" />
-		<edge from-layer="463" from-port="0" to-layer="464" to-port="1" />
-		<edge from-layer="464" from-port="3" to-layer="466" to-port="0" />
-		<edge from-layer="465" from-port="0" to-layer="466" to-port="1" />
-		<edge from-layer="466" from-port="2" to-layer="467" to-port="0" />
-		<edge from-layer="467" from-port="1" to-layer="468" to-port="0" />
+		<edge from-layer="456" from-port="2" to-layer="467" to-port="0" />
+		<edge from-layer="456" from-port="2" to-layer="460" to-port="0" />
+		<edge from-layer="457" from-port="0" to-layer="459" to-port="0" />
+		<edge from-layer="457" from-port="0" to-layer="466" to-port="0" />
+		<edge from-layer="458" from-port="0" to-layer="464" to-port="0" />
+		<edge from-layer="458" from-port="0" to-layer="465" to-port="0" />
+		<edge from-layer="459" from-port="1" to-layer="465" to-port="1" />
+		<edge from-layer="460" from-port="1" to-layer="461" to-port="0" />
+		<edge from-layer="461" from-port="1" to-layer="463" to-port="0" />
+		<edge from-layer="462" from-port="0" to-layer="463" to-port="1" />
+		<edge from-layer="463" from-port="2" to-layer="464" to-port="1" />
+		<edge from-layer="464" from-port="2" to-layer="465" to-port="2" />
+		<edge from-layer="465" from-port="3" to-layer="466" to-port="1" />
+		<edge from-layer="466" from-port="2" to-layer="467" to-port="1" />
+		<edge from-layer="467" from-port="2" to-layer="468" to-port="0" />
+		<edge from-layer="468" from-port="1" to-layer="470" to-port="0" />
+		<edge from-layer="468" from-port="1" to-layer="472" to-port="0" />
+		<edge from-layer="469" from-port="0" to-layer="470" to-port="1" />
+		<edge from-layer="470" from-port="2" to-layer="477" to-port="0" />
+		<edge from-layer="471" from-port="0" to-layer="472" to-port="1" />
+		<edge from-layer="472" from-port="3" to-layer="474" to-port="0" />
+		<edge from-layer="473" from-port="0" to-layer="474" to-port="1" />
+		<edge from-layer="474" from-port="2" to-layer="475" to-port="0" />
+		<edge from-layer="475" from-port="1" to-layer="476" to-port="0" />
 	</edges>
 	<rt_info>
 		<info name="OpenVINO Runtime" value="2026.5.1-23908-ab249a03430-releases/2026/5.1" />
@@ -7320,7 +7430,7 @@
 		</nncf>
 		<volmap>
 			<recipe value="{&quot;calibration&quot;: &quot;sim:1000-1127:1&quot;, &quot;validation&quot;: &quot;sim:1500-1531:2&quot;, &quot;max_drop&quot;: 0.004, &quot;weights&quot;: &quot;kitti.pt&quot;, &quot;nncf&quot;: &quot;3.4.0&quot;}" />
-			<weights_sha256 value="460d8be757638d7d6459ae4b9099772c84b321c10eb415cc485c3c5f8a3ed80b" />
+			<weights_sha256 value="98f464a1e68e7130551c7a0163a9586a51984c1f06ca8d6de6b09a18d182a062" />
 		</volmap>
 	</rt_info>
 </net>
