@@ -19,7 +19,7 @@ from helpers import BAG_FRAMES, BAG_SEED, make_pipeline, NodeProcess, REPO, RosP
 SLOW_FIRST = ('test_flake8.py', 'learning/test_distributed.py', 'core/test_shipped_weights.py',
               'test_colcon.py', 'cli/test_bench.py', 'ros/test_launch_real.py',
               'cli/test_faults.py', 'cli/test_leftovers.py', 'core/test_arrivals.py',
-              'ros/test_node_e2e.py', 'cli/test_segment_bag.py')
+              'ros/test_node_e2e.py', 'ros/test_node_point_head.py', 'cli/test_segment_bag.py')
 """Test files whose tests take longest, in the order the workers should start them: xdist hands
 out tests in collection order, and a long test started last would run alone at the end."""
 
