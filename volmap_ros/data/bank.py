@@ -34,6 +34,7 @@ import numpy as np
 
 from volmap_ros.atomic import replacing
 from volmap_ros.config import VolMapConfig
+from volmap_ros.data.cache import read_archive
 from volmap_ros.data.frames import DataSourceError, frame_from_clouds
 from volmap_ros.fusion import Points
 from volmap_ros.volume import UNLABELLED
@@ -255,17 +256,9 @@ class ObjectBank:
     def load(cls, path: str | os.PathLike) -> 'ObjectBank':
         """A bank written by :meth:`save`; BankError names a missing or malformed file."""
         path = Path(path)
-        try:
-            with np.load(path, allow_pickle=False) as data:
-                arrays = {name: data[name] for name in data.files}
-        except FileNotFoundError:
-            raise BankError(f'object bank not found: {path}') from None
-        except (OSError, ValueError) as exc:
-            raise BankError(f'{path} is not an object bank: {exc}') from None
-        missing = [n for n in (*_POINT_ARRAYS, *_INSTANCE_ARRAYS, 'class_names', 'metadata')
-                   if n not in arrays]
-        if missing:
-            raise BankError(f'{path} is not an object bank: no {missing[0]} array')
+        arrays = read_archive(path, 'object bank',
+                              (*_POINT_ARRAYS, *_INSTANCE_ARRAYS, 'class_names', 'metadata'),
+                              BankError)
         metadata = json.loads(str(arrays.pop('metadata')))
         names = tuple(str(n) for n in arrays.pop('class_names'))
         bank = cls(**arrays, class_names=names, metadata=metadata)

@@ -80,19 +80,29 @@ def cached_frames(path: str | os.PathLike, key: str,
     return frames, False
 
 
-def load_frames(path: str | os.PathLike) -> list[LabelledFrame]:
-    """Frames written by :func:`save_frames`."""
+def read_archive(path: str | os.PathLike, what: str, required: Sequence[str],
+                 error: type[Exception] = DataSourceError) -> dict[str, np.ndarray]:
+    """Every array of the ``.npz`` at ``path`` (no pickles); ``error`` names a missing file, one
+    that is not an archive, or the first of the ``required`` arrays it lacks, calling it
+    ``what`` (e.g. 'frame cache')."""
     path = Path(path)
+    not_one = f'{path} is not {"an" if what[0] in "aeiou" else "a"} {what}'
     try:
         with np.load(path, allow_pickle=False) as data:
             arrays = {name: data[name] for name in data.files}
     except FileNotFoundError:
-        raise DataSourceError(f'frame cache not found: {path}') from None
+        raise error(f'{what} not found: {path}') from None
     except (OSError, ValueError) as exc:
-        raise DataSourceError(f'{path} is not a frame cache: {exc}') from None
-    missing = [n for n in (*_CACHE_FIELDS, 'labels', 'offsets', 'names') if n not in arrays]
+        raise error(f'{not_one}: {exc}') from None
+    missing = [name for name in required if name not in arrays]
     if missing:
-        raise DataSourceError(f'{path} is not a frame cache: no {missing[0]} array')
+        raise error(f'{not_one}: no {missing[0]} array')
+    return arrays
+
+
+def load_frames(path: str | os.PathLike) -> list[LabelledFrame]:
+    """Frames written by :func:`save_frames`."""
+    arrays = read_archive(path, 'frame cache', (*_CACHE_FIELDS, 'labels', 'offsets', 'names'))
     offsets = arrays['offsets']
     frames = []
     for i, name in enumerate(arrays['names']):
