@@ -3,7 +3,8 @@
 Trains nothing: it takes checkpoints (``--checkpoint NAME=PATH``, the kind read from the file;
 default the shipped ``weights/<preset>.pt`` and ``weights/<kind>_<preset>.pt`` that exist),
 data sources (``--data``, the usual specs) and the engines to time, and prints (and writes with
-``--json`` / ``--markdown``) the per-class IoU on raw points per model and per source, the
+``--json`` / ``--markdown``) the per-class IoU on raw points per model and per source (with the
+training samples each checkpoint records, and their ratio to VolMap's), the
 full-cycle latency per model and engine (interleaved, median, p95, ratio to VolMap on the same
 engine) and the paper's KITTI numbers as a block of their own. See
 :mod:`volmap_ros.learning.comparison`.
@@ -94,6 +95,7 @@ def default_checkpoints(config: VolMapConfig) -> list[str]:
 def load_contenders(entries: list[str], config: VolMapConfig, geometric: bool
                     ) -> list[Contender]:
     """``[NAME=]PATH`` entries -> contenders, each checked to fit the rig; names unique."""
+    from volmap_ros.learning.training import SamplesSeen
     from volmap_ros.model import checkpoint_kind, load_checkpoint
     from volmap_ros.peers import check_network_fits, network_from_checkpoint
 
@@ -107,7 +109,8 @@ def load_contenders(entries: list[str], config: VolMapConfig, geometric: bool
         model = network_from_checkpoint(checkpoint, path)
         check_network_fits(model, checkpoint, config, path)
         kind = checkpoint_kind(checkpoint)
-        contenders.append(Contender(name or kind, kind, model, str(path)))
+        contenders.append(Contender(name or kind, kind, model, str(path),
+                                    SamplesSeen.of(checkpoint)))
     names = [c.name for c in contenders]
     doubles = sorted({n for n in names if names.count(n) > 1})
     if doubles:

@@ -21,6 +21,7 @@ from volmap_ros.config import apply_overrides, load_preset, VolMapConfig
 from volmap_ros.learning.evaluation import (ablation_table, DEFAULT_TEST_DATA, evaluate,
                                             EvaluateOptions, EvaluationReport, latency_line,
                                             ORACLES, scored_truth)
+from volmap_ros.learning.training import SamplesSeen
 from volmap_ros.progress import print_summary
 
 
@@ -111,9 +112,13 @@ def run(args: argparse.Namespace) -> int:
                             f'{list(config.class_names)}')
     set_threads(args.threads)
     report = evaluate(config, evaluate_options(args, specs))
-    print_report(report)
+    budget = samples_seen_of(report.weights)
+    print_report(report, budget)
     if args.json:
-        write_text(args.json, json.dumps(report.document(), indent=2) + '\n')
+        document = report.document()
+        if budget is not None:
+            document.update(budget.to_dict())
+        write_text(args.json, json.dumps(document, indent=2) + '\n')
     if args.bev and report.bev is None:
         print(f'no frame {args.bev_frame} to draw (only {report.main.frames} frames)',
               file=sys.stderr)
@@ -128,12 +133,26 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
-def print_report(report: EvaluationReport) -> None:
-    """What was scored, the confusion table, the latency and the ablation table."""
+def samples_seen_of(weights: str) -> SamplesSeen | None:
+    """The training samples the evaluated checkpoint records (unknown for older files); None
+    for what is not a checkpoint (the geometric floor, an oracle)."""
+    from volmap_ros.model import load_checkpoint
+
+    if not Path(weights).is_file():
+        return None
+    return SamplesSeen.of(load_checkpoint(weights))
+
+
+def print_report(report: EvaluationReport, budget: SamplesSeen | None = None) -> None:
+    """What was scored (with the checkpoint's ``budget`` of training samples), the confusion
+    table, the latency and the ablation table."""
     main, names = report.main, report.config.class_names
     print(f'weights {report.weights}; data {", ".join(report.options.data)}; sensors '
           f'{" + ".join(report.main_set)}; {main.frames} frames, {main.confusion.points} points '
           f'in the ROI, {report.elapsed_s:.0f} s')
+    if budget is not None:
+        print(f'training samples seen: {budget.text()}'
+              + (f' ({budget.source})' if budget.source else ''))
     print(main.confusion.table(names))
     print(latency_line(main))
     if report.options.ablation:

@@ -6,6 +6,10 @@ through its own pipeline (:func:`volmap_ros.peers.pipeline.make_pipeline`, eager
 scored on the same points, those in the rig grid's ROI, by
 :mod:`volmap_ros.learning.evaluation` (a point a peer does not cover counts as a miss).
 
+Budget: each row carries the training samples its checkpoint records
+(``extra.training.samples_seen``, :class:`~volmap_ros.learning.training.SamplesSeen`): ``unknown``
+for a file without the field, ``<=`` before a backfilled upper bound.
+
 Latency: the full cycle of each model on this CPU, decode -> the model's own projection (the
 VolMap volume, the peer's range image or point sample) -> network -> labels on points, timed on
 the same sensor messages per engine. The models take turns within every cycle (round-robin,
@@ -30,6 +34,7 @@ from volmap_ros.errors import VolmapError
 from volmap_ros.fusion import Points, SensorFrontend
 from volmap_ros.inference import EngineUnavailable
 from volmap_ros.learning.evaluation import evaluate_frames, Evaluation
+from volmap_ros.learning.training import SamplesSeen
 from volmap_ros.peers.pipeline import make_pipeline
 from volmap_ros.pipeline import SegmentationResult, VolMapPipeline
 
@@ -60,12 +65,15 @@ class Contender:
         kind: volmap, a peer kind, or geometric.
         model: the network in eval mode (None for geometric).
         path: the checkpoint it came from ('' for geometric).
+        samples: the training samples its checkpoint records (``extra.training.samples_seen``;
+            unknown for older files and for geometric, which trains on nothing).
     """
 
     name: str
     kind: str
     model: nn.Module | None
     path: str = ''
+    samples: SamplesSeen = SamplesSeen(None)
 
 
 def contender_pipeline(config: VolMapConfig, contender: Contender, engine: str = 'eager',
@@ -161,6 +169,7 @@ def comparison_document(config: VolMapConfig, contenders: Sequence[Contender],
     """The JSON-ready table: IoU % per class per model per source, latency rows, the paper's
     block, and what produced them."""
     names = list(config.class_names)
+    budgets = samples_columns(contenders)
     accuracy: dict[str, list[dict[str, Any]]] = {}
     for source, part in scores.items():
         rows = []
@@ -171,7 +180,8 @@ def comparison_document(config: VolMapConfig, contenders: Sequence[Contender],
                 'model': contender.name, 'kind': contender.kind, 'checkpoint': contender.path,
                 'iou': {n: _iou_percent(v) for n, v in zip(names, iou)},
                 'miou_objects': _iou_percent(evaluation.confusion.miou(range(1, len(names)))),
-                'points': evaluation.confusion.points, 'frames': evaluation.frames})
+                'points': evaluation.confusion.points, 'frames': evaluation.frames,
+                **budgets[contender.name]})
         accuracy[source] = rows
     return {'preset': config.model.preset, 'class_names': names,
             'ground_filter': config.model.ground_filter, 'accuracy': accuracy,
@@ -180,6 +190,30 @@ def comparison_document(config: VolMapConfig, contenders: Sequence[Contender],
                       'rows': [{'model': m, 'iou': dict(zip(PAPER_KITTI['classes'], v)),
                                 'runtime': t} for m, v, t in PAPER_KITTI['rows']]},
             **dict(meta or {})}
+
+
+def samples_columns(contenders: Sequence[Contender]) -> dict[str, dict[str, Any]]:
+    """Per contender: its training samples (:meth:`SamplesSeen.to_dict`) and their ratio to
+    the first VolMap row's (None where either is unknown, or for the geometric floor)."""
+    base = next((c.samples.count for c in contenders if c.kind == 'volmap'), None)
+    columns = {}
+    for contender in contenders:
+        count = contender.samples.count
+        columns[contender.name] = {
+            **contender.samples.to_dict(),
+            'samples_ratio_to_volmap': count / base if count is not None and base else None}
+    return columns
+
+
+def _samples_cells(row: Mapping[str, Any]) -> list[str]:
+    """(samples seen, ratio to VolMap's) as printed: ``<=`` marks an upper bound, ``unknown`` a
+    checkpoint that does not record them, ``n/a`` the geometric floor."""
+    if row['kind'] == GEOMETRIC:
+        return ['n/a', 'n/a']
+    seen = SamplesSeen(row.get('samples_seen'), bool(row.get('samples_seen_exact', True)))
+    ratio = row.get('samples_ratio_to_volmap')
+    bound = '' if seen.exact else '<= '
+    return [seen.text(), 'n/a' if ratio is None else f'{bound}{ratio:.2f}x']
 
 
 def _cell(value: float | None, fmt: str = '.1f') -> str:
@@ -201,10 +235,12 @@ def format_markdown(document: Mapping[str, Any]) -> str:
     for source, rows in document['accuracy'].items():
         lines += [f'**IoU % on raw points, {source}** ({rows[0]["frames"] if rows else 0} '
                   f'frames, {rows[0]["points"] if rows else 0} points in the ROI)', '',
-                  '| model | ' + ' | '.join(classes) + ' | mIoU objects |',
-                  '|---' * (len(classes) + 2) + '|']
+                  '| model | ' + ' | '.join(classes)
+                  + ' | mIoU objects | samples seen | vs VolMap |',
+                  '|---' * (len(classes) + 4) + '|']
         for row in rows:
-            cells = [_cell(row['iou'][c]) for c in classes] + [_cell(row['miou_objects'])]
+            cells = ([_cell(row['iou'][c]) for c in classes] + [_cell(row['miou_objects'])]
+                     + _samples_cells(row))
             lines.append(f'| {row["model"]} | ' + ' | '.join(cells) + ' |')
         lines.append('')
     latency = document['latency']
@@ -237,11 +273,12 @@ def format_text(document: Mapping[str, Any]) -> str:
     for source, rows in document['accuracy'].items():
         lines.append(f'IoU % on raw points, {source}:')
         lines.append(f'{"model":<{width}}' + ''.join(f'{c[:10]:>11}' for c in classes)
-                     + f'{"mIoU obj":>10}')
+                     + f'{"mIoU obj":>10}{"samples seen":>15}{"vs VolMap":>11}')
         for row in rows:
+            seen, ratio = _samples_cells(row)
             lines.append(f'{row["model"]:<{width}}'
                          + ''.join(f'{_cell(row["iou"][c]):>11}' for c in classes)
-                         + f'{_cell(row["miou_objects"]):>10}')
+                         + f'{_cell(row["miou_objects"]):>10}{seen:>15}{ratio:>11}')
         lines.append('')
     if document['latency']:
         lines.append('full cycle (decode -> projection -> network -> labels; interleaved):')

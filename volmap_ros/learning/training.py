@@ -428,6 +428,7 @@ def train_one_epoch(model: torch.nn.Module, loader: DataLoader, optimizer: torch
         'loss': float(np.mean(losses)) if losses else float('nan'),
         'train_cell_iou': {name: _plain(v) for name, v in zip(class_names, iou)},
         'train_cell_miou_objects': _plain(confusion.miou(range(1, len(class_names)))),
+        'samples': state.samples,
         'samples_per_s': state.samples / elapsed if elapsed > 0 else 0.0,
         'epoch_s': elapsed,
         'lr': optimizer.param_groups[0]['lr'],
@@ -488,10 +489,13 @@ def provenance(world_size: int = 1) -> dict[str, Any]:
 
 def training_summary(options: TrainOptions, sources: dict[str, Any], counts: np.ndarray,
                      weights: np.ndarray, history: list[dict[str, Any]], elapsed: float,
-                     origin: dict[str, Any] | None = None) -> dict[str, Any]:
-    """What the model card needs, stored in the checkpoint's ``extra['training']``."""
+                     origin: dict[str, Any] | None = None,
+                     samples: dict[str, Any] | None = None) -> dict[str, Any]:
+    """What the model card needs, stored in the checkpoint's ``extra['training']``;
+    ``samples``: the budget of :func:`samples_record`."""
     origin = origin or provenance()
     return {
+        **(samples or {}),
         'options': options.to_dict(),
         'sources': sources,
         'class_cell_counts': counts.tolist(),
@@ -581,7 +585,8 @@ class Run:
     which a resume replaces with the saved ones; ``steps`` the optimiser steps per epoch (with
     ``balance``, the repeat factors of ``--balance-frames``, those of epoch 0: the epochs'
     lengths vary, :meth:`steps_of`); ``trace`` the records of ``--trace`` (None without it);
-    ``progress`` whether this rank shows the progress bar (rank 0 alone).
+    ``progress`` whether this rank shows the progress bar (rank 0 alone); ``init_record`` the
+    ``--init`` checkpoint and its samples seen (:func:`init_record`; empty without ``--init``).
     """
 
     config: VolMapConfig
@@ -598,6 +603,7 @@ class Run:
     origin: dict[str, Any]
     balance: FrameBalance | None = None
     point_loss: PointLoss | None = None
+    init_record: dict[str, Any] = field(default_factory=dict)
     model: torch.nn.Module = field(init=False)
     trace: list[dict[str, Any]] | None = field(init=False)
     progress: bool = field(init=False)
@@ -642,9 +648,12 @@ class RunState:
         history: the figures of each completed epoch.
         epoch: the epoch in flight.
         step: optimiser steps done in it (the run's ``steps`` once it is complete).
-        epoch_progress: its running figures when a run resumes it mid-epoch, else None.
+        epoch_progress: its running figures: those a run resumes mid-epoch with, then
+            after each step the step's (a model.pt of an unfinished epoch counts them).
         best_metric: the selection key of the best epoch so far (see :func:`select_and_save`).
         elapsed_before: seconds spent in the sessions before this one.
+        samples_done: training samples of the completed epochs, every session's (global under
+            torchrun); None where a resumed older ``last.pt`` did not count them.
         started: ``time.perf_counter()`` when this session's first epoch began.
         interrupted: the signal (SIGTERM, SIGINT) that stopped the run, '' while none came.
     """
@@ -657,6 +666,7 @@ class RunState:
     epoch_progress: EpochProgress | None = None
     best_metric: list[float] = field(default_factory=lambda: [-1.0, -math.inf])
     elapsed_before: float = 0.0
+    samples_done: int | None = 0
     started: float = field(default_factory=time.perf_counter)
     interrupted: str = ''
 
@@ -684,9 +694,11 @@ def set_up(config: VolMapConfig, train_frames: Sequence[LabelledFrame], options:
         raise TrainingError('--point-head frozen trains the head alone on fixed weights: name '
                             'them with --init')
     fresh_head = getattr(network, 'point_head', None) is not None
+    start = {}
     if options.init and not options.resume:
-        fresh_head = load_init(network, load_checkpoint(options.init), options.init) and \
-            fresh_head
+        init_checkpoint = load_checkpoint(options.init)
+        fresh_head = load_init(network, init_checkpoint, options.init) and fresh_head
+        start = init_record(init_checkpoint, options.init)
     if fresh_head:  # a new head starts as the painting of the cells and refines it
         network.point_head.start_as_cells(network.head)
     counts, weights = network_class_weights(train_frames, config, network)
@@ -725,7 +737,7 @@ def set_up(config: VolMapConfig, train_frames: Sequence[LabelledFrame], options:
                                   repeats) for epoch in range(options.epochs))
     scheduler = make_scheduler(optimizer, options, total_steps)
     return Run(config, options, context, sources, network, dataset, steps, optimizer, scheduler,
-               counts, weights, origin, balance, point_loss)
+               counts, weights, origin, balance, point_loss, start)
 
 
 def load_init(network: torch.nn.Module, checkpoint: dict[str, Any], source: str) -> bool:
@@ -797,7 +809,12 @@ def resume_state(run: Run, checkpoint: dict[str, Any]) -> RunState:
                      np.asarray(extra.get('class_weights', run.weights), np.float32),
                      history=list(extra.get('history', [])),
                      best_metric=[float(v) for v in extra.get('best_metric', [-1.0, -math.inf])],
-                     elapsed_before=float(extra.get('elapsed_s', 0.0)))
+                     elapsed_before=float(extra.get('elapsed_s', 0.0)),
+                     samples_done=_count(extra.get('samples_done')))
+    run.init_record = resumed_init_record(extra.get('training', {}))
+    if state.samples_done is None:
+        LOG.info(f'{path} does not count its training samples (an older checkpoint): the '
+                 'samples seen of this run are unknown')
     done = int(extra.get('step', steps))
     if done < steps:  # saved mid-epoch: that epoch goes on from the next step
         state.epoch, state.step = int(extra['epoch']), done
@@ -831,12 +848,104 @@ def checkpoint_extra(run: Run, state: RunState, running: EpochProgress | None
             'epoch_progress': running.to_dict() if running else {},
             'rng': rng_state(), 'class_cell_counts': state.counts.tolist(),
             'class_weights': [float(w) for w in state.weights],
-            'training': _summary(run, state, elapsed)}
+            'samples_done': state.samples_done,
+            'training': _summary(run, state, elapsed, running)}
 
 
-def _summary(run: Run, state: RunState, elapsed: float) -> dict[str, Any]:
+# --------------------------------------------------------------------------- samples seen
+
+SAMPLES_COUNTED = 'counted by volmap train'
+"""``samples_seen_source`` of a count made while training (a backfill names its own)."""
+
+
+@dataclass(frozen=True)
+class SamplesSeen:
+    """The training budget a checkpoint records in ``extra.training``.
+
+    Attributes:
+        count: ``samples_seen``, the training samples its weights have seen, those of its
+            ``--init`` chain included (model.pt: up to the end of the chosen epoch; last.pt: up
+            to where it stopped); None where the file does not record it (older checkpoints).
+        exact: False for a backfill whose records bound the count only (``count`` is then the
+            upper bound).
+        source: ``samples_seen_source``, how it was counted.
+    """
+
+    count: int | None
+    exact: bool = True
+    source: str = ''
+
+    @classmethod
+    def of(cls, checkpoint: dict[str, Any]) -> 'SamplesSeen':
+        """The record of a loaded checkpoint (``count`` None where it has none)."""
+        training = checkpoint.get('extra', {}).get('training', {})
+        return cls(_count(training.get('samples_seen')),
+                   bool(training.get('samples_seen_exact', True)),
+                   str(training.get('samples_seen_source', '')))
+
+    def text(self) -> str:
+        """``12,345``; ``<= 15,000`` for an upper bound; ``unknown`` where not recorded."""
+        if self.count is None:
+            return 'unknown'
+        return f'{"" if self.exact else "<= "}{self.count:,}'
+
+    def to_dict(self) -> dict[str, Any]:
+        """The JSON fields of a table row."""
+        return {'samples_seen': self.count, 'samples_seen_exact': self.exact,
+                'samples_seen_source': self.source}
+
+
+def _count(value: Any) -> int | None:
+    return int(value) if isinstance(value, (int, float)) and not isinstance(value, bool) \
+        else None
+
+
+def init_record(checkpoint: dict[str, Any], path: str) -> dict[str, Any]:
+    """What a run keeps of its ``--init`` checkpoint: path, file name, its samples seen (None:
+    not recorded) and how exact, and its own ``--init`` record (the chain back to the first
+    run)."""
+    seen = SamplesSeen.of(checkpoint)
+    training = checkpoint.get('extra', {}).get('training', {})
+    return {'path': str(path), 'name': Path(path).name, 'samples_seen': seen.count,
+            'samples_seen_exact': seen.exact, 'samples_seen_source': seen.source,
+            'init_checkpoint': dict(training.get('init_checkpoint') or {})}
+
+
+def resumed_init_record(training: dict[str, Any]) -> dict[str, Any]:
+    """The ``--init`` record a resumed run goes on with: the one its ``last.pt`` saved; an
+    older file names only the path (its samples seen unknown)."""
+    if training.get('init_checkpoint'):
+        return dict(training['init_checkpoint'])
+    path = training.get('options', {}).get('init', '')
+    return ({'path': path, 'name': Path(path).name, 'samples_seen': None,
+             'samples_seen_exact': True, 'samples_seen_source': '', 'init_checkpoint': {}}
+            if path else {})
+
+
+def samples_record(init: dict[str, Any], samples_done: int | None,
+                   running: EpochProgress | None) -> dict[str, Any]:
+    """The ``extra.training`` budget fields: ``samples_trained`` (this run's, every session's:
+    the completed epochs' ``samples_done`` plus the ``running`` epoch's so far),
+    ``samples_seen`` (those plus the ``--init`` checkpoint's; None where either is unknown),
+    ``init_samples_seen`` and ``init_checkpoint`` (with ``--init``), exactness and source."""
+    trained = None if samples_done is None else samples_done + (running.samples if running
+                                                                else 0)
+    before = init.get('samples_seen') if init else 0
+    exact = bool(init.get('samples_seen_exact', True)) if init else True
+    record = {'samples_seen': None if trained is None or before is None else trained + before,
+              'samples_trained': trained, 'samples_seen_exact': exact,
+              'samples_seen_source': SAMPLES_COUNTED if exact else
+              f'{SAMPLES_COUNTED}; the --init {init.get("name", "")} records an upper bound'}
+    if init:
+        record.update(init_samples_seen=before, init_checkpoint=init)
+    return record
+
+
+def _summary(run: Run, state: RunState, elapsed: float, running: EpochProgress | None = None
+             ) -> dict[str, Any]:
     return training_summary(run.options, run.sources, state.counts, state.weights,
-                            state.history, elapsed, run.origin)
+                            state.history, elapsed, run.origin,
+                            samples_record(run.init_record, state.samples_done, running))
 
 
 def _save(run: Run, path: Path, extra: dict[str, Any]) -> None:
@@ -864,6 +973,11 @@ def _log_start(run: Run, state: RunState, train_count: int, val_count: int) -> N
                                options.class_weight_cap))
     if run.balance is not None:
         LOG.info(run.balance.describe(run.config.class_names))
+    if run.init_record:
+        before = SamplesSeen(run.init_record.get('samples_seen'),
+                             bool(run.init_record.get('samples_seen_exact', True)))
+        LOG.info(f'from --init {run.init_record["path"]}: {before.text()} samples seen before '
+                 'this run')
     if state.step:
         LOG.info(f'resuming epoch {state.epoch} at step {state.step} of '
                  f'{run.steps_of(state.epoch)}')
@@ -874,7 +988,7 @@ def _after_step(run: Run, state: RunState, stop: StopRequest, done: int,
     """The :data:`StepHook` of the run: ``last.pt`` every ``--checkpoint-every`` steps and at a
     signal; True: stop the epoch. The ranks agree on the signal, so that all stop together."""
     stopping = run.context.any_rank(stop.signal is not None)
-    state.step = done
+    state.step, state.epoch_progress = done, running
     every = run.options.checkpoint_every
     due = bool(every) and (run.steps_before(state.epoch) + done) % every == 0
     # The epoch's last step is saved by select_and_save, with the validation.
@@ -924,6 +1038,8 @@ def select_and_save(run: Run, state: RunState, stats: dict[str, Any],
     improved = metric > state.best_metric
     state.best_metric = max(state.best_metric, metric)
     state.step = run.steps_of(state.epoch)
+    if state.samples_done is not None:
+        state.samples_done += int(stats['samples'])
     extra = checkpoint_extra(run, state, None)
     _save(run, run.last_path, extra)
     if improved:
@@ -964,7 +1080,8 @@ def finish(run: Run, state: RunState) -> TrainResult:
     if run.trace is not None:
         _write_trace(Path(run.options.trace), run.context, run.trace, run.network)
     if run.context.is_main and not run.export_path.exists():
-        _save(run, run.export_path, {'training': _summary(run, state, elapsed)})
+        partial = state.epoch_progress if state.step < run.steps_of(state.epoch) else None
+        _save(run, run.export_path, {'training': _summary(run, state, elapsed, partial)})
     run.context.barrier()
     if run.context.is_main:
         from volmap_ros.peers import load_network
