@@ -150,6 +150,7 @@ def test_kill_and_resume_reaches_the_same_weights(tmp_path):
         assert torch.equal(a['state_dict'][name], tensor), name
     assert ([h['loss'] for h in a['extra']['history']]
             == [h['loss'] for h in b['extra']['history']])
+    assert a['extra']['training']['samples_seen'] == b['extra']['training']['samples_seen']
 
 
 @pytest.mark.slow
@@ -175,6 +176,8 @@ def test_torchrun_two_ranks_on_cpu(tmp_path):
     assert ranks[0]['weights'] == ranks[1]['weights']
     checkpoint = torch.load(out / 'last.pt', map_location='cpu', weights_only=True)
     assert checkpoint['extra']['training']['world_size'] == 2
+    # The global count: 2 epochs of 3 global batches of 4 (2 per rank).
+    assert checkpoint['extra']['training']['samples_seen'] == 2 * 12
     assert checkpoint['extra']['epoch'] == 1
     assert sorted(p.name for p in Path(out).glob('*.pt')) == ['best.pt', 'last.pt', 'model.pt']
 
