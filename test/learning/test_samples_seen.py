@@ -97,12 +97,27 @@ def test_init_adds_its_samples_and_resume_mid_epoch_counts_as_unbroken(
     assert stopped.interrupted == 'SIGTERM'
     # Mid-epoch: the first epoch and the one batch of the second.
     assert budget(stopped.last_path)['samples_trained'] == FRAMES + BATCH
+    mid_epoch = load_checkpoint(stopped.last_path)
     monkeypatch.setattr(training, '_after_step', real_after_step)
     resumed = train(cocoon, frames, [], options(tmp_path, 'stopped', init=start,
                                                 resume=str(stopped.last_path)))
     assert budget(resumed.last_path) == expected
     assert budget(resumed.export_path)['samples_seen'] == budget(straight.export_path)[
         'samples_seen']
+    # A last.pt from before the count: its history and the epoch in flight give it back; its
+    # --init's count is not on record, so the total is unknown.
+    older = mid_epoch
+    del older['extra']['samples_done']
+    for epoch in older['extra']['history']:
+        del epoch['samples']
+    older['extra']['training'] = {k: v for k, v in older['extra']['training'].items()
+                                  if not k.startswith(('samples', 'init_'))}
+    torch.save(older, tmp_path / 'older_last.pt')
+    again = train(cocoon, frames, [], options(tmp_path, 'again', init=start,
+                                              resume=str(tmp_path / 'older_last.pt')))
+    recorded = budget(again.last_path)
+    assert recorded['samples_trained'] == EPOCHS * FRAMES and recorded['samples_seen'] is None
+    assert recorded['init_checkpoint']['path'] == start
 
 
 def test_an_init_without_the_field_makes_the_count_unknown(tmp_path, cocoon, frames):

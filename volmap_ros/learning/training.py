@@ -12,7 +12,11 @@ with config, class names and rig only: what the package ships); ``--checkpoint-e
 one every K steps and SIGTERM / SIGINT one at the step in flight, holding the sampler position
 and the RNG states, so that ``--resume`` continues bit for bit. Under ``torchrun`` the same
 loop runs DistributedDataParallel, each rank on its part of every global batch
-(:mod:`volmap_ros.learning.distributed`); rank 0 alone writes.
+(:mod:`volmap_ros.learning.distributed`); rank 0 alone writes. Every checkpoint's
+``extra['training']`` records the training samples its weights have seen (``samples_seen``,
+those of the ``--init`` chain included: :func:`samples_record`; read back by
+:class:`SamplesSeen`): model.pt up to the end of the chosen epoch, last.pt up to where it
+stopped, the global count under torchrun.
 
 :func:`train` is a few named steps: :func:`set_up` (seeds, network, class weights, dataset,
 optimiser), :func:`resume_state` (a ``last.pt`` back into a :class:`RunState`, the run's
@@ -653,7 +657,7 @@ class RunState:
         best_metric: the selection key of the best epoch so far (see :func:`select_and_save`).
         elapsed_before: seconds spent in the sessions before this one.
         samples_done: training samples of the completed epochs, every session's (global under
-            torchrun); None where a resumed older ``last.pt`` did not count them.
+            torchrun; :func:`samples_before` on a resume); None where unknown.
         started: ``time.perf_counter()`` when this session's first epoch began.
         interrupted: the signal (SIGTERM, SIGINT) that stopped the run, '' while none came.
     """
@@ -810,11 +814,11 @@ def resume_state(run: Run, checkpoint: dict[str, Any]) -> RunState:
                      history=list(extra.get('history', [])),
                      best_metric=[float(v) for v in extra.get('best_metric', [-1.0, -math.inf])],
                      elapsed_before=float(extra.get('elapsed_s', 0.0)),
-                     samples_done=_count(extra.get('samples_done')))
+                     samples_done=samples_before(extra))
     run.init_record = resumed_init_record(extra.get('training', {}))
     if state.samples_done is None:
-        LOG.info(f'{path} does not count its training samples (an older checkpoint): the '
-                 'samples seen of this run are unknown')
+        LOG.info(f'{path} does not count its training samples: the samples seen of this run '
+                 'are unknown')
     done = int(extra.get('step', steps))
     if done < steps:  # saved mid-epoch: that epoch goes on from the next step
         state.epoch, state.step = int(extra['epoch']), done
@@ -898,6 +902,20 @@ class SamplesSeen:
 def _count(value: Any) -> int | None:
     return int(value) if isinstance(value, (int, float)) and not isinstance(value, bool) \
         else None
+
+
+def samples_before(extra: dict[str, Any]) -> int | None:
+    """The samples of a ``last.pt``'s completed epochs: its ``samples_done``; for an older
+    file the sum over its history, each epoch's ``samples_per_s x epoch_s`` (its samples over
+    its seconds, times its seconds); None where neither is there."""
+    if 'samples_done' in extra:
+        return _count(extra['samples_done'])
+    try:
+        return sum(int(epoch['samples']) if 'samples' in epoch
+                   else round(epoch['samples_per_s'] * epoch['epoch_s'])
+                   for epoch in extra.get('history', []))
+    except (KeyError, TypeError, ValueError):
+        return None
 
 
 def init_record(checkpoint: dict[str, Any], path: str) -> dict[str, Any]:
