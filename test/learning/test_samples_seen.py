@@ -18,6 +18,7 @@ from volmap_ros import cli
 from volmap_ros.config import config_to_dict, load_preset
 from volmap_ros.data.toy import toy_frames
 from volmap_ros.learning import training
+from volmap_ros.learning.comparison import Contender, samples_columns
 from volmap_ros.learning.training import SAMPLES_COUNTED, SamplesSeen, train, TrainOptions
 from volmap_ros.model import load_checkpoint, save_checkpoint, VolMapNet, VolMapNetConfig
 
@@ -154,6 +155,7 @@ def test_compare_and_evaluate_print_the_samples_seen(tmp_path, cocoon, capsys):
     rows = {r['model']: r for r in json.loads(out_json.read_text())['accuracy']['toy:1:1']}
     assert rows['a']['samples_seen'] == 12345 and rows['a']['samples_ratio_to_volmap'] == 1.0
     assert rows['b']['samples_seen'] == 4000 and not rows['b']['samples_seen_exact']
+    assert rows['b']['samples_ratio_bound'] == '<='
     assert rows['c']['samples_seen'] is None and rows['c']['samples_ratio_to_volmap'] is None
     markdown = out_md.read_text()
     assert '| mIoU objects | samples seen | vs VolMap |' in markdown
@@ -171,6 +173,17 @@ def test_compare_and_evaluate_print_the_samples_seen(tmp_path, cocoon, capsys):
     assert cli.main(['evaluate', '--preset', 'cocoon', '--weights', str(older), '--data',
                      'toy:1:1', '--threads', '1', '--backend', 'eager']) == 0
     assert 'training samples seen: unknown' in capsys.readouterr().out
+
+
+def test_the_ratio_to_volmap_says_which_way_a_bound_goes():
+    rows = samples_columns([
+        Contender('v', 'volmap', None, samples=SamplesSeen(2000, exact=False)),
+        Contender('p', 'squeezeseg', None, samples=SamplesSeen(1000)),
+        Contender('q', 'squeezeseg', None, samples=SamplesSeen(500, exact=False)),
+        Contender('old', 'squeezeseg', None)])
+    ratios = [(rows[n]['samples_ratio_to_volmap'], rows[n]['samples_ratio_bound'])
+              for n in ('v', 'p', 'q', 'old')]
+    assert ratios == [(1.0, '~'), (0.5, '>='), (0.25, '~'), (None, '')]
 
 
 def _backfill_tool(monkeypatch):

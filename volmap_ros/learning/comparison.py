@@ -193,16 +193,24 @@ def comparison_document(config: VolMapConfig, contenders: Sequence[Contender],
 
 
 def samples_columns(contenders: Sequence[Contender]) -> dict[str, dict[str, Any]]:
-    """Per contender: its training samples (:meth:`SamplesSeen.to_dict`) and their ratio to
-    the first VolMap row's (None where either is unknown, or for the geometric floor)."""
-    base = next((c.samples.count for c in contenders if c.kind == 'volmap'), None)
+    """Per contender: its training samples (:meth:`SamplesSeen.to_dict`), their ratio to the
+    first VolMap row's (None where either is unknown, or for the geometric floor) and what the
+    ratio is where a count is an upper bound (``samples_ratio_bound``: '' exact, '<=', '>=',
+    '~' both bounds)."""
+    base = next((c.samples for c in contenders if c.kind == 'volmap'), SamplesSeen(None))
     columns = {}
     for contender in contenders:
-        count = contender.samples.count
+        seen = contender.samples
+        known = seen.count is not None and bool(base.count)
         columns[contender.name] = {
-            **contender.samples.to_dict(),
-            'samples_ratio_to_volmap': count / base if count is not None and base else None}
+            **seen.to_dict(),
+            'samples_ratio_to_volmap': seen.count / base.count if known else None,
+            'samples_ratio_bound': RATIO_BOUNDS[seen.exact, base.exact] if known else ''}
     return columns
+
+
+RATIO_BOUNDS = {(True, True): '', (False, True): '<=', (True, False): '>=', (False, False): '~'}
+"""The ratio of an upper bound to an exact count is an upper bound, and so on."""
 
 
 def _samples_cells(row: Mapping[str, Any]) -> list[str]:
@@ -211,9 +219,8 @@ def _samples_cells(row: Mapping[str, Any]) -> list[str]:
     if row['kind'] == GEOMETRIC:
         return ['n/a', 'n/a']
     seen = SamplesSeen(row.get('samples_seen'), bool(row.get('samples_seen_exact', True)))
-    ratio = row.get('samples_ratio_to_volmap')
-    bound = '' if seen.exact else '<= '
-    return [seen.text(), 'n/a' if ratio is None else f'{bound}{ratio:.2f}x']
+    ratio, bound = row.get('samples_ratio_to_volmap'), row.get('samples_ratio_bound', '')
+    return [seen.text(), 'n/a' if ratio is None else f'{bound} {ratio:.2f}x'.lstrip()]
 
 
 def _cell(value: float | None, fmt: str = '.1f') -> str:
