@@ -331,7 +331,8 @@ def _run(args: argparse.Namespace, config: VolMapConfig, options: TrainOptions,
     if context.is_main:
         print(f'weights {result.export_path} '
               f'({os.path.getsize(result.export_path) / 1e6:.1f} MB)')
-        print_summary('train', len(train_frames) * len(result.history), 'samples',
-                      result.elapsed_s,
-                      f'{len(train_frames)} frames x {len(result.history)} epochs')
+        # The epochs' own counts: the last short batch is dropped, a resumed run has more.
+        samples = sum(int(epoch.get('samples', len(train_frames))) for epoch in result.history)
+        print_summary('train', samples, 'samples', result.elapsed_s,
+                      f'{len(train_frames)} frames, {len(result.history)} epochs')
     return 0
