@@ -3,6 +3,11 @@
 Three downsampling levels (max-pool 2 x 2), upsampling (nearest) followed by a 3 x 3 convolution
 instead of a transposed convolution, skip connections by concatenation, a 1 x 1 classifier.
 Works on any H x W: pooling rounds up and each upsampling targets its skip's exact size.
+
+Cheaper variants (issue #25's sweep) are fields of :class:`VolMapNetConfig` whose defaults are
+the network above, so that every checkpoint without them loads as before: depthwise-separable
+or grouped 3 x 3 convolutions, a strided first level, fewer convolutions per level, the
+decoder's reducing convolution before the upsampling.
 """
 
 from __future__ import annotations
@@ -30,9 +35,23 @@ class WeightsError(VolmapError, RuntimeError):
     """A weights file is missing, unreadable or does not fit the configuration."""
 
 
+class NetworkConfigError(VolmapError, ValueError):
+    """A VolMapNetConfig field out of its range; the message names it."""
+
+
+CONV_KINDS = ('full', 'separable')
+"""``VolMapNetConfig.conv``: dense 3 x 3 convolutions (grouped by ``groups``), or depthwise
+3 x 3 + pointwise 1 x 1 (one BatchNorm and ReLU after the pair)."""
+
+VARIANT_FIELDS = ('conv', 'groups', 'stem_stride', 'level_convs', 'reduce_first')
+"""The fields of the cheaper variants: a checkpoint's ``model_config`` names them only where
+they differ from today's network."""
+
+
 @dataclass(frozen=True)
 class VolMapNetConfig:
-    """Shape of the network: C input channels, K classes, the four level widths.
+    """Shape of the network: C input channels, K classes, the four level widths, and the
+    variant fields (their defaults: the network of the shipped weights).
 
     The default widths are those of the shipped weights; training and the benchmark take them
     from here.
@@ -45,35 +64,116 @@ class VolMapNetConfig:
     """Hidden width of the point head (:class:`PointHead`); 0: no head, cells only."""
     point_features: int = 0
     """Its per-point inputs (len(POINT_FEATURES) with a head, 0 without)."""
+    conv: str = 'full'
+    """The 3 x 3 convolutions: one of :data:`CONV_KINDS`."""
+    groups: int = 1
+    """Groups of the dense 3 x 3 convolutions whose input and output widths it divides (the
+    first, over the volume's C channels, stays dense where it does not divide C)."""
+    stem_stride: int = 1
+    """2: a strided 3 x 3 convolution halves the volume before the first level, and the
+    decoder's last feature map is upsampled (bilinear) back to H x W, where the classifier and
+    the point head read it; 1: every level as today."""
+    level_convs: tuple[int, ...] = (2, 2, 2, 2)
+    """3 x 3 convolutions of each level's block (encoder and decoder alike), finest first."""
+    reduce_first: bool = False
+    """The decoder's reducing 3 x 3 convolution before the upsampling (at the coarser level:
+    a quarter of the cost) instead of after it."""
+
+    def __post_init__(self) -> None:
+        def fail(name: str, expected: str) -> None:
+            raise NetworkConfigError(f'model config {name}: expected {expected}, got '
+                                     f'{getattr(self, name)!r}')
+
+        if len(self.widths) != 4 or min(self.widths) < 1:
+            fail('widths', '4 level widths >= 1')
+        if self.conv not in CONV_KINDS:
+            fail('conv', f'one of {", ".join(CONV_KINDS)}')
+        if self.groups < 1 or (self.groups > 1 and self.conv != 'full'):
+            fail('groups', 'an integer >= 1 (> 1 with conv full only)')
+        if any(w % self.groups for w in self.widths):
+            fail('groups', f'a divisor of every width {tuple(self.widths)}')
+        if self.stem_stride not in (1, 2):
+            fail('stem_stride', '1 or 2')
+        if len(self.level_convs) != 4 or min(self.level_convs) < 1:
+            fail('level_convs', '4 counts >= 1, finest level first')
 
     @property
     def has_point_head(self) -> bool:
         return self.point_hidden > 0
 
+    @classmethod
+    def from_section(cls, section: dict[str, Any]) -> 'VolMapNetConfig':
+        """The config of a checkpoint's ``model_config`` (:func:`network_section`): the fields
+        it names, the defaults for those it does not (older checkpoints, today's network)."""
+        defaults = cls()
+        fields = {f.name: section.get(f.name, getattr(defaults, f.name))
+                  for f in dataclasses.fields(cls)}
+        return cls(in_channels=int(section['in_channels']),
+                   num_classes=int(section['num_classes']),
+                   widths=tuple(int(w) for w in section['widths']),
+                   point_hidden=int(fields['point_hidden']),
+                   point_features=int(fields['point_features']),
+                   conv=str(fields['conv']), groups=int(fields['groups']),
+                   stem_stride=int(fields['stem_stride']),
+                   level_convs=tuple(int(n) for n in fields['level_convs']),
+                   reduce_first=bool(fields['reduce_first']))
 
-def _conv_bn_relu(cin: int, cout: int) -> nn.Sequential:
-    return nn.Sequential(nn.Conv2d(cin, cout, 3, padding=1, bias=False), nn.BatchNorm2d(cout),
-                         nn.ReLU(inplace=True))
+
+def variant_fields(options: dict[str, Any]) -> dict[str, Any]:
+    """``{field: value}`` of :data:`VARIANT_FIELDS` (``volmap train --net-option``), lists as
+    tuples, checked by building a config of them; NetworkConfigError names an unknown field
+    or a bad value."""
+    unknown = sorted(set(options) - set(VARIANT_FIELDS))
+    if unknown:
+        raise NetworkConfigError(f'model config: unknown variant field(s) {unknown}; the '
+                                 f'fields are {list(VARIANT_FIELDS)}')
+    fields = {k: tuple(v) if isinstance(v, list) else v for k, v in options.items()}
+    try:
+        VolMapNetConfig(**fields)
+    except TypeError as exc:
+        raise NetworkConfigError(f'model config: {exc}') from None
+    return fields
+
+
+def _conv_bn_relu(cin: int, cout: int, conv: str = 'full', groups: int = 1,
+                  stride: int = 1) -> nn.Sequential:
+    """A 3 x 3 convolution (dense with ``groups``, or depthwise + pointwise), BN, ReLU; the
+    convolution next to the BatchNorm, which the engines fold into it."""
+    if conv == 'separable':
+        return nn.Sequential(nn.Conv2d(cin, cin, 3, stride, padding=1, groups=cin, bias=False),
+                             nn.Conv2d(cin, cout, 1, bias=False), nn.BatchNorm2d(cout),
+                             nn.ReLU(inplace=True))
+    groups = groups if cin % groups == 0 and cout % groups == 0 else 1
+    return nn.Sequential(nn.Conv2d(cin, cout, 3, stride, padding=1, groups=groups, bias=False),
+                         nn.BatchNorm2d(cout), nn.ReLU(inplace=True))
 
 
 class DoubleConv(nn.Sequential):
-    """Two 3 x 3 conv + BN + ReLU."""
+    """Two 3 x 3 conv + BN + ReLU (``count`` of them in a variant, of its ``conv`` kind)."""
 
-    def __init__(self, cin: int, cout: int) -> None:
-        super().__init__(_conv_bn_relu(cin, cout), _conv_bn_relu(cout, cout))
+    def __init__(self, cin: int, cout: int, count: int = 2, conv: str = 'full',
+                 groups: int = 1) -> None:
+        super().__init__(*(_conv_bn_relu(cin if i == 0 else cout, cout, conv, groups)
+                           for i in range(count)))
 
 
 class Up(nn.Module):
-    """Nearest upsampling to the skip's size, a 3 x 3 conv, concat with the skip, DoubleConv."""
+    """Nearest upsampling to the skip's size, a 3 x 3 conv, concat with the skip, DoubleConv
+    (``reduce_first``: the 3 x 3 conv before the upsampling, at the coarser level)."""
 
-    def __init__(self, cin: int, cskip: int, cout: int) -> None:
+    def __init__(self, cin: int, cskip: int, cout: int, count: int = 2, conv: str = 'full',
+                 groups: int = 1, reduce_first: bool = False) -> None:
         super().__init__()
-        self.reduce = _conv_bn_relu(cin, cskip)
-        self.fuse = DoubleConv(2 * cskip, cout)
+        self.reduce = _conv_bn_relu(cin, cskip, conv, groups)
+        self.fuse = DoubleConv(2 * cskip, cout, count, conv, groups)
+        self.reduce_first = reduce_first
 
     def forward(self, x: torch.Tensor, skip: torch.Tensor) -> torch.Tensor:
-        x = F.interpolate(x, size=skip.shape[-2:], mode='nearest')
-        return self.fuse(torch.cat([self.reduce(x), skip], dim=1))
+        if self.reduce_first:
+            x = F.interpolate(self.reduce(x), size=skip.shape[-2:], mode='nearest')
+        else:
+            x = self.reduce(F.interpolate(x, size=skip.shape[-2:], mode='nearest'))
+        return self.fuse(torch.cat([x, skip], dim=1))
 
 
 class PointHead(nn.Module):
@@ -137,17 +237,21 @@ class VolMapNet(nn.Module):
 
     def __init__(self, config: VolMapNetConfig = VolMapNetConfig()) -> None:
         super().__init__()
-        if len(config.widths) != 4:
-            raise ValueError(f'widths: expected 4 level widths, got {config.widths}')
         self.config = config
         w0, w1, w2, w3 = config.widths
-        self.enc0 = DoubleConv(config.in_channels, w0)
-        self.enc1 = DoubleConv(w0, w1)
-        self.enc2 = DoubleConv(w1, w2)
-        self.enc3 = DoubleConv(w2, w3)
-        self.up2 = Up(w3, w2, w2)
-        self.up1 = Up(w2, w1, w1)
-        self.up0 = Up(w1, w0, w0)
+        n0, n1, n2, n3 = config.level_convs
+        kind = {'conv': config.conv, 'groups': config.groups}
+        # The strided stem takes the volume to w0 channels at half resolution.
+        self.stem = (_conv_bn_relu(config.in_channels, w0, stride=2, **kind)
+                     if config.stem_stride == 2 else None)
+        self.enc0 = DoubleConv(w0 if self.stem is not None else config.in_channels, w0, n0,
+                               **kind)
+        self.enc1 = DoubleConv(w0, w1, n1, **kind)
+        self.enc2 = DoubleConv(w1, w2, n2, **kind)
+        self.enc3 = DoubleConv(w2, w3, n3, **kind)
+        self.up2 = Up(w3, w2, w2, n2, reduce_first=config.reduce_first, **kind)
+        self.up1 = Up(w2, w1, w1, n1, reduce_first=config.reduce_first, **kind)
+        self.up0 = Up(w1, w0, w0, n0, reduce_first=config.reduce_first, **kind)
         self.head = nn.Conv2d(w0, config.num_classes, 1)
         self.point_head = (PointHead(config.point_features, w0, config.point_hidden,
                                      config.num_classes) if config.has_point_head else None)
@@ -164,13 +268,16 @@ class VolMapNet(nn.Module):
         last feature map (B, widths[0], H, W), what the point head reads; with the points
         (``point_features`` (M, P), their frame ``point_batch`` (M,) and flat cell
         ``point_cell`` (M,): training) the point head's (M, K) logits instead."""
-        s0 = self.enc0(x)
+        size = x.shape[-2:]
+        s0 = self.enc0(x if self.stem is None else self.stem(x))
         s1 = self.enc1(self._down(s0))
         s2 = self.enc2(self._down(s1))
         bottom = self.enc3(self._down(s2))
         x = self.up2(bottom, s2)
         x = self.up1(x, s1)
         features = self.up0(x, s0)
+        if self.stem is not None:  # the classifier and the point head read every cell
+            features = F.interpolate(features, size=size, mode='bilinear', align_corners=False)
         logits = self.head(features)
         if point_features is not None:
             return logits, self.point_head.point_logits(features, point_batch, point_cell,
@@ -232,6 +339,11 @@ def network_section(model: nn.Module) -> dict[str, Any]:
     if not kind and not section.get('point_hidden'):  # head-less: as before the head
         section.pop('point_hidden', None)
         section.pop('point_features', None)
+    if not kind:  # today's network: its section as before the variants
+        defaults = asdict(VolMapNetConfig())
+        for name in VARIANT_FIELDS:
+            if section[name] == defaults[name]:
+                section.pop(name)
     return {'kind': kind, **section} if kind else section
 
 
@@ -320,12 +432,7 @@ def model_from_checkpoint(checkpoint: dict[str, Any], source: str = '<checkpoint
         raise WeightsError(f'weights {source} hold a {kind!r} network, not VolMapNet (use '
                            f'--model {kind})')
     try:
-        config = checkpoint['model_config']
-        model = VolMapNet(VolMapNetConfig(in_channels=int(config['in_channels']),
-                                          num_classes=int(config['num_classes']),
-                                          widths=tuple(int(w) for w in config['widths']),
-                                          point_hidden=int(config.get('point_hidden', 0)),
-                                          point_features=int(config.get('point_features', 0))))
+        model = VolMapNet(VolMapNetConfig.from_section(checkpoint['model_config']))
         model.load_state_dict(checkpoint['state_dict'])
     except (KeyError, RuntimeError, TypeError, ValueError) as exc:
         raise WeightsError(f'weights {source} do not match their model config: {exc}') from None

@@ -82,6 +82,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                              'its preset default; repeat for several')
     parser.add_argument('--widths', default=','.join(map(str, DEFAULTS.widths)),
                         help='the four U-Net level widths (default %(default)s)')
+    parser.add_argument('--net-option', action='append', default=[], metavar='KEY=VALUE',
+                        help='a variant field of VolMapNet (conv=separable, groups=2, '
+                             'stem_stride=2, level_convs=[1,2,2,2], reduce_first=true), kept '
+                             "in the checkpoint's model_config; repeat for several")
     parser.add_argument('--point-head', choices=POINT_HEAD_MODES, default=None,
                         help='add a point head (labels per point): joint (train all) or frozen '
                              '(train the head alone on the --init weights, BatchNorm fixed)')
@@ -209,22 +213,30 @@ def resumed_from(args: argparse.Namespace) -> str:
     return args.resume
 
 
-def peer_options(entries: list[str]) -> dict[str, Any]:
-    """``KEY=VALUE`` entries -> {key: value}, each value read as YAML (numbers, booleans,
-    lists); TrainingError names a malformed entry."""
+def peer_options(entries: list[str], flag: str = '--peer-option') -> dict[str, Any]:
+    """``KEY=VALUE`` entries of ``flag`` -> {key: value}, each value read as YAML (numbers,
+    booleans, lists); TrainingError names a malformed entry."""
     import yaml
 
     options: dict[str, Any] = {}
     for entry in entries:
         key, sep, text = entry.partition('=')
         if not sep or not key.strip():
-            raise TrainingError(f'--peer-option {entry!r}: expected KEY=VALUE')
+            raise TrainingError(f'{flag} {entry!r}: expected KEY=VALUE')
         try:
             options[key.strip()] = yaml.safe_load(text)
         except yaml.YAMLError as exc:
-            raise TrainingError(f'--peer-option {entry!r}: the value is not YAML: '
+            raise TrainingError(f'{flag} {entry!r}: the value is not YAML: '
                                 f'{" ".join(str(exc).split())}') from None
     return options
+
+
+def net_options(entries: list[str]) -> dict[str, Any]:
+    """``--net-option KEY=VALUE`` entries -> VolMapNet's variant fields, checked
+    (:func:`volmap_ros.model.variant_fields`; its error names a bad one)."""
+    from volmap_ros.model import variant_fields
+
+    return variant_fields(peer_options(entries, '--net-option'))
 
 
 def augmentation_from_args(args: argparse.Namespace) -> Augmentation:
@@ -262,7 +274,8 @@ def options_from_args(args: argparse.Namespace, config: VolMapConfig | None = No
         output=args.output, resume=args.resume, init=args.init, max_minutes=args.max_minutes,
         stop_after=args.stop_after, device=args.device, checkpoint_every=args.checkpoint_every,
         trace=args.trace, select=args.select, model=args.model,
-        peer=peer_options(args.peer_option), loss=args.loss, focal_gamma=args.focal_gamma,
+        peer=peer_options(args.peer_option), net=net_options(args.net_option),
+        loss=args.loss, focal_gamma=args.focal_gamma,
         class_weights=args.class_weights, class_weight_cap=args.class_weight_cap,
         balance_frames=args.balance_frames, point_head=args.point_head or '',
         point_loss_weight=args.point_loss_weight, point_hidden=args.point_hidden)
@@ -289,6 +302,9 @@ def _train(args: argparse.Namespace) -> int:
     if options.peer and options.model == 'volmap':
         raise TrainingError('--peer-option is for a peer network (--model squeezeseg or '
                             'pointnet2); VolMapNet takes --widths')
+    if options.net and options.model != 'volmap':
+        raise TrainingError('--net-option is for VolMapNet; a peer network takes '
+                            '--peer-option')
     if options.paste.enabled:
         make_paste(options.paste, config)  # a class the bank lacks fails now, not after loading
     if options.checkpoint_every < 0:

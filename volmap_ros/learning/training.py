@@ -89,7 +89,8 @@ class TrainOptions:
     ``balance_frames`` T of repeat-factor sampling (0: off); ``point_head`` a VolMapNet with a
     point head trained ``joint`` (all weights, the cell loss plus ``point_loss_weight`` x the
     point loss) or ``frozen`` (the ``init`` weights fixed, BatchNorm statistics too: the head
-    alone on the point loss), '' none; ``point_hidden`` its hidden width.
+    alone on the point loss), '' none; ``point_hidden`` its hidden width; ``net`` VolMapNet's
+    variant fields (:data:`volmap_ros.model.VARIANT_FIELDS`; empty: today's network).
     """
 
     epochs: int = 20
@@ -125,6 +126,7 @@ class TrainOptions:
     point_head: str = ''
     point_loss_weight: float = 1.0
     point_hidden: int = 16
+    net: dict[str, Any] = field(default_factory=dict)
 
     def to_dict(self) -> dict[str, Any]:
         data = asdict(self)
@@ -151,15 +153,16 @@ POINT_HEAD_MODES = ('joint', 'frozen')
 """``--point-head``: train the point head with the network, or alone on fixed weights."""
 
 
-def make_model(config: VolMapConfig, widths: Sequence[int], point_hidden: int = 0
-               ) -> VolMapNet:
+def make_model(config: VolMapConfig, widths: Sequence[int], point_hidden: int = 0,
+               variant: dict[str, Any] | None = None) -> VolMapNet:
     """A fresh VolMapNet for the rig's channels and classes (with a point head of
-    ``point_hidden`` units where that is > 0)."""
+    ``point_hidden`` units where that is > 0; ``variant``: its variant fields)."""
     from volmap_ros.point_head import POINT_FEATURES
 
     net = VolMapNetConfig(in_channels=config.grid.channels, num_classes=len(config.class_names),
                           widths=tuple(int(w) for w in widths), point_hidden=int(point_hidden),
-                          point_features=len(POINT_FEATURES) if point_hidden else 0)
+                          point_features=len(POINT_FEATURES) if point_hidden else 0,
+                          **(variant or {}))
     return VolMapNet(net).to(memory_format=torch.channels_last)
 
 
@@ -173,7 +176,7 @@ def make_network(config: VolMapConfig, options: TrainOptions) -> torch.nn.Module
                             f'{options.model})')
     if options.model == 'volmap':
         return make_model(config, options.widths,
-                          options.point_hidden if options.point_head else 0)
+                          options.point_hidden if options.point_head else 0, options.net)
     if options.model not in PEERS:
         raise TrainingError(f'model must be one of {", ".join(MODEL_KINDS)}, got '
                             f'{options.model!r}')
