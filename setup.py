@@ -53,7 +53,8 @@ setup(
         'quantize': ['nncf>=3.4'],  # tools/precision_assets.py (the int8 IR) only
         'test': ['pytest>=7', 'pytest-xdist>=3', 'colcon-common-extensions',
                  'ros-jazzy-ament-flake8', 'flake8', 'flake8-quotes', 'flake8-import-order',
-                 'flake8-builtins', 'flake8-comprehensions'],
+                 'flake8-builtins', 'flake8-comprehensions',
+                 'matplotlib'],  # tools/pareto_plot.py (the sweep's plot) only
     },
     zip_safe=True,
     maintainer='volmap_ros maintainers',

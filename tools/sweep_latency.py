@@ -191,23 +191,23 @@ def quantized_ir(model: VolMapNet, shape: Sequence[int], volumes: Sequence[np.nd
 def build_engine(model: VolMapNet, engine: str, shape: Sequence[int],
                  volumes: Sequence[np.ndarray], folder: Path, name: str) -> Any:
     """The engine ``engine`` (:data:`ENGINES`) for ``model``, as :func:`make_engine` builds
-    it (strict: EngineUnavailable where it cannot run here)."""
-    if engine == 'openvino-int8':
-        ir = quantized_ir(model, shape, volumes, folder, name)
-        try:
-            return make_engine(model, 'openvino', shape, strict=True, precision='int8',
-                               assets=PrecisionAssets(int8=ir))
-        except EngineUnavailable as exc:
-            if 'disagrees with eager' not in str(exc):
-                raise
-            # A random init's near-tied logits flip under int8 where trained ones would not;
-            # its latency is what is measured here, so run it unchecked (and say so).
-            built = OpenVinoEngine(model, shape, 'int8', int8_ir=ir)
-            built.unchecked = str(exc)  # type: ignore[attr-defined]
-            return built
-    if engine == 'openvino-bf16':
-        return make_engine(model, 'openvino', shape, strict=True, precision='bf16')
-    return make_engine(model, engine, shape, strict=True, precision='fp32')
+    it (strict: EngineUnavailable where it cannot run here). A reduced precision that fails
+    the engine's sanity check against eager is built unchecked (``unchecked`` says why): a
+    random init's near-tied logits flip under bf16 or int8 where trained ones hold, and its
+    latency is what is measured here."""
+    if engine not in ('openvino-bf16', 'openvino-int8'):
+        return make_engine(model, engine, shape, strict=True, precision='fp32')
+    precision = engine.rpartition('-')[2]
+    ir = quantized_ir(model, shape, volumes, folder, name) if precision == 'int8' else None
+    try:
+        return make_engine(model, 'openvino', shape, strict=True, precision=precision,
+                           assets=PrecisionAssets(int8=ir))
+    except EngineUnavailable as exc:
+        if 'disagrees with eager' not in str(exc):
+            raise
+        built = OpenVinoEngine(model, shape, precision, int8_ir=ir)
+        built.unchecked = str(exc)  # type: ignore[attr-defined]
+        return built
 
 
 def sweep_preset(preset: str, variants: Sequence[Variant], engines: Sequence[str],
