@@ -10,12 +10,13 @@ the memory floor with :func:`point_stage_bytes` over :func:`copy_bandwidth`.
 from __future__ import annotations
 
 import logging
+import os
 from pathlib import Path
 import platform
 import subprocess
 import sys
 import time
-from typing import Any, Mapping, Sequence
+from typing import Any, Callable, Mapping, Sequence
 
 import numpy as np
 
@@ -98,53 +99,118 @@ def time_interleaved(pipelines: Mapping[Any, Any], inputs: Sequence[Any], cycles
     return samples
 
 
-def measure_peak(size: int = 2048, seconds: float = 1.0, dtype: str = 'fp32'
-                 ) -> dict[str, float]:
-    """Matrix-multiply rate with torch's current threads: best and median over ~``seconds``,
-    in GFLOP/s (GOP/s for int8).
+PROBE_SIZE = 256
+"""N of the small matmul that probes each precision before its peak is measured."""
 
-    ``fp32`` and ``bf16``: ``torch.mm`` (bf16 goes to oneDNN, AMX where the CPU has it);
-    ``int8``: ``torch._int_mm`` (int8 x int8 -> int32), a lower bound of the int8 peak where
-    that kernel does not use AMX-INT8.
-    """
+SLOW_KERNEL_RATIO = 0.25
+"""A reduced precision whose probe runs below this share of fp32's has no fast kernel here
+(oneDNN's reference kernel, e.g. bf16 under ``ONEDNN_MAX_CPU_ISA=AVX2`` on a CPU whose flags
+still say bf16: 100 times slower than fp32, a 2048 matmul half a minute): its peak is not
+measured."""
+
+PEAK_CAP_S = 10.0
+"""The most seconds one precision's peak may take (the probe's estimate, then a deadline)."""
+
+
+class SlowKernel(RuntimeError):
+    """A precision that the CPU's libraries do not run at speed (see SLOW_KERNEL_RATIO)."""
+
+
+def _multiply(size: int, dtype: str) -> Callable[[], None]:
+    """One ``size`` x ``size`` matmul of ``dtype`` as a call (its operands made once)."""
     import torch
 
     if dtype == 'int8':
         a = torch.randint(-64, 64, (size, size), dtype=torch.int8)
         b = torch.randint(-64, 64, (size, size), dtype=torch.int8)
+        return lambda: torch._int_mm(a, b)
+    kind = {'fp32': torch.float32, 'bf16': torch.bfloat16}[dtype]
+    a = torch.randn(size, size).to(kind)
+    b = torch.randn(size, size).to(kind)
+    out = torch.empty(size, size, dtype=kind)
+    return lambda: torch.mm(a, b, out=out)
 
-        def multiply() -> None:
-            torch._int_mm(a, b)
-    else:
-        kind = {'fp32': torch.float32, 'bf16': torch.bfloat16}[dtype]
-        a = torch.randn(size, size).to(kind)
-        b = torch.randn(size, size).to(kind)
-        out = torch.empty(size, size, dtype=kind)
 
-        def multiply() -> None:
-            torch.mm(a, b, out=out)
+def _rate(multiply: Callable[[], None], size: int) -> float:
+    """G(FL)OP/s of one timed call."""
+    start = time.perf_counter()
+    multiply()
+    return 2.0 * size ** 3 / max(time.perf_counter() - start, 1e-9) / 1e9
+
+
+def probe_rate(dtype: str, size: int = PROBE_SIZE) -> float:
+    """The best G(FL)OP/s of five ``size`` matmuls of ``dtype`` (after one untimed)."""
+    multiply = _multiply(size, dtype)
+    multiply()
+    return max(_rate(multiply, size) for _ in range(5))
+
+
+def measure_peak(size: int = 2048, seconds: float = 1.0, dtype: str = 'fp32',
+                 cap_s: float = PEAK_CAP_S) -> dict[str, float]:
+    """Matrix-multiply rate with torch's current threads: best and median over ~``seconds``
+    (at least 5 calls, unless ``cap_s`` runs out first: then those done, at least one), in
+    GFLOP/s (GOP/s for int8).
+
+    ``fp32`` and ``bf16``: ``torch.mm`` (bf16 goes to oneDNN, AMX where the CPU has it);
+    ``int8``: ``torch._int_mm`` (int8 x int8 -> int32), a lower bound of the int8 peak where
+    that kernel does not use AMX-INT8.
+    """
+    multiply = _multiply(size, dtype)
+    start = time.perf_counter()
+    end, deadline = start + seconds, start + cap_s
     for _ in range(2):
         multiply()
-    rates = []
-    end = time.perf_counter() + seconds
+    rates: list[float] = []
     while len(rates) < 5 or (time.perf_counter() < end and len(rates) < 200):
-        start = time.perf_counter()
-        multiply()
-        rates.append(2.0 * size ** 3 / (time.perf_counter() - start) / 1e9)
+        rates.append(_rate(multiply, size))
+        if time.perf_counter() > deadline:
+            break
     return {'best': float(max(rates)), 'median': float(np.median(rates))}
 
 
-def measure_peaks(size: int, precisions: Sequence[str], seconds: float = 1.0
+def check_speed(dtype: str, size: int, fp32_probe: float | None = None,
+                cap_s: float = PEAK_CAP_S) -> None:
+    """Raises SlowKernel where ``dtype``'s :func:`probe_rate` is below SLOW_KERNEL_RATIO of
+    fp32's (``fp32_probe``, else probed right after: a busy machine slows both alike), a
+    reference kernel, or says that :func:`measure_peak` at ``size`` (two untimed and five
+    timed calls) would take longer than ``cap_s``."""
+    probe = probe_rate(dtype)
+    fp32_probe = probe_rate('fp32') if fp32_probe is None else fp32_probe
+    if probe < SLOW_KERNEL_RATIO * fp32_probe:
+        raise SlowKernel(f'{probe:.2f} G/s at N={PROBE_SIZE}, fp32 {fp32_probe:.1f}: no fast '
+                         f'{dtype} kernel here{_isa_cap_note()}')
+    estimate = 7 * 2.0 * size ** 3 / (probe * 1e9)
+    if estimate > cap_s:
+        raise SlowKernel(f'{probe:.2f} G/s at N={PROBE_SIZE}: N={size} would take about '
+                         f'{estimate:.0f} s, over the cap of {cap_s:.0f} s{_isa_cap_note()}')
+
+
+def measure_peaks(size: int, precisions: Sequence[str], seconds: float = 1.0,
+                  cap_s: float = PEAK_CAP_S, notes: dict[str, str] | None = None
                   ) -> dict[str, dict[str, float]]:
-    """{precision: measure_peak(...)} for fp32 and those of ``precisions`` the CPU has; a
-    kernel that fails here is left out (and logged)."""
+    """{precision: measure_peak(...)} for fp32 (always) and those of ``precisions`` the CPU
+    has and its libraries run at speed (:func:`check_speed`); one left out, or a kernel that
+    fails, is logged as a warning and, with ``notes``, recorded there ({precision: why})."""
     peaks = {}
     for dtype in ('fp32',) + tuple(p for p in ('bf16', 'int8') if p in precisions):
         try:
-            peaks[dtype] = measure_peak(size, seconds, dtype)
+            if dtype != 'fp32':
+                check_speed(dtype, size, cap_s=cap_s)
+            peaks[dtype] = measure_peak(size, seconds, dtype, cap_s)
         except (RuntimeError, NotImplementedError) as exc:
-            _LOG.warning(f'{dtype} matmul peak: not measured ({exc})')
+            why = f'not measured ({exc})'
+            _LOG.warning(f'{dtype} matmul peak: {why}')
+            if notes is not None:
+                notes[dtype] = why
     return peaks
+
+
+def _isa_cap_note() -> str:
+    """Where oneDNN's instruction set is capped by the environment, a note naming it."""
+    for name in ('ONEDNN_MAX_CPU_ISA', 'DNNL_MAX_CPU_ISA'):
+        if os.environ.get(name):
+            return f' ({name}={os.environ[name]})'
+    return ''
 
 
 def copy_bandwidth(nbytes: int = FLOOR_BUFFER_BYTES, repeats: int = 200) -> float:

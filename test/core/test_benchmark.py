@@ -7,13 +7,16 @@ from __future__ import annotations
 import argparse
 import ast
 import dataclasses
+import time
 
 import numpy as np
 import pytest
 
 from helpers import REPO
-from volmap_ros.benchmark import (BenchError, copy_bandwidth, latency_summary, memory_floor_ms,
-                                  point_stage_bytes, time_interleaved)
+from volmap_ros import benchmark
+from volmap_ros.benchmark import (BenchError, check_speed, copy_bandwidth, latency_summary,
+                                  measure_peak, measure_peaks, memory_floor_ms,
+                                  point_stage_bytes, SlowKernel, time_interleaved)
 from volmap_ros.config import load_preset
 
 
@@ -152,3 +155,37 @@ def test_tools_do_not_import_the_cli() -> None:
                      else [node.module or ''] if isinstance(node, ast.ImportFrom) else [])
             offenders += [f'{path.name}: {n}' for n in names if n.startswith('volmap_ros.cli')]
     assert not offenders
+
+
+def test_a_precision_without_a_fast_kernel_gets_no_peak(monkeypatch, caplog) -> None:
+    """bf16 under ONEDNN_MAX_CPU_ISA=AVX2 on a CPU that says bf16: oneDNN's reference kernel,
+    100 times slower than fp32; its 2048 peak would take minutes, so it is left out, and
+    says why."""
+    rates = {'fp32': 50.0, 'bf16': 0.5, 'int8': 60.0}
+    monkeypatch.setattr(benchmark, 'probe_rate', lambda dtype, size=256: rates[dtype])
+    monkeypatch.setenv('ONEDNN_MAX_CPU_ISA', 'AVX2')
+    notes: dict[str, str] = {}
+    with caplog.at_level('WARNING', logger='volmap_ros.benchmark'):
+        peaks = measure_peaks(64, ('fp32', 'bf16', 'int8'), seconds=0.01, notes=notes)
+    assert set(peaks) == {'fp32', 'int8'} and all(p['best'] > 0 for p in peaks.values())
+    assert set(notes) == {'bf16'} and 'ONEDNN_MAX_CPU_ISA=AVX2' in notes['bf16']
+    assert 'bf16 matmul peak: not measured' in caplog.text
+
+
+def test_a_peak_that_would_outrun_its_cap_is_not_measured(monkeypatch) -> None:
+    monkeypatch.setattr(benchmark, 'probe_rate', lambda dtype, size=256: 2.0)
+    with pytest.raises(SlowKernel, match='over the cap of 10 s'):
+        check_speed('int8', 2048, fp32_probe=4.0, cap_s=10.0)  # 7 x 17 GOP at 2 G/s
+    check_speed('int8', 512, fp32_probe=4.0, cap_s=10.0)  # 2 GOP: 1 s
+
+
+def test_fp32_is_measured_even_where_its_probe_is_slow(monkeypatch) -> None:
+    monkeypatch.setattr(benchmark, 'probe_rate', lambda dtype, size=256: 1e-3)
+    assert set(measure_peaks(64, ('fp32', 'int8'), seconds=0.01, cap_s=1.0)) == {'fp32'}
+
+
+def test_the_peak_stops_at_its_deadline(monkeypatch) -> None:
+    monkeypatch.setattr(benchmark, 'probe_rate', lambda dtype, size=256: 1e6)  # "fast"
+    start = time.perf_counter()
+    peak = measure_peak(128, seconds=5.0, cap_s=0.05)
+    assert time.perf_counter() - start < 2.0 and peak['best'] >= peak['median'] > 0
