@@ -219,33 +219,44 @@ def _merge(index, cell, extra, extra_cell, out_index, out_cell):  # pragma: no c
 def _ground(lowest, rows, cols, radius, scratch, ground):  # pragma: no cover - compiled
     """volume.local_ground: the (H * W,) lowest z per cell -> ``ground`` (H * W,) float64, the
     minimum over the (2 r + 1)^2 cells around each (outside the grid: inf), NaN propagating
-    as np.minimum does. Along the rows into ``scratch``, then along the columns; each inner
-    loop is a shifted minimum of two row slices (slices: no negative-index wrap-around, so
-    LLVM vectorises it)."""
+    as np.minimum does. Along the rows into ``scratch``, then along the columns; each step
+    is a shifted minimum of two rows into a third (ping-pong buffers: an update in place
+    would become a masked store, microcoded on AMD's AVX2), the row padded with inf (the
+    minimum's identity) so that every step covers the whole row and LLVM vectorises it."""
+    padded = np.full(cols + 2 * radius, np.inf, np.float32)
+    row_a = np.empty(cols, np.float32)
+    row_b = np.empty(cols, np.float32)
     for r in range(rows):
         row = r * cols
         for c in range(cols):
-            scratch[row + c] = lowest[row + c]
+            padded[radius + c] = lowest[row + c]
+            row_a[c] = lowest[row + c]
         for d in range(-radius, radius + 1):
             if d == 0:
                 continue
-            low, high = max(-d, 0), min(cols - d, cols)
-            target = scratch[row + low:row + high]
-            source = lowest[row + low + d:row + high + d]
-            for c in range(target.shape[0]):
-                v, m = source[c], target[c]
-                target[c] = v if (v < m) | (v != v) else m
-    for r in range(rows):
-        out = ground[r * cols:(r + 1) * cols]
+            source = padded[radius + d:radius + d + cols]
+            for c in range(cols):
+                v, m = source[c], row_a[c]
+                row_b[c] = v if (v < m) | (v != v) else m
+            row_a, row_b = row_b, row_a
         for c in range(cols):
-            out[c] = np.float64(scratch[r * cols + c])
+            scratch[row + c] = row_a[c]
+    out_a = np.empty(cols, np.float64)
+    out_b = np.empty(cols, np.float64)
+    for r in range(rows):
+        for c in range(cols):
+            out_a[c] = np.float64(scratch[r * cols + c])
         for d in range(-radius, radius + 1):
             if d == 0 or r + d < 0 or r + d >= rows:
                 continue
             source = scratch[(r + d) * cols:(r + d + 1) * cols]
             for c in range(cols):
-                v, m = np.float64(source[c]), out[c]
-                out[c] = v if (v < m) | (v != v) else m
+                v, m = np.float64(source[c]), out_a[c]
+                out_b[c] = v if (v < m) | (v != v) else m
+            out_a, out_b = out_b, out_a
+        out = ground[r * cols:(r + 1) * cols]
+        for c in range(cols):
+            out[c] = out_a[c]
 
 
 def _backproject(index, cell, classes, confidence, want_ground, ground, threshold, z, labels,
