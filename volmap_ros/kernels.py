@@ -290,10 +290,14 @@ def _point_head(index, cell, x, y, z, intensity, ring, layers, lowest, ground, c
     """The point head over the (M,) ROI points: point_head.point_features, then
     point_head.evaluate_head (the same float32 operations in the same order, exp included),
     then the ground filter's test as in ``_backproject``; the (N,) outputs come filled with
-    UNLABELLED and 0."""
+    UNLABELLED and 0. Per block, the gathers come first (scalar: the point's inputs and its
+    cell's, the cell term transposed), then every step as one loop over the block's points
+    (vectorised), then the scatter of label and confidence."""
     hidden = HEAD_HIDDEN  # a constant: LLVM unrolls the loops over it (twice as fast)
     classes = w_out.shape[1]
     block = HEAD_BLOCK
+    gathered = np.empty((POINT_FEATURE_COUNT, block), np.float32)  # x y z i ring top low
+    cell_ground = np.empty(block, np.float64)
     features = np.empty((POINT_FEATURE_COUNT, block), np.float32)
     acc = np.empty((hidden, block), np.float32)
     logits = np.empty((classes, block), np.float32)
@@ -306,26 +310,35 @@ def _point_head(index, cell, x, y, z, intensity, ring, layers, lowest, ground, c
         for j in range(count):
             i = index[start + j]
             c = cell[start + j]
-            xi, yi, zi = x[i], y[i], z[i]
+            gathered[0, j] = x[i]
+            gathered[1, j] = y[i]
+            gathered[2, j] = z[i]
+            gathered[3, j] = intensity[i]
+            gathered[4, j] = np.float32(ring[i])
+            gathered[5, j] = np.float32(layers[i])
+            gathered[6, j] = lowest[c]
+            cell_ground[j] = ground[c]
+            for h in range(hidden):
+                acc[h, j] = cell_term[c, h]
+        for j in range(count):
+            xi, yi, zi = gathered[0, j], gathered[1, j], gathered[2, j]
             t = (xi - x_min) * inverse
             features[0, j] = t - np.floor(t) - np.float32(0.5)
             t = (yi - y_min) * inverse
             features[1, j] = t - np.floor(t) - np.float32(0.5)
-            v = zi - np.float32(ground[c])
+            v = zi - np.float32(cell_ground[j])
             features[2, j] = v if v < clip else clip
-            v = zi - lowest[c]
+            v = zi - gathered[6, j]
             features[3, j] = v if v < clip else clip
             features[4, j] = np.sqrt(xi * xi + yi * yi) * np.float32(RANGE_SCALE)
-            v = intensity[i] * intensity_scale
+            v = gathered[3, j] * intensity_scale
             v = v if v > np.float32(0.0) else np.float32(0.0)
             features[5, j] = v if v < np.float32(1.0) else np.float32(1.0)
-            top = np.float32(layers[i]) - np.float32(1.0)
+            top = gathered[5, j] - np.float32(1.0)
             top = top if top > np.float32(1.0) else np.float32(1.0)
-            features[6, j] = np.float32(ring[i]) / top
+            features[6, j] = gathered[4, j] / top
             v = zi if zi < clip else clip
             features[7, j] = v if v > -clip else -clip
-            for h in range(hidden):
-                acc[h, j] = cell_term[c, h]
         for h in range(hidden):
             for j in range(count):
                 a = acc[h, j]
@@ -364,12 +377,13 @@ def _point_head(index, cell, x, y, z, intensity, ring, layers, lowest, ground, c
                 total[j] = total[j] + v * np.int32((np.int32(n) + np.int32(127))
                                                    << np.int32(23)).view(np.float32)
         for j in range(count):
+            low = want_ground & (np.float64(gathered[2, j]) - cell_ground[j] < threshold)
+            label[j] = np.uint8(0) if low else label[j]
+            total[j] = np.float32(1.0) / total[j]
+        for j in range(count):
             i = index[start + j]
-            value = label[j]
-            if want_ground and np.float64(z[i]) - ground[cell[start + j]] < threshold:
-                value = np.uint8(0)
-            labels[i] = value
-            confidence_out[i] = np.float32(1.0) / total[j]
+            labels[i] = label[j]
+            confidence_out[i] = total[j]
 
 
 def _output(x, y, z, intensity, labels, confidence, sensor, ring, words
