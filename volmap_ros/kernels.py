@@ -76,18 +76,24 @@ def _frontend(x, y, z, intensity, has_intensity, ring_in, ring_mode, ring_max, t
               intensity_out, ring_out, exact_index):  # pragma: no cover - compiled
     """Sensor-frame (N,) x, y, z, intensity, ring -> vehicle-frame (N,) x, y, z, intensity and
     ring; lists the points whose ring bin is EXACT in ``exact_index``; returns (their count,
-    the points with a non-finite coordinate)."""
+    the points with a non-finite coordinate). One loop per output, each free of branches on
+    the options (a loop that tests them per point is not vectorised: 2.5 times slower)."""
     n = x.shape[0]
     exact = 0
     nonfinite = 0
     t0, t1, t2 = translation[0], translation[1], translation[2]
-    for i in range(n):
-        xi, yi, zi = x[i], y[i], z[i]
-        if identity:
-            a0 = xi + t0
-            a1 = yi + t1
-            a2 = zi + t2
-        else:
+    if identity:
+        for i in range(n):
+            a0 = x[i] + t0
+            a1 = y[i] + t1
+            a2 = z[i] + t2
+            out_x[i] = a0
+            out_y[i] = a1
+            out_z[i] = a2
+            nonfinite += not (np.isfinite(a0) & np.isfinite(a1) & np.isfinite(a2))
+    else:
+        for i in range(n):
+            xi, yi, zi = x[i], y[i], z[i]
             a0 = a1 = a2 = np.float32(0.0)
             for axis in range(3):
                 value = np.float32(0.0)
@@ -105,27 +111,31 @@ def _frontend(x, y, z, intensity, has_intensity, ring_in, ring_mode, ring_max, t
                     a1 = value
                 else:
                     a2 = value
-        out_x[i] = a0
-        out_y[i] = a1
-        out_z[i] = a2
-        nonfinite += not (np.isfinite(a0) & np.isfinite(a1) & np.isfinite(a2))
-        if has_intensity:
+            out_x[i] = a0
+            out_y[i] = a1
+            out_z[i] = a2
+            nonfinite += not (np.isfinite(a0) & np.isfinite(a1) & np.isfinite(a2))
+    if has_intensity:
+        for i in range(n):
             v = intensity[i]
             intensity_out[i] = v if np.isfinite(v) else np.float32(0.0)
-        else:
-            intensity_out[i] = np.float32(0.0)
-        if ring_mode == 1:  # from the elevation: RingTable.__call__
+    else:
+        intensity_out[:] = np.float32(0.0)
+    if ring_mode == 1:  # from the elevation: RingTable.__call__
+        for i in range(n):
+            xi, yi, zi = x[i], y[i], z[i]
             key = np.float32((np.abs(zi) * zi) / (xi * xi + yi * yi))
             ring = table[key.view(np.uint32) >> shift]
             ring_out[i] = ring
             if ring == np.uint16(0xFFFF):
                 exact_index[exact] = i
                 exact += 1
-        elif ring_mode == 2:  # a uint16 ring field, clipped to the top layer
+    elif ring_mode == 2:  # a uint16 ring field, clipped to the top layer
+        for i in range(n):
             ring = ring_in[i]
             ring_out[i] = ring if ring < ring_max else ring_max
-        else:
-            ring_out[i] = np.uint16(0)
+    else:
+        ring_out[:] = np.uint16(0)
     return exact, nonfinite
 
 
