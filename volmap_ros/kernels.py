@@ -155,8 +155,10 @@ def _cells(x, y, x_min, y_min, size, rows, cols, limited, tan_high, tan_low, fla
             side = np.abs(y[i])
             ok = ok & (side <= x[i] * tan_high)
             unsure = side >= x[i] * tan_low
-        # Out-of-range casts of points that are not ok give values that are not taken.
-        cell = np.int64(r if ok else np.float32(0)) * cols + np.int64(c if ok else np.float32(0))
+        # Out-of-range casts of points that are not ok give values that are not taken. Via
+        # int32 (the row and column fit): AVX2 converts float32 to int32 only, not to int64.
+        cell = (np.int64(np.int32(r if ok else np.float32(0))) * cols
+                + np.int64(np.int32(c if ok else np.float32(0))))
         flat[i] = (np.int64(BAND) if unsure else cell) if ok else np.int64(OUTSIDE_ROI)
 
 
