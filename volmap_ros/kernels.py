@@ -317,8 +317,14 @@ def _point_head(index, cell, x, y, z, intensity, ring, layers, lowest, ground, c
     label = np.empty(block, np.uint8)
     total = np.empty(block, np.float32)
     clip = np.float32(HEIGHT_CLIP)
-    for start in range(0, index.shape[0], block):
-        count = min(block, index.shape[0] - start)
+    touched = np.float32(0.0)
+    m = index.shape[0]
+    for start in range(0, m, block):
+        count = min(block, m - start)
+        # The next block's cell-term rows, touched now: a loop of independent loads that the
+        # core runs many ahead (a cold row costs a miss; the gathers below run fewer ahead).
+        for j in range(start + block, min(start + 2 * block, m)):
+            touched += cell_term[cell[j], 0]
         for j in range(count):
             i = index[start + j]
             c = cell[start + j]
@@ -396,6 +402,7 @@ def _point_head(index, cell, x, y, z, intensity, ring, layers, lowest, ground, c
             i = index[start + j]
             labels[i] = label[j]
             confidence_out[i] = total[j]
+    return touched  # kept: what the touch loop computed must be used
 
 
 def _output(x, y, z, intensity, labels, confidence, sensor, ring, words
@@ -433,7 +440,7 @@ _SIGNATURES = {
     '_ground': 'void(float32[::1], int64, int64, int64, float32[::1], float64[::1])',
     '_backproject': 'void(int64[::1], int64[::1], uint8[::1], float32[::1], boolean, '
                     'float64[::1], float64, float32[@], uint8[::1], float32[::1])',
-    '_point_head': 'void(int64[::1], int64[::1], float32[:], float32[:], float32[:], '
+    '_point_head': 'float32(int64[::1], int64[::1], float32[:], float32[:], float32[:], '
                    'float32[::1], uint16[::1], uint16[::1], float32[::1], float64[::1], '
                    'float32[:, ::1], float32[:, ::1], float32[:, ::1], float32[::1], float32, '
                    'float32, float32, float32, boolean, float64, uint8[::1], float32[::1])',
