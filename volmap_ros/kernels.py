@@ -77,7 +77,8 @@ def _frontend(x, y, z, intensity, has_intensity, ring_in, ring_mode, ring_max, t
     """Sensor-frame (N,) x, y, z, intensity, ring -> vehicle-frame (N,) x, y, z, intensity and
     ring; lists the points whose ring bin is EXACT in ``exact_index``; returns (their count,
     the points with a non-finite coordinate). One loop per output, each free of branches on
-    the options (a loop that tests them per point is not vectorised: 2.5 times slower)."""
+    the options (one loop that tests them per point is not vectorised: 1.3 to 1.6 times
+    slower on KITTI scans)."""
     n = x.shape[0]
     exact = 0
     nonfinite = 0
