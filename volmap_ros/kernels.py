@@ -76,18 +76,25 @@ def _frontend(x, y, z, intensity, has_intensity, ring_in, ring_mode, ring_max, t
               intensity_out, ring_out, exact_index):  # pragma: no cover - compiled
     """Sensor-frame (N,) x, y, z, intensity, ring -> vehicle-frame (N,) x, y, z, intensity and
     ring; lists the points whose ring bin is EXACT in ``exact_index``; returns (their count,
-    the points with a non-finite coordinate)."""
+    the points with a non-finite coordinate). One loop per output, each free of branches on
+    the options (one loop that tests them per point is not vectorised: 1.3 to 1.6 times
+    slower on KITTI scans)."""
     n = x.shape[0]
     exact = 0
     nonfinite = 0
     t0, t1, t2 = translation[0], translation[1], translation[2]
-    for i in range(n):
-        xi, yi, zi = x[i], y[i], z[i]
-        if identity:
-            a0 = xi + t0
-            a1 = yi + t1
-            a2 = zi + t2
-        else:
+    if identity:
+        for i in range(n):
+            a0 = x[i] + t0
+            a1 = y[i] + t1
+            a2 = z[i] + t2
+            out_x[i] = a0
+            out_y[i] = a1
+            out_z[i] = a2
+            nonfinite += not (np.isfinite(a0) & np.isfinite(a1) & np.isfinite(a2))
+    else:
+        for i in range(n):
+            xi, yi, zi = x[i], y[i], z[i]
             a0 = a1 = a2 = np.float32(0.0)
             for axis in range(3):
                 value = np.float32(0.0)
@@ -105,27 +112,31 @@ def _frontend(x, y, z, intensity, has_intensity, ring_in, ring_mode, ring_max, t
                     a1 = value
                 else:
                     a2 = value
-        out_x[i] = a0
-        out_y[i] = a1
-        out_z[i] = a2
-        nonfinite += not (np.isfinite(a0) & np.isfinite(a1) & np.isfinite(a2))
-        if has_intensity:
+            out_x[i] = a0
+            out_y[i] = a1
+            out_z[i] = a2
+            nonfinite += not (np.isfinite(a0) & np.isfinite(a1) & np.isfinite(a2))
+    if has_intensity:
+        for i in range(n):
             v = intensity[i]
             intensity_out[i] = v if np.isfinite(v) else np.float32(0.0)
-        else:
-            intensity_out[i] = np.float32(0.0)
-        if ring_mode == 1:  # from the elevation: RingTable.__call__
+    else:
+        intensity_out[:] = np.float32(0.0)
+    if ring_mode == 1:  # from the elevation: RingTable.__call__
+        for i in range(n):
+            xi, yi, zi = x[i], y[i], z[i]
             key = np.float32((np.abs(zi) * zi) / (xi * xi + yi * yi))
             ring = table[key.view(np.uint32) >> shift]
             ring_out[i] = ring
             if ring == np.uint16(0xFFFF):
                 exact_index[exact] = i
                 exact += 1
-        elif ring_mode == 2:  # a uint16 ring field, clipped to the top layer
+    elif ring_mode == 2:  # a uint16 ring field, clipped to the top layer
+        for i in range(n):
             ring = ring_in[i]
             ring_out[i] = ring if ring < ring_max else ring_max
-        else:
-            ring_out[i] = np.uint16(0)
+    else:
+        ring_out[:] = np.uint16(0)
     return exact, nonfinite
 
 
@@ -145,8 +156,10 @@ def _cells(x, y, x_min, y_min, size, rows, cols, limited, tan_high, tan_low, fla
             side = np.abs(y[i])
             ok = ok & (side <= x[i] * tan_high)
             unsure = side >= x[i] * tan_low
-        # Out-of-range casts of points that are not ok give values that are not taken.
-        cell = np.int64(r if ok else np.float32(0)) * cols + np.int64(c if ok else np.float32(0))
+        # Out-of-range casts of points that are not ok give values that are not taken. Via
+        # int32 (the row and column fit): AVX2 converts float32 to int32 only, not to int64.
+        cell = (np.int64(np.int32(r if ok else np.float32(0))) * cols
+                + np.int64(np.int32(c if ok else np.float32(0))))
         flat[i] = (np.int64(BAND) if unsure else cell) if ok else np.int64(OUTSIDE_ROI)
 
 
@@ -219,33 +232,44 @@ def _merge(index, cell, extra, extra_cell, out_index, out_cell):  # pragma: no c
 def _ground(lowest, rows, cols, radius, scratch, ground):  # pragma: no cover - compiled
     """volume.local_ground: the (H * W,) lowest z per cell -> ``ground`` (H * W,) float64, the
     minimum over the (2 r + 1)^2 cells around each (outside the grid: inf), NaN propagating
-    as np.minimum does. Along the rows into ``scratch``, then along the columns; each inner
-    loop is a shifted minimum of two row slices (slices: no negative-index wrap-around, so
-    LLVM vectorises it)."""
+    as np.minimum does. Along the rows into ``scratch``, then along the columns; each step
+    is a shifted minimum of two rows into a third (ping-pong buffers: an update in place
+    would become a masked store, microcoded on AMD's AVX2), the row padded with inf (the
+    minimum's identity) so that every step covers the whole row and LLVM vectorises it."""
+    padded = np.full(cols + 2 * radius, np.inf, np.float32)
+    row_a = np.empty(cols, np.float32)
+    row_b = np.empty(cols, np.float32)
     for r in range(rows):
         row = r * cols
         for c in range(cols):
-            scratch[row + c] = lowest[row + c]
+            padded[radius + c] = lowest[row + c]
+            row_a[c] = lowest[row + c]
         for d in range(-radius, radius + 1):
             if d == 0:
                 continue
-            low, high = max(-d, 0), min(cols - d, cols)
-            target = scratch[row + low:row + high]
-            source = lowest[row + low + d:row + high + d]
-            for c in range(target.shape[0]):
-                v, m = source[c], target[c]
-                target[c] = v if (v < m) | (v != v) else m
-    for r in range(rows):
-        out = ground[r * cols:(r + 1) * cols]
+            source = padded[radius + d:radius + d + cols]
+            for c in range(cols):
+                v, m = source[c], row_a[c]
+                row_b[c] = v if (v < m) | (v != v) else m
+            row_a, row_b = row_b, row_a
         for c in range(cols):
-            out[c] = np.float64(scratch[r * cols + c])
+            scratch[row + c] = row_a[c]
+    out_a = np.empty(cols, np.float64)
+    out_b = np.empty(cols, np.float64)
+    for r in range(rows):
+        for c in range(cols):
+            out_a[c] = np.float64(scratch[r * cols + c])
         for d in range(-radius, radius + 1):
             if d == 0 or r + d < 0 or r + d >= rows:
                 continue
             source = scratch[(r + d) * cols:(r + d + 1) * cols]
             for c in range(cols):
-                v, m = np.float64(source[c]), out[c]
-                out[c] = v if (v < m) | (v != v) else m
+                v, m = np.float64(source[c]), out_a[c]
+                out_b[c] = v if (v < m) | (v != v) else m
+            out_a, out_b = out_b, out_a
+        out = ground[r * cols:(r + 1) * cols]
+        for c in range(cols):
+            out[c] = out_a[c]
 
 
 def _backproject(index, cell, classes, confidence, want_ground, ground, threshold, z, labels,
@@ -279,10 +303,14 @@ def _point_head(index, cell, x, y, z, intensity, ring, layers, lowest, ground, c
     """The point head over the (M,) ROI points: point_head.point_features, then
     point_head.evaluate_head (the same float32 operations in the same order, exp included),
     then the ground filter's test as in ``_backproject``; the (N,) outputs come filled with
-    UNLABELLED and 0."""
+    UNLABELLED and 0. Per block, the gathers come first (scalar: the point's inputs and its
+    cell's, the cell term transposed), then every step as one loop over the block's points
+    (vectorised), then the scatter of label and confidence."""
     hidden = HEAD_HIDDEN  # a constant: LLVM unrolls the loops over it (twice as fast)
     classes = w_out.shape[1]
     block = HEAD_BLOCK
+    gathered = np.empty((POINT_FEATURE_COUNT, block), np.float32)  # x y z i ring top low
+    cell_ground = np.empty(block, np.float64)
     features = np.empty((POINT_FEATURE_COUNT, block), np.float32)
     acc = np.empty((hidden, block), np.float32)
     logits = np.empty((classes, block), np.float32)
@@ -290,31 +318,46 @@ def _point_head(index, cell, x, y, z, intensity, ring, layers, lowest, ground, c
     label = np.empty(block, np.uint8)
     total = np.empty(block, np.float32)
     clip = np.float32(HEIGHT_CLIP)
-    for start in range(0, index.shape[0], block):
-        count = min(block, index.shape[0] - start)
+    touched = np.float32(0.0)
+    m = index.shape[0]
+    for start in range(0, m, block):
+        count = min(block, m - start)
+        # The next block's cell-term rows, touched now: a loop of independent loads that the
+        # core runs many ahead (a cold row costs a miss; the gathers below run fewer ahead).
+        for j in range(start + block, min(start + 2 * block, m)):
+            touched += cell_term[cell[j], 0]
         for j in range(count):
             i = index[start + j]
             c = cell[start + j]
-            xi, yi, zi = x[i], y[i], z[i]
+            gathered[0, j] = x[i]
+            gathered[1, j] = y[i]
+            gathered[2, j] = z[i]
+            gathered[3, j] = intensity[i]
+            gathered[4, j] = np.float32(ring[i])
+            gathered[5, j] = np.float32(layers[i])
+            gathered[6, j] = lowest[c]
+            cell_ground[j] = ground[c]
+            for h in range(hidden):
+                acc[h, j] = cell_term[c, h]
+        for j in range(count):
+            xi, yi, zi = gathered[0, j], gathered[1, j], gathered[2, j]
             t = (xi - x_min) * inverse
             features[0, j] = t - np.floor(t) - np.float32(0.5)
             t = (yi - y_min) * inverse
             features[1, j] = t - np.floor(t) - np.float32(0.5)
-            v = zi - np.float32(ground[c])
+            v = zi - np.float32(cell_ground[j])
             features[2, j] = v if v < clip else clip
-            v = zi - lowest[c]
+            v = zi - gathered[6, j]
             features[3, j] = v if v < clip else clip
             features[4, j] = np.sqrt(xi * xi + yi * yi) * np.float32(RANGE_SCALE)
-            v = intensity[i] * intensity_scale
+            v = gathered[3, j] * intensity_scale
             v = v if v > np.float32(0.0) else np.float32(0.0)
             features[5, j] = v if v < np.float32(1.0) else np.float32(1.0)
-            top = np.float32(layers[i]) - np.float32(1.0)
+            top = gathered[5, j] - np.float32(1.0)
             top = top if top > np.float32(1.0) else np.float32(1.0)
-            features[6, j] = np.float32(ring[i]) / top
+            features[6, j] = gathered[4, j] / top
             v = zi if zi < clip else clip
             features[7, j] = v if v > -clip else -clip
-            for h in range(hidden):
-                acc[h, j] = cell_term[c, h]
         for h in range(hidden):
             for j in range(count):
                 a = acc[h, j]
@@ -353,12 +396,14 @@ def _point_head(index, cell, x, y, z, intensity, ring, layers, lowest, ground, c
                 total[j] = total[j] + v * np.int32((np.int32(n) + np.int32(127))
                                                    << np.int32(23)).view(np.float32)
         for j in range(count):
+            low = want_ground & (np.float64(gathered[2, j]) - cell_ground[j] < threshold)
+            label[j] = np.uint8(0) if low else label[j]
+            total[j] = np.float32(1.0) / total[j]
+        for j in range(count):
             i = index[start + j]
-            value = label[j]
-            if want_ground and np.float64(z[i]) - ground[cell[start + j]] < threshold:
-                value = np.uint8(0)
-            labels[i] = value
-            confidence_out[i] = np.float32(1.0) / total[j]
+            labels[i] = label[j]
+            confidence_out[i] = total[j]
+    return touched  # kept: what the touch loop computed must be used
 
 
 def _output(x, y, z, intensity, labels, confidence, sensor, ring, words
@@ -396,7 +441,7 @@ _SIGNATURES = {
     '_ground': 'void(float32[::1], int64, int64, int64, float32[::1], float64[::1])',
     '_backproject': 'void(int64[::1], int64[::1], uint8[::1], float32[::1], boolean, '
                     'float64[::1], float64, float32[@], uint8[::1], float32[::1])',
-    '_point_head': 'void(int64[::1], int64[::1], float32[:], float32[:], float32[:], '
+    '_point_head': 'float32(int64[::1], int64[::1], float32[:], float32[:], float32[:], '
                    'float32[::1], uint16[::1], uint16[::1], float32[::1], float64[::1], '
                    'float32[:, ::1], float32[:, ::1], float32[:, ::1], float32[::1], float32, '
                    'float32, float32, float32, boolean, float64, uint8[::1], float32[::1])',
