@@ -6,13 +6,14 @@ IoU_c = TP_c / (TP_c + FP_c + FN_c), on the raw points, with an ignore label.
 
 from __future__ import annotations
 
-from typing import Sequence
+from typing import Sequence, TYPE_CHECKING
 
 import numpy as np
-import torch
-import torch.nn.functional as F  # noqa: N812
 
 from volmap_ros.volume import UNLABELLED
+
+if TYPE_CHECKING:  # torch only where the loss runs: the IoU tools are numpy (2-3 s of import)
+    import torch
 
 ENET_C = 1.02
 
@@ -43,6 +44,8 @@ def weighted_cross_entropy(logits: torch.Tensor, target: torch.Tensor,
     Returns:
         Scalar: the weighted mean over labelled cells (0 with a gradient if there are none).
     """
+    import torch.nn.functional as F  # noqa: N812
+
     if not bool((target != UNLABELLED).any()):
         return logits.sum() * 0.0
     return F.cross_entropy(logits, target, weight=class_weights, ignore_index=UNLABELLED)
