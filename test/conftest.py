@@ -3,17 +3,18 @@ the nodes as subprocesses and the test process's own rclpy node (classes in help
 
 from __future__ import annotations
 
-import fcntl
 import os
 from pathlib import Path
 import shutil
 import subprocess
+import sys
 import time
 from typing import Any, Callable, Sequence
 
 import pytest
 
-from helpers import BAG_FRAMES, BAG_SEED, make_pipeline, NodeProcess, REPO, RosProbe, VENV, WIDTHS
+from helpers import (BAG_FRAMES, BAG_SEED, make_pipeline, NodeProcess, REPO, RosProbe,
+                     shared_build, VENV, WIDTHS)
 
 
 SLOW_FIRST = ('test_flake8.py', 'learning/test_distributed.py', 'core/test_shipped_weights.py',
@@ -40,27 +41,6 @@ def pytest_collection_modifyitems(session: pytest.Session, config: pytest.Config
         return rank.get(path, len(SLOW_FIRST))
 
     items.sort(key=position)
-
-
-def shared_build(tmp_path_factory: pytest.TempPathFactory, name: str,
-                 build: Callable[[Path], None]) -> Path:
-    """``build(folder)`` once per test session, however many xdist workers ask: the first
-    builds it under a lock in the session's shared temporary folder, the others wait and find
-    it done (a failed build leaves no mark, so the next asker tries again)."""
-    if 'PYTEST_XDIST_WORKER' not in os.environ:
-        folder = tmp_path_factory.mktemp(name)
-        build(folder)
-        return folder
-    root = tmp_path_factory.getbasetemp().parent
-    folder, done = root / f'shared-{name}', root / f'shared-{name}.done'
-    with open(root / f'shared-{name}.lock', 'w') as lock:
-        fcntl.flock(lock, fcntl.LOCK_EX)
-        if not done.exists():
-            shutil.rmtree(folder, ignore_errors=True)
-            folder.mkdir()
-            build(folder)
-            done.touch()
-    return folder
 
 
 def _domain_id() -> int:
@@ -104,6 +84,17 @@ def ros_environment(tmp_path_factory: pytest.TempPathFactory) -> dict[str, str]:
             os.environ.pop(key, None)
         else:
             os.environ[key] = value
+
+
+@pytest.fixture(autouse=True)
+def one_torch_thread_again(ros_environment: dict[str, str]) -> None:
+    """Back to one PyTorch thread after a test that set more: ``model.threads: 0`` (the
+    presets' default, e.g. ``VolMapPipeline.from_config`` or an in-process command) sets all
+    cores for the rest of the worker's life, and every later test would spin-wait as above."""
+    yield
+    torch = sys.modules.get('torch')
+    if torch is not None and _workers_fill_the_cores() and torch.get_num_threads() != 1:
+        torch.set_num_threads(1)
 
 
 @pytest.fixture(scope='session')

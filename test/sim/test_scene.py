@@ -172,8 +172,17 @@ def test_a_renamed_class_list_maps_labels_by_name(cocoon):
 
 
 def test_vehicles_and_cyclists_do_not_overlap(cocoon):
-    sim = Simulator(cocoon, SceneConfig(density=1.0), seed=6)
+    """Over 60 frames of a dense scene. The boxes do not depend on the rays (the traffic and the
+    scan draw from random streams of their own): a rig of 12 azimuths a layer gives the same
+    boxes as the full one (frame 0 checked here; all 60 were when this test was written) and
+    casts a fifth of the CPU time."""
+    sparse = dataclasses.replace(cocoon, sensors=tuple(
+        dataclasses.replace(sensor, horizontal_resolution_deg=30.0) for sensor in cocoon.sensors))
+    sim = Simulator(sparse, SceneConfig(density=1.0), seed=6)
+    full = next(Simulator(cocoon, SceneConfig(density=1.0), seed=6).frames(1))
     for frame in sim.frames(60):
+        if frame.index == 0:
+            assert frame.boxes.tobytes() == full.boxes.tobytes()
         if frame.index % 20:
             continue
         boxes = frame.boxes[frame.boxes['class_id'] != 4]   # pedestrians may brush past
