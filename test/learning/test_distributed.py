@@ -212,9 +212,12 @@ def test_bag_sources_from_a_glob_and_a_list_file(two_drives, tmp_path):
 
 
 def test_segment_many_bags_in_worker_processes(two_drives, tmp_path, capsys):
+    # the numpy point stages, as the node tests (helpers.PIPELINE_PARAMS): no worker pays
+    # numba's import and cache load
     out = tmp_path / 'labelled'
     code = cli.main(['segment-bag', f'{two_drives}/*/drive', str(out), '--workers', '2',
-                     '--threads', '1', '-p', 'model.backend:=eager', '--quiet'])
+                     '--threads', '1', '-p', 'model.backend:=eager',
+                     '-p', 'pipeline.kernels:=numpy', '--quiet'])
     lines = capsys.readouterr().out.splitlines()
     assert code == 0, lines
     assert sorted(line.split(':')[0] for line in lines[:2]) == [
