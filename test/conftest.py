@@ -3,6 +3,7 @@ the nodes as subprocesses and the test process's own rclpy node (classes in help
 
 from __future__ import annotations
 
+import fcntl
 import os
 from pathlib import Path
 import shutil
@@ -13,8 +14,7 @@ from typing import Any, Callable, Sequence
 
 import pytest
 
-from helpers import (BAG_FRAMES, BAG_SEED, make_pipeline, NodeProcess, REPO, RosProbe,
-                     shared_build, VENV, WIDTHS)
+from helpers import BAG_FRAMES, BAG_SEED, make_pipeline, NodeProcess, REPO, RosProbe, VENV, WIDTHS
 
 
 SLOW_FIRST = ('test_flake8.py', 'learning/test_distributed.py', 'core/test_shipped_weights.py',
@@ -22,25 +22,59 @@ SLOW_FIRST = ('test_flake8.py', 'learning/test_distributed.py', 'core/test_shipp
               'cli/test_faults.py', 'cli/test_leftovers.py', 'core/test_arrivals.py',
               'ros/test_node_e2e.py', 'ros/test_node_point_head.py', 'cli/test_segment_bag.py')
 """Test files whose tests take longest, in the order the workers should start them: xdist hands
-out tests in collection order, and a long test started last would run alone at the end."""
+out tests in collection order (``--no-loadscope-reorder``), and a long test started last would
+run alone at the end."""
 
 
 def _workers_fill_the_cores() -> bool:
     return int(os.environ.get('PYTEST_XDIST_WORKER_COUNT', '1')) >= (os.cpu_count() or 1)
 
 
+ONE_WORKER = ('sim/test_stats.py', 'cli/test_faults.py', 'ros/test_node_faults.py',
+              'ros/test_node_e2e.py', 'ros/test_node_config_refusals.py',
+              'cli/test_output_rule.py', 'core/test_bagio.py')
+"""Test files whose module fixtures cost seconds (a simulation, a bag, a segmenter subprocess):
+each file's tests go to one xdist worker (``xdist_group``, pytest.ini's ``--dist loadgroup``),
+else both workers would build the fixture."""
+
+
+@pytest.hookimpl(tryfirst=True)  # before xdist's own hook reads the groups
 def pytest_collection_modifyitems(session: pytest.Session, config: pytest.Config,
                                   items: list[pytest.Item]) -> None:
-    """Under xdist, the files of SLOW_FIRST first (each file's tests keep their order)."""
+    """Under xdist, the files of SLOW_FIRST first (each file's tests keep their order) and the
+    files of ONE_WORKER in a group each."""
     if 'PYTEST_XDIST_WORKER' not in os.environ:
         return
     rank = {name: index for index, name in enumerate(SLOW_FIRST)}
 
-    def position(item: pytest.Item) -> int:
-        path = Path(str(item.fspath)).relative_to(Path(__file__).parent).as_posix()
-        return rank.get(path, len(SLOW_FIRST))
+    def path_of(item: pytest.Item) -> str:
+        return Path(str(item.fspath)).relative_to(Path(__file__).parent).as_posix()
 
-    items.sort(key=position)
+    for item in items:
+        if path_of(item) in ONE_WORKER:
+            item.add_marker(pytest.mark.xdist_group(path_of(item)))
+    items.sort(key=lambda item: rank.get(path_of(item), len(SLOW_FIRST)))
+
+
+def shared_build(tmp_path_factory: pytest.TempPathFactory, name: str,
+                 build: Callable[[Path], None]) -> Path:
+    """``build(folder)`` once per test session, however many xdist workers ask: the first
+    builds it under a lock in the session's shared temporary folder, the others wait and find
+    it done (a failed build leaves no mark, so the next asker tries again)."""
+    if 'PYTEST_XDIST_WORKER' not in os.environ:
+        folder = tmp_path_factory.mktemp(name)
+        build(folder)
+        return folder
+    root = tmp_path_factory.getbasetemp().parent
+    folder, done = root / f'shared-{name}', root / f'shared-{name}.done'
+    with open(root / f'shared-{name}.lock', 'w') as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)
+        if not done.exists():
+            shutil.rmtree(folder, ignore_errors=True)
+            folder.mkdir()
+            build(folder)
+            done.touch()
+    return folder
 
 
 def _domain_id() -> int:

@@ -1,15 +1,12 @@
-"""What the tests share besides fixtures: paths, builds shared by the xdist workers, the nodes
-as subprocesses, the test process's own rclpy node and the offline reference pipeline. Import
-with ``from helpers import ...``."""
+"""What the tests share besides fixtures: paths, the nodes as subprocesses, the test process's
+own rclpy node and the offline reference pipeline. Import with ``from helpers import ...``."""
 
 from __future__ import annotations
 
 import contextlib
-import fcntl
 import os
 from pathlib import Path
 import resource
-import shutil
 import signal
 import subprocess
 import sys
@@ -31,29 +28,6 @@ PIPELINE_PARAMS = ('-p', 'model.threads:=1', '-p', 'model.backend:=eager',
 PyTorch, so that both compute the same floats (the default ``auto`` backend is covered by the
 colcon test of the installed node); the numpy point stages, so that no node subprocess pays
 numba's import and cache load (~1 s each; the kernels' bytes are numpy's: core/test_kernels.py)."""
-
-
-# --------------------------------------------------------------------------- xdist workers
-
-def shared_build(tmp_path_factory: pytest.TempPathFactory, name: str,
-                 build: Callable[[Path], None]) -> Path:
-    """``build(folder)`` once per test session, however many xdist workers ask: the first
-    builds it under a lock in the session's shared temporary folder, the others wait and find
-    it done (a failed build leaves no mark, so the next asker tries again)."""
-    if 'PYTEST_XDIST_WORKER' not in os.environ:
-        folder = tmp_path_factory.mktemp(name)
-        build(folder)
-        return folder
-    root = tmp_path_factory.getbasetemp().parent
-    folder, done = root / f'shared-{name}', root / f'shared-{name}.done'
-    with open(root / f'shared-{name}.lock', 'w') as lock:
-        fcntl.flock(lock, fcntl.LOCK_EX)
-        if not done.exists():
-            shutil.rmtree(folder, ignore_errors=True)
-            folder.mkdir()
-            build(folder)
-            done.touch()
-    return folder
 
 
 # --------------------------------------------------------------------------- processes

@@ -5,14 +5,10 @@ Run with ``-s`` to see the printout.
 
 from __future__ import annotations
 
-import json
-from pathlib import Path
-
 import numpy as np
 import pytest
 
-from helpers import shared_build
-from volmap_ros.config import load_preset, VolMapConfig
+from volmap_ros.config import load_preset
 from volmap_ros.sim import SceneConfig, Simulator
 from volmap_ros.sim.stats import SequenceStats
 
@@ -22,24 +18,14 @@ FRAMES = 60
 
 
 @pytest.fixture(scope='module')
-def stats(tmp_path_factory: pytest.TempPathFactory) -> tuple[VolMapConfig, dict[str, object]]:
-    """The config and the summary of FRAMES frames, simulated once however many xdist workers
-    run these tests (the summary goes through JSON: floats round-trip exactly)."""
+def stats():
     config = load_preset('cocoon')
-
-    def build(folder: Path) -> None:
-        sim = Simulator(config, SceneConfig(density=0.5), seed=11)
-        collected = SequenceStats(config, sim.ground)
-        for frame in sim.frames(FRAMES):
-            collected.add(frame)
-        (folder / 'summary.json').write_text(json.dumps(
-            collected.summary(), default=lambda value: value.item()))
-        (folder / 'summary.txt').write_text(collected.format())
-
-    folder = shared_build(tmp_path_factory, 'sim_stats', build)
-    report = (folder / 'summary.txt').read_text()
-    print(f'\n{FRAMES} cocoon frames, density 0.5, seed 11\n{report}')
-    return config, json.loads((folder / 'summary.json').read_text())
+    sim = Simulator(config, SceneConfig(density=0.5), seed=11)
+    collected = SequenceStats(config, sim.ground)
+    for frame in sim.frames(FRAMES):
+        collected.add(frame)
+    print(f'\n{FRAMES} cocoon frames, density 0.5, seed 11\n{collected.format()}')
+    return config, collected.summary()
 
 
 def test_nothing_beyond_max_range_or_closer_than_min_range(stats):
