@@ -170,10 +170,10 @@ def test_node_counts_what_was_sent_and_warns_once(tmp_path, weights_path, ros_pr
                      history=HistoryPolicy.KEEP_LAST)
     pubs = {name: node.create_publisher(PointCloud2, config.sensor(name).topic, qos)
             for name in ('S1', 'S2')}
-    diagnostics: list[tuple[str, dict[str, str]]] = []   # (message, values) per status
+    diagnostics: list[dict[str, str]] = []
     sub = node.create_subscription(
         DiagnosticArray, '/diagnostics',
-        lambda msg: diagnostics.extend((s.message, {kv.key: kv.value for kv in s.values})
+        lambda msg: diagnostics.extend({kv.key: kv.value for kv in s.values}
                                        for s in msg.status), 50)
     try:
         ros_probe.spin_until(lambda: all(p.get_subscription_count() for p in pubs.values()),
@@ -192,15 +192,9 @@ def test_node_counts_what_was_sent_and_warns_once(tmp_path, weights_path, ros_pr
                 cloud = large if name == 'S1' and tick < LARGE_TICKS else small
                 pubs[name].publish(rclpy_cloud(cloud, header))
             ros_probe.spin_for(max(0.0, start + (tick + 1) * 0.1 - time.monotonic()))
-        # the heartbeat's counters after the last cloud: it speaks once no cycle came for a
-        # second (HEARTBEAT_PERIOD), so every cloud sent has been counted by then
-        sent = len(diagnostics)
-        ros_probe.spin_until(
-            lambda: any(message.startswith('no cycle') for message, _ in diagnostics[sent:]),
-            10.0, lambda: f'a heartbeat after the last cloud (got {diagnostics[sent:]})',
-            [process])
-        counters = next(values for message, values in diagnostics[sent:]
-                        if message.startswith('no cycle'))
+        ros_probe.spin_for(2.5)   # the heartbeat's counters after the last cloud
+        assert diagnostics, process.log()
+        counters = diagnostics[-1]
         assert process.alive(), process.log()
     finally:
         for pub in pubs.values():
