@@ -8,6 +8,7 @@ import os
 from pathlib import Path
 import shutil
 import subprocess
+import sys
 import time
 from typing import Any, Callable, Sequence
 
@@ -21,25 +22,38 @@ SLOW_FIRST = ('test_flake8.py', 'learning/test_distributed.py', 'core/test_shipp
               'cli/test_faults.py', 'cli/test_leftovers.py', 'core/test_arrivals.py',
               'ros/test_node_e2e.py', 'ros/test_node_point_head.py', 'cli/test_segment_bag.py')
 """Test files whose tests take longest, in the order the workers should start them: xdist hands
-out tests in collection order, and a long test started last would run alone at the end."""
+out tests in collection order (``--no-loadscope-reorder``), and a long test started last would
+run alone at the end."""
 
 
 def _workers_fill_the_cores() -> bool:
     return int(os.environ.get('PYTEST_XDIST_WORKER_COUNT', '1')) >= (os.cpu_count() or 1)
 
 
+ONE_WORKER = ('sim/test_stats.py', 'cli/test_faults.py', 'ros/test_node_faults.py',
+              'ros/test_node_e2e.py', 'ros/test_node_config_refusals.py',
+              'cli/test_output_rule.py', 'core/test_bagio.py')
+"""Test files whose module fixtures cost seconds (a simulation, a bag, a segmenter subprocess):
+each file's tests go to one xdist worker (``xdist_group``, pytest.ini's ``--dist loadgroup``),
+else both workers would build the fixture."""
+
+
+@pytest.hookimpl(tryfirst=True)  # before xdist's own hook reads the groups
 def pytest_collection_modifyitems(session: pytest.Session, config: pytest.Config,
                                   items: list[pytest.Item]) -> None:
-    """Under xdist, the files of SLOW_FIRST first (each file's tests keep their order)."""
+    """Under xdist, the files of SLOW_FIRST first (each file's tests keep their order) and the
+    files of ONE_WORKER in a group each."""
     if 'PYTEST_XDIST_WORKER' not in os.environ:
         return
     rank = {name: index for index, name in enumerate(SLOW_FIRST)}
 
-    def position(item: pytest.Item) -> int:
-        path = Path(str(item.fspath)).relative_to(Path(__file__).parent).as_posix()
-        return rank.get(path, len(SLOW_FIRST))
+    def path_of(item: pytest.Item) -> str:
+        return Path(str(item.fspath)).relative_to(Path(__file__).parent).as_posix()
 
-    items.sort(key=position)
+    for item in items:
+        if path_of(item) in ONE_WORKER:
+            item.add_marker(pytest.mark.xdist_group(path_of(item)))
+    items.sort(key=lambda item: rank.get(path_of(item), len(SLOW_FIRST)))
 
 
 def shared_build(tmp_path_factory: pytest.TempPathFactory, name: str,
@@ -104,6 +118,17 @@ def ros_environment(tmp_path_factory: pytest.TempPathFactory) -> dict[str, str]:
             os.environ.pop(key, None)
         else:
             os.environ[key] = value
+
+
+@pytest.fixture(autouse=True)
+def one_torch_thread_again(ros_environment: dict[str, str]) -> None:
+    """Back to one PyTorch thread after a test that set more: ``model.threads: 0`` (the
+    presets' default, e.g. ``VolMapPipeline.from_config`` or an in-process command) sets all
+    cores for the rest of the worker's life, and every later test would spin-wait as above."""
+    yield
+    torch = sys.modules.get('torch')
+    if torch is not None and _workers_fill_the_cores() and torch.get_num_threads() != 1:
+        torch.set_num_threads(1)
 
 
 @pytest.fixture(scope='session')
