@@ -78,6 +78,12 @@ class Tolerance:
     min_agreement: float = 0.995
     max_iou_gap_points: float = 0.5
 
+    def usage(self, agreement: float, iou_gap: float) -> float:
+        """The share of the tolerance a candidate uses: the larger of its disagreement over
+        the allowed disagreement and its IoU gap over the allowed gap (<= 1 passes)."""
+        return max((1.0 - agreement) / (1.0 - self.min_agreement),
+                   iou_gap / self.max_iou_gap_points)
+
 
 TOLERANCE = Tolerance()
 """The tolerance of issue #15: >= 99.5 % agreement and every class IoU within 0.5 points."""
@@ -119,6 +125,29 @@ class CheckFrames:
     def shape(self) -> tuple[int, int, int]:
         """(C, H, W) of one volume."""
         return tuple(int(v) for v in self.volumes.shape[1:])  # type: ignore[return-value]
+
+    def select(self, frames: Sequence[int]) -> CheckFrames:
+        """These frames (indices into ``volumes``) alone, renumbered in the order given."""
+        frames = np.asarray(frames, np.int64)
+        per_frame = int(np.prod(self.shape[1:]))
+        renumber = np.full(self.volumes.shape[0], -1, np.int64)
+        renumber[frames] = np.arange(frames.size)
+
+        def keep(cells: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+            # Stable order within each new frame: frame by frame as ``frames`` lists them.
+            new = renumber[cells // per_frame]
+            chosen = np.flatnonzero(new >= 0)
+            chosen = chosen[np.argsort(new[chosen], kind='stable')]
+            return chosen, new[chosen] * per_frame + cells[chosen] % per_frame
+
+        chosen, cells = keep(self.cells)
+        points = (None, None, None)
+        if self.point_cells is not None:
+            point_chosen, point_cells = keep(self.point_cells)
+            points = (self.point_features[point_chosen], point_cells,
+                      self.point_labels[point_chosen])
+        return CheckFrames(self.volumes[frames], cells, self.labels[chosen], self.source,
+                           self.digest, *points)
 
 
 def load_check_frames(path: str | os.PathLike) -> CheckFrames:
@@ -425,6 +454,19 @@ def point_labels(engine: Any, frames: CheckFrames) -> np.ndarray:
     return labels
 
 
+def checked_labels(engine: Any, frames: CheckFrames, per_point: bool | None = None
+                   ) -> tuple[np.ndarray, np.ndarray]:
+    """(what ``engine`` labels, the truth) on what the check compares: the final labels of the
+    frames' points for an engine with a point head (``per_point`` None: if the frames carry
+    points), else the classes of the occupied cells; (M,) uint8 each."""
+    if per_point is None:
+        per_point = frames.has_points and getattr(engine, 'point_head', None) is not None
+    if per_point:
+        return point_labels(engine, frames), frames.point_labels
+    labels = np.stack([engine(volume)[0].reshape(-1) for volume in frames.volumes])
+    return labels.reshape(-1)[frames.cells], frames.labels
+
+
 def measure(engines: Mapping[str, Callable[[np.ndarray], tuple[np.ndarray, np.ndarray]]],
             frames: CheckFrames, classes: int, rounds: int = 3, runs: int = 3) -> list[Trial]:
     """Run every engine (fp32's among them) on the check frames and time it.
@@ -434,16 +476,11 @@ def measure(engines: Mapping[str, Callable[[np.ndarray], tuple[np.ndarray, np.nd
     labels of those points instead. Time: the median of ``rounds`` x ``runs`` calls on the
     first volume, the engines taking turns.
     """
-    predictions = {}
     per_point = frames.has_points and all(
         getattr(engine, 'point_head', None) is not None for engine in engines.values())
+    predictions = {name: checked_labels(engine, frames, per_point)[0]
+                   for name, engine in engines.items()}
     truth = frames.point_labels if per_point else frames.labels
-    for name, engine in engines.items():
-        if per_point:
-            predictions[name] = point_labels(engine, frames)
-            continue
-        labels = np.stack([engine(volume)[0].reshape(-1) for volume in frames.volumes])
-        predictions[name] = labels.reshape(-1)[frames.cells]
     samples: dict[str, list[float]] = {name: [] for name in engines}
     volume = frames.volumes[0]
     for _ in range(rounds):

@@ -6,6 +6,7 @@ import importlib.util
 import json
 import logging
 from pathlib import Path
+import sys
 
 import numpy as np
 import pytest
@@ -117,6 +118,68 @@ def test_class_iou_and_gap() -> None:
                                                np.array([0, 0, 1, 1, 2, 1]), truth, 4)
     assert agreement == pytest.approx(5 / 6)
     assert gap == pytest.approx(50.0)  # class 1: 1/2 against 1
+
+
+@pytest.mark.parametrize('agreement, gap', [
+    (1.0, 0.0), (0.9975, 0.1), (0.999, 0.5), (0.995, 0.2), (0.9949, 0.0), (0.999, 0.51)])
+def test_tolerance_usage_is_at_most_one_where_it_passes(agreement: float, gap: float) -> None:
+    """What the int8 recipe bounds (a share of the tolerance) agrees with the check."""
+    usage = precision.TOLERANCE.usage(agreement, gap)
+    assert (usage <= 1.0) == Trial('int8', 1.0, agreement, gap).passes()
+    assert usage >= 0.0 and precision.TOLERANCE.usage(1.0, 0.0) == 0.0
+    assert precision.TOLERANCE.usage(agreement, 2 * gap) >= usage
+
+
+def test_selected_check_frames_keep_their_cells_and_points(tmp_path: Path) -> None:
+    """select() renumbers the chosen frames and keeps each one's cells, labels and points, so
+    the labels checked on a selection are those of the same frames in the whole set."""
+    rng = np.random.default_rng(3)
+    path = write_check(tmp_path / 't.check.npz', frames=4)
+    frames = precision.load_check_frames(path)
+    per_frame = TINY[1] * TINY[2]
+    points = frames.cells[rng.permutation(frames.cells.size)[:40]]
+    whole = precision.CheckFrames(frames.volumes, frames.cells, frames.labels,
+                                  point_features=rng.random((points.size, 3), np.float32),
+                                  point_cells=points, point_labels=frames.labels[:40])
+
+    def engine(volume: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        label = np.argmax(volume, axis=0).astype(np.uint8)
+        return label, np.zeros(label.shape, np.float32)
+
+    labels, truth = precision.checked_labels(engine, whole)
+    chosen = [2, 0]
+    part = whole.select(chosen)
+    assert part.volumes.shape[0] == 2 and part.has_points
+    np.testing.assert_array_equal(part.volumes, whole.volumes[chosen])
+    got, got_truth = precision.checked_labels(engine, part)
+    frame_of = whole.cells // per_frame
+    order = np.concatenate([np.flatnonzero(frame_of == f) for f in chosen])
+    np.testing.assert_array_equal(got, labels[order])
+    np.testing.assert_array_equal(got_truth, truth[order])
+    np.testing.assert_array_equal(part.cells % per_frame, whole.cells[order] % per_frame)
+    point_order = np.concatenate([np.flatnonzero(whole.point_cells // per_frame == f)
+                                  for f in chosen])
+    np.testing.assert_array_equal(part.point_cells % per_frame,
+                                  whole.point_cells[point_order] % per_frame)
+    np.testing.assert_array_equal(part.point_cells // per_frame,
+                                  (whole.point_cells[point_order] // per_frame == 0).astype(int))
+    np.testing.assert_array_equal(part.point_features, whole.point_features[point_order])
+
+
+def test_assets_tool_reads_frames_as_the_start_up_check_does(
+        monkeypatch: pytest.MonkeyPatch) -> None:
+    """tools/precision_assets.py: the int8 recipe's validation frames are check frames, read
+    through the same loader as the shipped ones (points included)."""
+    spec = importlib.util.spec_from_file_location('precision_assets',
+                                                  REPO / 'tools' / 'precision_assets.py')
+    tool = importlib.util.module_from_spec(spec)
+    monkeypatch.setitem(sys.modules, 'precision_assets', tool)  # for its dataclass
+    spec.loader.exec_module(tool)
+    frames = tool.read_check_frames('cocoon', 'toy:0:2')
+    assert frames.volumes.shape[0] == 2 and frames.shape == load_preset('cocoon').grid.shape
+    assert frames.has_points and frames.cells.size == frames.labels.size
+    assert set(tool.RECIPES) == set(tool.CHECK_SEEDS)
+    assert all(r.control in ('agreement', 'tolerance') for r in tool.RECIPES.values())
 
 
 def test_cache_round_trip(cache: Path) -> None:
