@@ -205,3 +205,23 @@ def test_the_shipped_weights_hold_their_backfilled_budget(capsys, monkeypatch):
     for name in tool.SHIPPED:
         seen = SamplesSeen.of(load_checkpoint(REPO / 'volmap_ros' / 'weights' / name))
         assert seen.count and seen.source.startswith('backfilled from ')
+
+
+@pytest.mark.parametrize('minutes, mid_epoch_saves', [(1e-9, [1, 1]), (60.0, [])])
+def test_checkpoint_minutes_saves_mid_epoch_when_the_time_has_passed(
+        tmp_path, cocoon, frames, monkeypatch, minutes, mid_epoch_saves):
+    # 8 frames in batches of 4: 2 steps an epoch; the epoch's last step is saved with the
+    # validation, so a clock that is always due saves after step 1 of each epoch, an hour never.
+    saves = []
+    real_save = training._save
+
+    def spy(run, path, extra):
+        if path == run.last_path and 0 < extra.get('step', 0) < extra['steps_per_epoch']:
+            saves.append(extra['step'])
+        real_save(run, path, extra)
+
+    monkeypatch.setattr(training, '_save', spy)
+    result = train(cocoon, frames, frames[:1],
+                   options(tmp_path, f'minutes{minutes}', checkpoint_minutes=minutes))
+    assert saves == mid_epoch_saves
+    assert budget(result.last_path)['samples_seen'] == EPOCHS * FRAMES

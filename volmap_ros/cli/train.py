@@ -103,6 +103,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument('--checkpoint-every', type=int, default=DEFAULTS.checkpoint_every,
                         metavar='K', help='also write last.pt every K optimiser steps (0: at '
                         'epoch ends only; SIGTERM/SIGINT always write one)')
+    parser.add_argument('--checkpoint-minutes', type=float,
+                        default=DEFAULTS.checkpoint_minutes, metavar='M',
+                        help='also write last.pt at the first step after M minutes since the '
+                        'last one (0: off; for slow networks such as PointNet++)')
     parser.add_argument('--device', choices=DEVICES, default=DEFAULTS.device,
                         help='cpu (gloo under torchrun) or cuda (nccl, one GPU per rank)')
     parser.add_argument('--trace', default=DEFAULTS.trace, metavar='DIR',
@@ -165,6 +169,7 @@ TRAIN_RULES = {
     'intensity_noise': 'non_negative', 'drop_sensor_p': 'probability',
     'intensity_log_jitter': 'non_negative', 'scale_jitter': 'fraction',
     'point_dropout': 'fraction', 'ring_dropout': 'fraction', 'checkpoint_every': 'natural',
+    'checkpoint_minutes': 'non_negative',
     'paste_p': 'probability', 'focal_gamma': 'non_negative', 'class_weight_cap': 'non_negative',
     'balance_frames': 'probability', 'point_loss_weight': 'non_negative', 'point_hidden': 'count'}
 """Option -> the check of :func:`volmap_ros.cli.common.check_arguments`."""
@@ -273,6 +278,7 @@ def options_from_args(args: argparse.Namespace, config: VolMapConfig | None = No
         paste=paste_from_args(args, config.class_names if config else DEFAULT_CLASS_NAMES),
         output=args.output, resume=args.resume, init=args.init, max_minutes=args.max_minutes,
         stop_after=args.stop_after, device=args.device, checkpoint_every=args.checkpoint_every,
+        checkpoint_minutes=args.checkpoint_minutes,
         trace=args.trace, select=args.select, model=args.model,
         peer=peer_options(args.peer_option), net=net_options(args.net_option),
         loss=args.loss, focal_gamma=args.focal_gamma,

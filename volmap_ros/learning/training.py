@@ -84,7 +84,8 @@ class TrainOptions:
 
     ``batch_size`` is the global batch (split over the ranks under torchrun); ``device`` cpu or
     cuda; ``checkpoint_every`` K: a resumable ``last.pt`` every K optimiser steps (0: at the
-    end of each epoch only); ``trace`` a folder for each rank's frames and gradient checksums
+    end of each epoch only), ``checkpoint_minutes`` M: one at the first step after M minutes
+    since the last (0: none; slow networks, e.g. PointNet++); ``trace`` a folder for each rank's frames and gradient checksums
     (tests, debugging); ``model`` the network (volmap, or a peer of
     :data:`volmap_ros.peers.PEERS`), ``peer`` overrides of the peer's preset config
     (``widths`` is VolMapNet's). For rare classes (:mod:`.losses`, :mod:`.balance`; the
@@ -118,6 +119,7 @@ class TrainOptions:
     progress: bool = True
     device: str = 'cpu'
     checkpoint_every: int = 0
+    checkpoint_minutes: float = 0.0
     trace: str = ''
     select: str = 'objects'
     model: str = 'volmap'
@@ -617,8 +619,11 @@ class Run:
     last_path: Path = field(init=False)
     best_path: Path = field(init=False)
     export_path: Path = field(init=False)
+    saved_at: float = field(init=False)
+    """time.monotonic() of the last checkpoint (or of the start): ``checkpoint_minutes``."""
 
     def __post_init__(self) -> None:
+        self.saved_at = time.monotonic()
         self.model = self.network
         self.trace = [] if self.options.trace else None
         self.progress = self.options.progress and self.context.is_main
@@ -971,6 +976,7 @@ def _summary(run: Run, state: RunState, elapsed: float, running: EpochProgress |
 
 def _save(run: Run, path: Path, extra: dict[str, Any]) -> None:
     """A checkpoint of the network (rank 0 alone writes; atomic)."""
+    run.saved_at = time.monotonic()
     if run.context.is_main:
         save_checkpoint(path, run.network, class_names=run.config.class_names,
                         rig=config_to_dict(run.config), extra=extra)
@@ -1006,12 +1012,15 @@ def _log_start(run: Run, state: RunState, train_count: int, val_count: int) -> N
 
 def _after_step(run: Run, state: RunState, stop: StopRequest, done: int,
                 running: EpochProgress) -> bool:
-    """The :data:`StepHook` of the run: ``last.pt`` every ``--checkpoint-every`` steps and at a
-    signal; True: stop the epoch. The ranks agree on the signal, so that all stop together."""
+    """The :data:`StepHook` of the run: ``last.pt`` every ``--checkpoint-every`` steps, after
+    ``--checkpoint-minutes`` and at a signal; True: stop the epoch. The ranks agree on the signal
+    and on the clock (any rank's), so that all stop and save together."""
     stopping = run.context.any_rank(stop.signal is not None)
     state.step, state.epoch_progress = done, running
-    every = run.options.checkpoint_every
+    every, minutes = run.options.checkpoint_every, run.options.checkpoint_minutes
     due = bool(every) and (run.steps_before(state.epoch) + done) % every == 0
+    if minutes:
+        due = run.context.any_rank(time.monotonic() - run.saved_at >= 60.0 * minutes) or due
     # The epoch's last step is saved by select_and_save, with the validation.
     if done < run.steps_of(state.epoch) and (stopping or due):
         _save(run, run.last_path, checkpoint_extra(run, state, running))
