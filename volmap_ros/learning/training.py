@@ -86,8 +86,8 @@ class TrainOptions:
     cuda; ``checkpoint_every`` K: a resumable ``last.pt`` every K optimiser steps (0: at the
     end of each epoch only), ``checkpoint_minutes`` M: one at the first step after M minutes
     since the last (0: none; slow networks, e.g. PointNet++); ``trace`` a folder for each
-    rank's frames and gradient checksums (tests, debugging); ``model`` the network (volmap, or a peer of
-    :data:`volmap_ros.peers.PEERS`), ``peer`` overrides of the peer's preset config
+    rank's frames and gradient checksums (tests, debugging); ``model`` the network (volmap,
+    or a peer of :data:`volmap_ros.peers.PEERS`), ``peer`` overrides of the peer's preset config
     (``widths`` is VolMapNet's). For rare classes (:mod:`.losses`, :mod:`.balance`; the
     defaults train as before): ``loss`` ce, focal, lovasz or ce+lovasz, ``focal_gamma``,
     ``class_weights`` enet, sqrt-inverse or none, ``class_weight_cap`` (0: none),
