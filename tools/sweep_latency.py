@@ -269,7 +269,8 @@ def sweep_preset(preset: str, variants: Sequence[Variant], engines: Sequence[str
 
 def format_table(results: Mapping[str, Any]) -> str:
     """Per preset one line per variant: GFLOP, parameters, then per engine the cycle's
-    median / p95 and the inference stage's median (ms), and the cycle against today's."""
+    median / p95 and the inference stage's median (ms), and the cycle against today's on the
+    same engine ('-' where today's did not run on it)."""
     engines = results['engines']
     lines = [f'sweep_latency: {results["threads"]} threads on {results["cpu"]}; '
              f'{results["cycles"]} cycles each, interleaved; ONEDNN_MAX_CPU_ISA='
@@ -290,11 +291,12 @@ def format_table(results: Mapping[str, Any]) -> str:
                 if timed is None:
                     cells.append(f'  {"-":>26}')
                     continue
-                reference = base['engines'].get(engine, timed)['total']['median_ms']
+                reference = base['engines'].get(engine)
                 total, inference = timed['total'], timed['inference']
+                ratio = (f'{total["median_ms"] / reference["total"]["median_ms"]:4.2f}'
+                         if reference else '   -')
                 cells.append(f'  {total["median_ms"]:6.2f} / {total["p95_ms"]:6.2f} '
-                             f'({inference["median_ms"]:5.2f}) '
-                             f'{total["median_ms"] / reference:4.2f}')
+                             f'({inference["median_ms"]:5.2f}) {ratio}')
             lines.append(f'  {name:<14}{row["gflop"]:7.3f}{row["parameters"] / 1e3:7.0f}k'
                          + ''.join(cells))
     return '\n'.join(lines)
