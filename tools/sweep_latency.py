@@ -51,7 +51,8 @@ from volmap_ros.inference import (EngineUnavailable, export_onnx, INT8_RT_KEY, m
                                   set_threads)
 from volmap_ros.learning.bench import make_frames, NodeCycle, PAUSE_S, stage_summaries
 from volmap_ros.model import (load_weights, NetworkConfigError, shipped_weights_path,
-                              VolMapNet, VolMapNetConfig, with_point_head)
+                              VARIANT_FIELDS, variant_fields, VolMapNet, VolMapNetConfig,
+                              with_point_head)
 from volmap_ros.precision import cpu_flags
 
 LOG = logging.getLogger('sweep_latency')
@@ -107,22 +108,15 @@ def read_variants(path: str | os.PathLike | None) -> list[Variant]:
             raise BenchError(f'--variants {path}: cannot read it ({exc})') from None
     if not isinstance(table, dict) or not table:
         raise BenchError(f'--variants {path}: expected {{name: {{field: value}}}}')
-    names = {f.name for f in dataclasses.fields(VolMapNetConfig)} - {
-        'in_channels', 'num_classes', 'point_features'}
     variants = []
     for name, entry in table.items():
         entry = dict(entry or {})
         weights = entry.pop('weights', {})
         weights = weights if isinstance(weights, dict) else {'*': weights}
-        unknown = sorted(set(entry) - names)
-        if unknown:
-            raise BenchError(f'--variants: {name}: unknown field(s) {unknown}; the fields are '
-                             f'{sorted(names)} and weights')
-        fields = {k: tuple(v) if isinstance(v, list) else v for k, v in entry.items()}
         try:
-            VolMapNetConfig(**fields)
-        except (NetworkConfigError, TypeError) as exc:
-            raise BenchError(f'--variants: {name}: {exc}') from None
+            fields = variant_fields(entry, VARIANT_FIELDS + ('widths', 'point_hidden'))
+        except NetworkConfigError as exc:
+            raise BenchError(f'--variants: {name}: {exc} (or weights)') from None
         variants.append(Variant(str(name), fields, {str(k): str(v) for k, v in weights.items()}))
     return variants
 

@@ -119,14 +119,15 @@ class VolMapNetConfig:
                    reduce_first=bool(fields['reduce_first']))
 
 
-def variant_fields(options: dict[str, Any]) -> dict[str, Any]:
-    """``{field: value}`` of :data:`VARIANT_FIELDS` (``volmap train --net-option``), lists as
-    tuples, checked by building a config of them; NetworkConfigError names an unknown field
-    or a bad value."""
-    unknown = sorted(set(options) - set(VARIANT_FIELDS))
+def variant_fields(options: dict[str, Any], names: tuple[str, ...] = VARIANT_FIELDS
+                   ) -> dict[str, Any]:
+    """``{field: value}`` of ``names`` (``volmap train --net-option``: :data:`VARIANT_FIELDS`),
+    lists as tuples, checked by building a config of them; NetworkConfigError names an
+    unknown field or a bad value."""
+    unknown = sorted(set(options) - set(names))
     if unknown:
         raise NetworkConfigError(f'model config: unknown variant field(s) {unknown}; the '
-                                 f'fields are {list(VARIANT_FIELDS)}')
+                                 f'fields are {list(names)}')
     fields = {k: tuple(v) if isinstance(v, list) else v for k, v in options.items()}
     try:
         VolMapNetConfig(**fields)
