@@ -51,7 +51,8 @@ from volmap_ros.inference import (EngineUnavailable, export_onnx, INT8_RT_KEY, m
                                   set_threads)
 from volmap_ros.learning.bench import make_frames, NodeCycle, PAUSE_S, stage_summaries
 from volmap_ros.model import (load_weights, NetworkConfigError, shipped_weights_path,
-                              VolMapNet, VolMapNetConfig, with_point_head)
+                              VARIANT_FIELDS, variant_fields, VolMapNet, VolMapNetConfig,
+                              with_point_head)
 from volmap_ros.precision import cpu_flags
 
 LOG = logging.getLogger('sweep_latency')
@@ -107,22 +108,15 @@ def read_variants(path: str | os.PathLike | None) -> list[Variant]:
             raise BenchError(f'--variants {path}: cannot read it ({exc})') from None
     if not isinstance(table, dict) or not table:
         raise BenchError(f'--variants {path}: expected {{name: {{field: value}}}}')
-    names = {f.name for f in dataclasses.fields(VolMapNetConfig)} - {
-        'in_channels', 'num_classes', 'point_features'}
     variants = []
     for name, entry in table.items():
         entry = dict(entry or {})
         weights = entry.pop('weights', {})
         weights = weights if isinstance(weights, dict) else {'*': weights}
-        unknown = sorted(set(entry) - names)
-        if unknown:
-            raise BenchError(f'--variants: {name}: unknown field(s) {unknown}; the fields are '
-                             f'{sorted(names)} and weights')
-        fields = {k: tuple(v) if isinstance(v, list) else v for k, v in entry.items()}
         try:
-            VolMapNetConfig(**fields)
-        except (NetworkConfigError, TypeError) as exc:
-            raise BenchError(f'--variants: {name}: {exc}') from None
+            fields = variant_fields(entry, VARIANT_FIELDS + ('widths', 'point_hidden'))
+        except NetworkConfigError as exc:
+            raise BenchError(f'--variants: {name}: {exc} (or weights)') from None
         variants.append(Variant(str(name), fields, {str(k): str(v) for k, v in weights.items()}))
     return variants
 
@@ -269,7 +263,8 @@ def sweep_preset(preset: str, variants: Sequence[Variant], engines: Sequence[str
 
 def format_table(results: Mapping[str, Any]) -> str:
     """Per preset one line per variant: GFLOP, parameters, then per engine the cycle's
-    median / p95 and the inference stage's median (ms), and the cycle against today's."""
+    median / p95 and the inference stage's median (ms), and the cycle against today's on the
+    same engine ('-' where today's did not run on it)."""
     engines = results['engines']
     lines = [f'sweep_latency: {results["threads"]} threads on {results["cpu"]}; '
              f'{results["cycles"]} cycles each, interleaved; ONEDNN_MAX_CPU_ISA='
@@ -290,11 +285,12 @@ def format_table(results: Mapping[str, Any]) -> str:
                 if timed is None:
                     cells.append(f'  {"-":>26}')
                     continue
-                reference = base['engines'].get(engine, timed)['total']['median_ms']
+                reference = base['engines'].get(engine)
                 total, inference = timed['total'], timed['inference']
+                ratio = (f'{total["median_ms"] / reference["total"]["median_ms"]:4.2f}'
+                         if reference else '   -')
                 cells.append(f'  {total["median_ms"]:6.2f} / {total["p95_ms"]:6.2f} '
-                             f'({inference["median_ms"]:5.2f}) '
-                             f'{total["median_ms"] / reference:4.2f}')
+                             f'({inference["median_ms"]:5.2f}) {ratio}')
             lines.append(f'  {name:<14}{row["gflop"]:7.3f}{row["parameters"] / 1e3:7.0f}k'
                          + ''.join(cells))
     return '\n'.join(lines)
