@@ -166,7 +166,7 @@ def test_int8_of_a_variant_through_the_export_path(tmp_path):
     assert engine.precision == 'int8' and len(engine.point_inputs(volumes[0])) == 3
 
 
-def test_train_records_the_variant(tmp_path):
+def test_train_records_the_variant(tmp_path, capsys):
     from volmap_ros import cli
 
     run = tmp_path / 'run'
@@ -182,6 +182,16 @@ def test_train_records_the_variant(tmp_path):
     assert checkpoint['model_config']['conv'] == 'separable'
     assert cli.main(['train', '--preset', 'cocoon', '--data', 'toy:1:2', '--net-option',
                      'kernel=5', '--output', str(tmp_path / 'bad')]) == 2
+    # A resume under another variant is refused by name, not by a state_dict mismatch.
+    resumed = ['train', '--preset', 'cocoon', '--data', 'toy:1:2', '--epochs', '2',
+               '--batch-size', '2', '--threads', '1', '--no-cache', '--widths', '2,2,2,2',
+               '--point-head', 'joint', '--resume', str(run / 'last.pt'),
+               '--output', str(tmp_path / 'resumed')]
+    capsys.readouterr()
+    assert cli.main(resumed + ['--net-option', 'conv=separable']) == 2
+    assert 'network variant' in capsys.readouterr().err
+    assert cli.main(resumed) == 2
+    assert "'stem_stride': 2" in capsys.readouterr().err
 
 
 def test_sweep_variants_file_and_table(tmp_path):

@@ -67,7 +67,7 @@ from volmap_ros.learning.losses import (class_weights as loss_class_weights, des
                                         global_weighted_mean, make_criterion, StepLoss)
 from volmap_ros.metrics import ConfusionMatrix, enet_class_weights, weighted_cross_entropy
 from volmap_ros.model import (checkpoint_kind, load_checkpoint, network_section, save_checkpoint,
-                              VolMapNet, VolMapNetConfig)
+                              VARIANT_FIELDS, VolMapNet, VolMapNetConfig)
 from volmap_ros.peers import make_peer, MODEL_KINDS, PeerError, PeerNet, PEERS
 from volmap_ros.volume import UNLABELLED
 
@@ -791,6 +791,12 @@ def resume_state(run: Run, checkpoint: dict[str, Any]) -> RunState:
     elif tuple(checkpoint['model_config']['widths']) != tuple(options.widths):
         raise TrainingError(f'{path} has widths {checkpoint["model_config"]["widths"]}'
                             f', not {list(options.widths)}')
+    else:
+        saved, ours = (_variant_of(section) for section in (
+            checkpoint['model_config'], network_section(run.network)))
+        if saved != ours:
+            raise TrainingError(f'{path} has the network variant {saved or "(the default)"}, '
+                                f'not --net-option {ours or "(none)"}')
     saved_balance = float(extra.get('training', {}).get('options', {}).get('balance_frames', 0))
     if saved_balance != options.balance_frames:
         raise TrainingError(f'{path} ran with --balance-frames {saved_balance:g}, this run '
@@ -972,6 +978,12 @@ def _summary(run: Run, state: RunState, elapsed: float, running: EpochProgress |
     return training_summary(run.options, run.sources, state.counts, state.weights,
                             state.history, elapsed, run.origin,
                             samples_record(run.init_record, state.samples_done, running))
+
+
+def _variant_of(section: dict[str, Any]) -> dict[str, Any]:
+    """The variant fields of a VolMapNet ``model_config`` (absent: the default network)."""
+    return {name: list(value) if isinstance(value, (list, tuple)) else value
+            for name, value in section.items() if name in VARIANT_FIELDS}
 
 
 def _save(run: Run, path: Path, extra: dict[str, Any]) -> None:
