@@ -112,7 +112,7 @@ PEAK_CAP_S = 10.0
 """The most seconds one precision's peak may take (the probe's estimate, then a deadline)."""
 
 
-class SlowKernel(RuntimeError):
+class SlowKernel(VolmapError, RuntimeError):
     """A precision that the CPU's libraries do not run at speed (see SLOW_KERNEL_RATIO)."""
 
 

@@ -548,6 +548,11 @@ def main(args: Sequence[str] | None = None) -> int:
         return 1
     except (KeyboardInterrupt, ExternalShutdownException):
         ignore_further_sigint()  # the second one, which ros2 launch forwards
+    except Exception:  # noqa: BLE001 - rcl's bare RCLError
+        if rclpy.ok():
+            raise
+        # SIGINT shut the context down between two of the executor's waits: a shutdown too.
+        ignore_further_sigint()
     finally:
         summary = (node.run_stats.line(node.counters(), time.monotonic() - node.started_monotonic)
                    if isinstance(node, SegmenterNode) else None)
