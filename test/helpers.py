@@ -128,6 +128,25 @@ class RosProbe:
         self.rclpy.try_shutdown(context=self.context)
 
 
+# --------------------------------------------------------------------------- training
+
+def sigterm_in_training(monkeypatch: pytest.MonkeyPatch, epoch: int,
+                        step: int) -> Callable[[], None]:
+    """Make ``volmap train``'s loop see a SIGTERM after ``step`` steps of ``epoch``, as the
+    signal handler would set it; -> a function that puts the real step hook back."""
+    from volmap_ros.learning import training
+
+    real_after_step = training._after_step
+
+    def stop_there(run: Any, state: Any, stop: Any, done: int, running: Any) -> bool:
+        if (state.epoch, done) == (epoch, step):
+            stop.signal = signal.SIGTERM
+        return real_after_step(run, state, stop, done, running)
+
+    monkeypatch.setattr(training, '_after_step', stop_there)
+    return lambda: monkeypatch.setattr(training, '_after_step', real_after_step)
+
+
 # --------------------------------------------------------------------------- offline reference
 
 def make_pipeline(weights: Path, *params: str) -> Any:

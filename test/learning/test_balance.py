@@ -3,12 +3,12 @@ copies' own augmentation, and a resumed run that equals the unbroken one."""
 
 import logging
 import math
-import signal
 
 import numpy as np
 import pytest
 import torch
 
+from helpers import sigterm_in_training
 from volmap_ros.config import load_preset
 from volmap_ros.data.augment import Augmentation
 from volmap_ros.data.dataset import VolumeDataset
@@ -109,19 +109,12 @@ def test_a_balanced_run_stopped_mid_epoch_resumes_bit_for_bit(
     assert len(set(steps)) > 1 and state['steps_per_epoch'] == steps[2]
     assert state['training']['options']['balance_frames'] == 0.5
 
-    real_after_step = training._after_step
-
-    def stop_in_epoch_1(run, state, stop, done, running):
-        if (state.epoch, done) == (1, 1):
-            stop.signal = signal.SIGTERM
-        return real_after_step(run, state, stop, done, running)
-
-    monkeypatch.setattr(training, '_after_step', stop_in_epoch_1)
+    restore_after_step = sigterm_in_training(monkeypatch, epoch=1, step=1)
     stopped = train(cocoon, frames, [], options(tmp_path, 'stopped'))
     assert stopped.interrupted == 'SIGTERM'
     saved = load_checkpoint(stopped.last_path)['extra']
     assert (saved['epoch'], saved['step'], saved['steps_per_epoch']) == (1, 1, steps[1])
-    monkeypatch.setattr(training, '_after_step', real_after_step)
+    restore_after_step()
     resumed = train(cocoon, frames, [], options(tmp_path, 'stopped',
                                                 resume=str(stopped.last_path)))
     a, b = load_checkpoint(resumed.last_path), load_checkpoint(straight.last_path)

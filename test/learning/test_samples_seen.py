@@ -8,12 +8,12 @@ from __future__ import annotations
 import importlib.util
 import json
 from pathlib import Path
-import signal
 import sys
 
 import pytest
 import torch
 
+from helpers import sigterm_in_training
 from volmap_ros import cli
 from volmap_ros.config import config_to_dict, load_preset
 from volmap_ros.data.toy import toy_frames
@@ -86,20 +86,13 @@ def test_init_adds_its_samples_and_resume_mid_epoch_counts_as_unbroken(
     assert expected['init_checkpoint']['path'] == start
     assert expected['init_checkpoint']['name'] == 'start.pt'
 
-    real_after_step = training._after_step
-
-    def stop_in_epoch_1(run, state, stop, done, running):
-        if (state.epoch, done) == (1, 1):
-            stop.signal = signal.SIGTERM
-        return real_after_step(run, state, stop, done, running)
-
-    monkeypatch.setattr(training, '_after_step', stop_in_epoch_1)
+    restore_after_step = sigterm_in_training(monkeypatch, epoch=1, step=1)
     stopped = train(cocoon, frames, [], options(tmp_path, 'stopped', init=start))
     assert stopped.interrupted == 'SIGTERM'
     # Mid-epoch: the first epoch and the one batch of the second.
     assert budget(stopped.last_path)['samples_trained'] == FRAMES + BATCH
     mid_epoch = load_checkpoint(stopped.last_path)
-    monkeypatch.setattr(training, '_after_step', real_after_step)
+    restore_after_step()
     resumed = train(cocoon, frames, [], options(tmp_path, 'stopped', init=start,
                                                 resume=str(stopped.last_path)))
     assert budget(resumed.last_path) == expected
