@@ -67,7 +67,7 @@ from volmap_ros.learning.losses import (class_weights as loss_class_weights, des
                                         global_weighted_mean, make_criterion, StepLoss)
 from volmap_ros.metrics import ConfusionMatrix, enet_class_weights, weighted_cross_entropy
 from volmap_ros.model import (checkpoint_kind, load_checkpoint, network_section, save_checkpoint,
-                              VARIANT_FIELDS, VolMapNet, VolMapNetConfig)
+                              VARIANT_FIELDS, variant_fields, VolMapNet, VolMapNetConfig)
 from volmap_ros.peers import make_peer, MODEL_KINDS, PeerError, PeerNet, PEERS
 from volmap_ros.volume import UNLABELLED
 
@@ -981,9 +981,10 @@ def _summary(run: Run, state: RunState, elapsed: float, running: EpochProgress |
 
 
 def _variant_of(section: dict[str, Any]) -> dict[str, Any]:
-    """The variant fields of a VolMapNet ``model_config`` (absent: the default network)."""
-    return {name: list(value) if isinstance(value, (list, tuple)) else value
-            for name, value in section.items() if name in VARIANT_FIELDS}
+    """The variant fields of a VolMapNet ``model_config`` (absent: the default network), as
+    ``--net-option`` reads them (:func:`volmap_ros.model.variant_fields`)."""
+    return variant_fields({name: value for name, value in section.items()
+                           if name in VARIANT_FIELDS})
 
 
 def _save(run: Run, path: Path, extra: dict[str, Any]) -> None:
