@@ -218,7 +218,7 @@ def _samples_cells(row: Mapping[str, Any]) -> list[str]:
     checkpoint that does not record them, ``n/a`` the geometric floor."""
     if row['kind'] == GEOMETRIC:
         return ['n/a', 'n/a']
-    seen = SamplesSeen(row.get('samples_seen'), bool(row.get('samples_seen_exact', True)))
+    seen = SamplesSeen.from_fields(row)
     ratio, bound = row.get('samples_ratio_to_volmap'), row.get('samples_ratio_bound', '')
     return [seen.text(), 'n/a' if ratio is None else f'{bound} {ratio:.2f}x'.lstrip()]
 

@@ -43,7 +43,7 @@ import random
 import signal
 import sys
 import time
-from typing import Any, Callable, Sequence
+from typing import Any, Callable, Mapping, Sequence
 
 import numpy as np
 import torch
@@ -896,10 +896,15 @@ class SamplesSeen:
     @classmethod
     def of(cls, checkpoint: dict[str, Any]) -> 'SamplesSeen':
         """The record of a loaded checkpoint (``count`` None where it has none)."""
-        training = checkpoint.get('extra', {}).get('training', {})
-        return cls(_count(training.get('samples_seen')),
-                   bool(training.get('samples_seen_exact', True)),
-                   str(training.get('samples_seen_source', '')))
+        return cls.from_fields(checkpoint.get('extra', {}).get('training', {}))
+
+    @classmethod
+    def from_fields(cls, fields: Mapping[str, Any]) -> 'SamplesSeen':
+        """The record of a mapping with the :meth:`to_dict` fields (``extra.training``, an
+        ``--init`` record, a comparison row); absent ones are unknown, exact, no source."""
+        return cls(_count(fields.get('samples_seen')),
+                   bool(fields.get('samples_seen_exact', True)),
+                   str(fields.get('samples_seen_source', '')))
 
     def text(self) -> str:
         """``12,345``; ``<= 15,000`` for an upper bound; ``unknown`` where not recorded."""
@@ -936,10 +941,9 @@ def init_record(checkpoint: dict[str, Any], path: str) -> dict[str, Any]:
     """What a run keeps of its ``--init`` checkpoint: path, file name, its samples seen (None:
     not recorded) and how exact, and its own ``--init`` record (the chain back to the first
     run)."""
-    seen = SamplesSeen.of(checkpoint)
     training = checkpoint.get('extra', {}).get('training', {})
-    return {'path': str(path), 'name': Path(path).name, 'samples_seen': seen.count,
-            'samples_seen_exact': seen.exact, 'samples_seen_source': seen.source,
+    return {'path': str(path), 'name': Path(path).name,
+            **SamplesSeen.from_fields(training).to_dict(),
             'init_checkpoint': dict(training.get('init_checkpoint') or {})}
 
 
@@ -949,9 +953,8 @@ def resumed_init_record(training: dict[str, Any]) -> dict[str, Any]:
     if training.get('init_checkpoint'):
         return dict(training['init_checkpoint'])
     path = training.get('options', {}).get('init', '')
-    return ({'path': path, 'name': Path(path).name, 'samples_seen': None,
-             'samples_seen_exact': True, 'samples_seen_source': '', 'init_checkpoint': {}}
-            if path else {})
+    return ({'path': path, 'name': Path(path).name, **SamplesSeen(None).to_dict(),
+             'init_checkpoint': {}} if path else {})
 
 
 def samples_record(init: dict[str, Any], samples_done: int | None,
@@ -1014,8 +1017,7 @@ def _log_start(run: Run, state: RunState, train_count: int, val_count: int) -> N
     if run.balance is not None:
         LOG.info(run.balance.describe(run.config.class_names))
     if run.init_record:
-        before = SamplesSeen(run.init_record.get('samples_seen'),
-                             bool(run.init_record.get('samples_seen_exact', True)))
+        before = SamplesSeen.from_fields(run.init_record)
         LOG.info(f'from --init {run.init_record["path"]}: {before.text()} samples seen before '
                  'this run')
     if state.step:
