@@ -2,15 +2,21 @@
 # Trains a VolMapNet variant (docs/performance.md, "Cheaper networks") with the shipped recipes:
 # cocoon.pt's command, or kitti_sim.pt's simulated run followed by the B and H3 fine-tunes of
 # tools/train_kitti_real.sh, each stage from the previous one's model.pt (every flag as shipped
-# but --threads 1, so that two presets can train side by side). Run again, it resumes a stage
-# that stopped from its last.pt and skips the stages that are done.
+# but --threads, THREADS or 1, so that two presets can train side by side). Run again, it
+# resumes a stage that stopped from its last.pt and skips the stages that are done. With
+# `--model KIND` among NET_ARGS it trains a peer (docs/peers.md) on the same recipe: the same
+# stages, data, samples, augmentation and selection, without the point head (VolMap's own).
 # Usage: tools/train_variant.sh OUT cocoon|kitti NET_ARGS... (from the repo root), e.g.
 #   tools/train_variant.sh runs/w8 kitti --widths 8,16,32,64
 #   tools/train_variant.sh runs/w8l1rf cocoon --widths 8,16,32,64 \
 #       --net-option 'level_convs=[1,2,2,2]' --net-option reduce_first=true
+#   THREADS=2 tools/train_variant.sh runs/squeezeseg_equal kitti --model squeezeseg
 set -euo pipefail
 out=$1; preset=$2; shift 2; net=("$@")
 py=${PYTHON:-python}
+threads=${THREADS:-1}
+point_head=(--point-head joint)
+case " ${net[*]} " in *' --model '*) point_head=() ;; esac
 real=${REAL:-../shared/data/real}
 tracking=$real/kitti_tracking; more=$real/kitti_object_more/training
 augment=(--rotate-deg 10 --mirror-p 0.5 --scale-jitter 0.05 --intensity-jitter 0.2
@@ -29,7 +35,7 @@ weights_only=False); print(len(c['extra'].get('history', [])))" "$dir/last.pt")
   fi
   if [ "$done_epochs" -lt "$run" ]; then
     "$py" -m volmap_ros.cli train "$@" "${net[@]}" --stop-after $((run - done_epochs)) \
-      --threads 1 --workers 1 --quiet --output "$dir" "${from[@]}"
+      --threads "$threads" --workers 1 --quiet --output "$dir" "${from[@]}"
   fi
   touch "$dir/DONE"
 }
@@ -50,5 +56,5 @@ stage "$out/H3" 10 --preset kitti --data "kitti-tracking:$tracking::0-95,129-153
   --data "kitti:$more:10,13,14,16,17,18,20,21,23,24,26,27,28,29,142,4747" \
   --data sim:1000-1149:2 --density 0.2-0.9 --no-ego-body \
   --val "kitti-tracking:$tracking::100-124" --val "kitti:$more:9,11,12,15,19,22,25,217" \
-  --select present --init "$out/B/model.pt" --point-head joint --loss ce+lovasz \
+  --select present --init "$out/B/model.pt" "${point_head[@]}" --loss ce+lovasz \
   --optimizer adam --lr 2e-4 --epochs 10 --batch-size 8 "${augment[@]}" --loader-workers 1
