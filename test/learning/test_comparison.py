@@ -56,12 +56,15 @@ def checkpoints(tmp_path):
     return paths
 
 
-def test_compare_writes_the_table_with_all_columns(tmp_path, checkpoints, capsys):
+def test_compare_writes_the_table_with_all_columns(tmp_path, checkpoints, capsys, monkeypatch):
+    # A CPU without bf16 or int8 (injected): auto has nothing to measure, so its row is fp32.
+    monkeypatch.setattr('volmap_ros.inference.cpu_precisions', lambda: ())
     out_json, out_md = tmp_path / 'cmp.json', tmp_path / 'cmp.md'
     code = cli.main(['compare', '--preset', 'cocoon', '--checkpoint',
                      f'volmap={checkpoints["volmap"]}', '--checkpoint',
                      f'tiny={checkpoints["tiny"]}', '--data', 'toy:1:2', '--data', 'toy:2:1',
-                     '--engines', 'eager', '--cycles', '2', '--warmup', '0',
+                     '--engines', 'eager,openvino', '--precisions', 'fp32,auto',
+                     '--cycles', '2', '--warmup', '0',
                      '--timing-frames', '1', '--threads', '1', '--pause-ms', '0',
                      '--json', str(out_json),
                      '--markdown', str(out_md)])
@@ -73,14 +76,30 @@ def test_compare_writes_the_table_with_all_columns(tmp_path, checkpoints, capsys
         for row in rows:
             assert set(row['iou']) == set(document['class_names'])
             assert row['frames'] == (2 if rows is document['accuracy']['toy:1:2'] else 1)
-    latency = {(r['model'], r['engine']): r for r in document['latency']}
-    assert set(latency) == {('volmap', 'eager'), ('tiny', 'eager'), ('geometric', 'numpy')}
+    assert document['precisions'] == ['fp32', 'auto']
+    # VolMap on OpenVINO at each precision asked for; the peers and eager PyTorch at fp32, once.
+    latency = {(r['model'], r['backend'], r['precision']): r for r in document['latency']}
+    assert set(latency) == {('volmap', 'eager', 'fp32'), ('volmap', 'openvino', 'fp32'),
+                            ('volmap', 'openvino', 'auto'), ('tiny', 'eager', 'fp32'),
+                            ('tiny', 'openvino', 'fp32'), ('geometric', 'numpy', 'fp32')}
     assert all(r['cycles'] == 2 for r in latency.values())
-    assert latency['volmap', 'eager']['ratio_to_volmap'] == 1.0
-    assert latency['tiny', 'eager']['ratio_to_volmap'] > 0
-    assert 'projection' in latency['tiny', 'eager']['stages_ms']
+    assert latency['volmap', 'eager', 'fp32']['ratio_to_volmap'] == 1.0
+    assert latency['volmap', 'openvino', 'fp32']['ratio_to_volmap'] == 1.0
+    assert latency['tiny', 'eager', 'fp32']['ratio_to_volmap'] > 0
+    assert 'projection' in latency['tiny', 'eager', 'fp32']['stages_ms']
+    auto = latency['volmap', 'openvino', 'auto']
+    assert auto['engine'] == 'openvino' and auto['decision'].startswith('precision fp32 (auto)')
+    assert 'decision' not in latency['volmap', 'openvino', 'fp32']
+    assert auto['ratio_to_volmap'] == pytest.approx(
+        auto['median_ms'] / latency['volmap', 'openvino', 'fp32']['median_ms'])
     assert [r['model'] for r in document['paper']['rows']] == [r[0] for r in PAPER_KITTI['rows']]
     markdown = out_md.read_text()
     assert '| model | car | van | truck | pedestrian | cyclist | mIoU objects |' in markdown
     assert '| tiny | eager |' in markdown and 'SqueezeSeg-mod' in markdown
+    assert '| volmap | openvino (auto) |' in markdown
     assert 'full cycle' in capsys.readouterr().out
+
+
+def test_compare_names_a_bad_precision(capsys):
+    assert cli.main(['compare', '--preset', 'cocoon', '--precisions', 'fp16']) == 2
+    assert "--precisions 'fp16': choose from auto, fp32, bf16, int8" in capsys.readouterr().err

@@ -5,8 +5,9 @@ default the shipped ``weights/<preset>.pt`` and ``weights/<kind>_<preset>.pt`` t
 data sources (``--data``, the usual specs) and the engines to time, and prints (and writes with
 ``--json`` / ``--markdown``) the per-class IoU on raw points per model and per source (with the
 training samples each checkpoint records, and their ratio to VolMap's), the
-full-cycle latency per model and engine (interleaved, median, p95, ratio to VolMap on the same
-engine) and the paper's KITTI numbers as a block of their own. See
+full-cycle latency per model and engine (interleaved, median, p95, ratio to VolMap's fp32 row on
+the same engine; VolMap's OpenVINO rows at each ``--precisions`` value, default fp32 and the
+node's ``auto``) and the paper's KITTI numbers as a block of their own. See
 :mod:`volmap_ros.learning.comparison`.
 """
 
@@ -32,6 +33,7 @@ from volmap_ros.learning.evaluation import DEFAULT_TEST_DATA
 from volmap_ros.progress import print_summary
 
 ENGINES = ('eager', 'openvino')
+PRECISIONS_TIMED = ('fp32', 'auto')
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -52,6 +54,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument('--engines', default=','.join(ENGINES),
                         help='engines to time, comma separated (eager, openvino; default '
                              '%(default)s); a model that cannot run on one says so')
+    parser.add_argument('--precisions', default=','.join(PRECISIONS_TIMED),
+                        help="model.precision values for VolMap's OpenVINO rows, comma "
+                             "separated (auto: the node's default, decided on the check "
+                             'frames beside the checkpoint; fp32, bf16, int8; default '
+                             '%(default)s); the peers and eager PyTorch run fp32')
     parser.add_argument('--cycles', type=int, default=50,
                         help='timed cycles per model and engine (default %(default)s)')
     parser.add_argument('--warmup', type=int, default=5, help='untimed cycles first')
@@ -77,6 +84,16 @@ def parse_engines(text: str) -> list[str]:
     if not engines or bad:
         raise ArgumentError(f'--engines {text!r}: choose from {", ".join(ENGINES)}')
     return list(dict.fromkeys(engines))
+
+
+def parse_precisions(text: str) -> list[str]:
+    from volmap_ros.config import PRECISIONS
+
+    precisions = [p.strip() for p in text.split(',') if p.strip()]
+    bad = [p for p in precisions if p not in PRECISIONS]
+    if not precisions or bad:
+        raise ArgumentError(f'--precisions {text!r}: choose from {", ".join(PRECISIONS)}')
+    return list(dict.fromkeys(precisions))
 
 
 def default_checkpoints(config: VolMapConfig) -> list[str]:
@@ -138,6 +155,7 @@ def run(args: argparse.Namespace) -> int:
     check_writable_file('--json', args.json)
     check_writable_file('--markdown', args.markdown)
     engines = parse_engines(args.engines)
+    precisions = parse_precisions(args.precisions)
     specs = args.data or [DEFAULT_TEST_DATA]
     check_output_rule({'--json': args.json, '--markdown': args.markdown},
                       spec_inputs('--data', specs) + file_inputs(
@@ -166,9 +184,11 @@ def run(args: argparse.Namespace) -> int:
     inputs = make_frames(config, args.timing_source, args.timing_frames, args.seed,
                          args.real_data)
     latency = time_contenders(contenders, config, inputs, engines, args.cycles, args.warmup,
-                              pause_s=args.pause_ms / 1000.0, progress=_log)
-    meta = {'data': list(specs), 'engines': engines, 'cycles': args.cycles,
-            'warmup': args.warmup, 'pause_ms': args.pause_ms, 'timing_source': args.timing_source,
+                              pause_s=args.pause_ms / 1000.0, progress=_log,
+                              precisions=precisions)
+    meta = {'data': list(specs), 'engines': engines, 'precisions': precisions,
+            'cycles': args.cycles, 'warmup': args.warmup, 'pause_ms': args.pause_ms,
+            'timing_source': args.timing_source,
             'timing_frames': args.timing_frames, 'threads': threads,
             'load_average': list(os.getloadavg()),
             'command': 'volmap compare ' + ' '.join(sys.argv[2:])

@@ -15,7 +15,9 @@ VolMap volume, the peer's range image or point sample) -> network -> labels on p
 the same sensor messages per engine. The models take turns within every cycle (round-robin,
 the first one rotating from cycle to cycle), so that a change in the machine's load hits them
 alike; each is timed the same number of cycles. Reported: median, p95 and the ratio of the
-median to VolMap's on the same engine.
+median to VolMap's fp32 row on the same engine. VolMapNet on OpenVINO gets a row per
+``--precisions`` value (``auto``, the node's default, decided on the check frames beside its
+checkpoint as the node decides; fp32), the peers fp32 (they have no reduced-precision path).
 """
 
 from __future__ import annotations
@@ -77,12 +79,32 @@ class Contender:
 
 
 def contender_pipeline(config: VolMapConfig, contender: Contender, engine: str = 'eager',
-                       strict: bool = True) -> Any:
+                       strict: bool = True, precision: str = 'fp32') -> Any:
     """The pipeline of a contender on ``engine``; EngineUnavailable (``strict``) where the
-    model cannot run on it. The geometric floor has no engine."""
+    model cannot run on it. The geometric floor has no engine.
+
+    ``precision`` other than fp32 (one of ``model.precision``'s values) applies to VolMapNet on
+    OpenVINO only, decided on the check frames beside its checkpoint as the node decides
+    (:func:`~volmap_ros.inference.precision_assets`); the engine carries its ``decision``.
+    """
     if contender.model is None:
         return GeometricCycle(config)
-    return make_pipeline(config, contender.model, engine, strict)
+    if precision == 'fp32':
+        return make_pipeline(config, contender.model, engine, strict)
+    if not has_precisions(contender, engine):
+        raise ComparisonError(f'{contender.name} on {engine}: precision {precision} is '
+                              'VolMapNet on openvino only')
+    from volmap_ros.inference import make_engine, precision_assets
+    engine_at = make_engine(contender.model, engine, config.grid.shape, strict=strict,
+                            precision=precision,
+                            assets=precision_assets(config, contender.path or None))
+    return VolMapPipeline(config, engine_at)
+
+
+def has_precisions(contender: Contender, engine: str) -> bool:
+    """Whether ``model.precision`` means anything for ``contender`` on ``engine``: VolMapNet on
+    OpenVINO (the peers' engines and eager PyTorch run fp32)."""
+    return contender.kind == 'volmap' and engine == 'openvino'
 
 
 class GeometricCycle(VolMapPipeline):
@@ -117,10 +139,15 @@ def score(contenders: Sequence[Contender], sources: Mapping[str, Sequence[Labell
 def time_contenders(contenders: Sequence[Contender], config: VolMapConfig,
                     inputs: Sequence[Mapping[str, Any]], engines: Sequence[str], cycles: int,
                     warmup: int, call: str = 'segment_messages', pause_s: float = 0.05,
-                    progress: Callable[[str], None] | None = None) -> list[dict[str, Any]]:
-    """One row per (contender, engine): the engine that ran, median, p95, ratio to VolMap on
-    the same engine, per-stage medians; a model that cannot run on an engine gets a row with
-    ``unavailable`` (the reason) instead of numbers."""
+                    progress: Callable[[str], None] | None = None,
+                    precisions: Sequence[str] = ('fp32',)) -> list[dict[str, Any]]:
+    """One row per (contender, engine, precision): the engine that ran, median, p95, ratio to
+    VolMap's fp32 row on the same engine, per-stage medians; a model that cannot run on an
+    engine gets a row with ``unavailable`` (the reason) instead of numbers.
+
+    ``precisions`` (``model.precision`` values) give VolMapNet on OpenVINO a row each, with the
+    precision that ran and why (``decision``); every other row is fp32, once.
+    """
     if not inputs:
         raise ComparisonError('no timing inputs')
     pipelines: dict[str, Any] = {}
@@ -129,16 +156,23 @@ def time_contenders(contenders: Sequence[Contender], config: VolMapConfig,
         for contender in contenders:
             if contender.model is None and engine != engines[0]:
                 continue  # the geometric floor has no engine: timed once
-            key = f'{contender.name}@{engine}' if contender.model is not None else contender.name
-            row = {'model': contender.name, 'kind': contender.kind,
-                   'engine': engine if contender.model is not None else 'numpy'}
-            try:
-                pipeline = contender_pipeline(config, contender, engine, strict=True)
-                getattr(pipeline, call)(inputs[0])  # a peer's engine builds on its first frame
-                pipelines[key] = pipeline
-            except EngineUnavailable as exc:
-                row['unavailable'] = str(exc)
-            rows[key] = row
+            wanted = (list(dict.fromkeys(precisions)) if has_precisions(contender, engine)
+                      else ['fp32'])
+            for precision in wanted:
+                key = (f'{contender.name}@{engine}:{precision}' if contender.model is not None
+                       else contender.name)
+                row = {'model': contender.name, 'kind': contender.kind,
+                       'engine': engine if contender.model is not None else 'numpy',
+                       'backend': engine if contender.model is not None else 'numpy',
+                       'precision': precision}
+                try:
+                    pipeline = contender_pipeline(config, contender, engine, strict=True,
+                                                  precision=precision)
+                    getattr(pipeline, call)(inputs[0])  # a peer's engine builds on its 1st frame
+                    pipelines[key] = pipeline
+                except EngineUnavailable as exc:
+                    row['unavailable'] = str(exc)
+                rows[key] = row
     if progress:
         progress(f'timing {len(pipelines)} pipelines, {cycles} cycles each, interleaved')
     samples = time_interleaved(pipelines, inputs, cycles, warmup, call, pause_s)
@@ -147,12 +181,16 @@ def time_contenders(contenders: Sequence[Contender], config: VolMapConfig,
         engine = getattr(pipeline, 'engine', None)
         if engine is not None:
             rows[key]['engine'] = engine.name  # what ran (a peer's is built on the first frame)
+            decision = getattr(engine, 'decision', None)
+            if decision is not None and rows[key]['precision'] != 'fp32':
+                rows[key]['decision'] = decision.line()
         rows[key].update(latency_summary(values['total']))
         rows[key]['stages_ms'] = {stage: float(np.median(v)) for stage, v in values.items()
                                   if stage != 'total'}
     for row in rows.values():
-        base = next((r for r in rows.values() if r['kind'] == 'volmap'
-                     and r['engine'] == row['engine'] and 'median_ms' in r), None)
+        timed = [r for r in rows.values() if r['kind'] == 'volmap'
+                 and r['backend'] == row['backend'] and 'median_ms' in r]
+        base = next((r for r in timed if r['precision'] == 'fp32'), timed[0] if timed else None)
         row['ratio_to_volmap'] = (row['median_ms'] / base['median_ms']
                                   if base and 'median_ms' in row else None)
     return list(rows.values())
@@ -227,11 +265,18 @@ def _cell(value: float | None, fmt: str = '.1f') -> str:
     return 'n/a' if value is None else format(value, fmt)
 
 
+def _engine_cell(row: Mapping[str, Any]) -> str:
+    """The engine that ran, with the precision asked for where it was not fp32
+    (``openvino-bf16 (auto)``)."""
+    precision = row.get('precision', 'fp32')
+    return row['engine'] if precision == 'fp32' else f'{row["engine"]} ({precision})'
+
+
 def _latency_cells(row: Mapping[str, Any]) -> list[str]:
     if 'median_ms' not in row:
-        return [row['model'], row['engine'], 'n/a', 'n/a', 'n/a', 'unavailable']
+        return [row['model'], _engine_cell(row), 'n/a', 'n/a', 'n/a', 'unavailable']
     ratio = row.get('ratio_to_volmap')
-    return [row['model'], row['engine'], f'{row["median_ms"]:.1f}', f'{row["p95_ms"]:.1f}',
+    return [row['model'], _engine_cell(row), f'{row["median_ms"]:.1f}', f'{row["p95_ms"]:.1f}',
             'n/a' if ratio is None else f'{ratio:.2f}x', str(row['cycles'])]
 
 
@@ -259,6 +304,8 @@ def format_markdown(document: Mapping[str, Any]) -> str:
         lines.append('')
         lines += [f'* {row["model"]} on {row["engine"]}: {row["unavailable"]}'
                   for row in latency if 'unavailable' in row]
+        lines += [f'* {row["model"]} on {_engine_cell(row)}: {row["decision"]}'
+                  for row in latency if 'decision' in row]
         lines.append('')
     paper = document['paper']
     lines += [f'**{paper["source"]}**', '',
@@ -289,14 +336,16 @@ def format_text(document: Mapping[str, Any]) -> str:
         lines.append('')
     if document['latency']:
         lines.append('full cycle (decode -> projection -> network -> labels; interleaved):')
-        lines.append(f'{"model":<{width}}{"engine":>10}{"median ms":>11}{"p95 ms":>9}'
+        lines.append(f'{"model":<{width}}{"engine":>22}{"median ms":>11}{"p95 ms":>9}'
                      f'{"vs VolMap":>11}{"cycles":>8}')
         for row in document['latency']:
             cells = _latency_cells(row)
-            lines.append(f'{cells[0]:<{width}}{cells[1]:>10}{cells[2]:>11}{cells[3]:>9}'
+            lines.append(f'{cells[0]:<{width}}{cells[1]:>22}{cells[2]:>11}{cells[3]:>9}'
                          f'{cells[4]:>11}{cells[5]:>12}')
         lines += [f'  {row["model"]} on {row["engine"]}: {row["unavailable"]}'
                   for row in document['latency'] if 'unavailable' in row]
+        lines += [f'  {row["model"]} on {_engine_cell(row)}: {row["decision"]}'
+                  for row in document['latency'] if 'decision' in row]
         lines.append('')
     paper = document['paper']
     lines.append(f'{paper["source"]}:')
