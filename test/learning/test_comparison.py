@@ -103,3 +103,12 @@ def test_compare_writes_the_table_with_all_columns(tmp_path, checkpoints, capsys
 def test_compare_names_a_bad_precision(capsys):
     assert cli.main(['compare', '--preset', 'cocoon', '--precisions', 'fp16']) == 2
     assert "--precisions 'fp16': choose from auto, fp32, bf16, int8" in capsys.readouterr().err
+
+
+def test_compare_peer_options_name_their_row(checkpoints, capsys):
+    base = ['compare', '--preset', 'cocoon', '--checkpoint', f'tiny={checkpoints["tiny"]}',
+            '--data', 'toy:1:1']
+    assert cli.main(base + ['--peer-option', 'nope:crf=false']) == 2
+    assert "--peer-option: no --checkpoint row named ['nope']" in capsys.readouterr().err
+    assert cli.main(base + ['--peer-option', 'crf=false']) == 2
+    assert "--peer-option 'crf=false': expected NAME:KEY=VALUE" in capsys.readouterr().err

@@ -157,6 +157,30 @@ def test_forward_batch_of_two_with_and_without_crf(kitti, one_thread):
     assert with_crf.conv1.weight.grad.abs().sum() > 0
 
 
+
+def test_the_same_weights_without_the_crf(tmp_path, one_thread):
+    from volmap_ros.config import config_to_dict
+    from volmap_ros.model import load_checkpoint, save_checkpoint, WeightsError
+    from volmap_ros.peers import network_with_options
+
+    config = load_preset('cocoon')
+    torch.manual_seed(0)
+    net = SqueezeSeg(SqueezeSegConfig.for_rig(config, **TINY)).eval()
+    save_checkpoint(tmp_path / 'sq.pt', net, class_names=config.class_names,
+                    rig=config_to_dict(config))
+    checkpoint = load_checkpoint(tmp_path / 'sq.pt')
+    without = network_with_options(checkpoint, {'crf': False}, 'sq.pt')
+    assert without.crf is None and not without.training
+    assert set(net.state_dict()) - set(without.state_dict()) == {
+        'crf.angular_compat', 'crf.bilateral_compat'}
+    inputs = torch.randn(1, 5, 20, 32)
+    with torch.no_grad():
+        off = without(inputs)
+        net.crf = None  # the stored network with its CRF taken out
+        torch.testing.assert_close(off, net(inputs), rtol=0, atol=0)
+    with pytest.raises(WeightsError, match="unknown config field.*'crf_off'"):
+        network_with_options(checkpoint, {'crf_off': True}, 'sq.pt')
+
 def test_published_widths():
     net = SqueezeSeg(SqueezeSegConfig())
     assert net.conv1.out_channels == net.conv1_skip.out_channels == 64

@@ -207,3 +207,21 @@ def configure_logging(args: argparse.Namespace) -> None:
     level = (logging.WARNING if getattr(args, 'quiet', False)
              else logging.DEBUG if getattr(args, 'verbose', False) else logging.INFO)
     logging.basicConfig(level=level, format='%(message)s', force=True)
+
+
+def peer_options(entries: list[str], flag: str = '--peer-option') -> dict[str, Any]:
+    """``KEY=VALUE`` entries of ``flag`` -> {key: value}, each value read as YAML (numbers,
+    booleans, lists); ArgumentError names a malformed entry."""
+    import yaml
+
+    options: dict[str, Any] = {}
+    for entry in entries:
+        key, sep, text = entry.partition('=')
+        if not sep or not key.strip():
+            raise ArgumentError(f'{flag} {entry!r}: expected KEY=VALUE')
+        try:
+            options[key.strip()] = yaml.safe_load(text)
+        except yaml.YAMLError as exc:
+            raise ArgumentError(f'{flag} {entry!r}: the value is not YAML: '
+                                f'{" ".join(str(exc).split())}') from None
+    return options

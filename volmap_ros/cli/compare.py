@@ -22,8 +22,8 @@ from typing import Any
 
 from volmap_ros.cli.common import (add_data_arguments, ArgumentError, check_arguments,
                                    check_output_rule, check_readable_file, check_writable_file,
-                                   data_help, DATA_RULES, file_inputs, resolve_preset,
-                                   source_options, spec_inputs)
+                                   data_help, DATA_RULES, file_inputs, peer_options,
+                                   resolve_preset, source_options, spec_inputs)
 from volmap_ros.cli.output import write_text
 from volmap_ros.config import apply_overrides, load_preset, VolMapConfig
 from volmap_ros.learning.bench import SOURCES
@@ -42,6 +42,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help='a model to compare (any kind: volmap, squeezeseg, pointnet2; the '
                              'row is NAME, default its kind); repeatable; default: the shipped '
                              'weights of the preset that exist')
+    parser.add_argument('--peer-option', action='append', default=[], metavar='NAME:KEY=VALUE',
+                        help="a field of row NAME's peer config at inference, the value as "
+                             "YAML (e.g. 'squeezeseg (no CRF):crf=false' with --checkpoint "
+                             "'squeezeseg (no CRF)=PATH': the same weights without the CRF); "
+                             'repeatable')
     parser.add_argument('--data', action='append', metavar='SPEC',
                         help=data_help(f'frames to score, one table per source (default '
                                        f'{DEFAULT_TEST_DATA}, held out)'))
@@ -109,13 +114,27 @@ def default_checkpoints(config: VolMapConfig) -> list[str]:
     return found
 
 
-def load_contenders(entries: list[str], config: VolMapConfig, geometric: bool
-                    ) -> list[Contender]:
-    """``[NAME=]PATH`` entries -> contenders, each checked to fit the rig; names unique."""
+def row_options(entries: list[str]) -> dict[str, dict[str, Any]]:
+    """``--peer-option NAME:KEY=VALUE`` entries -> {row name: {key: value}}."""
+    grouped: dict[str, list[str]] = {}
+    for entry in entries:
+        target, equals, value = entry.partition('=')
+        name, sep, key = target.rpartition(':')  # a row name may hold ':', the value too
+        if not (sep and name and equals):
+            raise ArgumentError(f'--peer-option {entry!r}: expected NAME:KEY=VALUE')
+        grouped.setdefault(name, []).append(f'{key}={value}')
+    return {name: peer_options(items, f'--peer-option {name}:') for name, items in grouped.items()}
+
+
+def load_contenders(entries: list[str], config: VolMapConfig, geometric: bool,
+                    options: dict[str, dict[str, Any]] | None = None) -> list[Contender]:
+    """``[NAME=]PATH`` entries -> contenders, each checked to fit the rig; names unique;
+    ``options`` {row name: peer config fields} change a row's network at inference."""
     from volmap_ros.learning.training import SamplesSeen
     from volmap_ros.model import checkpoint_kind, load_checkpoint
-    from volmap_ros.peers import check_network_fits, network_from_checkpoint
+    from volmap_ros.peers import check_network_fits, network_from_checkpoint, network_with_options
 
+    options = options or {}
     contenders = []
     for entry in entries:
         name, sep, path = entry.partition('=')
@@ -123,12 +142,17 @@ def load_contenders(entries: list[str], config: VolMapConfig, geometric: bool
             name, path = '', entry
         check_readable_file('--checkpoint', path)
         checkpoint = load_checkpoint(path)
-        model = network_from_checkpoint(checkpoint, path)
+        row = name or checkpoint_kind(checkpoint)
+        model = (network_with_options(checkpoint, options[row], path) if row in options
+                 else network_from_checkpoint(checkpoint, path))
         check_network_fits(model, checkpoint, config, path)
         kind = checkpoint_kind(checkpoint)
-        contenders.append(Contender(name or kind, kind, model, str(path),
-                                    SamplesSeen.of(checkpoint)))
+        contenders.append(Contender(row, kind, model, str(path), SamplesSeen.of(checkpoint)))
     names = [c.name for c in contenders]
+    unused = sorted(set(options) - set(names))
+    if unused:
+        raise ArgumentError(f'--peer-option: no --checkpoint row named {unused}; the rows are '
+                            f'{names}')
     doubles = sorted({n for n in names if names.count(n) > 1})
     if doubles:
         raise ArgumentError(f'--checkpoint: the row name(s) {doubles} come twice; name them '
@@ -167,7 +191,8 @@ def run(args: argparse.Namespace) -> int:
         config = apply_overrides(config, [f'model.ground_filter:={args.ground_filter}'])
     threads = set_threads(args.threads)
     entries = args.checkpoint or default_checkpoints(config)
-    contenders = load_contenders(entries, config, not args.no_geometric)
+    contenders = load_contenders(entries, config, not args.no_geometric,
+                                 row_options(args.peer_option))
     if not any(c.model is not None for c in contenders):
         raise ArgumentError(f'no checkpoint to compare: none shipped for {args.preset}; pass '
                             '--checkpoint')

@@ -22,7 +22,8 @@ from typing import Any, Sequence
 
 from volmap_ros.cli.common import (add_data_arguments, ArgumentError, check_arguments,
                                    check_output_rule, check_readable_file, data_help, DATA_RULES,
-                                   file_inputs, resolve_preset, source_options, spec_inputs)
+                                   file_inputs, peer_options, resolve_preset, source_options,
+                                   spec_inputs)
 from volmap_ros.config import DEFAULT_CLASS_NAMES, load_preset, VolMapConfig
 from volmap_ros.data.augment import Augmentation
 from volmap_ros.data.paste import make_paste, parse_paste_counts, PasteOptions
@@ -216,24 +217,6 @@ def resumed_from(args: argparse.Namespace) -> str:
     if args.resume and Path(args.resume).resolve() == last.resolve():
         return ''
     return args.resume
-
-
-def peer_options(entries: list[str], flag: str = '--peer-option') -> dict[str, Any]:
-    """``KEY=VALUE`` entries of ``flag`` -> {key: value}, each value read as YAML (numbers,
-    booleans, lists); TrainingError names a malformed entry."""
-    import yaml
-
-    options: dict[str, Any] = {}
-    for entry in entries:
-        key, sep, text = entry.partition('=')
-        if not sep or not key.strip():
-            raise TrainingError(f'{flag} {entry!r}: expected KEY=VALUE')
-        try:
-            options[key.strip()] = yaml.safe_load(text)
-        except yaml.YAMLError as exc:
-            raise TrainingError(f'{flag} {entry!r}: the value is not YAML: '
-                                f'{" ".join(str(exc).split())}') from None
-    return options
 
 
 def net_options(entries: list[str]) -> dict[str, Any]:

@@ -11,8 +11,9 @@ and ``volmap compare`` run any of them, and VolMapNet, through the same code:
 from volmap_ros.peers.base import PeerError, PeerNet, Projected
 from volmap_ros.peers.registry import (check_network_fits, config_from_dict, load_network,
                                        load_network_weights, make_peer, MODEL_KINDS,
-                                       network_from_checkpoint, PEERS, resolve_network_weights)
+                                       network_from_checkpoint, network_with_options, PEERS,
+                                       resolve_network_weights)
 
 __all__ = ['check_network_fits', 'config_from_dict', 'load_network', 'load_network_weights',
-           'make_peer', 'MODEL_KINDS', 'network_from_checkpoint', 'PeerError', 'PeerNet',
-           'PEERS', 'Projected', 'resolve_network_weights']
+           'make_peer', 'MODEL_KINDS', 'network_from_checkpoint', 'network_with_options',
+           'PeerError', 'PeerNet', 'PEERS', 'Projected', 'resolve_network_weights']

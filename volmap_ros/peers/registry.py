@@ -132,6 +132,26 @@ def network_from_checkpoint(checkpoint: dict[str, Any], source: str = '<checkpoi
     return model.eval()
 
 
+def network_with_options(checkpoint: dict[str, Any], options: Mapping[str, Any],
+                         source: str = '<checkpoint>') -> nn.Module:
+    """A peer's network with fields of its stored config replaced for inference (e.g.
+    ``crf: False``, SqueezeSeg without its CRF), in eval mode. The stored weights the changed
+    network has no place for (the CRF's compatibilities) are left out; one it needs and the
+    file lacks is a WeightsError, as is VolMapNet (its config is its architecture)."""
+    kind = checkpoint_kind(checkpoint)
+    if kind == 'volmap':
+        raise WeightsError(f'weights {source}: options {dict(options)} are for a peer config; '
+                           'VolMapNet takes none at inference')
+    try:
+        cls = PEERS[kind]
+        changed = {**checkpoint, 'model_config': {**checkpoint['model_config'], **options}}
+        kept = cls(config_from_dict(cls, changed['model_config'])).state_dict().keys()
+    except (KeyError, PeerError) as exc:
+        raise WeightsError(f'weights {source}: {exc}') from None
+    changed['state_dict'] = {k: v for k, v in checkpoint['state_dict'].items() if k in kept}
+    return network_from_checkpoint(changed, source)
+
+
 def load_network(path: str | os.PathLike) -> tuple[nn.Module, dict[str, Any]]:
     """Checkpoint file of any kind -> (network in eval mode, checkpoint dict)."""
     checkpoint = load_checkpoint(path)
