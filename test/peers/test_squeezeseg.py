@@ -157,7 +157,6 @@ def test_forward_batch_of_two_with_and_without_crf(kitti, one_thread):
     assert with_crf.conv1.weight.grad.abs().sum() > 0
 
 
-
 def test_the_same_weights_without_the_crf(tmp_path, one_thread):
     from volmap_ros.config import config_to_dict
     from volmap_ros.model import load_checkpoint, save_checkpoint, WeightsError
@@ -180,6 +179,7 @@ def test_the_same_weights_without_the_crf(tmp_path, one_thread):
         torch.testing.assert_close(off, net(inputs), rtol=0, atol=0)
     with pytest.raises(WeightsError, match="unknown config field.*'crf_off'"):
         network_with_options(checkpoint, {'crf_off': True}, 'sq.pt')
+
 
 def test_published_widths():
     net = SqueezeSeg(SqueezeSegConfig())
