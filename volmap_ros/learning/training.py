@@ -254,8 +254,13 @@ def make_loader(dataset: VolumeDataset, options: TrainOptions, epoch: int,
                                   context.rank, context.world_size, start_step,
                                   balance.frame_factors if balance is not None else None)
     extra = {'collate_fn': collate_points} if isinstance(dataset, PointDataset) else {}
+    # The loader's own generator: each iterator draws its workers' base seed from it, not from
+    # the global torch RNG, which a mid-epoch last.pt saves after the iterator's draw (a
+    # resumed epoch would draw once more, and shift the dropout masks of its steps).
+    generator = torch.Generator().manual_seed(
+        int(np.random.SeedSequence((options.seed, epoch)).generate_state(1)[0]))
     return DataLoader(dataset, batch_sampler=sampler, num_workers=options.loader_workers,
-                      pin_memory=context.device != 'cpu', **extra)
+                      pin_memory=context.device != 'cpu', generator=generator, **extra)
 
 
 @dataclass
