@@ -1,10 +1,16 @@
 """The PointNet++ peer: projection and back-projection on a real KITTI scan for any point count,
-FPS, ball query, the exact nearest-sampled-point search, forward shapes, config round trip."""
+FPS, ball query, the exact nearest-sampled-point search, forward shapes, config round trip, a
+training killed after a ``--checkpoint-minutes`` checkpoint that resumes bit for bit, and the
+stages of tools/train_pointnet2.sh."""
 
 from __future__ import annotations
 
 from dataclasses import asdict, replace
 import json
+import os
+from pathlib import Path
+import subprocess
+import sys
 
 import numpy as np
 import pytest
@@ -12,11 +18,15 @@ import torch
 
 from helpers import REAL_DATA, require_real
 from volmap_ros.config import load_preset
+from volmap_ros.data.toy import toy_frames
+from volmap_ros.learning import training
+from volmap_ros.model import load_checkpoint
 from volmap_ros.peers.pointnet2 import (ball_query, farthest_point_sample, nearest_index,
                                         PointNet2, PointNet2Config, PointNet2ConfigError)
 from volmap_ros.volume import UNLABELLED
 
 KITTI = REAL_DATA / 'kitti_object' / 'training'
+REPO = Path(__file__).resolve().parents[2]
 P = 256
 TINY = {'num_points': P, 'npoints': (64, 16, 8, 2), 'nsamples': (8, 8, 8, 8),
         'sa_mlps': ((8, 8), (8, 16), (16, 16), (16, 24)),
@@ -184,3 +194,86 @@ def test_onnx_export_is_refused_at_once(net, monkeypatch):
     monkeypatch.setattr(torch.onnx, 'is_in_onnx_export', lambda: True)
     with pytest.raises(PointNet2ExportError, match='eager'):
         net(torch.zeros(1, 4, P))
+
+
+class Killed(Exception):
+    """Stands in for a SIGKILL (or a power cut): the process ends with no checkpoint of its own."""
+
+
+def test_a_run_killed_after_a_minutes_checkpoint_resumes_bit_for_bit(tmp_path, monkeypatch):
+    kitti = load_preset('kitti')
+    frames = toy_frames(kitti, 4, seed=0, ground_points=400)
+    # The --peer-option values as YAML reads them (lists), the tiny layout of TINY.
+    peer = {'num_points': 64, 'npoints': [16, 8, 4, 2], 'nsamples': [4, 4, 4, 4],
+            'sa_mlps': [[8], [8], [8], [8]], 'fp_mlps': [[8], [8], [8], [8]],
+            'head_width': 8}
+
+    def run(name, **overrides):
+        options = training.TrainOptions(
+            epochs=2, batch_size=2, optimizer='adam', lr=1e-2, progress=False, threads=1,
+            model='pointnet2', peer=peer, output=str(tmp_path / name),
+            **{'augmentation': training.Augmentation(point_dropout=0.3), **overrides})
+        return training.train(kitti, frames, [], options)
+
+    straight = run('straight')
+    real_after_step = training._after_step
+
+    def killed_after(run_, state, stop, done, running):
+        stopping = real_after_step(run_, state, stop, done, running)
+        if (state.epoch, done) == (1, 1):
+            raise Killed
+        return stopping
+
+    monkeypatch.setattr(training, '_after_step', killed_after)
+    # Every step is over the 60 us: --checkpoint-minutes saves each one.
+    with pytest.raises(Killed):
+        run('killed', checkpoint_minutes=1e-6)
+    saved = load_checkpoint(tmp_path / 'killed' / 'last.pt')['extra']
+    assert (saved['epoch'], saved['step']) == (1, 1)
+    assert saved['training']['samples_seen'] == 4 + 2
+    monkeypatch.setattr(training, '_after_step', real_after_step)
+    resumed = run('killed', checkpoint_minutes=1e-6,
+                  resume=str(tmp_path / 'killed' / 'last.pt'))
+    a, b = load_checkpoint(resumed.last_path), load_checkpoint(straight.last_path)
+    for name, tensor in b['state_dict'].items():
+        assert torch.equal(a['state_dict'][name], tensor), name
+    assert [h['loss'] for h in a['extra']['history']] == [h['loss'] for h in
+                                                          b['extra']['history']]
+    assert a['extra']['training']['samples_seen'] == b['extra']['training']['samples_seen'] == 8
+    assert a['model_config'] == b['model_config'] and a['model_config']['npoints'] == (
+        16, 8, 4, 2)
+
+
+def test_train_pointnet2_sh_runs_the_kitti_stages_and_resumes_a_stopped_one(tmp_path):
+    # A stand-in interpreter logs each `volmap train` (and the malloc setting) and does nothing;
+    # the script's own `python -c` (a last.pt's epochs) runs for real.
+    log, stub, out = tmp_path / 'commands.log', tmp_path / 'python', tmp_path / 'run'
+    stub.write_text(f'#!/usr/bin/env bash\nif [ "$1" = -m ]; then echo "$MALLOC_MMAP_MAX_ $*"'
+                    f' >> {log}; exit 0; fi\nexec {sys.executable} "$@"\n')
+    stub.chmod(0o755)
+    for stage in ('sim', 'B', 'H3'):  # what `volmap train` would make
+        (out / stage).mkdir(parents=True)
+
+    def run_script() -> list[str]:
+        subprocess.run([str(REPO / 'tools' / 'train_pointnet2.sh'), str(out)], cwd=REPO,
+                       check=True, env={**os.environ, 'PYTHON': str(stub)})
+        commands = log.read_text().splitlines() if log.exists() else []
+        log.unlink(missing_ok=True)
+        return commands
+
+    commands = run_script()
+    assert [c.split('--output ')[1].split()[0] for c in commands] == [
+        str(out / stage) for stage in ('sim', 'B', 'H3')]
+    for command in commands:
+        assert command.startswith('0 -m volmap_ros.cli train --preset kitti ')
+        assert ('--model pointnet2 --peer-option num_points=8192 --checkpoint-minutes 5 '
+                in command) and '--point-head' not in command
+    assert '--init' not in commands[0] and f'--init {out}/sim/model.pt' in commands[1]
+    assert f'--init {out}/B/model.pt' in commands[2]
+    assert run_script() == []  # every stage is done
+    # H3 stopped after 3 of its 10 epochs: resumed from its last.pt for the 7 left.
+    (out / 'H3' / 'DONE').unlink()
+    torch.save({'extra': {'history': [{}, {}, {}]}}, out / 'H3' / 'last.pt')
+    (resumed,) = run_script()
+    assert f'--output {out}/H3' in resumed and f'--resume {out}/H3/last.pt' in resumed
+    assert '--stop-after 7 ' in resumed
