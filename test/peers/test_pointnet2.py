@@ -200,6 +200,7 @@ class Killed(Exception):
     """Stands in for a SIGKILL (or a power cut): the process ends with no checkpoint of its own."""
 
 
+@pytest.mark.slow
 def test_a_run_killed_after_a_minutes_checkpoint_resumes_bit_for_bit(tmp_path, monkeypatch):
     kitti = load_preset('kitti')
     frames = toy_frames(kitti, 4, seed=0, ground_points=400)
@@ -244,6 +245,7 @@ def test_a_run_killed_after_a_minutes_checkpoint_resumes_bit_for_bit(tmp_path, m
         16, 8, 4, 2)
 
 
+@pytest.mark.slow
 def test_train_pointnet2_sh_runs_the_kitti_stages_and_resumes_a_stopped_one(tmp_path):
     # A stand-in interpreter logs each `volmap train` (and the malloc setting) and does nothing;
     # the script's own `python -c` (a last.pt's epochs) runs for real.
