@@ -16,7 +16,10 @@ numpy stage in the same order, bit for bit):
   the intensity with its non-finite values zeroed, and the ring: from the ring field
   (clipped) or from the elevation by :class:`~volmap_ros.fusion.RingTable`'s table; the few
   points whose bin holds a layer boundary are listed and resolved by ``RingTable.exact``,
-  the non-finite points counted and dropped by the numpy code.
+  the non-finite points counted and dropped by the numpy code. Clouds of 16- or 24-byte
+  records with float32 x, y, z (intensity) on word boundaries (KITTI's x y z intensity, the
+  Velodyne driver's) run it as ``_frontend_4`` / ``_frontend_6``: over the cloud's float32
+  words with the record's stride a constant, which LLVM vectorises.
 * ``_cells`` + ``_volume`` (:meth:`VolumeEncoder.encode`): the ROI rectangle and the azimuth
   by two comparisons, branch-free; then over the points inside, the channel (a table), the
   max per cell and channel, the occupancy, the ascending ROI indices and (for the ground
@@ -138,6 +141,37 @@ def _frontend(x, y, z, intensity, has_intensity, ring_in, ring_mode, ring_max, t
     else:
         ring_out[:] = np.uint16(0)
     return exact, nonfinite
+
+
+def _frontend_4(words, ox, oy, oz, oi, has_intensity, ring_in, ring_mode, ring_max, term_col,
+                term_factor, term_n, translation, identity, table, shift, out_x, out_y, out_z,
+                intensity_out, ring_out, exact_index):  # pragma: no cover - compiled
+    """:func:`_frontend` of 16-byte records: the float32 x, y, z, intensity at the word offsets
+    ``ox`` .. ``oi`` of the (4 N,) float32 words of the cloud. :func:`_frontend` inlined, the
+    stride a constant, LLVM vectorises the coordinate loop (interleaved loads; a stride known
+    only at run time keeps it scalar: 0.31 -> 0.23 ms for a KITTI scan under AVX2)."""
+    return _frontend_inlined(words[ox::4], words[oy::4], words[oz::4], words[oi::4],
+                             has_intensity, ring_in, ring_mode, ring_max, term_col, term_factor,
+                             term_n, translation, identity, table, shift, out_x, out_y, out_z,
+                             intensity_out, ring_out, exact_index)
+
+
+def _frontend_6(words, ox, oy, oz, oi, has_intensity, ring_in, ring_mode, ring_max, term_col,
+                term_factor, term_n, translation, identity, table, shift, out_x, out_y, out_z,
+                intensity_out, ring_out, exact_index):  # pragma: no cover - compiled
+    """:func:`_frontend_4` of 24-byte records (the Velodyne driver's x y z intensity ring
+    time)."""
+    return _frontend_inlined(words[ox::6], words[oy::6], words[oz::6], words[oi::6],
+                             has_intensity, ring_in, ring_mode, ring_max, term_col, term_factor,
+                             term_n, translation, identity, table, shift, out_x, out_y, out_z,
+                             intensity_out, ring_out, exact_index)
+
+
+_frontend_inlined = _frontend
+"""What the constant-stride frontends call: :func:`_compile` makes it ``_frontend`` inlined."""
+
+WORD_STEPS = (4, 6)
+"""Record sizes in float32 words with a constant-stride frontend (``_frontend_<step>``)."""
 
 
 def _cells(x, y, x_min, y_min, size, rows, cols, limited, tan_high, tan_low, flat
@@ -425,11 +459,19 @@ def _output(x, y, z, intensity, labels, confidence, sensor, ring, words
 # Array arguments: ``A`` (any strides) for the inputs that may be strided views, ``C`` for
 # those the wrappers allocate; a kernel with an ``@`` type has a second, all-contiguous
 # version (each ``@`` as ``[::1]``), which numba picks for contiguous inputs.
+_WORDS_SIGNATURE = ('UniTuple(int64, 2)(float32[::1], int64, int64, int64, int64, '
+                    'boolean, uint16[:], int64, uint16, int64[:, ::1], float32[:, ::1], '
+                    'int64[::1], float32[::1], boolean, uint16[::1], uint32, float32[::1], '
+                    'float32[::1], float32[::1], float32[::1], uint16[::1], int64[::1])')
+"""The constant-stride frontends: (W,) float32 words of the cloud, the word offsets of x, y,
+z and intensity, then :func:`_frontend`'s arguments after ``intensity``."""
 _SIGNATURES = {
     '_frontend': 'UniTuple(int64, 2)(float32[:], float32[:], float32[:], float32[:], boolean, '
                  'uint16[:], int64, uint16, int64[:, ::1], float32[:, ::1], int64[::1], '
                  'float32[::1], boolean, uint16[::1], uint32, float32[::1], float32[::1], '
                  'float32[::1], float32[::1], uint16[::1], int64[::1])',
+    '_frontend_4': _WORDS_SIGNATURE,
+    '_frontend_6': _WORDS_SIGNATURE,
     '_cells': 'void(float32[@], float32[@], float32, float32, float32, int64, int64, boolean, '
               'float32, float32, int64[::1])',
     '_volume': 'UniTuple(int64, 2)(int64[::1], float32[@], uint16[@], uint16[@], float32[@], '
@@ -494,10 +536,15 @@ class Kernels:
         intensity_out = np.empty(n, np.float32)
         ring = np.empty(n, np.uint16)
         exact_index = np.empty(n if mode == 1 else 0, np.int64)  # pages touched: the few used
-        exact, nonfinite = self._k['_frontend'](
-            x, y, z, intensity, has_intensity, ring_in, mode, np.uint16(top), col, factor, count,
-            frontend.extrinsic.translation32, identity, table, np.uint32(frontend.rings.SHIFT),
-            out[0], out[1], out[2], intensity_out, ring, exact_index)
+        rest = (has_intensity, ring_in, mode, np.uint16(top), col, factor, count,
+                frontend.extrinsic.translation32, identity, table,
+                np.uint32(frontend.rings.SHIFT), out[0], out[1], out[2], intensity_out, ring,
+                exact_index)
+        words = _record_words(cloud, has_intensity)
+        if words is None:
+            exact, nonfinite = self._k['_frontend'](x, y, z, intensity, *rest)
+        else:
+            exact, nonfinite = self._k[f'_frontend_{words[1]}'](words[0], *words[2], *rest)
         if exact:
             index = exact_index[:exact]
             ring[index] = frontend.rings.exact(x[index], y[index], z[index])
@@ -661,6 +708,24 @@ _EMPTY_U16 = np.zeros(1, np.uint16)
 _EMPTY_F64 = np.zeros(1, np.float64)
 
 
+def _record_words(cloud: np.ndarray, has_intensity: bool
+                  ) -> tuple[np.ndarray, int, tuple[int, ...]] | None:
+    """A (N,) cloud of records of WORD_STEPS float32 words, with float32 x, y, z (intensity)
+    on word boundaries, as ((N * step,) float32 words over its memory, step, the four fields'
+    word offsets; x's for a missing intensity); None for any other layout."""
+    step = cloud.dtype.itemsize // 4
+    if cloud.dtype.itemsize % 4 or step not in WORD_STEPS or not cloud.flags.c_contiguous:
+        return None
+    offsets = []
+    for name in ('x', 'y', 'z', 'intensity' if has_intensity else 'x'):
+        dtype, offset = cloud.dtype.fields[name][:2]
+        if dtype != np.float32 or offset % 4:
+            return None
+        offsets.append(offset // 4)
+    words = cloud.view(np.float32)
+    return (words, step, tuple(offsets)) if words.flags.aligned else None
+
+
 def _terms(frontend: SensorFrontend) -> tuple[np.ndarray, np.ndarray, np.ndarray, bool]:
     """The extrinsic's per-axis (column, float32 factor) terms as (3, 3) arrays, their counts,
     and whether the rotation is the identity; cached on the frontend."""
@@ -700,12 +765,13 @@ class KernelChoice:
 _LOADED: dict[str, Kernels | Exception] = {}
 
 
-_INPUTS = {'_frontend': (0, 1, 2, 3, 5), '_cells': (0, 1), '_volume': (1, 2, 3, 4),
+_INPUTS = {'_frontend': (0, 1, 2, 3, 5), '_frontend_4': (0, 6), '_frontend_6': (0, 6),
+           '_cells': (0, 1), '_volume': (1, 2, 3, 4),
            '_backproject': (2, 3, 7), '_point_head': tuple(range(14)),
            '_output': (0, 1, 2, 3, 4, 5, 6, 7)}
 """Array arguments typed read-only (a message's buffer, an engine's output may be): numba
 takes writable arrays for them too."""
-_UNALIGNED = ('_frontend',)
+_UNALIGNED = ('_frontend', '_frontend_4', '_frontend_6')
 """Kernels whose read-only arrays may be unaligned: the fields of a cloud whose point_step or
 offsets are not multiples of 4 (the simulator's 22-byte points)."""
 
@@ -715,6 +781,10 @@ def _compile() -> dict[str, Callable[..., Any]]:
     from numba import njit
     from numba.core.sigutils import normalize_signature
     from numba.core.types import Array
+    # _frontend as the constant-stride entry points inline it (numba's IR inlining: the
+    # stride becomes a constant that LLVM sees).
+    globals()['_frontend_inlined'] = njit(inline='always', nogil=True, error_model='numpy')(
+        _frontend)
     compiled = {}
     for name, signature in _SIGNATURES.items():
         versions: list[Any] = [signature.replace('@', ':')]

@@ -186,3 +186,31 @@ def test_kernels_local_ground_is_numpys() -> None:
     ground = numba_pipe.kernel_choice.kernels.ground(encoder, lowest, 3.2)
     reference = local_ground(lowest, encoder.rows, encoder.cols, 0.4, 3.2)
     assert np.array_equal(ground, reference, equal_nan=True)
+
+
+@pytest.mark.parametrize('layout,step', [(NO_RING, 4), (CLOUD, 6), (PACKED, None)])
+def test_constant_stride_frontend_is_the_generic_ones(layout: np.dtype, step: int | None
+                                                      ) -> None:
+    numba_pipe, _ = pipelines('kitti')
+    compiled = numba_pipe.kernel_choice.kernels
+    sensor = numba_pipe.config.sensors[0]
+    frontend = numba_pipe.frontends[sensor.name]
+    cloud = edge_cloud(numba_pipe.config, sensor, 3000, np.random.default_rng(2),
+                       'ring' in layout.names).astype(layout)
+    words = kernels._record_words(cloud, True)
+    assert (words is None) if step is None else (words[1] == step)
+    made = compiled.to_vehicle(frontend, cloud)
+    words_of = kernels._record_words
+    try:  # the same cloud through the kernel of any strides
+        kernels._record_words = lambda cloud, has_intensity: None
+        generic = compiled.to_vehicle(frontend, cloud)
+    finally:
+        kernels._record_words = words_of
+    assert made.dropped_nonfinite == generic.dropped_nonfinite > 0
+    for field in ('xyz', 'intensity', 'ring', 'sensor', 'layers'):
+        a, b = getattr(made.points, field), getattr(generic.points, field)
+        assert np.ascontiguousarray(a).tobytes() == np.ascontiguousarray(b).tobytes(), field
+    integer = np.dtype([('x', '<f4'), ('y', '<f4'), ('z', '<f4'), ('intensity', '<u4')])
+    assert kernels._record_words(np.zeros(4, integer), True) is None  # not all float32
+    assert kernels._record_words(np.zeros(4, integer), False) is not None
+    assert kernels._record_words(np.zeros(4, NO_RING)[::2], True) is None  # not contiguous
