@@ -505,6 +505,10 @@ class Kernels:
         self._k = compiled
         self.load_s = load_s
         """Seconds :func:`load` took (numba import and compile or cache load)."""
+        self.record_words = not _targets_avx512()
+        """Whether the frontend runs the constant-stride kernels where the layout allows:
+        faster where numba compiles for AVX2 (0.31 -> 0.23 ms for a KITTI scan), slower with
+        AVX-512, whose gathers vectorise the any-stride kernel (0.32 -> 0.35 ms)."""
 
     # ----------------------------------------------------------- frontend
 
@@ -540,7 +544,7 @@ class Kernels:
                 frontend.extrinsic.translation32, identity, table,
                 np.uint32(frontend.rings.SHIFT), out[0], out[1], out[2], intensity_out, ring,
                 exact_index)
-        words = _record_words(cloud, has_intensity)
+        words = _record_words(cloud, has_intensity) if self.record_words else None
         if words is None:
             exact, nonfinite = self._k['_frontend'](x, y, z, intensity, *rest)
         else:
@@ -706,6 +710,17 @@ class Kernels:
 
 _EMPTY_U16 = np.zeros(1, np.uint16)
 _EMPTY_F64 = np.zeros(1, np.float64)
+
+
+def _targets_avx512() -> bool:
+    """Whether numba compiles for a CPU with AVX-512 (``NUMBA_CPU_FEATURES``, else the
+    host's)."""
+    from numba.core import config
+    features = config.CPU_FEATURES
+    if features is None:
+        import llvmlite.binding
+        features = llvmlite.binding.get_host_cpu_features().flatten()
+    return '+avx512f' in features.split(',')
 
 
 def _record_words(cloud: np.ndarray, has_intensity: bool

@@ -199,13 +199,14 @@ def test_constant_stride_frontend_is_the_generic_ones(layout: np.dtype, step: in
                        'ring' in layout.names).astype(layout)
     words = kernels._record_words(cloud, True)
     assert (words is None) if step is None else (words[1] == step)
-    made = compiled.to_vehicle(frontend, cloud)
-    words_of = kernels._record_words
-    try:  # the same cloud through the kernel of any strides
-        kernels._record_words = lambda cloud, has_intensity: None
+    chosen = compiled.record_words  # the CPU's choice (AVX2: the words); both here
+    try:
+        compiled.record_words = True
+        made = compiled.to_vehicle(frontend, cloud)
+        compiled.record_words = False  # the same cloud through the kernel of any strides
         generic = compiled.to_vehicle(frontend, cloud)
     finally:
-        kernels._record_words = words_of
+        compiled.record_words = chosen
     assert made.dropped_nonfinite == generic.dropped_nonfinite > 0
     for field in ('xyz', 'intensity', 'ring', 'sensor', 'layers'):
         a, b = getattr(made.points, field), getattr(generic.points, field)
@@ -214,3 +215,12 @@ def test_constant_stride_frontend_is_the_generic_ones(layout: np.dtype, step: in
     assert kernels._record_words(np.zeros(4, integer), True) is None  # not all float32
     assert kernels._record_words(np.zeros(4, integer), False) is not None
     assert kernels._record_words(np.zeros(4, NO_RING)[::2], True) is None  # not contiguous
+
+
+def test_the_frontend_kernel_follows_numbas_target(monkeypatch: pytest.MonkeyPatch) -> None:
+    pytest.importorskip('numba')
+    from numba.core import config
+    monkeypatch.setattr(config, 'CPU_FEATURES', '+avx,+avx2,+fma,-avx512f')  # hC_avx2.sh's
+    assert not kernels._targets_avx512()
+    monkeypatch.setattr(config, 'CPU_FEATURES', '+avx2,+avx512f,+avx512bw')
+    assert kernels._targets_avx512()
