@@ -4,8 +4,10 @@ the nodes as subprocesses and the test process's own rclpy node (classes in help
 from __future__ import annotations
 
 import fcntl
+import importlib.util
 import os
 from pathlib import Path
+import pickle
 import shutil
 import subprocess
 import sys
@@ -36,6 +38,36 @@ ONE_WORKER = ('sim/test_stats.py', 'cli/test_faults.py', 'ros/test_node_faults.p
 """Test files whose module fixtures cost seconds (a simulation, a bag, a segmenter subprocess):
 each file's tests go to one xdist worker (``xdist_group``, pytest.ini's ``--dist loadgroup``),
 else both workers would build the fixture."""
+
+
+_KERNEL_WARMUP: list[subprocess.Popen] = []
+
+
+def _kernel_cache_is_cold() -> bool:
+    """No numba cache index of volmap_ros/kernels.py newer than the file (a fresh clone, an
+    edited kernels.py); with NUMBA_CACHE_DIR set the cache is elsewhere: cold, to be safe."""
+    source = REPO / 'volmap_ros' / 'kernels.py'
+    if os.environ.get('NUMBA_CACHE_DIR'):
+        return True
+    stamps = [p.stat().st_mtime for p in (source.parent / '__pycache__').glob('kernels.*.nbi')]
+    return not stamps or min(stamps) < source.stat().st_mtime
+
+
+def pytest_configure(config: pytest.Config) -> None:
+    """Under xdist, the controller compiles the numba kernels into their on-disk cache in the
+    background while the workers start: else the first pipeline of each worker compiles them
+    at about the same time (~8 s of CPU each, the second for nothing) on a fresh clone."""
+    if ('PYTEST_XDIST_WORKER' in os.environ or not getattr(config.option, 'numprocesses', None)
+            or importlib.util.find_spec('numba') is None or not _kernel_cache_is_cold()):
+        return
+    _KERNEL_WARMUP.append(subprocess.Popen(
+        [sys.executable, '-c', 'from volmap_ros import kernels; kernels.load()'], cwd=REPO,
+        stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL))
+
+
+def pytest_unconfigure(config: pytest.Config) -> None:
+    for process in _KERNEL_WARMUP:
+        process.wait()
 
 
 @pytest.hookimpl(tryfirst=True)  # before xdist's own hook reads the groups
@@ -215,10 +247,17 @@ def ros_probe(ros_environment: dict[str, str]) -> RosProbe:
 @pytest.fixture(scope='session')
 def offline_run(sim_bag: Path, weights_path: Path, tmp_path_factory: pytest.TempPathFactory
                 ) -> tuple[Path, list[Any], Any]:
-    """``segment_bag`` over the simulated bag: (output bag, cycles, report)."""
+    """``segment_bag`` over the simulated bag: (output bag, cycles, report); once per session
+    (the first worker to ask runs it, the other unpickles its cycles and report: the weights
+    are the same seeded random init in every worker)."""
     from volmap_ros.offline import segment_bag
 
-    out = tmp_path_factory.mktemp('segmented') / 'cocoon_labels'
-    cycles: list[Any] = []
-    report = segment_bag(sim_bag, out, make_pipeline(weights_path), on_cycle=cycles.append)
-    return out, cycles, report
+    def build(folder: Path) -> None:
+        cycles: list[Any] = []
+        report = segment_bag(sim_bag, folder / 'cocoon_labels', make_pipeline(weights_path),
+                             on_cycle=cycles.append)
+        (folder / 'run.pickle').write_bytes(pickle.dumps((cycles, report)))
+
+    folder = shared_build(tmp_path_factory, 'segmented', build)
+    cycles, report = pickle.loads((folder / 'run.pickle').read_bytes())
+    return folder / 'cocoon_labels', cycles, report
