@@ -137,8 +137,9 @@ def test_options() -> None:
 def test_real_kitti_scans(run_bench) -> None:
     if not real_scan_paths(REAL_DATA):
         pytest.skip(f'real KITTI scans not found under {REAL_DATA} (../shared/data/real)')
+    # one cycle, no warm-up: the source of the clouds is under test here, not their timing
     result = run_bench('--presets', 'kitti,cocoon', '--backend', 'eager', '--source',
-                       'real')
+                       'real', '--cycles', '1', '--warmup', '0')
     assert result['kitti']['source'] == 'real' and result['kitti']['points'] > 100_000
     assert result['cocoon']['source'] == 'synthetic'
 
