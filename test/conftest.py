@@ -120,12 +120,15 @@ def ros_environment(tmp_path_factory: pytest.TempPathFactory) -> dict[str, str]:
 
     Set for the test process and inherited by every subprocess: the repository on PYTHONPATH,
     the venv as an ament prefix and a precision / IR cache of the session's own (never the
-    user's ~/.cache/volmap_ros). Where the xdist workers fill the cores, one PyTorch thread
-    each (here and in subprocesses that set none): two workers of two threads on two cores
-    spin-wait on each other (measured: a third more CPU for the same inference).
+    user's ~/.cache/volmap_ros), one for all xdist workers: a precision decision or an
+    OpenVINO IR that one measured or exported, the other reads (the cache's own behaviour is
+    tested on folders of its own, core/test_precision.py). Where the xdist workers fill the
+    cores, one PyTorch thread each (here and in subprocesses that set none): two workers of
+    two threads on two cores spin-wait on each other (measured: a third more CPU for the same
+    inference).
     """
     values = {
-        'VOLMAP_CACHE_DIR': str(tmp_path_factory.mktemp('volmap_cache')),
+        'VOLMAP_CACHE_DIR': str(shared_build(tmp_path_factory, 'volmap_cache', lambda _: None)),
         'ROS_DOMAIN_ID': os.environ.get('VOLMAP_TEST_DOMAIN_ID', str(_domain_id())),
         'ROS_AUTOMATIC_DISCOVERY_RANGE': 'LOCALHOST',
         'RCUTILS_COLORIZED_OUTPUT': '0',

@@ -218,16 +218,19 @@ def test_segment_many_bags_in_worker_processes(two_drives, tmp_path, capsys):
     # the numpy point stages, as the node tests (helpers.PIPELINE_PARAMS): no worker pays
     # numba's import and cache load
     out = tmp_path / 'labelled'
+    numpy_eager = ['-p', 'model.backend:=eager', '-p', 'pipeline.kernels:=numpy']
     code = cli.main(['segment-bag', f'{two_drives}/*/drive', str(out), '--workers', '2',
-                     '--threads', '1', '-p', 'model.backend:=eager',
-                     '-p', 'pipeline.kernels:=numpy', '--quiet'])
+                     '--threads', '1', *numpy_eager, '--quiet'])
     lines = capsys.readouterr().out.splitlines()
     assert code == 0, lines
     assert sorted(line.split(':')[0] for line in lines[:2]) == [
         f'wrote {out / "a" / "drive"}', f'wrote {out / "b" / "drive"}']
     assert lines[2].startswith('total: 2 of 2 bags segmented, 4 cycles')
     assert (out / 'a' / 'drive' / 'metadata.yaml').is_file()
-    # Again without --overwrite: both bags fail, each named, and the status says so.
-    assert cli.main(['segment-bag', f'{two_drives}/*/drive', str(out), '--quiet']) == 1
+    # Again without --overwrite: both bags fail, each named, and the status says so (each bag
+    # builds its pipeline before it finds its output: eager, else two OpenVINO precision
+    # measurements for nothing).
+    assert cli.main(['segment-bag', f'{two_drives}/*/drive', str(out), *numpy_eager,
+                     '--quiet']) == 1
     captured = capsys.readouterr()
     assert captured.err.count('exists (use --overwrite') == 2 and '2 failed' in captured.out
