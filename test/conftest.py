@@ -4,7 +4,6 @@ the nodes as subprocesses and the test process's own rclpy node (classes in help
 from __future__ import annotations
 
 import fcntl
-import importlib.util
 import os
 from pathlib import Path
 import pickle
@@ -38,36 +37,6 @@ ONE_WORKER = ('sim/test_stats.py', 'cli/test_faults.py', 'ros/test_node_faults.p
 """Test files whose module fixtures cost seconds (a simulation, a bag, a segmenter subprocess):
 each file's tests go to one xdist worker (``xdist_group``, pytest.ini's ``--dist loadgroup``),
 else both workers would build the fixture."""
-
-
-_KERNEL_WARMUP: list[subprocess.Popen] = []
-
-
-def _kernel_cache_is_cold() -> bool:
-    """No numba cache index of volmap_ros/kernels.py newer than the file (a fresh clone, an
-    edited kernels.py); with NUMBA_CACHE_DIR set the cache is elsewhere: cold, to be safe."""
-    source = REPO / 'volmap_ros' / 'kernels.py'
-    if os.environ.get('NUMBA_CACHE_DIR'):
-        return True
-    stamps = [p.stat().st_mtime for p in (source.parent / '__pycache__').glob('kernels.*.nbi')]
-    return not stamps or min(stamps) < source.stat().st_mtime
-
-
-def pytest_configure(config: pytest.Config) -> None:
-    """Under xdist, the controller compiles the numba kernels into their on-disk cache in the
-    background while the workers start: else the first pipeline of each worker compiles them
-    at about the same time (~8 s of CPU each, the second for nothing) on a fresh clone."""
-    if ('PYTEST_XDIST_WORKER' in os.environ or not getattr(config.option, 'numprocesses', None)
-            or importlib.util.find_spec('numba') is None or not _kernel_cache_is_cold()):
-        return
-    _KERNEL_WARMUP.append(subprocess.Popen(
-        [sys.executable, '-c', 'from volmap_ros import kernels; kernels.load()'], cwd=REPO,
-        stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL))
-
-
-def pytest_unconfigure(config: pytest.Config) -> None:
-    for process in _KERNEL_WARMUP:
-        process.wait()
 
 
 @pytest.hookimpl(tryfirst=True)  # before xdist's own hook reads the groups
