@@ -18,14 +18,14 @@ import itertools
 import json
 import os
 import sys
-from typing import Any
+from typing import Any, Sequence
 
 from volmap_ros.cli.common import (add_data_arguments, ArgumentError, check_arguments,
                                    check_output_rule, check_readable_file, check_writable_file,
                                    data_help, DATA_RULES, file_inputs, peer_options,
                                    resolve_preset, source_options, spec_inputs)
 from volmap_ros.cli.output import write_text
-from volmap_ros.config import apply_overrides, load_preset, VolMapConfig
+from volmap_ros.config import apply_overrides, load_preset, PRECISIONS, VolMapConfig
 from volmap_ros.learning.bench import SOURCES
 from volmap_ros.learning.comparison import (comparison_document, Contender, format_markdown,
                                             format_text, GEOMETRIC, score, time_contenders)
@@ -83,22 +83,14 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument('--markdown', metavar='FILE', help='write the table as Markdown')
 
 
-def parse_engines(text: str) -> list[str]:
-    engines = [e.strip() for e in text.split(',') if e.strip()]
-    bad = [e for e in engines if e not in ENGINES]
-    if not engines or bad:
-        raise ArgumentError(f'--engines {text!r}: choose from {", ".join(ENGINES)}')
-    return list(dict.fromkeys(engines))
-
-
-def parse_precisions(text: str) -> list[str]:
-    from volmap_ros.config import PRECISIONS
-
-    precisions = [p.strip() for p in text.split(',') if p.strip()]
-    bad = [p for p in precisions if p not in PRECISIONS]
-    if not precisions or bad:
-        raise ArgumentError(f'--precisions {text!r}: choose from {", ".join(PRECISIONS)}')
-    return list(dict.fromkeys(precisions))
+def parse_choices(flag: str, text: str, choices: Sequence[str]) -> list[str]:
+    """A comma-separated ``flag`` value -> its entries in order, each once; ArgumentError
+    where one is not among ``choices`` or none is given."""
+    entries = [e.strip() for e in text.split(',') if e.strip()]
+    bad = [e for e in entries if e not in choices]
+    if not entries or bad:
+        raise ArgumentError(f'{flag} {text!r}: choose from {", ".join(choices)}')
+    return list(dict.fromkeys(entries))
 
 
 def default_checkpoints(config: VolMapConfig) -> list[str]:
@@ -178,8 +170,8 @@ def run(args: argparse.Namespace) -> int:
                            'pause_ms': 'non_negative'})
     check_writable_file('--json', args.json)
     check_writable_file('--markdown', args.markdown)
-    engines = parse_engines(args.engines)
-    precisions = parse_precisions(args.precisions)
+    engines = parse_choices('--engines', args.engines, ENGINES)
+    precisions = parse_choices('--precisions', args.precisions, PRECISIONS)
     specs = args.data or [DEFAULT_TEST_DATA]
     check_output_rule({'--json': args.json, '--markdown': args.markdown},
                       spec_inputs('--data', specs) + file_inputs(

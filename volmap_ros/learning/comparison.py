@@ -89,16 +89,11 @@ def contender_pipeline(config: VolMapConfig, contender: Contender, engine: str =
     """
     if contender.model is None:
         return GeometricCycle(config)
-    if precision == 'fp32':
-        return make_pipeline(config, contender.model, engine, strict)
-    if not has_precisions(contender, engine):
+    if precision != 'fp32' and not has_precisions(contender, engine):
         raise ComparisonError(f'{contender.name} on {engine}: precision {precision} is '
                               'VolMapNet on openvino only')
-    from volmap_ros.inference import make_engine, precision_assets
-    engine_at = make_engine(contender.model, engine, config.grid.shape, strict=strict,
-                            precision=precision,
-                            assets=precision_assets(config, contender.path or None))
-    return VolMapPipeline(config, engine_at)
+    return make_pipeline(config, contender.model, engine, strict, precision,
+                         contender.path or None)
 
 
 def has_precisions(contender: Contender, engine: str) -> bool:
@@ -161,10 +156,9 @@ def time_contenders(contenders: Sequence[Contender], config: VolMapConfig,
             for precision in wanted:
                 key = (f'{contender.name}@{engine}:{precision}' if contender.model is not None
                        else contender.name)
-                row = {'model': contender.name, 'kind': contender.kind,
-                       'engine': engine if contender.model is not None else 'numpy',
-                       'backend': engine if contender.model is not None else 'numpy',
-                       'precision': precision}
+                backend = engine if contender.model is not None else 'numpy'
+                row = {'model': contender.name, 'kind': contender.kind, 'engine': backend,
+                       'backend': backend, 'precision': precision}
                 try:
                     pipeline = contender_pipeline(config, contender, engine, strict=True,
                                                   precision=precision)

@@ -233,22 +233,29 @@ class PeerPipeline(VolMapPipeline):
 
 
 def make_pipeline(config: VolMapConfig, model: nn.Module, backend: str | None = None,
-                  strict: bool = False) -> VolMapPipeline:
+                  strict: bool = False, precision: str = 'fp32', weights: str | None = None
+                  ) -> VolMapPipeline:
     """The pipeline of any network, the one place that tells the kinds apart: PeerPipeline for
     a peer, VolMapPipeline for VolMapNet.
 
     ``backend`` None is the configuration's: ``model.backend`` (for a peer :func:`peer_backend`
     of it), VolMapNet at ``model.precision`` checked on its weights' assets
     (:meth:`VolMapPipeline.from_model`, what segment-bag and the node run). A named backend
-    runs fp32, and with ``strict`` an unavailable one raises EngineUnavailable instead of
-    falling back to eager (the comparison's engines).
+    runs VolMapNet at ``precision`` (fp32; another ``model.precision`` value is decided on the
+    check frames beside ``weights``, default the configuration's, as the node decides), a peer
+    at fp32; with ``strict`` an unavailable one raises EngineUnavailable instead of falling
+    back (the comparison's engines).
     """
     if isinstance(model, PeerNet):
         return PeerPipeline(config, model, backend or peer_backend(config.model.backend), strict)
     if backend is None:
         return VolMapPipeline.from_model(config, model)
-    from volmap_ros.inference import make_engine
-    return VolMapPipeline(config, make_engine(model, backend, config.grid.shape, strict=strict))
+    from volmap_ros.inference import make_engine, precision_assets
+    # fp32: no check frames, so that `auto` (make_engine's default) has none and pins fp32
+    at = ({} if precision == 'fp32' else
+          {'precision': precision, 'assets': precision_assets(config, weights)})
+    return VolMapPipeline(config, make_engine(model, backend, config.grid.shape, strict=strict,
+                                              **at))
 
 
 def peer_backend(backend: str) -> str:
