@@ -39,8 +39,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                              'the shipped weights/<kind>_<preset>.pt)')
     parser.add_argument('--oracle', choices=ORACLES, default='',
                         help='score an oracle instead of a model: cell paints every point with '
-                             "its cell's TRUE majority class (the ceiling of one class per "
-                             'cell)')
+                             "its cell's TRUE majority class (the ceiling of VolMapNet's one "
+                             'class per cell); positions, with --model squeezeseg|pointnet2, '
+                             "gives every output position of the peer's layout (range-image "
+                             'pixel, sampled point) its TRUE target and back-projects it as the '
+                             'peer does (the ceiling of that layout)')
     parser.add_argument('--backend', default=None,
                         help="inference engine (default: the preset's model.backend); the "
                              'IoU of the fp32 engines agrees')

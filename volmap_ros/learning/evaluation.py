@@ -121,24 +121,31 @@ def scored_truth(frame: LabelledFrame, result: SegmentationResult) -> np.ndarray
 
 def segment_frame(pipeline: VolMapPipeline, frame: LabelledFrame) -> SegmentationResult:
     """Run the pipeline on a labelled frame (its points per sensor); an oracle
-    (:class:`CellOracle`) sees the frame's labels."""
-    if isinstance(pipeline, CellOracle):
+    (:class:`Oracle`) sees the frame's labels."""
+    if isinstance(pipeline, Oracle):
         return pipeline.segment_labelled(frame)
     return pipeline.segment(split_by_sensor(frame, pipeline.config))
 
 
-ORACLES = ('cell',)
-"""``volmap evaluate --oracle``: what an oracle paints (the ceiling of an output)."""
+ORACLES = ('cell', 'positions')
+"""``volmap evaluate --oracle``: what an oracle paints (the ceiling of an output layout)."""
 
 
-class CellOracle:
-    """The ceiling of painting cells: every point gets its cell's TRUE majority class
-    (:func:`~volmap_ros.volume.cell_labels`), scored against the per-point truth like a
-    pipeline; what a perfect network whose output is one class per cell reaches."""
+class Oracle:
+    """A perfect network on some output layout, scored against the per-point truth like a
+    pipeline: what a model whose every output is right still gets wrong on the raw points."""
 
     def __init__(self, config: VolMapConfig) -> None:
         self.config = config
         self.encoder = VolumeEncoder(config.grid)
+
+    def segment_labelled(self, frame: LabelledFrame) -> SegmentationResult:
+        raise NotImplementedError
+
+
+class CellOracle(Oracle):
+    """The ceiling of painting cells (VolMapNet's layout): every point gets its cell's TRUE
+    majority class (:func:`~volmap_ros.volume.cell_labels`)."""
 
     def segment_labelled(self, frame: LabelledFrame) -> SegmentationResult:
         cell_index = self.encoder.cell_index(frame.points.xyz)
@@ -148,6 +155,52 @@ class CellOracle:
         return SegmentationResult(frame.points, labels,
                                   (labels != UNLABELLED).astype(np.float32), cell_index,
                                   majority)
+
+
+class PositionOracle(Oracle):
+    """The ceiling of a peer's layout (SqueezeSeg's range image, PointNet++'s sampled points):
+    every output position gets its TRUE training target (:meth:`PeerNet.position_targets`)
+    and the points take it back as the peer's own back-projection gives them (a point the
+    layout does not cover stays unlabelled, a miss)."""
+
+    def __init__(self, config: VolMapConfig, model: Any) -> None:
+        super().__init__(config)
+        self.model = model
+
+    def segment_labelled(self, frame: LabelledFrame) -> SegmentationResult:
+        projected = self.model.project(frame.points)
+        targets = self.model.position_targets(projected, frame.labels)
+        decided = np.flatnonzero(targets < self.model.num_classes)
+        logits = np.zeros((self.model.num_classes, targets.size), np.float32)
+        logits[targets[decided], decided] = 1.0
+        labels, confidence = self.model.backproject(projected, logits)
+        return SegmentationResult(frame.points, labels, confidence,
+                                  self.encoder.cell_index(frame.points.xyz),
+                                  np.zeros(0, np.uint8))
+
+
+def oracle_pipelines(config: VolMapConfig, options: 'EvaluateOptions',
+                     sets: Sequence[tuple[str, ...]]) -> tuple[dict[tuple[str, ...], Oracle],
+                                                               str]:
+    """(an oracle per sensor set, its name) for ``options.oracle``: ``cell`` for VolMapNet's
+    layout, ``positions`` for the layout of the peer of ``options.model`` (its config from
+    ``options.weights`` or the shipped checkpoint)."""
+    from volmap_ros.peers import PEERS
+
+    if options.oracle not in ORACLES:
+        raise EvaluationError(f'--oracle {options.oracle!r}: choose from {", ".join(ORACLES)}')
+    if options.oracle == 'cell':
+        if options.model not in ('volmap', 'geometric'):
+            raise EvaluationError(f"--oracle cell is the ceiling of VolMapNet's cells; for "
+                                  f'--model {options.model} use --oracle positions')
+        return {names: CellOracle(config.with_sensors(names)) for names in sets}, 'oracle:cell'
+    if options.model not in PEERS:
+        raise EvaluationError(f"--oracle positions needs a peer's layout: --model "
+                              f'{" or ".join(PEERS)} (got {options.model}; for VolMapNet use '
+                              '--oracle cell)')
+    model, weights = load_evaluated_model(config, options.model, options.weights)
+    return ({names: PositionOracle(config.with_sensors(names), model) for names in sets},
+            f'oracle:positions of {weights}')
 
 
 def evaluate_frames(pipelines: Mapping[Hashable, Any], frames: Iterable[LabelledFrame],
@@ -290,13 +343,9 @@ def evaluate(config: VolMapConfig, options: EvaluateOptions) -> EvaluationReport
     """``volmap evaluate``: ``options.model`` on the frames of ``options.data``, for each sensor
     set; EvaluationError where no frame was scored."""
     sets = sensor_sets(config, options.sensors, options.ablation)
+    pipelines: dict[tuple[str, ...], Any]
     if options.oracle:
-        if options.oracle not in ORACLES:
-            raise EvaluationError(f'--oracle {options.oracle!r}: choose from '
-                                  f'{", ".join(ORACLES)}')
-        weights = f'oracle:{options.oracle}'
-        pipelines: dict[tuple[str, ...], Any] = {
-            names: CellOracle(config.with_sensors(names)) for names in sets}
+        pipelines, weights = oracle_pipelines(config, options, sets)
     else:
         model, weights = load_evaluated_model(config, options.model, options.weights)
         pipelines = sensor_pipelines(config, model, sets)
