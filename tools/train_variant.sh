@@ -11,10 +11,13 @@
 #   tools/train_variant.sh runs/w8l1rf cocoon --widths 8,16,32,64 \
 #       --net-option 'level_convs=[1,2,2,2]' --net-option reduce_first=true
 #   THREADS=2 tools/train_variant.sh runs/squeezeseg_equal kitti --model squeezeseg
+# SIM_EPOCHS (kitti only; default 10, kitti_sim.pt's) shortens the simulated stage for a slow
+# peer: it runs SIM_EPOCHS of a cosine schedule of 1.5 x SIM_EPOCHS epochs, as shipped 10 of 15.
 set -euo pipefail
 out=$1; preset=$2; shift 2; net=("$@")
 py=${PYTHON:-python}
 threads=${THREADS:-1}
+sim_epochs=${SIM_EPOCHS:-10}
 point_head=(--point-head joint)
 case " ${net[*]} " in *' --model '*) point_head=() ;; esac
 real=${REAL:-../shared/data/real}
@@ -45,9 +48,9 @@ if [ "$preset" = cocoon ]; then
     --density 0.2-0.9 --optimizer adam --lr 2e-3 --epochs 10
   exit 0
 fi
-stage "$out/sim" 10 --preset kitti --data sim:1000-1599:2 --val sim:5000-5029:2 \
+stage "$out/sim" "$sim_epochs" --preset kitti --data sim:1000-1599:2 --val sim:5000-5029:2 \
   --density 0.2-0.9 --no-ego-body --intensity-log-jitter 1.1 --optimizer adam --lr 2e-3 \
-  --epochs 15
+  --epochs $((sim_epochs * 3 / 2))
 stage "$out/B" 16 --preset kitti --data "kitti-tracking:$tracking::0-95,129-153" \
   --data sim:1000-1149:2 --density 0.2-0.9 --no-ego-body \
   --val "kitti-tracking:$tracking::100-124" --select present --init "$out/sim/model.pt" \

@@ -256,9 +256,9 @@ def test_train_pointnet2_sh_runs_the_kitti_stages_and_resumes_a_stopped_one(tmp_
     for stage in ('sim', 'B', 'H3'):  # what `volmap train` would make
         (out / stage).mkdir(parents=True)
 
-    def run_script() -> list[str]:
+    def run_script(**env: str) -> list[str]:
         subprocess.run([str(REPO / 'tools' / 'train_pointnet2.sh'), str(out)], cwd=REPO,
-                       check=True, env={**os.environ, 'PYTHON': str(stub)})
+                       check=True, env={**os.environ, 'PYTHON': str(stub), **env})
         commands = log.read_text().splitlines() if log.exists() else []
         log.unlink(missing_ok=True)
         return commands
@@ -279,3 +279,11 @@ def test_train_pointnet2_sh_runs_the_kitti_stages_and_resumes_a_stopped_one(tmp_
     (resumed,) = run_script()
     assert f'--output {out}/H3' in resumed and f'--resume {out}/H3/last.pt' in resumed
     assert '--stop-after 7 ' in resumed
+    # SIM_EPOCHS=3 shortens the simulated stage only: 3 epochs of a 4-epoch cosine schedule
+    for stage in ('sim', 'B', 'H3'):
+        (out / stage / 'DONE').unlink(missing_ok=True)
+        (out / stage / 'last.pt').unlink(missing_ok=True)
+    sim, real, fine = run_script(SIM_EPOCHS='3')
+    assert '--epochs 4 ' in sim and '--stop-after 3 ' in sim
+    assert '--epochs 16 ' in real and '--stop-after 16 ' in real
+    assert '--epochs 10 ' in fine and '--stop-after 10 ' in fine
