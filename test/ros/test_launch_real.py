@@ -91,17 +91,6 @@ def launch(start_node: Any, ros2: str, launch_file: str, *args: str) -> NodeProc
     return start_node([ros2, 'launch', 'volmap_ros', launch_file, *args], name='launch')
 
 
-def wait_for_log(process: NodeProcess, pattern: str, timeout: float) -> None:
-    end = time.monotonic() + timeout
-    while not re.search(pattern, process.log(100_000)):
-        if not process.alive():
-            pytest.fail(f'launch exited ({process.proc.returncode}) before {pattern!r}:\n'
-                        f'{process.log()}')
-        if time.monotonic() > end:
-            pytest.fail(f'no {pattern!r} after {timeout} s:\n{process.log()}')
-        time.sleep(0.1)
-
-
 def ros2_output(ros2: str, *args: str, until: Callable[[str], bool] = lambda out: True,
                 timeout: float = 30.0) -> str:
     """The output of ``ros2 ARGS`` (no daemon: nothing outlives the test), which must succeed,
@@ -141,35 +130,18 @@ def assert_stopped_cleanly(status: int, log: str) -> int:
 
 
 @pytest.mark.parametrize('rig', ['cocoon', 'kitti'])
-def test_segmenter_launch_comes_up_and_stops_on_ctrl_c(
-        rig: str, ros2: str, overrides: Path, start_node: Any) -> None:
-    from volmap_ros.config import load_preset
-
-    process = launch(start_node, ros2, 'segmenter.launch.xml', f'rig:={rig}',
-                     f'overrides:={overrides}')
-    wait_for_log(process, r'\[volmap_segmenter\]: ready: subscribed to', 90.0)
-    # at once: each discovers the graph anew, which takes seconds
-    with ThreadPoolExecutor(2) as pool:
-        nodes = pool.submit(ros2_output, ros2, 'node', 'list', '--spin-time', '3',
-                            until=lambda out: SEGMENTER in out.split())
-        names = pool.submit(ros2_output, ros2, 'param', 'get', '--hide-type', '--timeout', '30',
-                            SEGMENTER, 'sensors.names')
-        assert SEGMENTER in nodes.result().split(), process.log()
-        assert yaml.safe_load(names.result()) == list(load_preset(rig).sensor_names)
-    status, log = interrupt(process)
-    assert_stopped_cleanly(status, log)
-    # the overrides come after the rig's file
-    assert 'point stages: numpy (pipeline.kernels: numpy)' in log, log
-
-
-@pytest.mark.parametrize('rig', ['cocoon', 'kitti'])
-def test_replay_and_segment_labels_every_frame(
+def test_replay_and_segment_labels_every_frame_and_stops_on_ctrl_c(
         rig: str, ros2: str, overrides: Path, rig_bags: Callable[[str], Path],
         ros_probe: RosProbe, start_node: Any) -> None:
+    """replay_and_segment.launch.xml, which includes segmenter.launch.xml: the segmenter labels
+    every frame of the replayed bag once, is in the graph under its name with the rig's
+    parameters, and stops cleanly on Ctrl-C. One launch per rig for all of it: each costs
+    seconds of CPU (a launch, a node that imports PyTorch)."""
     from rclpy.qos import QoSProfile, ReliabilityPolicy
     from sensor_msgs.msg import PointCloud2
     from visualization_msgs.msg import MarkerArray
 
+    from volmap_ros.config import load_preset
     from volmap_ros.sim.bag import BOXES_TOPIC
     from volmap_ros.stamps import stamp_to_ns
 
@@ -200,11 +172,22 @@ def test_replay_and_segment_labels_every_frame(
     finally:
         for sub in subs:
             node.destroy_subscription(sub)
+    # the node in the graph, its parameters those of the rig (the replay has ended: nothing is
+    # in flight); at once: each discovers the graph anew, which takes seconds
+    with ThreadPoolExecutor(2) as pool:
+        nodes = pool.submit(ros2_output, ros2, 'node', 'list', '--spin-time', '3',
+                            until=lambda out: SEGMENTER in out.split())
+        names = pool.submit(ros2_output, ros2, 'param', 'get', '--hide-type', '--timeout', '30',
+                            SEGMENTER, 'sensors.names')
+        assert SEGMENTER in nodes.result().split(), process.log()
+        assert yaml.safe_load(names.result()) == list(load_preset(rig).sensor_names)
     status, log = interrupt(process)
     cycles = assert_stopped_cleanly(status, log)
     assert f'{REPLAY_ENDED} cleanly' in log, log
     assert cycles == FRAMES, log
     assert len(stamps) == len(set(stamps)) == FRAMES, (stamps, log)
+    # the overrides come after the rig's file
+    assert 'point stages: numpy (pipeline.kernels: numpy)' in log, log
 
 
 @pytest.mark.parametrize('launch_file', ['segmenter.launch.xml', 'replay_and_segment.launch.xml'])
