@@ -124,6 +124,30 @@ def ros_environment(tmp_path_factory: pytest.TempPathFactory) -> dict[str, str]:
             os.environ[key] = value
 
 
+@pytest.fixture(scope='session', autouse=True)
+def kernels_compiled_once(tmp_path_factory: pytest.TempPathFactory) -> None:
+    """Under xdist, a worker compiles the numba kernels only under a lock of the session: on a
+    fresh clone (a cold cache) the first pipelines of both workers come at about the same time,
+    and each compiled them (~10 s of CPU); now the second waits for the first, then loads them
+    from the on-disk cache it wrote (~1 s). What is compiled and run is unchanged."""
+    if 'PYTEST_XDIST_WORKER' not in os.environ:
+        yield
+        return
+    from volmap_ros import kernels
+
+    compile_kernels = kernels._compile
+    lock_path = tmp_path_factory.getbasetemp().parent / 'numba-kernels.lock'
+
+    def compile_under_the_lock() -> dict[str, Callable[..., Any]]:
+        with open(lock_path, 'w') as lock:
+            fcntl.flock(lock, fcntl.LOCK_EX)
+            return compile_kernels()
+
+    kernels._compile = compile_under_the_lock
+    yield
+    kernels._compile = compile_kernels
+
+
 @pytest.fixture(autouse=True)
 def one_torch_thread_again(ros_environment: dict[str, str]) -> None:
     """Back to one PyTorch thread after a test that set more: ``model.threads: 0`` (the
@@ -192,6 +216,29 @@ def _colcon_build(colcon: str, root: Path) -> None:
     if done.returncode != 0:
         pytest.fail(f'colcon build failed ({done.returncode}):\n{done.stdout[-4000:]}\n'
                     f'{done.stderr[-4000:]}')
+    _share_kernel_cache(root / 'install')
+
+
+def _share_kernel_cache(install: Path) -> None:
+    """Copy the numba cache of the repository's volmap_ros/kernels.py (compiled here first
+    where it is cold) beside the installed copy: numba keys its cache by the source's bytes,
+    not its path, so the installed segmenter loads the same kernels (~1 s) instead of compiling
+    them a second time in the session (~10 s of CPU). Nothing is copied where numba does not
+    import, the cache is elsewhere (NUMBA_CACHE_DIR) or the installed file differs."""
+    source = REPO / 'volmap_ros' / 'kernels.py'
+    installed = next(install.glob('lib/python*/site-packages/volmap_ros/kernels.py'), None)
+    if installed is None or installed.read_bytes() != source.read_bytes():
+        return
+    from volmap_ros import kernels
+
+    try:
+        kernels.load()
+    except ImportError:
+        return
+    target = installed.parent / '__pycache__'
+    target.mkdir(exist_ok=True)
+    for path in (source.parent / '__pycache__').glob('kernels.*.nb[ci]'):
+        shutil.copy2(path, target / path.name)
 
 
 @pytest.fixture
