@@ -75,8 +75,11 @@ def test_node_refuses_output_onto_its_input(capfd):
 
 @pytest.fixture(scope='module')
 def pipeline(weights_path):
+    # the point stages are under test, not the network: eager, no OpenVINO compile or precision
+    # measurement for an engine these tests never run
     config = apply_overrides(load_preset('cocoon'), [f'model.weights:={weights_path}',
                                                      'pipeline.kernels:=numpy',
+                                                     'model.backend:=eager',
                                                      'sensors.S2.range_limit:=100'])
     return VolMapPipeline.from_config(config)
 
