@@ -7,10 +7,10 @@ from __future__ import annotations
 
 import dataclasses
 import multiprocessing
+import sys
 from typing import Iterator, Sequence
 
 import numpy as np
-import torch
 
 from volmap_ros.config import VolMapConfig
 from volmap_ros.data.frames import DataSourceError, frame_from_scans, LabelledFrame
@@ -120,7 +120,11 @@ class SimulatedFrames:
 
 
 def _single_thread() -> None:
-    torch.set_num_threads(1)
+    # torch only where something imported it: simulating needs none, and the forkserver's
+    # preload of this module no longer pays its import (~2 s of CPU)
+    torch = sys.modules.get('torch')
+    if torch is not None:
+        torch.set_num_threads(1)
 
 
 def parse_density(text: str) -> tuple[float, float] | None:
