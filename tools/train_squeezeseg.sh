@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
-# Reproduces the SqueezeSeg peers (docs/peers.md, "Trained weights"): the cocoon model on
-# simulated drives and the KITTI model on the real KITTI tracking drive 0000 (sweeps 0-95 and
-# 129-153) plus simulated HDL-64E frames, its epoch chosen on sweeps 100-124 only. The budget
-# was cut from the VolMap weights' recipes to fit a shared 2-core CPU (docs/peers.md says what).
+# Reproduces the first SqueezeSeg peers (docs/peers.md, "Trained weights"), trained on a budget
+# cut from the VolMap weights' recipes to fit a shared 2-core CPU (docs/peers.md says what): the
+# cocoon model on simulated drives (still the shipped squeezeseg_cocoon.pt) and the first KITTI
+# model (no longer shipped: squeezeseg_kitti.pt now comes from the equal recipe,
+# `THREADS=2 tools/train_variant.sh runs/sq_equal_kitti kitti --model squeezeseg`).
 # Usage: tools/train_squeezeseg.sh [cocoon|kitti|both] (from the repo root; default both; the
 # two presets may run at the same time, as they did, each with one PyTorch thread).
 set -euo pipefail
