@@ -34,9 +34,10 @@ import torch
 from volmap_ros.atomic import replacing
 from volmap_ros.learning.distributed import steps_per_epoch
 
-SHIPPED = ('cocoon.pt', 'kitti_sim.pt', 'kitti.pt', 'squeezeseg_cocoon.pt',
-           'squeezeseg_kitti.pt')
-"""The shipped checkpoints, each after the shipped files it starts from."""
+SHIPPED = ('cocoon.pt', 'kitti_sim.pt', 'kitti.pt', 'squeezeseg_cocoon.pt')
+"""The checkpoints shipped before ``volmap train`` counted, each after the shipped files it
+starts from (those shipped since, e.g. squeezeseg_kitti.pt and pointnet2_kitti.pt of
+2026-12-21, carry the count of the run itself)."""
 
 TOOL = 'tools/backfill_samples_seen.py'
 FIELDS = ('samples_seen', 'samples_seen_exact', 'samples_seen_bounds', 'samples_seen_source',
@@ -82,15 +83,6 @@ DOCUMENTED = {
     'runs/squeezeseg_cocoon/model.pt': Stage(
         'SqueezeSeg cocoon stage 1', _SQUEEZESEG.format(n=1, epochs=3, frames=1000), 1000, 8,
         3, None, ''),
-    'runs/squeezeseg_kitti3/model.pt': Stage(
-        'SqueezeSeg KITTI stage 3', _SQUEEZESEG.format(n=3, epochs=8, frames=271), 271, 8, 8,
-        None, 'runs/squeezeseg_kitti2/model.pt'),
-    'runs/squeezeseg_kitti2/model.pt': Stage(
-        'SqueezeSeg KITTI stage 2', _SQUEEZESEG.format(n=2, epochs=3, frames=271), 271, 8, 3,
-        None, 'runs/squeezeseg_kitti/model.pt'),
-    'runs/squeezeseg_kitti/model.pt': Stage(
-        'SqueezeSeg KITTI stage 1', _SQUEEZESEG.format(n=1, epochs=2, frames=271), 271, 8, 2,
-        None, ''),
 }
 """The documented runs behind the shipped files, by the ``--init`` path their records name."""
 

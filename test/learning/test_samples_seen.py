@@ -198,6 +198,11 @@ def test_the_shipped_weights_hold_their_backfilled_budget(capsys, monkeypatch):
     for name in tool.SHIPPED:
         seen = SamplesSeen.of(load_checkpoint(REPO / 'volmap_ros' / 'weights' / name))
         assert seen.count and seen.source.startswith('backfilled from ')
+    # the files shipped since training counted carry the run's own exact count
+    for path in sorted((REPO / 'volmap_ros' / 'weights').glob('*.pt')):
+        if path.name not in tool.SHIPPED:
+            seen = SamplesSeen.of(load_checkpoint(path))
+            assert seen.count and seen.exact and seen.source == 'counted by volmap train', path
 
 
 @pytest.mark.parametrize('minutes, mid_epoch_saves', [(1e-9, [1, 1]), (60.0, [])])

@@ -252,7 +252,10 @@ def test_shipped_squeezeseg_weights_describe_themselves(preset):
     sources = checkpoint['extra']['training']['sources']
     assert sources['preset'] == preset
     for spec in sources['train'] + sources['val']:
-        # Never the held-out seeds, never the evaluation-only real frames.
-        assert not spec.startswith(('kitti:', 'semantickitti', 'squeezeseg:')), spec
+        # Never the held-out seeds, never the evaluation-only real frames (KITTI object
+        # 000000-000002, SemanticKITTI, SqueezeSeg's); kitti_object_more is the cross-drive
+        # split's training and validation.
+        assert not spec.startswith(('semantickitti', 'squeezeseg:')), spec
+        assert not spec.startswith('kitti:') or '/kitti_object_more/' in spec, spec
         if spec.startswith('sim:'):
             assert max(int(s) for s in spec.split(':')[1].replace('-', ',').split(',')) < 9000
