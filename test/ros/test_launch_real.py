@@ -175,7 +175,7 @@ def test_replay_and_segment_labels_every_frame_and_stops_on_ctrl_c(
     # the node in the graph, its parameters those of the rig (the replay has ended: nothing is
     # in flight); at once: each discovers the graph anew, which takes seconds
     with ThreadPoolExecutor(2) as pool:
-        nodes = pool.submit(ros2_output, ros2, 'node', 'list', '--spin-time', '3',
+        nodes = pool.submit(ros2_output, ros2, 'node', 'list', '--spin-time', '1',
                             until=lambda out: SEGMENTER in out.split())
         names = pool.submit(ros2_output, ros2, 'param', 'get', '--hide-type', '--timeout', '30',
                             SEGMENTER, 'sensors.names')
