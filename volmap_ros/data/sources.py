@@ -76,9 +76,9 @@ def _kind_module(kind: str):
     return importlib.import_module(f'volmap_ros.data.{kind}')
 
 
-def open_source(spec: str, config: VolMapConfig, options: SourceOptions = SourceOptions()
-                ) -> Iterable[LabelledFrame]:
-    """A frame source from its spec (see :data:`SOURCE_KINDS` for the forms)."""
+def split_spec(spec: str) -> tuple[str, str]:
+    """``KIND:ARGS`` -> (kind, args); DataSourceError for an unknown kind or no arguments (what
+    a command can check before it loads a model)."""
     kind, _, rest = spec.partition(':')
     if kind not in SOURCE_KINDS:
         raise DataSourceError(f'data source {spec!r}: unknown kind {kind!r}; expected one of '
@@ -86,6 +86,13 @@ def open_source(spec: str, config: VolMapConfig, options: SourceOptions = Source
     if not rest:
         raise DataSourceError(f'data source {spec!r}: expected KIND:ARGS with KIND one of '
                               f'{", ".join(SOURCE_KINDS)}')
+    return kind, rest
+
+
+def open_source(spec: str, config: VolMapConfig, options: SourceOptions = SourceOptions()
+                ) -> Iterable[LabelledFrame]:
+    """A frame source from its spec (see :data:`SOURCE_KINDS` for the forms)."""
+    kind, rest = split_spec(spec)
     if kind == 'sim':
         from volmap_ros.data.sim import parse_density, SimulatedFrames
         seeds, _, frames = rest.partition(':')
