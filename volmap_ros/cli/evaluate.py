@@ -18,7 +18,6 @@ from volmap_ros.cli.common import (add_data_arguments, ArgumentError, check_argu
                                    file_inputs, resolve_preset, source_options, spec_inputs)
 from volmap_ros.cli.output import write_text
 from volmap_ros.config import apply_overrides, load_preset, VolMapConfig
-from volmap_ros.data.sources import split_spec
 from volmap_ros.learning.evaluation import (ablation_table, DEFAULT_TEST_DATA, evaluate,
                                             EvaluateOptions, EvaluationReport, latency_line,
                                             ORACLES, scored_truth)
@@ -104,8 +103,6 @@ def run(args: argparse.Namespace) -> int:
     check_writable_file('--json', args.json)
     check_writable_file('--bev', args.bev)
     specs = args.data or [DEFAULT_TEST_DATA]
-    for spec in specs:  # a bad spec refused before the model and its precision are decided
-        split_spec(spec)
     range_png = args.iou_by_range_png
     check_output_rule(
         {'--json': args.json, '--bev': args.bev, '--confusion-png': args.confusion_png,

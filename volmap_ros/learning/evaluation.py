@@ -26,7 +26,7 @@ import numpy as np
 
 from volmap_ros.config import VolMapConfig
 from volmap_ros.data.frames import LabelledFrame, select_sensors, split_by_sensor
-from volmap_ros.data.sources import open_source, SourceOptions
+from volmap_ros.data.sources import open_source, SourceOptions, split_spec
 from volmap_ros.errors import VolmapError
 from volmap_ros.metrics import ConfusionMatrix
 from volmap_ros.peers.pipeline import make_pipeline
@@ -342,6 +342,8 @@ class EvaluationReport:
 def evaluate(config: VolMapConfig, options: EvaluateOptions) -> EvaluationReport:
     """``volmap evaluate``: ``options.model`` on the frames of ``options.data``, for each sensor
     set; EvaluationError where no frame was scored."""
+    for spec in options.data:  # a bad spec refused before the model and its precision
+        split_spec(spec)
     sets = sensor_sets(config, options.sensors, options.ablation)
     pipelines: dict[tuple[str, ...], Any]
     if options.oracle:
