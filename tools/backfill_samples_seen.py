@@ -34,10 +34,10 @@ import torch
 from volmap_ros.atomic import replacing
 from volmap_ros.learning.distributed import steps_per_epoch
 
-SHIPPED = ('cocoon.pt', 'kitti_sim.pt', 'kitti.pt', 'squeezeseg_cocoon.pt')
+SHIPPED = ('cocoon.pt', 'kitti_sim.pt', 'kitti.pt')
 """The checkpoints shipped before ``volmap train`` counted, each after the shipped files it
-starts from (those shipped since, e.g. squeezeseg_kitti.pt and pointnet2_kitti.pt of
-2026-12-21, carry the count of the run itself)."""
+starts from (those shipped since, the peers' squeezeseg_kitti.pt, pointnet2_kitti.pt and
+squeezeseg_cocoon.pt of 2026-12-21, carry the count of the run itself)."""
 
 TOOL = 'tools/backfill_samples_seen.py'
 FIELDS = ('samples_seen', 'samples_seen_exact', 'samples_seen_bounds', 'samples_seen_source',
@@ -65,24 +65,12 @@ class Stage:
     init: str
 
 
-_SQUEEZESEG = ('docs/peers.md, "Budget, and what was cut" and tools/train_squeezeseg.sh: stage '
-               '{n} of four, {epochs} epochs of {frames:,} frames, batch 8; its chosen epoch is '
-               'not documented')
 DOCUMENTED = {
     '/work/runs/kitti_B.pt': Stage(
         'candidate B', 'docs/training.md, "The candidate B": kitti-tracking sweeps 0-95, '
         '129-153 + sim:1000-1149:2 (421 frames), batch 8, chosen epoch 8 of 16, --init the '
         'sim-trained weights, shipped as kitti_sim.pt', 421, 8, 16, 8,
         'volmap_ros/weights/kitti_sim.pt'),
-    'runs/squeezeseg_cocoon3/model.pt': Stage(
-        'SqueezeSeg cocoon stage 3', _SQUEEZESEG.format(n=3, epochs=5, frames=1000), 1000, 8,
-        5, None, 'runs/squeezeseg_cocoon2/model.pt'),
-    'runs/squeezeseg_cocoon2/model.pt': Stage(
-        'SqueezeSeg cocoon stage 2', _SQUEEZESEG.format(n=2, epochs=3, frames=1000), 1000, 8,
-        3, None, 'runs/squeezeseg_cocoon/model.pt'),
-    'runs/squeezeseg_cocoon/model.pt': Stage(
-        'SqueezeSeg cocoon stage 1', _SQUEEZESEG.format(n=1, epochs=3, frames=1000), 1000, 8,
-        3, None, ''),
 }
 """The documented runs behind the shipped files, by the ``--init`` path their records name."""
 

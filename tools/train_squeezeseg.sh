@@ -1,9 +1,10 @@
 #!/usr/bin/env bash
 # Reproduces the first SqueezeSeg peers (docs/peers.md, "Trained weights"), trained on a budget
 # cut from the VolMap weights' recipes to fit a shared 2-core CPU (docs/peers.md says what): the
-# cocoon model on simulated drives (still the shipped squeezeseg_cocoon.pt) and the first KITTI
-# model (no longer shipped: squeezeseg_kitti.pt now comes from the equal recipe,
-# `THREADS=2 tools/train_variant.sh runs/sq_equal_kitti kitti --model squeezeseg`).
+# cocoon model on simulated drives and the first KITTI model. Neither is shipped any more: the
+# shipped squeezeseg_kitti.pt and squeezeseg_cocoon.pt come from the equal recipes,
+# `THREADS=2 tools/train_variant.sh runs/sq_equal_kitti kitti --model squeezeseg` and
+# `THREADS=1 tools/train_variant.sh runs/sq_equal_cocoon cocoon --model squeezeseg`.
 # Usage: tools/train_squeezeseg.sh [cocoon|kitti|both] (from the repo root; default both; the
 # two presets may run at the same time, as they did, each with one PyTorch thread).
 set -euo pipefail
