@@ -29,8 +29,14 @@ convolution, the classifier and the point head's cell term in fp32 (worse), the 
 full-resolution level in fp32 (99.86 % agreement, gap unchanged, speed-up 1.3x), and the
 ``tolerance`` control (gives back most of the network before the bound holds).
 
+``int8 --qat`` (:func:`build_int8_qat`, :class:`QatRecipe`) is quantisation-aware fine-tuning
+distilled from fp32 instead, on :data:`QAT_DATA`; tried on 2026-12-21 (docs/performance.md,
+"Quantisation-aware fine-tuning"), it halved the int8 IoU gap on held-out frames but not on the
+check frames, so the shipped IRs are still the accuracy control's.
+
     PYTHONPATH=. .venv/bin/python tools/precision_assets.py check --preset cocoon
     PYTHONPATH=. .venv/bin/python tools/precision_assets.py int8 --preset cocoon
+    PYTHONPATH=. .venv/bin/python tools/precision_assets.py int8 --qat --preset kitti --out q.xml
 
 Needs ``nncf`` (int8 only; the package itself does not).
 """
@@ -38,6 +44,7 @@ Needs ``nncf`` (int8 only; the package itself does not).
 from __future__ import annotations
 
 import argparse
+import copy
 import dataclasses
 from dataclasses import asdict, dataclass
 import io
@@ -46,13 +53,18 @@ from pathlib import Path
 import sys
 import tempfile
 import time
-from typing import Any, Iterable
+from typing import Any, Iterable, Sequence
+import warnings
 
 import numpy as np
+import torch
+from torch import nn
+import torch.nn.functional as F
 
 from volmap_ros.config import load_preset, VolMapConfig
 from volmap_ros.data.sources import open_source, SourceOptions
-from volmap_ros.inference import export_onnx, head_weights, INT8_RT_KEY, model_digest
+from volmap_ros.inference import (export_onnx, fold_batchnorm, head_weights, INT8_RT_KEY,
+                                  model_digest)
 from volmap_ros.model import load_weights, shipped_weights_path
 from volmap_ros.point_head import cell_ground, point_features as features_of
 from volmap_ros.precision import (checked_labels, CheckFrames, compare_to_fp32,
@@ -67,6 +79,8 @@ VALIDATION_SEEDS = 'sim:1500-1531:2'
 """The accuracy control's frames: training seeds of both models (cocoon 1000-1999, kitti
 1000-1599), not the calibration's."""
 EGO_BODY = {'cocoon': True, 'kitti': False}
+TRAINING_DENSITY = '0.2-0.9'
+"""The simulated traffic of the weights' training runs (``--density``)."""
 """As the weights were trained: the kitti model with ``--no-ego-body``."""
 
 
@@ -94,8 +108,38 @@ RECIPES = {'cocoon': Int8Recipe(), 'kitti': Int8Recipe()}
 """The recipe of each shipped IR (see the module docstring for what else was tried)."""
 
 
-def _frames(config: VolMapConfig, preset: str, spec: str) -> list:
-    options = SourceOptions(ego_body=EGO_BODY[preset], workers=2)
+@dataclass(frozen=True)
+class QatRecipe:
+    """How ``int8 --qat`` quantises: NNCF's post-training quantisation of the PyTorch network
+    (preset mixed, the convolutions ``ignored`` in fp32) as the start, then quantisation-aware
+    fine-tuning distilled from fp32: Adam on the int8 graph's fake-quantised weights and ranges,
+    the loss the KL divergence of its class distribution from fp32's on the occupied cells (plus,
+    for a point head, the cell term's squared error over its mean square), ``steps`` batches of
+    ``batch_size`` training volumes. Every ``evaluate_every`` steps the graph is measured on
+    the validation frames (training seeds), and the one that uses the least of the start-up
+    tolerance there is written.
+    """
+
+    steps: int = 900
+    batch_size: int = 4
+    lr: float = 1e-4
+    evaluate_every: int = 300
+    ignored: tuple[str, ...] = ('enc0/1/0/conv2d/0',)
+    seed: int = 0
+
+
+QAT_DATA = {
+    'cocoon': ('sim:1050-1299:4',),
+    'kitti': ('kitti-tracking:{real}/kitti_tracking::0-95,129-153',
+              'kitti:{real}/kitti_object_more/training:10,13,14,16,17,18,20,21,23,24,26,27,28,'
+              '29,142,4747', 'sim:1050-1199:2'),
+}
+"""The fine-tuning frames of ``int8 --qat``: training frames of the shipped weights (for kitti
+its real ones too), none of the validation's; ``{real}`` is ``--real-data``."""
+
+
+def _frames(config: VolMapConfig, preset: str, spec: str, density: str = '') -> list:
+    options = SourceOptions(ego_body=EGO_BODY[preset], workers=2, density=density)
     return list(open_source(spec, config, options))
 
 
@@ -179,6 +223,58 @@ class CompiledEngine:
                 np.ascontiguousarray(cell_term.reshape(-1, cell_term.shape[-1]), np.float32))
 
 
+class Fp32Comparison:
+    """How an int8 graph compares with fp32 on check frames, as the start-up check compares
+    (per point for weights with a point head): :meth:`of` gives (agreement, largest class IoU
+    gap in points), fp32's labels computed once per frame selection."""
+
+    def __init__(self, fp32_graph: Any, point_head: Any, checks: CheckFrames,
+                 classes: int) -> None:
+        import openvino as ov
+
+        self._core = ov.Core()
+        self._reference = CompiledEngine(self.compiled(fp32_graph), point_head)
+        self._point_head = point_head
+        self._checks = checks
+        self._classes = classes
+        self._reference_labels: dict[tuple[int, ...], np.ndarray] = {}
+
+    def compiled(self, graph: Any) -> Any:
+        return self._core.compile_model(graph, 'CPU', {'INFERENCE_PRECISION_HINT': 'f32'})
+
+    def of(self, compiled: Any, frames: Iterable[int] | None = None) -> tuple[float, float]:
+        chosen = tuple(range(len(self._checks.volumes)) if frames is None else frames)
+        selected = self._checks.select(chosen)
+        if chosen not in self._reference_labels:
+            self._reference_labels[chosen] = checked_labels(self._reference, selected)[0]
+        labels, truth = checked_labels(CompiledEngine(compiled, self._point_head), selected)
+        return compare_to_fp32(labels, self._reference_labels[chosen], truth, self._classes)
+
+
+def _calibration(config: VolMapConfig, preset: str, spec: str, validation: str
+                 ) -> tuple[list[np.ndarray], CheckFrames]:
+    encoder = VolumeEncoder(config.grid)
+    start = time.perf_counter()
+    calibration = [encoder.encode(f.points).volume[None].copy()
+                   for f in _frames(config, preset, spec)]
+    checks = read_check_frames(preset, validation)
+    print(f'{len(calibration)} calibration volumes of {spec}, {len(checks.volumes)} check '
+          f'frames of {validation} in {time.perf_counter() - start:.0f} s', file=sys.stderr)
+    return calibration, checks
+
+
+def _save_int8(graph: Any, model: Any, recipe: dict[str, Any], out: Path) -> None:
+    """Write ``graph`` with the weights' digest (which the engine checks) and its recipe."""
+    import nncf
+    import openvino as ov
+
+    graph.set_rt_info(model_digest(model), INT8_RT_KEY)
+    graph.set_rt_info(json.dumps({**recipe, 'nncf': nncf.__version__}), ['volmap', 'recipe'])
+    ov.save_model(graph, str(out), compress_to_fp16=False)
+    print(f'wrote {out} and {out.with_suffix(".bin").name} '
+          f'({out.with_suffix(".bin").stat().st_size / 1e3:.0f} kB)')
+
+
 def build_int8(preset: str, spec: str, validation: str, out: Path, subset: int,
                recipe: Int8Recipe) -> None:
     """Quantise the shipped weights of ``preset`` with NNCF, calibrated on ``spec``; layers
@@ -192,33 +288,15 @@ def build_int8(preset: str, spec: str, validation: str, out: Path, subset: int,
 
     config = load_preset(preset)
     model, _checkpoint, path = load_weights(config)
-    point_head = head_weights(model)
-    classes = len(config.class_names)
-    encoder = VolumeEncoder(config.grid)
-    start = time.perf_counter()
-    calibration = [encoder.encode(f.points).volume[None].copy()
-                   for f in _frames(config, preset, spec)]
-    checks = read_check_frames(preset, validation)
-    print(f'{len(calibration)} calibration volumes of {spec}, {len(checks.volumes)} check '
-          f'frames of {validation} in {time.perf_counter() - start:.0f} s', file=sys.stderr)
-    core = ov.Core()
+    calibration, checks = _calibration(config, preset, spec, validation)
     onnx = export_onnx(model, config.grid.shape, with_head=True)
-    reference = CompiledEngine(core.compile_model(core.read_model(onnx), 'CPU', {
-        'INFERENCE_PRECISION_HINT': 'f32'}), point_head)
-    reference_labels: dict[tuple[int, ...], np.ndarray] = {}
-
-    def compared(compiled: Any, frames: Iterable[int]) -> tuple[float, float]:
-        """(agreement, largest class IoU gap) of ``compiled`` with fp32 on these frames."""
-        chosen = tuple(frames)
-        selected = checks.select(chosen)
-        if chosen not in reference_labels:
-            reference_labels[chosen] = checked_labels(reference, selected)[0]
-        labels, truth = checked_labels(CompiledEngine(compiled, point_head), selected)
-        return compare_to_fp32(labels, reference_labels[chosen], truth, classes)
+    core = ov.Core()
+    comparison = Fp32Comparison(core.read_model(onnx), head_weights(model), checks,
+                                len(config.class_names))
 
     def score(compiled: Any, frames: Iterable[int]) -> tuple[float, None]:
         """What the accuracy control keeps within ``max_drop`` of fp32's (1.0)."""
-        agreement, gap = compared(compiled, frames)
+        agreement, gap = comparison.of(compiled, frames)
         return (agreement if recipe.control == 'agreement'
                 else 1.0 - TOLERANCE.usage(agreement, gap)), None
 
@@ -231,18 +309,119 @@ def build_int8(preset: str, spec: str, validation: str, out: Path, subset: int,
         subset_size=min(subset, len(calibration)), preset=nncf.QuantizationPreset.MIXED,
         advanced_quantization_parameters=AdvancedQuantizationParameters(
             activations_range_estimator_params=estimator))
-    compiled = core.compile_model(quantized, 'CPU', {'INFERENCE_PRECISION_HINT': 'f32'})
-    agreement, gap = compared(compiled, frames)
+    agreement, gap = comparison.of(comparison.compiled(quantized))
     print(f'int8 on the check frames of {validation}: {agreement:.4%} agreement, IoU gap '
           f'{gap:.2f} points ({TOLERANCE.usage(agreement, gap):.0%} of the tolerance)',
           file=sys.stderr)
-    quantized.set_rt_info(model_digest(model), INT8_RT_KEY)
-    quantized.set_rt_info(json.dumps({'calibration': spec, 'validation': validation,
-                                      **asdict(recipe), 'weights': path.name,
-                                      'nncf': nncf.__version__}), ['volmap', 'recipe'])
-    ov.save_model(quantized, str(out), compress_to_fp16=False)
-    print(f'wrote {out} and {out.with_suffix(".bin").name} '
-          f'({out.with_suffix(".bin").stat().st_size / 1e3:.0f} kB)')
+    _save_int8(quantized, model, {'calibration': spec, 'validation': validation,
+                                  **asdict(recipe), 'weights': path.name}, out)
+
+
+class _Outputs(nn.Module):
+    """The network's logits (B, K, H, W), with its cell term (B, H, W, hidden) where it has a
+    point head: what the int8 graph must keep."""
+
+    def __init__(self, network: nn.Module) -> None:
+        super().__init__()
+        self.network = network
+
+    def forward(self, x: torch.Tensor) -> Any:
+        if getattr(self.network, 'point_head', None) is None:
+            return self.network(x)
+        return self.network.head_inputs(x)
+
+
+class _Labelled(nn.Module):
+    """:class:`_Outputs` -> the engines' graph outputs: (label uint8, probability), and the
+    cell term where there is one."""
+
+    def __init__(self, outputs: nn.Module) -> None:
+        super().__init__()
+        self.outputs = outputs
+
+    def forward(self, x: torch.Tensor) -> tuple[torch.Tensor, ...]:
+        out = self.outputs(x)
+        logits, rest = (out, ()) if isinstance(out, torch.Tensor) else (out[0], tuple(out[1:]))
+        probability, label = torch.softmax(logits, dim=1).max(dim=1)
+        return (label.to(torch.uint8), probability, *rest)
+
+
+def distillation_loss(student: Any, teacher: Any, occupied: torch.Tensor) -> torch.Tensor:
+    """KL(fp32 || int8) of the class distributions on the occupied cells (B, H, W) bool, plus
+    the cell term's squared error over fp32's mean square where there is one."""
+    pairs = (student, teacher) if isinstance(student, torch.Tensor) else (student[0], teacher[0])
+    divergence = F.kl_div(F.log_softmax(pairs[0], 1), F.log_softmax(pairs[1], 1),
+                          log_target=True, reduction='none').sum(1)
+    loss = divergence[occupied].mean()
+    if not isinstance(student, torch.Tensor):
+        error = (student[1] - teacher[1]).pow(2).mean(-1)
+        loss = loss + error[occupied].mean() / teacher[1].pow(2).mean().clamp_min(1e-6)
+    return loss
+
+
+def build_int8_qat(preset: str, spec: str, train: Sequence[str], validation: str, out: Path,
+                   recipe: QatRecipe) -> None:
+    """Quantise the shipped weights of ``preset`` by NNCF (calibrated on ``spec``), fine-tune
+    the fake-quantised network towards fp32 on ``train`` (:class:`QatRecipe`), and write the
+    graph that uses the least of the start-up tolerance on ``validation``."""
+    import nncf
+    import openvino as ov
+
+    config = load_preset(preset)
+    model, _checkpoint, path = load_weights(config)
+    point_head = head_weights(model)
+    network = fold_batchnorm(model).eval()
+    calibration, checks = _calibration(config, preset, spec, validation)
+    encoder = VolumeEncoder(config.grid)
+    volumes = np.stack([encoder.encode(f.points).volume.copy() for source in train
+                        for f in _frames(config, preset, source, TRAINING_DENSITY)])
+    example = torch.zeros((1, *config.grid.shape))
+
+    def graph_of(module: nn.Module) -> Any:
+        with torch.no_grad(), warnings.catch_warnings():
+            warnings.simplefilter('ignore')  # the tracer's checks of fake-quantised values
+            return ov.convert_model(_Labelled(module.eval()), example_input=example,
+                                    input=[tuple(example.shape)])
+
+    teacher = _Outputs(copy.deepcopy(network)).eval()
+    comparison = Fp32Comparison(graph_of(_Outputs(network)), point_head, checks,
+                                len(config.class_names))
+    student = nncf.quantize(
+        _Outputs(copy.deepcopy(network)),
+        nncf.Dataset([torch.from_numpy(volume) for volume in calibration]),
+        preset=nncf.QuantizationPreset.MIXED, subset_size=len(calibration),
+        ignored_scope=nncf.IgnoredScope(names=[f'network/{name}' for name in recipe.ignored]))
+    optimizer = torch.optim.Adam(student.parameters(), lr=recipe.lr)
+    rng = np.random.default_rng(recipe.seed)
+    torch.manual_seed(recipe.seed)
+    best: tuple[float, int, Any] | None = None
+    print(f'fine-tuning on {len(volumes)} volumes of {", ".join(train)}', file=sys.stderr)
+    for step in range(recipe.steps + 1):
+        if step % recipe.evaluate_every == 0 or step == recipe.steps:
+            graph = graph_of(student)
+            agreement, gap = comparison.of(comparison.compiled(graph))
+            usage = TOLERANCE.usage(agreement, gap)
+            print(f'step {step}: {agreement:.4%} agreement, IoU gap {gap:.2f} points '
+                  f'({usage:.0%} of the tolerance) on {validation}', file=sys.stderr)
+            if best is None or usage < best[0]:
+                best = (usage, step, graph)
+        if step == recipe.steps:
+            break
+        student.train()
+        batch = torch.from_numpy(volumes[rng.choice(
+            len(volumes), min(recipe.batch_size, len(volumes)), replace=False)])
+        with torch.no_grad():
+            target = teacher(batch)
+        loss = distillation_loss(student(batch), target, batch.abs().amax(dim=1) > 0)
+        optimizer.zero_grad()
+        loss.backward()
+        optimizer.step()
+    assert best is not None
+    print(f'chose step {best[1]} ({best[0]:.0%} of the tolerance on {validation})',
+          file=sys.stderr)
+    _save_int8(best[2], model, {'calibration': spec, 'validation': validation, 'qat': {
+        **asdict(recipe), 'train': list(train), 'chosen_step': best[1]}, 'weights': path.name},
+        out)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -261,6 +440,14 @@ def main(argv: list[str] | None = None) -> int:
                         help="NNCF's range estimator of the activations (default: the "
                              "preset's recipe)")
     parser.add_argument('--subset', type=int, default=300, help='NNCF calibration subset')
+    parser.add_argument('--qat', action='store_true',
+                        help='int8 by quantisation-aware fine-tuning from fp32 (QatRecipe) '
+                             'instead of the accuracy control')
+    parser.add_argument('--qat-data', action='append', default=[], metavar='SPEC',
+                        help="--qat's fine-tuning frames (repeat; default: QAT_DATA)")
+    parser.add_argument('--qat-steps', type=int, default=QatRecipe.steps)
+    parser.add_argument('--real-data', default='../shared/data/real',
+                        help="where QAT_DATA's real frames are")
     parser.add_argument('--out', default='', help='default: beside the shipped weights')
     args = parser.parse_args(argv)
     weights = shipped_weights_path(args.preset)
@@ -269,6 +456,13 @@ def main(argv: list[str] | None = None) -> int:
         build_check(args.preset, args.data or CHECK_SEEDS[args.preset], out)
     else:
         out = Path(args.out or weights.with_suffix('.int8.xml'))
+        if args.qat:
+            train = args.qat_data or [spec.format(real=args.real_data)
+                                      for spec in QAT_DATA[args.preset]]
+            build_int8_qat(args.preset, args.data or CALIBRATION_SEEDS[args.preset], train,
+                           args.validation or VALIDATION_SEEDS, out,
+                           QatRecipe(steps=args.qat_steps))
+            return 0
         recipe = dataclasses.replace(RECIPES[args.preset], **{
             field: value for field, value in (('control', args.control),
                                               ('max_drop', args.max_drop),

@@ -166,20 +166,51 @@ def test_selected_check_frames_keep_their_cells_and_points(tmp_path: Path) -> No
     np.testing.assert_array_equal(part.point_features, whole.point_features[point_order])
 
 
+def _assets_tool(monkeypatch: pytest.MonkeyPatch):
+    spec = importlib.util.spec_from_file_location('precision_assets',
+                                                  REPO / 'tools' / 'precision_assets.py')
+    tool = importlib.util.module_from_spec(spec)
+    monkeypatch.setitem(sys.modules, 'precision_assets', tool)  # for its dataclasses
+    spec.loader.exec_module(tool)
+    return tool
+
+
 def test_assets_tool_reads_frames_as_the_start_up_check_does(
         monkeypatch: pytest.MonkeyPatch) -> None:
     """tools/precision_assets.py: the int8 recipe's validation frames are check frames, read
     through the same loader as the shipped ones (points included)."""
-    spec = importlib.util.spec_from_file_location('precision_assets',
-                                                  REPO / 'tools' / 'precision_assets.py')
-    tool = importlib.util.module_from_spec(spec)
-    monkeypatch.setitem(sys.modules, 'precision_assets', tool)  # for its dataclass
-    spec.loader.exec_module(tool)
+    tool = _assets_tool(monkeypatch)
     frames = tool.read_check_frames('cocoon', 'toy:0:2')
     assert frames.volumes.shape[0] == 2 and frames.shape == load_preset('cocoon').grid.shape
     assert frames.has_points and frames.cells.size == frames.labels.size
     assert set(tool.RECIPES) == set(tool.CHECK_SEEDS)
     assert all(r.control in ('agreement', 'tolerance') for r in tool.RECIPES.values())
+    assert set(tool.QAT_DATA) == set(tool.CHECK_SEEDS)
+
+
+@pytest.mark.slow
+@pytest.mark.skipif(importlib.util.find_spec('nncf') is None,
+                    reason="int8 IRs are made with nncf (pip install -e '.[quantize]')")
+def test_assets_tool_qat_writes_an_ir_that_the_engine_takes(
+        monkeypatch: pytest.MonkeyPatch, tmp_path: Path) -> None:
+    """``int8 --qat``, one fine-tuning step: the IR it writes names the shipped weights, records
+    its recipe and chosen step, and loads and runs as the int8 engine's graph."""
+    import openvino as ov
+
+    tool = _assets_tool(monkeypatch)
+    out = tmp_path / 'cocoon.int8.xml'
+    tool.build_int8_qat('cocoon', 'toy:0:2', ['toy:2:2'], 'toy:1:2', out,
+                        tool.QatRecipe(steps=1, evaluate_every=1))
+    recipe = json.loads(ov.Core().read_model(str(out)).get_rt_info(['volmap', 'recipe'])
+                        .astype(str))
+    assert recipe['qat']['train'] == ['toy:2:2'] and recipe['qat']['chosen_step'] in (0, 1)
+    config = load_preset('cocoon')
+    model = load_weights(config)[0]
+    # the engine's own loader (weights digest, input shape), without its agreement check: two
+    # toy volumes do not calibrate the ranges of real frames
+    engine = inference.OpenVinoEngine(model, config.grid.shape, 'int8', int8_ir=out)
+    label, _probability = engine(np.zeros(config.grid.shape, np.float32))
+    assert engine.precision == 'int8' and label.shape == config.grid.shape[1:]
 
 
 def test_cache_round_trip(cache: Path) -> None:
