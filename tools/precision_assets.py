@@ -31,12 +31,14 @@ full-resolution level in fp32 (99.86 % agreement, gap unchanged, speed-up 1.3x),
 
 ``int8 --qat`` (:func:`build_int8_qat`, :class:`QatRecipe`) is quantisation-aware fine-tuning
 distilled from fp32 instead, on :data:`QAT_DATA`; tried on 2026-12-21 (docs/performance.md,
-"Quantisation-aware fine-tuning"), it halved the int8 IoU gap on held-out frames but not on the
-check frames, so the shipped IRs are still the accuracy control's.
+"Quantisation-aware fine-tuning"), it shrank int8's class IoU gaps to about the tolerance but
+not within it, so the shipped IRs are still the accuracy control's. ``spread`` bootstraps the
+check's largest class gap over frame subsets (:func:`gap_spread`): how steady its verdict is.
 
     PYTHONPATH=. .venv/bin/python tools/precision_assets.py check --preset cocoon
     PYTHONPATH=. .venv/bin/python tools/precision_assets.py int8 --preset cocoon
     PYTHONPATH=. .venv/bin/python tools/precision_assets.py int8 --qat --preset kitti --out q.xml
+    PYTHONPATH=. .venv/bin/python tools/precision_assets.py spread --preset kitti --int8 q.xml
 
 Needs ``nncf`` (int8 only; the package itself does not).
 """
@@ -67,7 +69,7 @@ from volmap_ros.inference import (export_onnx, fold_batchnorm, head_weights, INT
                                   model_digest)
 from volmap_ros.model import load_weights, shipped_weights_path
 from volmap_ros.point_head import cell_ground, point_features as features_of
-from volmap_ros.precision import (checked_labels, CheckFrames, compare_to_fp32,
+from volmap_ros.precision import (checked_labels, CheckFrames, compare_to_fp32, cpu_precisions,
                                   load_check_frames, TOLERANCE)
 from volmap_ros.volume import cell_labels, VolumeEncoder
 
@@ -79,6 +81,9 @@ VALIDATION_SEEDS = 'sim:1500-1531:2'
 """The accuracy control's frames: training seeds of both models (cocoon 1000-1999, kitti
 1000-1599), not the calibration's."""
 EGO_BODY = {'cocoon': True, 'kitti': False}
+SPREAD_SEEDS = 'sim:7032-7159:2'
+"""``spread``'s default frames: 256 check frames of seeds beside the shipped check's, used by
+nothing else."""
 TRAINING_DENSITY = '0.2-0.9'
 """The simulated traffic of the weights' training runs (``--density``)."""
 """As the weights were trained: the kitti model with ``--no-ego-body``."""
@@ -424,9 +429,68 @@ def build_int8_qat(preset: str, spec: str, train: Sequence[str], validation: str
         out)
 
 
+SPREAD_FRAMES = (64, 128, 256, 512)
+"""The frame counts that :func:`gap_spread` draws."""
+
+
+def gap_spread(preset: str, spec: str, int8: Sequence[Path], draws: int = 300,
+               seed: int = 0) -> dict[int, dict[str, tuple[float, float, float]]]:
+    """The largest class IoU gap to fp32 of bf16 (where the CPU has it), the shipped int8 IR
+    and each of ``int8``, on ``draws`` draws (with replacement) of N frames of the check frames
+    of ``spec``, for N in :data:`SPREAD_FRAMES`: {N: {candidate: (10th, 50th, 90th
+    percentile)}}, in points."""
+    import openvino as ov
+
+    config = load_preset(preset)
+    model = load_weights(config)[0]
+    point_head = head_weights(model)
+    checks = read_check_frames(preset, spec)
+    core = ov.Core()
+    graph = core.read_model(export_onnx(model, config.grid.shape, with_head=True))
+    paths = {'int8 (shipped)': shipped_weights_path(preset).with_suffix('.int8.xml'),
+             **{f'int8 {path}': path for path in int8}}
+    # bf16 only where the CPU has it: elsewhere OpenVINO would run something else
+    bf16 = ({'bf16': core.compile_model(graph, 'CPU', {'INFERENCE_PRECISION_HINT': 'bf16'})}
+            if 'bf16' in cpu_precisions() else {})
+    engines = {'fp32': core.compile_model(graph, 'CPU', {'INFERENCE_PRECISION_HINT': 'f32'}),
+               **bf16, **{name: core.compile_model(core.read_model(str(path)), 'CPU', {
+                   'INFERENCE_PRECISION_HINT': 'f32'}) for name, path in paths.items()}}
+    labels = {}
+    for name, compiled in engines.items():
+        labels[name], truth = checked_labels(CompiledEngine(compiled, point_head), checks)
+    items = checks.point_cells if checks.has_points and point_head is not None else checks.cells
+    spread = bootstrap_gaps(labels, truth, items // int(np.prod(checks.shape[1:])),
+                            len(config.class_names), draws, seed)
+    for frames, percentiles in spread.items():
+        rows = [f'{name} {low:.2f} / {mid:.2f} / {high:.2f}'
+                for name, (low, mid, high) in percentiles.items()]
+        print(f'{frames} frames: ' + '; '.join(rows))
+    return spread
+
+
+def bootstrap_gaps(labels: dict[str, np.ndarray], truth: np.ndarray, frame_of: np.ndarray,
+                   classes: int, draws: int, seed: int
+                   ) -> dict[int, dict[str, tuple[float, float, float]]]:
+    """:func:`gap_spread`'s resampling: ``labels`` (M,) per candidate, fp32's under 'fp32',
+    ``truth`` (M,) and the frame of each item ``frame_of`` (M,)."""
+    by_frame = [np.flatnonzero(frame_of == frame) for frame in range(int(frame_of.max()) + 1)]
+    rng = np.random.default_rng(seed)
+    spread: dict[int, dict[str, tuple[float, float, float]]] = {}
+    for frames in SPREAD_FRAMES:
+        gaps: dict[str, list[float]] = {name: [] for name in labels if name != 'fp32'}
+        for _ in range(draws):
+            chosen = np.concatenate([by_frame[f] for f in rng.integers(0, len(by_frame), frames)])
+            for name in gaps:
+                gaps[name].append(compare_to_fp32(labels[name][chosen], labels['fp32'][chosen],
+                                                  truth[chosen], classes)[1])
+        spread[frames] = {name: tuple(float(np.percentile(values, q)) for q in (10, 50, 90))
+                          for name, values in gaps.items()}
+    return spread
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
-    parser.add_argument('what', choices=('check', 'int8'))
+    parser.add_argument('what', choices=('check', 'int8', 'spread'))
     parser.add_argument('--preset', choices=tuple(CHECK_SEEDS), required=True)
     parser.add_argument('--data', default='', help='frames (default: the seeds above)')
     parser.add_argument('--validation', default='',
@@ -448,10 +512,15 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument('--qat-steps', type=int, default=QatRecipe.steps)
     parser.add_argument('--real-data', default='../shared/data/real',
                         help="where QAT_DATA's real frames are")
+    parser.add_argument('--int8', action='append', default=[], type=Path, metavar='IR',
+                        help='spread: another int8 IR of the shipped weights (repeat)')
     parser.add_argument('--out', default='', help='default: beside the shipped weights')
     args = parser.parse_args(argv)
     weights = shipped_weights_path(args.preset)
-    if args.what == 'check':
+    if args.what == 'spread':
+        print('largest class IoU gap to fp32, points: 10th / 50th / 90th percentile')
+        gap_spread(args.preset, args.data or SPREAD_SEEDS, args.int8)
+    elif args.what == 'check':
         out = Path(args.out or weights.with_suffix('.check.npz'))
         build_check(args.preset, args.data or CHECK_SEEDS[args.preset], out)
     else:

@@ -188,6 +188,24 @@ def test_assets_tool_reads_frames_as_the_start_up_check_does(
     assert set(tool.QAT_DATA) == set(tool.CHECK_SEEDS)
 
 
+def test_assets_tool_spread_resamples_frames(monkeypatch: pytest.MonkeyPatch) -> None:
+    """``spread``'s bootstrap: a candidate equal to fp32 has no gap in any draw, one that
+    differs on a single frame has a 90th percentile above its 10th, and every frame count is
+    there."""
+    tool = _assets_tool(monkeypatch)
+    frame_of = np.repeat(np.arange(8), 50)
+    truth = np.tile(np.arange(2, dtype=np.uint8), 200)
+    off = truth.copy()
+    off[:10] = 1 - off[:10]  # frame 0 only
+    spread = tool.bootstrap_gaps({'fp32': truth, 'same': truth.copy(), 'off': off}, truth,
+                                 frame_of, 2, draws=20, seed=0)
+    assert list(spread) == list(tool.SPREAD_FRAMES)
+    for percentiles in spread.values():
+        assert percentiles['same'] == (0.0, 0.0, 0.0)
+        low, mid, high = percentiles['off']
+        assert 0 <= low <= mid <= high and high > 0
+
+
 @pytest.mark.slow
 @pytest.mark.skipif(importlib.util.find_spec('nncf') is None,
                     reason="int8 IRs are made with nncf (pip install -e '.[quantize]')")
