@@ -66,7 +66,7 @@ import torch.nn.functional as F
 from volmap_ros.config import load_preset, VolMapConfig
 from volmap_ros.data.sources import open_source, SourceOptions
 from volmap_ros.inference import (export_onnx, fold_batchnorm, head_weights, INT8_RT_KEY,
-                                  model_digest)
+                                  LabelHead, model_digest, NetworkOutputs)
 from volmap_ros.model import load_weights, shipped_weights_path
 from volmap_ros.point_head import cell_ground, point_features as features_of
 from volmap_ros.precision import (checked_labels, CheckFrames, compare_to_fp32, cpu_precisions,
@@ -81,12 +81,12 @@ VALIDATION_SEEDS = 'sim:1500-1531:2'
 """The accuracy control's frames: training seeds of both models (cocoon 1000-1999, kitti
 1000-1599), not the calibration's."""
 EGO_BODY = {'cocoon': True, 'kitti': False}
+"""As the weights were trained: the kitti model with ``--no-ego-body``."""
 SPREAD_SEEDS = 'sim:7032-7159:2'
 """``spread``'s default frames: 256 check frames of seeds beside the shipped check's, used by
 nothing else."""
 TRAINING_DENSITY = '0.2-0.9'
 """The simulated traffic of the weights' training runs (``--density``)."""
-"""As the weights were trained: the kitti model with ``--no-ego-body``."""
 
 
 @dataclass(frozen=True)
@@ -322,35 +322,6 @@ def build_int8(preset: str, spec: str, validation: str, out: Path, subset: int,
                                   **asdict(recipe), 'weights': path.name}, out)
 
 
-class _Outputs(nn.Module):
-    """The network's logits (B, K, H, W), with its cell term (B, H, W, hidden) where it has a
-    point head: what the int8 graph must keep."""
-
-    def __init__(self, network: nn.Module) -> None:
-        super().__init__()
-        self.network = network
-
-    def forward(self, x: torch.Tensor) -> Any:
-        if getattr(self.network, 'point_head', None) is None:
-            return self.network(x)
-        return self.network.head_inputs(x)
-
-
-class _Labelled(nn.Module):
-    """:class:`_Outputs` -> the engines' graph outputs: (label uint8, probability), and the
-    cell term where there is one."""
-
-    def __init__(self, outputs: nn.Module) -> None:
-        super().__init__()
-        self.outputs = outputs
-
-    def forward(self, x: torch.Tensor) -> tuple[torch.Tensor, ...]:
-        out = self.outputs(x)
-        logits, rest = (out, ()) if isinstance(out, torch.Tensor) else (out[0], tuple(out[1:]))
-        probability, label = torch.softmax(logits, dim=1).max(dim=1)
-        return (label.to(torch.uint8), probability, *rest)
-
-
 def distillation_loss(student: Any, teacher: Any, occupied: torch.Tensor) -> torch.Tensor:
     """KL(fp32 || int8) of the class distributions on the occupied cells (B, H, W) bool, plus
     the cell term's squared error over fp32's mean square where there is one."""
@@ -385,17 +356,17 @@ def build_int8_qat(preset: str, spec: str, train: Sequence[str], validation: str
     def graph_of(module: nn.Module) -> Any:
         with torch.no_grad(), warnings.catch_warnings():
             warnings.simplefilter('ignore')  # the tracer's checks of fake-quantised values
-            return ov.convert_model(_Labelled(module.eval()), example_input=example,
+            return ov.convert_model(LabelHead(module.eval()), example_input=example,
                                     input=[tuple(example.shape)])
 
-    teacher = _Outputs(copy.deepcopy(network)).eval()
-    comparison = Fp32Comparison(graph_of(_Outputs(network)), point_head, checks,
+    teacher = NetworkOutputs(copy.deepcopy(network)).eval()
+    comparison = Fp32Comparison(graph_of(NetworkOutputs(network)), point_head, checks,
                                 len(config.class_names))
     student = nncf.quantize(
-        _Outputs(copy.deepcopy(network)),
+        NetworkOutputs(copy.deepcopy(network)),
         nncf.Dataset([torch.from_numpy(volume) for volume in calibration]),
         preset=nncf.QuantizationPreset.MIXED, subset_size=len(calibration),
-        ignored_scope=nncf.IgnoredScope(names=[f'network/{name}' for name in recipe.ignored]))
+        ignored_scope=nncf.IgnoredScope(names=[f'model/{name}' for name in recipe.ignored]))
     optimizer = torch.optim.Adam(student.parameters(), lr=recipe.lr)
     rng = np.random.default_rng(recipe.seed)
     torch.manual_seed(recipe.seed)

@@ -201,33 +201,33 @@ class EagerEngine:
         return (*label_confidence(logits[0]), _cell_rows(cell_term.numpy()))
 
 
-class _LabelHead(nn.Module):
-    """Network + softmax + max over classes, for graphs that return (label, probability) and,
-    for a network with a point head, its cell term (1, H, W, hidden) third."""
+class NetworkOutputs(nn.Module):
+    """Network -> what every exported graph computes: its logits (B, K, H, W), and for a network
+    with a point head (logits, cell term (B, H, W, hidden))."""
 
     def __init__(self, model: nn.Module) -> None:
         super().__init__()
         self.model = model
+
+    def forward(self, x: torch.Tensor) -> torch.Tensor | tuple[torch.Tensor, torch.Tensor]:
+        if getattr(self.model, 'point_head', None) is None:
+            return self.model(x)
+        return self.model.head_inputs(x)
+
+
+class LabelHead(nn.Module):
+    """:class:`NetworkOutputs` + softmax + max over classes, for graphs that return (label,
+    probability) and, for a network with a point head, its cell term (B, H, W, hidden) third."""
+
+    def __init__(self, outputs: nn.Module) -> None:
+        super().__init__()
+        self.outputs = outputs
 
     def forward(self, x: torch.Tensor) -> tuple[torch.Tensor, ...]:
-        if getattr(self.model, 'point_head', None) is None:
-            probability, label = torch.softmax(self.model(x), dim=1).max(dim=1)
-            return label.to(torch.uint8), probability
-        logits, cell_term = self.model.head_inputs(x)
+        out = self.outputs(x)
+        logits, rest = (out, ()) if isinstance(out, torch.Tensor) else (out[0], tuple(out[1:]))
         probability, label = torch.softmax(logits, dim=1).max(dim=1)
-        return label.to(torch.uint8), probability, cell_term
-
-
-class _WithCellTerm(nn.Module):
-    """Network -> (logits, cell term): the graph of a network with a point head that returns
-    logits (ONNX Runtime)."""
-
-    def __init__(self, model: nn.Module) -> None:
-        super().__init__()
-        self.model = model
-
-    def forward(self, x: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
-        return self.model.head_inputs(x)
+        return (label.to(torch.uint8), probability, *rest)
 
 
 def _require(backend: str) -> None:
@@ -259,8 +259,8 @@ def export_onnx(model: nn.Module, input_shape: Sequence[int], with_head: bool = 
         raise EngineUnavailable('ONNX export needs the Python package onnx (pip install onnx)')
     network = fold_batchnorm(model)
     point = getattr(network, 'point_head', None) is not None
-    module = (_LabelHead(network) if with_head else _WithCellTerm(network) if point
-              else network).eval()
+    outputs = NetworkOutputs(network)
+    module = (LabelHead(outputs) if with_head else outputs).eval()
     example = torch.zeros((1, *input_shape), dtype=torch.float32)
     buffer = io.BytesIO()
     names = (['label', 'probability'] if with_head else ['logits']) + (
@@ -386,7 +386,7 @@ class OpenVinoEngine:
             example = torch.zeros((1, *self.input_shape))
             with warnings.catch_warnings():
                 warnings.simplefilter('ignore')
-                graph = ov.convert_model(_LabelHead(fold_batchnorm(model)).eval(),
+                graph = ov.convert_model(LabelHead(NetworkOutputs(fold_batchnorm(model))).eval(),
                                          example_input=example)
         if cached is not None:
             try:
