@@ -61,12 +61,12 @@ import warnings
 import numpy as np
 import torch
 from torch import nn
-import torch.nn.functional as F
 
 from volmap_ros.config import load_preset, VolMapConfig
 from volmap_ros.data.sources import open_source, SourceOptions
 from volmap_ros.inference import (export_onnx, fold_batchnorm, head_weights, INT8_RT_KEY,
                                   LabelHead, model_digest, NetworkOutputs)
+from volmap_ros.learning.distill import class_divergence
 from volmap_ros.model import load_weights, shipped_weights_path
 from volmap_ros.point_head import cell_ground, point_features as features_of
 from volmap_ros.precision import (checked_labels, CheckFrames, compare_to_fp32, cpu_precisions,
@@ -326,9 +326,7 @@ def distillation_loss(student: Any, teacher: Any, occupied: torch.Tensor) -> tor
     """KL(fp32 || int8) of the class distributions on the occupied cells (B, H, W) bool, plus
     the cell term's squared error over fp32's mean square where there is one."""
     pairs = (student, teacher) if isinstance(student, torch.Tensor) else (student[0], teacher[0])
-    divergence = F.kl_div(F.log_softmax(pairs[0], 1), F.log_softmax(pairs[1], 1),
-                          log_target=True, reduction='none').sum(1)
-    loss = divergence[occupied].mean()
+    loss = class_divergence(*pairs, occupied)
     if not isinstance(student, torch.Tensor):
         error = (student[1] - teacher[1]).pow(2).mean(-1)
         loss = loss + error[occupied].mean() / teacher[1].pow(2).mean().clamp_min(1e-6)

@@ -95,6 +95,15 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument('--point-hidden', type=int, default=DEFAULTS.point_hidden,
                         help="the point head's hidden width (default %(default)s; the compiled "
                              'point stage is built for 16)')
+    parser.add_argument('--distill', default=DEFAULTS.distill, metavar='TEACHER.pt',
+                        help='also learn the class distributions of this VolMapNet checkpoint '
+                             '(knowledge distillation: a cheaper variant from the shipped '
+                             'weights)')
+    parser.add_argument('--distill-weight', type=float, default=DEFAULTS.distill_weight,
+                        help="the distillation term's weight (default %(default)s)")
+    parser.add_argument('--distill-temperature', type=float,
+                        default=DEFAULTS.distill_temperature,
+                        help='the softmax temperature of distillation (default %(default)s)')
     parser.add_argument('--seed', type=int, default=DEFAULTS.seed,
                         help='seed of init, shuffling, aug.')
     parser.add_argument('--loader-workers', type=int, default=DEFAULTS.loader_workers,
@@ -172,7 +181,8 @@ TRAIN_RULES = {
     'point_dropout': 'fraction', 'ring_dropout': 'fraction', 'checkpoint_every': 'natural',
     'checkpoint_minutes': 'non_negative',
     'paste_p': 'probability', 'focal_gamma': 'non_negative', 'class_weight_cap': 'non_negative',
-    'balance_frames': 'probability', 'point_loss_weight': 'non_negative', 'point_hidden': 'count'}
+    'balance_frames': 'probability', 'point_loss_weight': 'non_negative', 'point_hidden': 'count',
+    'distill_weight': 'positive', 'distill_temperature': 'positive'}
 """Option -> the check of :func:`volmap_ros.cli.common.check_arguments`."""
 
 
@@ -181,6 +191,7 @@ def check_train_arguments(args: argparse.Namespace) -> None:
     check_arguments(args, TRAIN_RULES)
     check_readable_file('--resume', args.resume)
     check_readable_file('--init', args.init)
+    check_readable_file('--distill', args.distill)
     check_readable_file('--paste-bank', args.paste_bank)
     if bool(args.paste) != bool(args.paste_bank):
         raise ArgumentError('--paste and --paste-bank go together: the counts per class and '
@@ -197,7 +208,7 @@ def check_train_arguments(args: argparse.Namespace) -> None:
     check_output_rule({'--output': written_paths(args), '--trace': args.trace},
                       spec_inputs('--data', args.data) + spec_inputs('--val', args.val)
                       + file_inputs(init=args.init, preset=args.preset, resume=resumed_from(args),
-                                    paste_bank=args.paste_bank))
+                                    paste_bank=args.paste_bank, distill=args.distill))
 
 
 def written_paths(args: argparse.Namespace) -> list[str]:
@@ -267,7 +278,9 @@ def options_from_args(args: argparse.Namespace, config: VolMapConfig | None = No
         loss=args.loss, focal_gamma=args.focal_gamma,
         class_weights=args.class_weights, class_weight_cap=args.class_weight_cap,
         balance_frames=args.balance_frames, point_head=args.point_head or '',
-        point_loss_weight=args.point_loss_weight, point_hidden=args.point_hidden)
+        point_loss_weight=args.point_loss_weight, point_hidden=args.point_hidden,
+        distill=args.distill, distill_weight=args.distill_weight,
+        distill_temperature=args.distill_temperature)
 
 
 NO_PROGRESS_DEPRECATED = ('--no-progress is deprecated; use --quiet (no progress bars, no info '

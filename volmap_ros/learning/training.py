@@ -60,6 +60,7 @@ from volmap_ros.data.frames import LabelledFrame
 from volmap_ros.data.paste import make_paste, PasteOptions
 from volmap_ros.errors import VolmapError
 from volmap_ros.learning.balance import frame_balance, FrameBalance, RepeatedFrames
+from volmap_ros.learning.distill import Distillation, make_distillation
 from volmap_ros.learning.distributed import (DistContext, epoch_steps, setup,
                                              ShardedBatchSampler)
 from volmap_ros.learning.evaluation import evaluate_model
@@ -95,7 +96,9 @@ class TrainOptions:
     point head trained ``joint`` (all weights, the cell loss plus ``point_loss_weight`` x the
     point loss) or ``frozen`` (the ``init`` weights fixed, BatchNorm statistics too: the head
     alone on the point loss), '' none; ``point_hidden`` its hidden width; ``net`` VolMapNet's
-    variant fields (:data:`volmap_ros.model.VARIANT_FIELDS`; empty: today's network).
+    variant fields (:data:`volmap_ros.model.VARIANT_FIELDS`; empty: today's network);
+    ``distill`` a VolMapNet checkpoint to learn from as well as the labels (:mod:`.distill`;
+    '' none), ``distill_weight`` its term's weight, ``distill_temperature`` its T.
     """
 
     epochs: int = 20
@@ -133,6 +136,9 @@ class TrainOptions:
     point_loss_weight: float = 1.0
     point_hidden: int = 16
     net: dict[str, Any] = field(default_factory=dict)
+    distill: str = ''
+    distill_weight: float = 1.0
+    distill_temperature: float = 2.0
 
     def to_dict(self) -> dict[str, Any]:
         data = asdict(self)
@@ -382,7 +388,8 @@ def train_one_epoch(model: torch.nn.Module, loader: DataLoader, optimizer: torch
                     state: EpochProgress | None = None, start_step: int = 0,
                     after_step: StepHook | None = None, trace: list | None = None,
                     criterion: StepLoss | None = None,
-                    point_loss: PointLoss | None = None) -> tuple[dict[str, Any], bool]:
+                    point_loss: PointLoss | None = None,
+                    distillation: Distillation | None = None) -> tuple[dict[str, Any], bool]:
     """One pass over the loader (from ``start_step``); -> (mean loss, cell-level IoU and the
     throughput; whether ``after_step`` stopped the epoch early). ``criterion``: the step's
     loss (:func:`.losses.make_criterion`; None: the weighted cross-entropy).
@@ -391,7 +398,8 @@ def train_one_epoch(model: torch.nn.Module, loader: DataLoader, optimizer: torch
     (augmented, before back-projection) of car, truck and the mean over object classes; under
     DDP the loss is the global batch's, the IoU this rank's cells. Throughput counts the global
     batch (all ranks). With ``point_loss`` the batches carry points (:func:`collate_points`)
-    and the loss is :meth:`PointLoss.combine`'s.
+    and the loss is :meth:`PointLoss.combine`'s; ``distillation`` adds its term to the cell
+    loss (:meth:`.distill.Distillation.combine`).
     """
     model.train()
     state = state or EpochProgress(len(class_names))
@@ -413,6 +421,9 @@ def train_one_epoch(model: torch.nn.Module, loader: DataLoader, optimizer: torch
         if point_labels is not None:
             logits, point_logits = logits
         loss, shown = (criterion or _step_loss)(logits, target, class_weights, context)
+        if distillation is not None:
+            loss, shown = distillation.combine(loss, shown, volume, logits, target,
+                                               class_weights)
         if point_labels is not None and point_loss is not None:
             loss, shown = point_loss.combine(loss, shown, point_logits, point_labels)
         optimizer.zero_grad(set_to_none=True)
@@ -600,7 +611,8 @@ class Run:
     ``balance``, the repeat factors of ``--balance-frames``, those of epoch 0: the epochs'
     lengths vary, :meth:`steps_of`); ``trace`` the records of ``--trace`` (None without it);
     ``progress`` whether this rank shows the progress bar (rank 0 alone); ``init_record`` the
-    ``--init`` checkpoint and its samples seen (:func:`init_record`; empty without ``--init``).
+    ``--init`` checkpoint and its samples seen (:func:`init_record`; empty without ``--init``);
+    ``distillation`` the ``--distill`` teacher (None without it).
     """
 
     config: VolMapConfig
@@ -617,6 +629,7 @@ class Run:
     origin: dict[str, Any]
     balance: FrameBalance | None = None
     point_loss: PointLoss | None = None
+    distillation: Distillation | None = None
     init_record: dict[str, Any] = field(default_factory=dict)
     model: torch.nn.Module = field(init=False)
     trace: list[dict[str, Any]] | None = field(init=False)
@@ -707,6 +720,7 @@ def set_up(config: VolMapConfig, train_frames: Sequence[LabelledFrame], options:
         Path(options.output).mkdir(parents=True, exist_ok=True)
     origin = provenance(context.world_size)
     network = make_network(config, options)
+    distillation = _distillation(config, options, context)
     if options.point_head == 'frozen' and not options.init:
         raise TrainingError('--point-head frozen trains the head alone on fixed weights: name '
                             'them with --init')
@@ -754,7 +768,20 @@ def set_up(config: VolMapConfig, train_frames: Sequence[LabelledFrame], options:
                                   repeats) for epoch in range(options.epochs))
     scheduler = make_scheduler(optimizer, options, total_steps)
     return Run(config, options, context, sources, network, dataset, steps, optimizer, scheduler,
-               counts, weights, origin, balance, point_loss, start)
+               counts, weights, origin, balance, point_loss, distillation, start)
+
+
+def _distillation(config: VolMapConfig, options: TrainOptions, context: DistContext
+                  ) -> Distillation | None:
+    """The ``--distill`` teacher on the run's device; TrainingError where it cannot teach."""
+    if not options.distill:
+        return None
+    if options.model != 'volmap' or options.point_head == 'frozen':
+        frozen = ', --point-head frozen' if options.point_head == 'frozen' else ''
+        raise TrainingError('--distill teaches the cells of a VolMapNet that trains (got '
+                            f'--model {options.model}{frozen})')
+    return make_distillation(config, options.distill, options.distill_weight,
+                             options.distill_temperature, torch.device(context.device))
 
 
 def load_init(network: torch.nn.Module, checkpoint: dict[str, Any], source: str) -> bool:
@@ -802,7 +829,16 @@ def resume_state(run: Run, checkpoint: dict[str, Any]) -> RunState:
         if saved != ours:
             raise TrainingError(f'{path} has the network variant {saved or "(the default)"}, '
                                 f'not --net-option {ours or "(none)"}')
-    saved_balance = float(extra.get('training', {}).get('options', {}).get('balance_frames', 0))
+    saved_options = extra.get('training', {}).get('options', {})
+    saved_teacher = (str(saved_options.get('distill', '')),
+                     float(saved_options.get('distill_weight', 1.0)),
+                     float(saved_options.get('distill_temperature', 2.0)))
+    teacher = (options.distill, options.distill_weight, options.distill_temperature)
+    if saved_teacher[0] != teacher[0] or (teacher[0] and saved_teacher != teacher):
+        raise TrainingError(f'{path} ran with --distill {saved_teacher[0] or "(none)"} (weight '
+                            f'{saved_teacher[1]:g}, temperature {saved_teacher[2]:g}), this run '
+                            f'--distill {teacher[0] or "(none)"}: not the same loss')
+    saved_balance = float(saved_options.get('balance_frames', 0))
     if saved_balance != options.balance_frames:
         raise TrainingError(f'{path} ran with --balance-frames {saved_balance:g}, this run '
                             f'{options.balance_frames:g}: not the same epoch order')
@@ -1021,6 +1057,8 @@ def _log_start(run: Run, state: RunState, train_count: int, val_count: int) -> N
                                options.class_weight_cap))
     if run.balance is not None:
         LOG.info(run.balance.describe(run.config.class_names))
+    if run.distillation is not None:
+        LOG.info(run.distillation.describe())
     if run.init_record:
         before = SamplesSeen.from_fields(run.init_record)
         LOG.info(f'from --init {run.init_record["path"]}: {before.text()} samples seen before '
@@ -1060,7 +1098,8 @@ def run_epoch(run: Run, state: RunState, stop: StopRequest) -> dict[str, Any] | 
         run.model, loader, run.optimizer, run.scheduler, class_weights, state.epoch,
         run.config.class_names, run.progress, run.context, state.epoch_progress, state.step,
         partial(_after_step, run, state, stop), run.trace,
-        make_criterion(run.options.loss, run.options.focal_gamma), run.point_loss)
+        make_criterion(run.options.loss, run.options.focal_gamma), run.point_loss,
+        run.distillation)
     if stopped:
         state.interrupted = stop.name or 'signal'
         if state.step < run.steps_of(state.epoch):
