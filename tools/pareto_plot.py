@@ -13,6 +13,12 @@ mIoU, labels the points, joins the Pareto front (no other variant both faster an
 accurate) and marks today's network; prints the table and the fastest variant whose every class
 (or, without classes, its mIoU) is within ``--within`` IoU points of today's.
 
+Rows named ``today@NAME`` (e.g. ``today@seed1``) are today's network retrained by the same
+recipe with another seed. They have no latency of their own: they are drawn at today's, and the
+table adds their range per class (how far one retraining moves a class) and the fastest variant
+whose every class is at least the lowest of today's trainings: a rule that the retraining noise
+does not decide by itself.
+
     PYTHONPATH=. .venv/bin/python tools/pareto_plot.py runs/sweep.json runs/val_iou.csv \\
         --out docs/figures/pareto.png
 
@@ -30,6 +36,9 @@ from typing import Any, Mapping, Sequence
 
 BASELINE = 'today'
 """The variant name of today's network (the sweep's default set names it so)."""
+
+RETRAINED = BASELINE + '@'
+"""The prefix of the rows of today's network retrained with another seed."""
 
 
 def _fraction(value: Any) -> float:
@@ -108,6 +117,39 @@ def fastest_within(rows: Sequence[Mapping[str, Any]], points_allowed: float) -> 
     return None
 
 
+def retrainings(ious: Mapping[str, Mapping[str, Any]], preset: str) -> list[dict[str, Any]]:
+    """Today's IoUs and those of its retrainings (``today@NAME`` rows) on ``preset``: the
+    trainings of today's recipe, today's first; empty without a retraining."""
+    again = [{'variant': name, **presets[preset]} for name, presets in sorted(ious.items())
+             if name.startswith(RETRAINED) and preset in presets]
+    if not again or preset not in ious.get(BASELINE, {}):
+        return []
+    return [{'variant': BASELINE, **ious[BASELINE][preset]}] + again
+
+
+def training_floor(trainings: Sequence[Mapping[str, Any]]) -> dict[str, float]:
+    """Per class (and ``miou``) the lowest IoU of today's trainings."""
+    classes = set.intersection(*(set(t['classes']) for t in trainings)) if trainings else set()
+    floor = {c: min(t['classes'][c] for t in trainings) for c in classes}
+    if trainings:
+        floor['miou'] = min(t['miou'] for t in trainings)
+    return floor
+
+
+def fastest_above(rows: Sequence[Mapping[str, Any]], floor: Mapping[str, float]) -> str | None:
+    """The fastest row whose every class of ``floor`` (its mIoU where it has no classes) is at
+    least ``floor``'s; None where none is, or without a floor."""
+    if not floor:
+        return None
+    for row in sorted(rows, key=lambda r: r['median_ms']):
+        shared = set(row['classes']) & (set(floor) - {'miou'})
+        keys = shared or {'miou'}
+        values = {**row['classes'], 'miou': row['miou']}
+        if all(values[c] >= floor[c] - 1e-12 for c in keys):
+            return str(row['variant'])
+    return None
+
+
 def draw(sweep: Mapping[str, Any], ious: Mapping[str, Any], engine: str, out: Path) -> None:
     """One panel per preset: median cycle ms against mIoU, the front joined, today's marked."""
     import matplotlib
@@ -133,6 +175,11 @@ def draw(sweep: Mapping[str, Any], ious: Mapping[str, Any], engine: str, out: Pa
             axis.annotate(f'{row["variant"]} ({row["gflop"]:.2f} GF)',
                           (row['median_ms'], 100 * row['miou']), textcoords='offset points',
                           xytext=(4, 4), fontsize=7)
+        base = next((r for r in rows if r['variant'] == BASELINE), None)
+        again = retrainings(ious, preset)[1:]
+        if base is not None and again:
+            axis.plot([base['median_ms']] * len(again), [100 * t['miou'] for t in again], 'x',
+                      color='C3', label=f'{BASELINE}, retrained ({len(again)} more seeds)')
         line = [r for r in rows if r['variant'] in front]
         axis.plot([r['median_ms'] for r in line], [100 * r['miou'] for r in line], '-',
                   color='C0', alpha=0.5, label='Pareto front')
@@ -166,6 +213,16 @@ def format_table(sweep: Mapping[str, Any], ious: Mapping[str, Any], engine: str,
         chosen = fastest_within(rows, within)
         lines.append(f'fastest within {within:g} IoU points of {BASELINE} per class: '
                      f'{chosen or "none (or no " + BASELINE + " row)"}')
+        trainings = retrainings(ious, preset)
+        if trainings:
+            floor = training_floor(trainings)
+            spread = ', '.join(
+                f'{c} {100 * floor[c]:.1f}-{100 * max(t["classes"][c] for t in trainings):.1f}'
+                for c in sorted(set(floor) - {'miou'}))
+            lines.append(f'{BASELINE} trained {len(trainings)} times ('
+                         f'{", ".join(t["variant"] for t in trainings)}): {spread}')
+            lines.append(f'fastest at or above the lowest of those per class: '
+                         f'{fastest_above(rows, floor) or "none"}')
         missing = sorted(set(sweep[preset]['variants']) - {r['variant'] for r in rows})
         if missing:
             lines.append(f'no IoU (or no {engine} latency) yet: {", ".join(missing)}')

@@ -13,12 +13,17 @@
 #   THREADS=2 tools/train_variant.sh runs/squeezeseg_equal kitti --model squeezeseg
 # SIM_EPOCHS (kitti only; default 10, kitti_sim.pt's) shortens the simulated stage for a slow
 # peer: it runs SIM_EPOCHS of a cosine schedule of 1.5 x SIM_EPOCHS epochs, as shipped 10 of 15.
+# DISTILL=1 adds knowledge distillation (volmap train --distill) from the shipped weights of
+# each stage: cocoon.pt; kitti_sim.pt for the simulated stage, kitti.pt for the fine-tunes.
 set -euo pipefail
 out=$1; preset=$2; shift 2; net=("$@")
 py=${PYTHON:-python}
 threads=${THREADS:-1}
 sim_epochs=${SIM_EPOCHS:-10}
 point_head=(--point-head joint)
+weights=volmap_ros/weights
+# teacher FILE: the --distill arguments of a stage under DISTILL=1 (none otherwise)
+teacher() { [ "${DISTILL:-0}" = 1 ] && echo "--distill $weights/$1" || true; }
 case " ${net[*]} " in *' --model '*) point_head=() ;; esac
 real=${REAL:-../shared/data/real}
 tracking=$real/kitti_tracking; more=$real/kitti_object_more/training
@@ -45,19 +50,20 @@ weights_only=False); print(len(c['extra'].get('history', [])))" "$dir/last.pt")
 
 if [ "$preset" = cocoon ]; then
   stage "$out/cocoon" 8 --preset cocoon --data sim:1000-1999:4 --val sim:5000-5039:4 \
-    --density 0.2-0.9 --optimizer adam --lr 2e-3 --epochs 10
+    --density 0.2-0.9 --optimizer adam --lr 2e-3 --epochs 10 $(teacher cocoon.pt)
   exit 0
 fi
 stage "$out/sim" "$sim_epochs" --preset kitti --data sim:1000-1599:2 --val sim:5000-5029:2 \
   --density 0.2-0.9 --no-ego-body --intensity-log-jitter 1.1 --optimizer adam --lr 2e-3 \
-  --epochs $((sim_epochs * 3 / 2))
+  --epochs $((sim_epochs * 3 / 2)) $(teacher kitti_sim.pt)
 stage "$out/B" 16 --preset kitti --data "kitti-tracking:$tracking::0-95,129-153" \
   --data sim:1000-1149:2 --density 0.2-0.9 --no-ego-body \
   --val "kitti-tracking:$tracking::100-124" --select present --init "$out/sim/model.pt" \
-  --optimizer adam --lr 5e-4 --epochs 16 --batch-size 8 "${augment[@]}"
+  --optimizer adam --lr 5e-4 --epochs 16 --batch-size 8 "${augment[@]}" $(teacher kitti.pt)
 stage "$out/H3" 10 --preset kitti --data "kitti-tracking:$tracking::0-95,129-153" \
   --data "kitti:$more:10,13,14,16,17,18,20,21,23,24,26,27,28,29,142,4747" \
   --data sim:1000-1149:2 --density 0.2-0.9 --no-ego-body \
   --val "kitti-tracking:$tracking::100-124" --val "kitti:$more:9,11,12,15,19,22,25,217" \
   --select present --init "$out/B/model.pt" "${point_head[@]}" --loss ce+lovasz \
-  --optimizer adam --lr 2e-4 --epochs 10 --batch-size 8 "${augment[@]}" --loader-workers 1
+  --optimizer adam --lr 2e-4 --epochs 10 --batch-size 8 "${augment[@]}" --loader-workers 1 \
+  $(teacher kitti.pt)

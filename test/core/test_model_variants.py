@@ -251,6 +251,29 @@ def test_pareto_front_and_the_fastest_within_half_a_point(tmp_path):
     assert pareto_plot.fastest_within(rows, 0.1) == 'c'
 
 
+def test_retrainings_of_today_give_the_floor_per_class(tmp_path):
+    sweep = sweep_document({'today': 10.0, 'a': 6.0, 'b': 7.0})
+    ious = tmp_path / 'ious.csv'
+    ious.write_text('variant,preset,miou,car,pedestrian\n'
+                    'today,kitti,60,80,40\n'
+                    'today@seed1,kitti,58,76,44\n'  # no latency: not a variant of its own
+                    'a,kitti,57,77,39\n'  # pedestrian below both trainings
+                    'b,kitti,59,76,41\n')
+    table = pareto_plot.read_ious(ious)
+    rows = pareto_plot.points(sweep, table, 'kitti', 'openvino')
+    assert [r['variant'] for r in rows] == ['a', 'b', 'today']
+    trainings = pareto_plot.retrainings(table, 'kitti')
+    assert [t['variant'] for t in trainings] == ['today', 'today@seed1']
+    floor = pareto_plot.training_floor(trainings)
+    assert floor == pytest.approx({'car': 0.76, 'pedestrian': 0.40, 'miou': 0.58})
+    assert pareto_plot.fastest_above(rows, floor) == 'b'
+    assert pareto_plot.fastest_within(rows, 0.5) == 'today'
+    text = pareto_plot.format_table(sweep, table, 'openvino', 0.5)
+    assert 'car 76.0-80.0, pedestrian 40.0-44.0' in text
+    assert 'fastest at or above the lowest of those per class: b' in text
+    assert pareto_plot.retrainings({'today': table['today']}, 'kitti') == []
+
+
 @pytest.mark.skipif(importlib.util.find_spec('matplotlib') is None,
                     reason='the plot needs matplotlib (test extras)')
 def test_pareto_plot_writes_a_png(tmp_path):
@@ -258,7 +281,7 @@ def test_pareto_plot_writes_a_png(tmp_path):
     sweep.write_text(json.dumps(sweep_document({'today': 10.0, 'a': 6.0})))
     ious = tmp_path / 'ious.json'
     ious.write_text(json.dumps({'today': {'kitti': {'miou': 0.6, 'classes': {'car': 0.8}}},
-                                'a': {'kitti': 0.55}}))
+                                'today@seed1': {'kitti': 0.58}, 'a': {'kitti': 0.55}}))
     out = tmp_path / 'plot.png'
     assert pareto_plot.main([str(sweep), str(ious), '--out', str(out)]) == 0
     assert out.read_bytes()[:8] == b'\x89PNG\r\n\x1a\n'
