@@ -130,6 +130,31 @@ class RosProbe:
 
 # --------------------------------------------------------------------------- training
 
+def small_train_options(tmp_path: Path, **overrides: Any) -> Any:
+    """The smoke-sized :class:`~volmap_ros.learning.training.TrainOptions` of the training
+    tests (4 epochs, batch 8, Adam 3e-3, widths 8-24, one thread, no progress), writing into
+    ``tmp_path / 'run'``; ``overrides`` replace fields."""
+    from volmap_ros.learning.training import TrainOptions
+
+    options = {'epochs': 4, 'batch_size': 8, 'optimizer': 'adam', 'lr': 3e-3,
+               'widths': (8, 12, 16, 24), 'output': str(tmp_path / 'run'), 'progress': False,
+               'seed': 3, 'threads': 1}
+    options.update(overrides)
+    return TrainOptions(**options)
+
+
+def train_refusal(argv: Sequence[str], tmp_path: Path, capsys: pytest.CaptureFixture) -> str:
+    """The one error line of ``volmap train`` on toy data with ``argv``, which must refuse
+    with exit status 2 before loading anything."""
+    from volmap_ros import cli
+
+    assert cli.main(['train', '--data', 'toy:1:2', '--output', str(tmp_path / 'run'), *argv,
+                     '-q']) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith('volmap train: '), err
+    return err[0]
+
+
 def sigterm_in_training(monkeypatch: pytest.MonkeyPatch, epoch: int,
                         step: int) -> Callable[[], None]:
     """Make ``volmap train``'s loop see a SIGTERM after ``step`` steps of ``epoch``, as the

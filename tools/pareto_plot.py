@@ -108,13 +108,8 @@ def fastest_within(rows: Sequence[Mapping[str, Any]], points_allowed: float) -> 
     if base is None:
         return None
     allowed = points_allowed / 100.0
-    for row in sorted(rows, key=lambda r: r['median_ms']):
-        shared = set(row['classes']) & set(base['classes'])
-        gaps = ([base['classes'][c] - row['classes'][c] for c in shared] if shared
-                else [base['miou'] - row['miou']])
-        if max(gaps) <= allowed + 1e-12:
-            return str(row['variant'])
-    return None
+    return fastest_above(rows, {**{c: v - allowed for c, v in base['classes'].items()},
+                                'miou': base['miou'] - allowed})
 
 
 def retrainings(ious: Mapping[str, Mapping[str, Any]], preset: str) -> list[dict[str, Any]]:

@@ -6,12 +6,12 @@ import pytest
 import torch
 import torch.nn.functional as F  # noqa: N812
 
-from volmap_ros import cli
+from helpers import small_train_options, train_refusal
 from volmap_ros.config import config_to_dict, load_preset
 from volmap_ros.data.dataset import encode_frame
 from volmap_ros.data.toy import toy_frames
 from volmap_ros.learning.distill import class_divergence, DistillError
-from volmap_ros.learning.training import make_model, train, TrainingError, TrainOptions
+from volmap_ros.learning.training import make_model, train, TrainingError
 from volmap_ros.model import load_checkpoint, save_checkpoint
 from volmap_ros.volume import VolumeEncoder
 
@@ -39,11 +39,7 @@ def teacher(cocoon, tmp_path_factory):
 
 
 def options(tmp_path, **overrides):
-    values = {'epochs': 3, 'batch_size': 8, 'optimizer': 'adam', 'lr': 3e-3,
-              'widths': (8, 12, 16, 24), 'output': str(tmp_path / 'run'), 'progress': False,
-              'seed': 3, 'threads': 1}
-    values.update(overrides)
-    return TrainOptions(**values)
+    return small_train_options(tmp_path, **{'epochs': 3, **overrides})
 
 
 def test_the_divergence_is_the_mean_kl_over_the_cells_times_t_squared():
@@ -119,7 +115,5 @@ def test_a_teacher_that_cannot_teach_is_named(tmp_path, cocoon, frames, teacher)
     (['--distill', 'no/such/teacher.pt'], '--distill'),
 ])
 def test_bad_distillation_options_are_named_before_loading(argv, match, tmp_path, capsys):
-    assert cli.main(['train', '--data', 'toy:1:2', '--output', str(tmp_path / 'run'), *argv,
-                     '-q']) == 2
-    err = capsys.readouterr().err.strip().splitlines()
-    assert len(err) == 1 and err[0].startswith('volmap train: ') and match in err[0], err
+    line = train_refusal(argv, tmp_path, capsys)
+    assert match in line, line

@@ -9,7 +9,7 @@ import pytest
 import torch
 import torch.nn.functional as F  # noqa: N812
 
-from volmap_ros import cli
+from helpers import train_refusal
 from volmap_ros.learning.distributed import DistContext
 from volmap_ros.learning.losses import (class_weights, LossError, lovasz_softmax,
                                         make_criterion, step_loss)
@@ -205,7 +205,5 @@ def test_ddp_contract_weighted_terms_and_lovasz():
     (['--balance-frames', '1.5'], '--balance-frames'),
 ])
 def test_bad_values_are_named_before_anything_loads(argv, match, tmp_path, capsys):
-    assert cli.main(['train', '--data', 'toy:1:2', '--output', str(tmp_path / 'run'), *argv,
-                     '-q']) == 2
-    err = capsys.readouterr().err.strip().splitlines()
-    assert len(err) == 1 and err[0].startswith('volmap train: ') and match in err[0], err
+    line = train_refusal(argv, tmp_path, capsys)
+    assert match in line, line

@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 import torch
 
+from helpers import small_train_options as small_options
 from volmap_ros import cli
 from volmap_ros.config import config_to_dict, load_preset
 from volmap_ros.data.augment import Augmentation, NO_AUGMENTATION
@@ -16,7 +17,7 @@ from volmap_ros.data.sources import open_source, SourceOptions
 from volmap_ros.data.toy import toy_frames
 from volmap_ros.learning.distributed import DistContext
 from volmap_ros.learning.training import (checkpoint_extra, EpochProgress, resume_state,
-                                          RunState, set_up, train, TrainingError, TrainOptions)
+                                          RunState, set_up, train, TrainingError)
 from volmap_ros.model import load_checkpoint, load_model, save_checkpoint
 from volmap_ros.volume import UNLABELLED, VolumeEncoder
 
@@ -29,14 +30,6 @@ def cocoon():
 @pytest.fixture(scope='module')
 def frames(cocoon):
     return toy_frames(cocoon, 24, seed=0, ground_points=1500)
-
-
-def small_options(tmp_path, **overrides):
-    options = {'epochs': 4, 'batch_size': 8, 'optimizer': 'adam', 'lr': 3e-3,
-               'widths': (8, 12, 16, 24), 'output': str(tmp_path / 'run'), 'progress': False,
-               'seed': 3, 'threads': 1}
-    options.update(overrides)
-    return TrainOptions(**options)
 
 
 def test_loss_falls_and_checkpoint_round_trips(tmp_path, cocoon, frames):

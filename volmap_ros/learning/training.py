@@ -831,8 +831,9 @@ def resume_state(run: Run, checkpoint: dict[str, Any]) -> RunState:
                                 f'not --net-option {ours or "(none)"}')
     saved_options = extra.get('training', {}).get('options', {})
     saved_teacher = (str(saved_options.get('distill', '')),
-                     float(saved_options.get('distill_weight', 1.0)),
-                     float(saved_options.get('distill_temperature', 2.0)))
+                     float(saved_options.get('distill_weight', TrainOptions.distill_weight)),
+                     float(saved_options.get('distill_temperature',
+                                             TrainOptions.distill_temperature)))
     teacher = (options.distill, options.distill_weight, options.distill_temperature)
     if saved_teacher[0] != teacher[0] or (teacher[0] and saved_teacher != teacher):
         raise TrainingError(f'{path} ran with --distill {saved_teacher[0] or "(none)"} (weight '
